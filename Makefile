@@ -1,0 +1,135 @@
+# w3d - build, test and run.  Every output goes under $(BUILD) (build/).
+#
+#   make            engine library, server, tools, benchmarks
+#   make run        install missing Debian packages (as root), build, serve on 2323
+#   make test       unit, integration and end-to-end tests, then all of them
+#                   again built with ASan + UBSan (see docs/ and README.md)
+#   make bench      the benchmarks of docs/benchmarks.md
+#   make fuzz       libFuzzer targets (clang) for a set time each
+
+BUILD    ?= build
+CC       ?= cc
+CFLAGS   ?= -O2 -g
+PORT     ?= 2323
+# SAN=1 builds everything with AddressSanitizer + UndefinedBehaviorSanitizer.
+ifeq ($(SAN),1)
+SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+endif
+W3D_CFLAGS := -std=c11 -Wall -Wextra -Werror -D_POSIX_C_SOURCE=200809L -Iinclude -Iserver -MMD -MP
+ALL_CFLAGS  = $(W3D_CFLAGS) $(CFLAGS) $(SANFLAGS)
+ALL_LDFLAGS = $(LDFLAGS) $(SANFLAGS)
+
+TEST_LIBS := $(shell pkg-config --libs criterion vterm 2>/dev/null || echo -lcriterion -lvterm) -lgmp
+
+# --- sources --------------------------------------------------------------
+ENGINE_SRC  := $(wildcard engine/*.c)
+NET_SRC     := $(wildcard server/telnet.c server/keys.c server/encode.c)
+SERVER_SRC  := $(filter-out $(NET_SRC),$(wildcard server/*.c))
+TESTLIB_SRC := $(wildcard tests/lib/*.c)
+UNIT_SRC    := $(wildcard tests/unit/*.c)
+INTEG_SRC   := $(wildcard tests/integration/*.c)
+BENCH_SRC   := $(filter-out bench/loadgen.c,$(wildcard bench/*.c))
+
+obj = $(patsubst %.c,$(BUILD)/obj/%.o,$(1))
+
+LIBW3D    := $(BUILD)/libw3d.a
+LIBNET    := $(BUILD)/libw3dnet.a
+RENDER    := $(BUILD)/w3d-render
+SERVER    := $(BUILD)/w3d-server
+BENCH     := $(BUILD)/w3d-bench
+LOADGEN   := $(BUILD)/w3d-loadgen
+
+PROGRAMS := $(LIBW3D) $(LIBNET) $(RENDER) \
+	$(if $(SERVER_SRC),$(SERVER)) \
+	$(if $(BENCH_SRC),$(BENCH)) $(if $(wildcard bench/loadgen.c),$(LOADGEN))
+
+.SECONDARY:
+.PHONY: all run deps test check test-unit test-integration test-e2e test-san \
+	bench fuzz clean
+all: $(PROGRAMS)
+
+# --- the engine -------------------------------------------------------------
+# The built-in map is maps/default.map, turned into a C string at build time
+# so that the file stays the one source of truth.
+$(BUILD)/gen/default_map.c: maps/default.map
+	@mkdir -p $(@D)
+	{ echo '/* Generated from maps/default.map by the Makefile. Do not edit. */'; \
+	  echo '#include "w3d/map.h"'; \
+	  echo 'static const char text[] ='; \
+	  sed -e 's/\\/\\\\/g' -e 's/"/\\"/g' -e 's/^/    "/' -e 's/$$/\\n"/' $<; \
+	  echo '    ;'; \
+	  echo 'const char *map_default_text(size_t *len)'; \
+	  echo '{'; echo '    *len = sizeof text - 1;'; echo '    return text;'; echo '}'; \
+	} > $@
+
+ENGINE_OBJ := $(call obj,$(ENGINE_SRC)) $(BUILD)/obj/gen/default_map.o
+$(LIBW3D): $(ENGINE_OBJ)
+	$(AR) rcs $@ $^
+
+$(BUILD)/obj/gen/default_map.o: $(BUILD)/gen/default_map.c
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) -c -o $@ $<
+
+# --- the server's pure modules (telnet, keys, encoder) ----------------------
+$(LIBNET): $(call obj,$(NET_SRC))
+	$(AR) rcs $@ $^
+
+# --- programs ---------------------------------------------------------------
+$(RENDER): $(call obj,tools/w3d-render.c) $(LIBW3D)
+	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lm
+
+$(SERVER): $(call obj,$(SERVER_SRC)) $(LIBNET) $(LIBW3D)
+	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lev -lm
+
+$(BENCH): $(call obj,$(BENCH_SRC)) $(LIBNET) $(LIBW3D)
+	$(CC) $(ALL_LDFLAGS) -o $@ $^ $(shell pkg-config --libs vterm 2>/dev/null) -lgmp -lm
+
+$(LOADGEN): $(call obj,bench/loadgen.c) $(LIBNET) $(LIBW3D)
+	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lev -lm
+
+$(BUILD)/obj/%.o: %.c
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) -c -o $@ $<
+
+# --- tests ------------------------------------------------------------------
+# Each tests/unit/NAME.c and tests/integration/NAME.c is its own Criterion
+# program $(BUILD)/tests/.../NAME, linked with the helpers of tests/lib/.
+UNIT_BINS  := $(patsubst %.c,$(BUILD)/%,$(UNIT_SRC))
+INTEG_BINS := $(patsubst %.c,$(BUILD)/%,$(INTEG_SRC))
+TESTLIB_OBJ := $(call obj,$(TESTLIB_SRC))
+
+$(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(TESTLIB_OBJ) $(LIBNET) $(LIBW3D)
+	@mkdir -p $(@D)
+	$(CC) $(ALL_LDFLAGS) -o $@ $^ $(TEST_LIBS) -lm
+
+# `make test` = the suite (check), then the suite again under sanitizers.
+test: check test-san
+
+check: all $(if $(UNIT_SRC),test-unit) $(if $(INTEG_SRC),test-integration) test-e2e
+
+test-unit: $(UNIT_BINS)
+	@for t in $(UNIT_BINS); do echo "unit: $$t"; $$t --jobs 2 || exit 1; done
+
+test-integration: $(INTEG_BINS) all
+	@for t in $(INTEG_BINS); do echo "integration: $$t"; \
+	  W3D_BUILD=$(BUILD) $$t --jobs 2 || exit 1; done
+
+test-e2e: all
+	@for t in $(wildcard tests/e2e/*.sh); do \
+	  echo "e2e: $$t"; W3D_BUILD=$(BUILD) sh $$t || exit 1; done
+
+test-san:
+	$(MAKE) --no-print-directory SAN=1 BUILD=$(BUILD)/san CFLAGS='-O1 -g' check
+
+# --- running ------------------------------------------------------------------
+deps:
+	@sh tools/deps.sh
+
+run: deps
+	$(MAKE) --no-print-directory all
+	$(SERVER) --port $(PORT)
+
+clean:
+	rm -rf $(BUILD)
+
+-include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)

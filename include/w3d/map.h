@@ -1,0 +1,90 @@
+/*
+ * map.h - the grid world: loading, validating and querying `.map` files.
+ *
+ * A map is a W x H grid of cells (each side MAP_SIDE_MIN..MAP_SIDE_MAX).
+ * Cell (cx, cy) covers [cx, cx+1) x [cy, cy+1) in map coordinates, x grows
+ * east (column in a map line), y grows south (line number, first map line is
+ * y = 0).  Everything outside the grid counts as wall.
+ *
+ * File format (see docs/raycasting.md and ../design notes):
+ *
+ *     ; comment lines start with ';' (also allowed after the header)
+ *     24 16                 <- width height
+ *     ########################
+ *     #S.....#...............#   '#' wall, '.' floor, 'S' spawn point (floor)
+ *
+ * Memory: a struct map owns its `cells` array; map_free() releases it.  The
+ * caller owns the struct itself.  All functions here are pure except
+ * map_load(), which is the engine's one door to the file system (open, read,
+ * close; it never prints and never exits).
+ */
+#ifndef W3D_MAP_H
+#define W3D_MAP_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+enum {
+    MAP_SIDE_MIN = 3,    /* smallest width or height, cells */
+    MAP_SIDE_MAX = 4096, /* largest width or height, cells */
+    MAP_ERR_MAX = 512    /* a good size for an error message buffer */
+};
+
+/* What a cell holds.  MAP_SPAWN is a floor cell where players may appear. */
+enum map_cell { MAP_FLOOR = 0, MAP_WALL = 1, MAP_SPAWN = 2 };
+
+struct map {
+    int w, h;             /* size in cells */
+    int x0, y0;           /* map coordinates of cell (0,0): 0 for every map
+                           * the engine loads; benchmarks shift a map to far
+                           * coordinates to study floating-point error */
+    unsigned char *cells; /* w*h entries of enum map_cell, row-major
+                           * (index y*w + x); owned by the map */
+    int spawn_count;      /* number of MAP_SPAWN cells */
+    int floor_count;      /* number of MAP_FLOOR + MAP_SPAWN cells (>= 1) */
+};
+
+/*
+ * Parse map text `text` of `len` bytes (need not be NUL-terminated).
+ * `name` is what error messages call the input (a file name, "<default>").
+ * Lines may end in LF or CR LF.
+ *
+ * Returns 0 and fills *m (allocating m->cells) on success.  On failure
+ * returns a negative value, writes "NAME:LINE:COL: message" (1-based line
+ * and column of the offending byte) into err (errlen bytes, always
+ * NUL-terminated when errlen > 0) and leaves *m untouched: a map is never
+ * half-loaded.
+ */
+int map_parse(struct map *m, const char *name, const char *text, size_t len,
+              char *err, size_t errlen);
+
+/* Read the file at `path` and parse it as map_parse() does.  An unreadable
+ * file gives "PATH:0:0: <strerror>" in err. */
+int map_load(struct map *m, const char *path, char *err, size_t errlen);
+
+/* The built-in multiplayer map (generated at build time from
+ * maps/default.map).  Returns its text and stores its length in *len. */
+const char *map_default_text(size_t *len);
+
+/* Parse the built-in map into *m (same contract as map_parse()). */
+int map_load_default(struct map *m, char *err, size_t errlen);
+
+/* Release m->cells and zero *m.  Safe on a zeroed map. */
+void map_free(struct map *m);
+
+/* The cell at (cx, cy) in map coordinates; MAP_WALL outside the grid. */
+static inline enum map_cell map_get(const struct map *m, long cx, long cy)
+{
+    long x = cx - m->x0, y = cy - m->y0;
+    if (x < 0 || y < 0 || x >= m->w || y >= m->h)
+        return MAP_WALL;
+    return (enum map_cell)m->cells[(size_t)y * (size_t)m->w + (size_t)x];
+}
+
+/* True when (cx, cy) is a wall or outside the grid. */
+static inline bool map_is_wall(const struct map *m, long cx, long cy)
+{
+    return map_get(m, cx, cy) == MAP_WALL;
+}
+
+#endif

@@ -1,0 +1,134 @@
+/*
+ * render.h - draw the first-person view and the HUD into a frame.
+ *
+ * Camera (planar, as in the design notes): screen column c of W looks along
+ *     ray(c) = d + u(c) * e,   u(c) = (2(c + 0.5)/W - 1) * tan(fov/2)
+ * with d the unit view direction and e = (-d.y, d.x) the unit right vector.
+ * The DDA's ray parameter of a hit is then the perpendicular distance along
+ * d, used for projection and shading.
+ *
+ * Projection: a wall one unit high at perpendicular distance z covers
+ *     rows = W / (2 tan(fov/2) * z * aspect)
+ * rows, centred on the horizon (row H/2), where aspect is the height of a
+ * character cell over its width (2.0).  That makes a cube look like a cube: a
+ * unit face at distance z spans W / (2 tan(fov/2) z) columns and 1/aspect of
+ * that in rows.  z is clamped below at min_dist, so a camera pressed against
+ * a wall gets a finite wall height (then clipped to the frame).  Row r is wall
+ * when its centre r + 0.5 lies within the projected span.
+ *
+ * Memory: everything is caller-owned: the frame, and the per-column array
+ * (`struct column`, one per frame column) that doubles as the depth buffer
+ * for sprites.  Nothing allocates.  All functions are pure.
+ */
+#ifndef W3D_RENDER_H
+#define W3D_RENDER_H
+
+#include <stdbool.h>
+
+#include "w3d/frame.h"
+#include "w3d/map.h"
+#include "w3d/raycast.h"
+#include "w3d/world.h"
+
+/* The seed's look: characters by distance and by floor brightness. */
+struct palette {
+    char wall[6];        /* shades near..far, wall[4] beyond wall_max[3] */
+    double wall_max[4];  /* upper distance of wall shades 0..3 */
+    char floor[6];       /* shades near..far, floor[4] beyond floor_max[3] */
+    double floor_max[4]; /* upper "brightness" (0 at the bottom row, 1 at
+                          * the horizon) of floor shades 0..3 */
+    char ceiling;        /* above the walls */
+    char edge;           /* drawn on walls where a tile edge is */
+};
+
+struct render_opts {
+    double fov_deg;      /* horizontal field of view, (0, 180) (60) */
+    double aspect;       /* character cell height / width (2.0) */
+    double max_depth;    /* farthest wall drawn, map units (16) */
+    double min_dist;     /* projection distance floor, map units (0.05) */
+    double edge_width;   /* tile edge line width, screen columns (1.0; 0 =
+                          * no edges) */
+    enum ray_algo algo;  /* RAY_DDA */
+    double march_step;   /* RAY_MARCH step (0.1, the seed's) */
+    struct palette pal;  /* seed's: "#Xx. " at 4,5,8,16; "_:;, " at
+                          * .25,.5,.75,.9; ceiling ' '; edge ' ' */
+};
+
+struct camera {
+    double x, y;             /* eye position, map coordinates */
+    double dir_x, dir_y;     /* unit view direction d */
+    double plane_x, plane_y; /* tan(fov/2) * e, the camera plane */
+};
+
+/* One screen column's ray, hit and wall span. */
+struct column {
+    double ray_dx, ray_dy; /* d + u*e for this column */
+    struct ray_hit hit;
+    double depth;          /* hit.dist if hit, else max_depth: anything
+                            * farther than this is hidden in this column */
+    int top, bottom;       /* wall rows, inclusive, clipped to the frame;
+                            * top > bottom when no wall is drawn */
+};
+
+/* Where the minimap sits on the frame and how much it shows. */
+struct rect {
+    int x, y, w, h;
+};
+
+struct hud {
+    double x, y;         /* own position, for the stats line and minimap */
+    double heading_deg;  /* own heading, degrees [0, 360) */
+    char letter;         /* own letter, or 0 */
+    double fps;          /* frames per second delivered, as the caller
+                          * measured it; negative hides the field */
+    int online;          /* players online; negative hides the field */
+    const char *message; /* message line (e.g. "B joined"), or NULL */
+    const char *help;    /* help line with the keys, or NULL */
+};
+
+/* Fill *o with the defaults listed above. */
+void render_opts_default(struct render_opts *o);
+
+/* Set up a camera at (x, y) looking along (dir_x, dir_y) (normalised here)
+ * with the given field of view. */
+void camera_init(struct camera *c, double x, double y, double dir_x,
+                 double dir_y, double fov_deg);
+
+/* Wall rows top..bottom (inclusive, clipped to 0..h-1; top > bottom if none)
+ * for a wall at perpendicular distance dist on a w x h screen. */
+void render_wall_rows(const struct render_opts *o, int w, int h, double dist,
+                      int *top, int *bottom);
+
+/* Cast one ray per column of a w x h screen into cols[0..w-1]. */
+void render_cast(const struct render_opts *o, const struct map *m,
+                 const struct camera *cam, int w, int h, struct column *cols);
+
+/* Draw ceiling, walls (shaded, with tile edges) and floor from cols into f
+ * (cols has f->w entries, from render_cast() at f's size). */
+void render_fill(const struct render_opts *o, const struct column *cols,
+                 struct frame *f);
+
+/* render_cast() then render_fill(): the 3D view without HUD or sprites. */
+void render_view(const struct render_opts *o, const struct map *m,
+                 const struct camera *cam, struct column *cols,
+                 struct frame *f);
+
+/* The minimap's place on a fw x fh frame (w or h 0 when it does not fit). */
+void render_minimap_rect(int fw, int fh, struct rect *r);
+
+/* Whether a point (ox, oy) shows on the minimap of a viewer at (px, py) on a
+ * fw x fh frame. */
+bool render_minimap_shows(int fw, int fh, double px, double py, double ox,
+                          double oy);
+
+/*
+ * Draw the HUD over f: the stats line (top row), the minimap (below it, at
+ * the left: map cells around the viewer, the viewer as an arrow for its
+ * heading, other active players of `world` by letter; world may be NULL and
+ * `self` is the viewer's slot or -1), and at the bottom the message and help
+ * lines.  Everything is clipped to small frames.
+ */
+void render_hud(const struct map *m, const struct hud *hud,
+                const struct world *world, int self, struct frame *f);
+
+#endif

@@ -1,0 +1,113 @@
+/*
+ * world.h - the shared world: players on one map, moved by commands on a
+ * fixed simulation tick.
+ *
+ * Input is data.  A connection turns key presses into commands with
+ * world_command(); world_step() applies them, one tick at a time, never
+ * according to wall-clock time, so a stalled server cannot make a player
+ * tunnel through a wall, and the same commands from the same start give the
+ * same world bit for bit.
+ *
+ * A player is an axis-aligned square of half-side `radius` (its "radius")
+ * centred on (x, y).  It never overlaps a wall cell, never leaves the map and
+ * never overlaps another player: a move that would is shortened to touch, and
+ * the part of it along the other axis still happens (sliding along walls).
+ *
+ * Memory: world_init() allocates the player table (cfg.capacity entries),
+ * world_free() releases it.  The world borrows the map: it must outlive the
+ * world and must not change.
+ */
+#ifndef W3D_WORLD_H
+#define W3D_WORLD_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "w3d/map.h"
+
+/* A command is one key press worth of intent. */
+enum cmd {
+    CMD_FORWARD,
+    CMD_BACK,
+    CMD_STRAFE_LEFT,
+    CMD_STRAFE_RIGHT,
+    CMD_TURN_LEFT,
+    CMD_TURN_RIGHT,
+    CMD_COUNT
+};
+
+enum {
+    WORLD_CAPACITY_MIN = 1,
+    WORLD_CAPACITY_DEFAULT = 64,
+    WORLD_CAPACITY_MAX = 65536
+};
+
+/* Symbols players are known by, in slot order: slot i shows
+ * WORLD_LETTERS[i % (sizeof WORLD_LETTERS - 1)]. */
+#define WORLD_LETTERS "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789"
+
+struct world_config {
+    int capacity;     /* most players at once (WORLD_CAPACITY_MIN..MAX) */
+    double radius;    /* half side of a player's square, map units (0.2) */
+    double move_step; /* distance of one move command, map units (0.15);
+                       * must be below 1 - 2*radius */
+    int turn_step;    /* angle units of one turn command (40 = 4 degrees) */
+    int queue_max;    /* presses of one command that may wait for later
+                       * ticks; more are dropped (3) */
+    uint64_t seed;    /* seeds spawn tie-breaks and initial headings */
+};
+
+struct player {
+    bool active;      /* slot in use */
+    char letter;      /* from WORLD_LETTERS, by slot */
+    double x, y;      /* centre, map coordinates */
+    int heading;      /* angle units, see angle.h */
+    unsigned char pending[CMD_COUNT]; /* queued presses per command */
+    uint64_t joined;  /* tick at which the player joined */
+    uint64_t moved;   /* last tick at which x, y or heading changed */
+};
+
+struct world {
+    const struct map *map;   /* borrowed */
+    struct world_config cfg;
+    struct player *players;  /* cfg.capacity slots, owned */
+    int count;               /* active players */
+    uint64_t tick;           /* ticks stepped so far */
+    uint64_t rng;            /* private generator state (no global rand) */
+};
+
+/* Fill *c with the defaults above. */
+void world_config_default(struct world_config *c);
+
+/* Set up an empty world on map m.  Returns 0, or negative if cfg is out of
+ * range (nothing allocated) or memory runs out. */
+int world_init(struct world *w, const struct map *m,
+               const struct world_config *cfg);
+
+/* Release the player table and zero *w. */
+void world_free(struct world *w);
+
+/*
+ * Add a player.  It takes the lowest free slot (so letters are reused after a
+ * leave) and spawns on an `S` cell if the map has any, else on any floor
+ * cell: the candidate farthest from every other player where it does not
+ * overlap anyone.  Returns the slot (>= 0), or -1 when the world is full or no
+ * free place exists.
+ */
+int world_join(struct world *w);
+
+/* Remove the player in slot id (no-op for an inactive slot). */
+void world_leave(struct world *w, int id);
+
+/* Queue one press of command c for player id; applied by world_step().
+ * Returns 0, or -1 if it was dropped (queue full, bad id or command). */
+int world_command(struct world *w, int id, enum cmd c);
+
+/* Advance one tick: every active player, in slot order, applies at most one
+ * queued press of each command (turns, then moves with collision). */
+void world_step(struct world *w);
+
+/* The player in slot id, or NULL if out of range or inactive. */
+const struct player *world_player(const struct world *w, int id);
+
+#endif
