@@ -19,15 +19,17 @@ enum {
     FRAME_SIDE_MAX = 1000 /* largest width or height a frame may have */
 };
 
-/* Attribute bits.  Colours are a 3-bit foreground index: 0 is the
- * terminal's default, 1..7 are SGR 31..37 (red, green, yellow, blue,
- * magenta, cyan, white). */
+/* Attribute bits: only what every ANSI terminal shows (and libvterm, which
+ * the tests use as the client's screen, can read back).  Colours are a 3-bit
+ * foreground index: 0 is the terminal's default, 1..7 are SGR 31..37 (red,
+ * green, yellow, blue, magenta, cyan, white).  Bits 6..7 must be 0. */
 enum {
     ATTR_BOLD = 1 << 0,
-    ATTR_DIM = 1 << 1,
+    ATTR_UNDERLINE = 1 << 1,
     ATTR_REVERSE = 1 << 2,
     ATTR_FG_SHIFT = 3,
-    ATTR_FG_MASK = 7 << 3
+    ATTR_FG_MASK = 7 << 3,
+    ATTR_MASK = ATTR_BOLD | ATTR_UNDERLINE | ATTR_REVERSE | ATTR_FG_MASK
 };
 #define ATTR_FG(c) ((unsigned char)(((c) & 7) << ATTR_FG_SHIFT))
 
