@@ -39,7 +39,7 @@ SERVER    := $(BUILD)/w3d-server
 BENCH     := $(BUILD)/w3d-bench
 LOADGEN   := $(BUILD)/w3d-loadgen
 
-PROGRAMS := $(LIBW3D) $(LIBNET) $(RENDER) \
+PROGRAMS := $(LIBW3D) $(LIBNET) $(if $(wildcard tools/w3d-render.c),$(RENDER)) \
 	$(if $(SERVER_SRC),$(SERVER)) \
 	$(if $(BENCH_SRC),$(BENCH)) $(if $(wildcard bench/loadgen.c),$(LOADGEN))
 
