@@ -1,0 +1,173 @@
+/*
+ * hud.c - what is drawn over the 3D view: the stats line, the minimap, the
+ * message line and the help line.
+ *
+ * Layout on a W x H frame:
+ *
+ *     row 0      stats line (reverse video, the whole width)
+ *     rows 1..   minimap at the left: a window of map cells centred on the
+ *                viewer, at most MINIMAP_MAX_W x MINIMAP_MAX_H, shrunk (and
+ *                kept odd, so the viewer sits in the middle) on small frames
+ *     row H-2    message line, centred ("B joined")
+ *     row H-1    help line, centred (the keys)
+ *
+ * Everything is clipped: a 1x1 frame gets the first character of the stats
+ * line and nothing else.  The minimap is only drawn where it fits whole.
+ */
+#include "w3d/render.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum {
+    MINIMAP_MAX_W = 21, /* columns, odd */
+    MINIMAP_MAX_H = 11, /* rows, odd */
+    MINIMAP_MIN_W = 5,
+    MINIMAP_MIN_H = 3,
+    MINIMAP_X = 0,      /* left column */
+    MINIMAP_Y = 1,      /* top row: just below the stats line */
+    HUD_BOTTOM_ROWS = 2, /* message and help lines */
+    STATS_MAX = 160      /* longest stats text, bytes */
+};
+
+static int odd_at_most(int v, int max)
+{
+    if (v > max)
+        v = max;
+    return v % 2 ? v : v - 1;
+}
+
+void render_minimap_rect(int fw, int fh, struct rect *r)
+{
+    int w = odd_at_most(fw / 3, MINIMAP_MAX_W);
+    int h = odd_at_most(fh - MINIMAP_Y - HUD_BOTTOM_ROWS, MINIMAP_MAX_H);
+    if (w < MINIMAP_MIN_W || h < MINIMAP_MIN_H)
+        w = h = 0;
+    *r = (struct rect){MINIMAP_X, MINIMAP_Y, w, h};
+}
+
+/* Map cell of a coordinate, safe for any double (the HUD may be given a pose
+ * outside the map by w3d-render). */
+static long cell_of(double v)
+{
+    double f = floor(v);
+    if (!(f > -1e9))
+        return -1000000000L;
+    if (f > 1e9)
+        return 1000000000L;
+    return (long)f;
+}
+
+/* Screen position on the minimap r of a point (ox, oy) for a viewer at
+ * (px, py); false when it falls outside the window. */
+static bool minimap_pos(const struct rect *r, double px, double py, double ox,
+                        double oy, int *sx, int *sy)
+{
+    if (r->w == 0)
+        return false;
+    long dx = cell_of(ox) - cell_of(px), dy = cell_of(oy) - cell_of(py);
+    if (labs(dx) > r->w / 2 || labs(dy) > r->h / 2)
+        return false;
+    *sx = r->x + r->w / 2 + (int)dx;
+    *sy = r->y + r->h / 2 + (int)dy;
+    return true;
+}
+
+bool render_minimap_shows(int fw, int fh, double px, double py, double ox,
+                          double oy)
+{
+    struct rect r;
+    int sx, sy;
+    render_minimap_rect(fw, fh, &r);
+    return minimap_pos(&r, px, py, ox, oy, &sx, &sy);
+}
+
+/* The viewer's arrow: the nearest of the four axis directions
+ * (0 degrees is east, 90 south, as on the map). */
+static char arrow(double heading_deg)
+{
+    static const char arrows[4] = {'>', 'v', '<', '^'};
+    double q = floor(fmod(heading_deg + 45.0, 360.0) / 90.0);
+    int i = (int)q;
+    return arrows[(i % 4 + 4) % 4];
+}
+
+static void draw_minimap(const struct map *m, const struct hud *hud,
+                         const struct world *world, int self,
+                         struct frame *f)
+{
+    struct rect r;
+    render_minimap_rect(f->w, f->h, &r);
+    if (r.w == 0)
+        return;
+    long cx = cell_of(hud->x), cy = cell_of(hud->y);
+    for (int y = 0; y < r.h; y++)
+        for (int x = 0; x < r.w; x++) {
+            long mx = cx + x - r.w / 2, my = cy + y - r.h / 2;
+            long ix = mx - m->x0, iy = my - m->y0;
+            bool inside = ix >= 0 && iy >= 0 && ix < m->w && iy < m->h;
+            struct cell *c = frame_at(f, r.x + x, r.y + y);
+            c->ch = !inside ? ' ' : map_is_wall(m, mx, my) ? '#' : '.';
+            c->attr = 0;
+        }
+    int sx, sy;
+    if (world)
+        for (int i = 0; i < world->cfg.capacity; i++) {
+            const struct player *p = &world->players[i];
+            if (!p->active || i == self ||
+                !minimap_pos(&r, hud->x, hud->y, p->x, p->y, &sx, &sy))
+                continue;
+            *frame_at(f, sx, sy) = (struct cell){p->letter, ATTR_BOLD};
+        }
+    /* The viewer last, so it is never hidden by a player in its cell. */
+    if (minimap_pos(&r, hud->x, hud->y, hud->x, hud->y, &sx, &sy))
+        *frame_at(f, sx, sy) =
+            (struct cell){arrow(hud->heading_deg), ATTR_BOLD};
+}
+
+static void blank_row(struct frame *f, int y, unsigned char attr)
+{
+    for (int x = 0; x < f->w; x++)
+        *frame_at(f, x, y) = (struct cell){' ', attr};
+}
+
+static void centred(struct frame *f, int y, const char *s, unsigned char attr)
+{
+    int n = (int)strlen(s);
+    frame_text(f, n < f->w ? (f->w - n) / 2 : 0, y, s, attr);
+}
+
+static void draw_stats(const struct hud *hud, struct frame *f)
+{
+    char s[STATS_MAX];
+    int n = 0;
+    if (hud->letter)
+        n += snprintf(s + n, sizeof s - (size_t)n, "Player %c | ",
+                      hud->letter);
+    n += snprintf(s + n, sizeof s - (size_t)n, "X=%.2f Y=%.2f Heading=%.1f",
+                  hud->x, hud->y, hud->heading_deg);
+    if (hud->fps >= 0 && n < (int)sizeof s)
+        n += snprintf(s + n, sizeof s - (size_t)n, " | FPS=%.0f", hud->fps);
+    if (hud->online >= 0 && n < (int)sizeof s)
+        snprintf(s + n, sizeof s - (size_t)n, " | Online=%d", hud->online);
+    blank_row(f, 0, ATTR_REVERSE);
+    frame_text(f, 1, 0, s, ATTR_REVERSE);
+}
+
+void render_hud(const struct map *m, const struct hud *hud,
+                const struct world *world, int self, struct frame *f)
+{
+    draw_stats(hud, f);
+    draw_minimap(m, hud, world, self, f);
+    if (hud->help && f->h >= 3) {
+        blank_row(f, f->h - 1, 0);
+        centred(f, f->h - 1, hud->help, 0);
+    }
+    if (hud->message && hud->message[0] && f->h >= 4) {
+        char s[STATS_MAX];
+        snprintf(s, sizeof s, " %s ", hud->message);
+        centred(f, f->h - 2, s, ATTR_BOLD | ATTR_REVERSE);
+    }
+}
