@@ -1,0 +1,241 @@
+/*
+ * config.c - defaults and command-line flags of w3d-server.
+ *
+ * The defaults are sized for a server run for friends or a classroom on a
+ * small machine: a thousand players at 30 ticks per second fit on one core
+ * (docs/benchmarks.md), and every limit that protects the other players from
+ * a broken or hostile client is on by default (docs/operations.md).
+ */
+#include "config.h"
+
+#include <errno.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "w3d/world.h"
+
+enum {
+    DEFAULT_PORT = 2323,
+    DEFAULT_TICK_HZ = 30,
+    TICK_HZ_MAX = 1000,
+    DEFAULT_MAX_CLIENTS = 1000,
+    DEFAULT_MAX_PER_IP = 32,
+    DEFAULT_INPUT_RATE = 4096,      /* bytes/s: a held key is ~100 */
+    DEFAULT_OUTPUT_CAP = 64 * 1024, /* bytes beyond one frame */
+    OUTPUT_CAP_MIN = 1024
+};
+
+static const double default_idle_timeout = 600.0;        /* seconds */
+static const double default_negotiation_timeout = 60.0;  /* seconds */
+static const double default_stall_timeout = 10.0;        /* seconds */
+static const double default_fov = 60.0;                  /* degrees */
+
+void config_default(struct config *c)
+{
+    *c = (struct config){
+        .bind = NULL,
+        .port = DEFAULT_PORT,
+        .map_path = NULL,
+        .tick_hz = DEFAULT_TICK_HZ,
+        .max_clients = DEFAULT_MAX_CLIENTS,
+        .max_per_ip = DEFAULT_MAX_PER_IP,
+        .idle_timeout = default_idle_timeout,
+        .negotiation_timeout = default_negotiation_timeout,
+        .stall_timeout = default_stall_timeout,
+        .input_rate = DEFAULT_INPUT_RATE,
+        .output_cap = DEFAULT_OUTPUT_CAP,
+        .fov_deg = default_fov,
+        .seed = 0,
+        .log_level = LOG_INFO,
+    };
+}
+
+static const char usage[] =
+    "usage: w3d-server [options]\n"
+    "\n"
+    "Serve the w3d multiplayer raycaster over telnet: players connect with\n"
+    "`telnet HOST PORT` and walk one shared map.\n"
+    "\n"
+    "  --bind ADDR             listen on ADDR only (default: all IPv6 and\n"
+    "                          IPv4 interfaces)\n"
+    "  --port N                TCP port, 0 picks a free one (2323)\n"
+    "  --map FILE              map file (default: the built-in map)\n"
+    "  --tick-hz N             simulation ticks per second, 1..1000 (30)\n"
+    "  --max-clients N         players at once (1000)\n"
+    "  --max-per-ip N          connections at once from one address,\n"
+    "                          0 = no limit (32)\n"
+    "  --idle-timeout S        remove a player after S seconds without a\n"
+    "                          key, 0 = never (600)\n"
+    "  --negotiation-timeout S close a connection that sends nothing at all\n"
+    "                          within S seconds, 0 = never (60)\n"
+    "  --stall-timeout S       drop a client whose output makes no progress\n"
+    "                          for S seconds (10)\n"
+    "  --input-rate N          input bytes per second per client; excess is\n"
+    "                          dropped (4096)\n"
+    "  --output-cap N          bytes of output queued per client beyond one\n"
+    "                          frame before it is dropped (65536)\n"
+    "  --fov DEG               field of view, between 0 and 180 (60)\n"
+    "  --seed N                world seed (default: from the clock; logged)\n"
+    "  --log-level L           error, warn, info or debug (info)\n"
+    "  --help                  this text\n"
+    "  --version               the version\n"
+    "\n"
+    "Logs go to stderr, one line per event.  SIGINT or SIGTERM restores every\n"
+    "client's terminal and exits 0.  Exit status 2: bad flag or bad map.\n";
+
+static int bad(const char *flag, const char *arg, const char *why)
+{
+    fprintf(stderr, "w3d-server: %s '%s': %s\n(try --help)\n", flag, arg,
+            why);
+    return -1;
+}
+
+/* Parse a whole decimal integer in [lo, hi]. */
+static int parse_long(const char *s, long lo, long hi, long *out)
+{
+    char *end;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (end == s || *end || errno || v < lo || v > hi)
+        return -1;
+    *out = v;
+    return 0;
+}
+
+/* Parse a finite number of seconds in [0, hi]. */
+static int parse_seconds(const char *s, double hi, double *out)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (end == s || *end || errno || !(v >= 0 && v <= hi))
+        return -1;
+    *out = v;
+    return 0;
+}
+
+int config_parse(struct config *c, int argc, char **argv)
+{
+    enum {
+        OPT_BIND = 256, OPT_PORT, OPT_MAP, OPT_TICK, OPT_MAX, OPT_PER_IP,
+        OPT_IDLE, OPT_NEGOTIATION, OPT_STALL, OPT_INPUT, OPT_OUTPUT, OPT_FOV,
+        OPT_SEED, OPT_LOG, OPT_HELP, OPT_VERSION
+    };
+    static const struct option longopts[] = {
+        {"bind", required_argument, 0, OPT_BIND},
+        {"port", required_argument, 0, OPT_PORT},
+        {"map", required_argument, 0, OPT_MAP},
+        {"tick-hz", required_argument, 0, OPT_TICK},
+        {"max-clients", required_argument, 0, OPT_MAX},
+        {"max-per-ip", required_argument, 0, OPT_PER_IP},
+        {"idle-timeout", required_argument, 0, OPT_IDLE},
+        {"negotiation-timeout", required_argument, 0, OPT_NEGOTIATION},
+        {"stall-timeout", required_argument, 0, OPT_STALL},
+        {"input-rate", required_argument, 0, OPT_INPUT},
+        {"output-cap", required_argument, 0, OPT_OUTPUT},
+        {"fov", required_argument, 0, OPT_FOV},
+        {"seed", required_argument, 0, OPT_SEED},
+        {"log-level", required_argument, 0, OPT_LOG},
+        {"help", no_argument, 0, OPT_HELP},
+        {"version", no_argument, 0, OPT_VERSION},
+        {0, 0, 0, 0},
+    };
+    static const double max_seconds = 86400.0 * 365;
+    static const char *const levels[] = {"error", "warn", "info", "debug"};
+    const char *flag;
+    long v;
+    int opt, idx;
+
+    opterr = 0;
+    optind = 1;
+    while ((opt = getopt_long(argc, argv, ":", longopts, &idx)) != -1) {
+        flag = argv[optind - 1];
+        switch (opt) {
+        case OPT_BIND: c->bind = optarg; break;
+        case OPT_PORT:
+            if (parse_long(optarg, 0, 65535, &v) < 0)
+                return bad("--port", optarg, "want 0..65535");
+            c->port = (int)v;
+            break;
+        case OPT_MAP: c->map_path = optarg; break;
+        case OPT_TICK:
+            if (parse_long(optarg, 1, TICK_HZ_MAX, &v) < 0)
+                return bad("--tick-hz", optarg, "want 1..1000");
+            c->tick_hz = (int)v;
+            break;
+        case OPT_MAX:
+            if (parse_long(optarg, 1, WORLD_CAPACITY_MAX, &v) < 0)
+                return bad("--max-clients", optarg, "want 1..65536");
+            c->max_clients = (int)v;
+            break;
+        case OPT_PER_IP:
+            if (parse_long(optarg, 0, WORLD_CAPACITY_MAX, &v) < 0)
+                return bad("--max-per-ip", optarg, "want 0..65536");
+            c->max_per_ip = (int)v;
+            break;
+        case OPT_IDLE:
+            if (parse_seconds(optarg, max_seconds, &c->idle_timeout) < 0)
+                return bad("--idle-timeout", optarg, "want seconds >= 0");
+            break;
+        case OPT_NEGOTIATION:
+            if (parse_seconds(optarg, max_seconds,
+                              &c->negotiation_timeout) < 0)
+                return bad("--negotiation-timeout", optarg,
+                           "want seconds >= 0");
+            break;
+        case OPT_STALL:
+            if (parse_seconds(optarg, max_seconds, &c->stall_timeout) < 0 ||
+                c->stall_timeout <= 0)
+                return bad("--stall-timeout", optarg, "want seconds > 0");
+            break;
+        case OPT_INPUT:
+            if (parse_long(optarg, 1, 1L << 30, &v) < 0)
+                return bad("--input-rate", optarg, "want bytes/s >= 1");
+            c->input_rate = (int)v;
+            break;
+        case OPT_OUTPUT:
+            if (parse_long(optarg, OUTPUT_CAP_MIN, 1L << 30, &v) < 0)
+                return bad("--output-cap", optarg, "want bytes >= 1024");
+            c->output_cap = (int)v;
+            break;
+        case OPT_FOV: {
+            char *end;
+            double d = strtod(optarg, &end);
+            if (end == optarg || *end || !(d > 0 && d < 180))
+                return bad("--fov", optarg, "want degrees between 0 and 180");
+            c->fov_deg = d;
+            break;
+        }
+        case OPT_SEED: {
+            char *end;
+            errno = 0;
+            unsigned long long s = strtoull(optarg, &end, 10);
+            if (end == optarg || *end || errno || optarg[0] == '-')
+                return bad("--seed", optarg, "want a whole number >= 0");
+            c->seed = s;
+            c->seed_set = true;
+            break;
+        }
+        case OPT_LOG: {
+            size_t i = 0;
+            while (i < 4 && strcmp(optarg, levels[i]) != 0)
+                i++;
+            if (i == 4)
+                return bad("--log-level", optarg,
+                           "want error, warn, info or debug");
+            c->log_level = (enum log_level)i;
+            break;
+        }
+        case OPT_HELP: fputs(usage, stdout); return 1;
+        case OPT_VERSION: puts("w3d-server " W3D_VERSION); return 1;
+        case ':': return bad(flag, "", "needs a value");
+        default: return bad("unknown flag", flag, "not an option");
+        }
+    }
+    if (optind < argc)
+        return bad("unexpected argument", argv[optind], "flags only");
+    return 0;
+}

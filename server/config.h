@@ -1,0 +1,49 @@
+/*
+ * config.h - w3d-server's settings: every limit and default in one place,
+ * with its unit, and the command line that sets them.
+ */
+#ifndef W3D_CONFIG_H
+#define W3D_CONFIG_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#define W3D_VERSION "0.1.0"
+
+enum log_level { LOG_ERROR, LOG_WARN, LOG_INFO, LOG_DEBUG };
+
+struct config {
+    const char *bind;          /* address to listen on; NULL = all (IPv6 and
+                                * IPv4) */
+    int port;                  /* TCP port; 0 picks a free one */
+    const char *map_path;      /* NULL = the built-in map */
+    int tick_hz;               /* simulation ticks (and most frames) per second */
+    int max_clients;           /* players at once; more get a polite line */
+    int max_per_ip;            /* connections at once from one address */
+    double idle_timeout;       /* seconds without a key before a player is
+                                * removed; 0 = never */
+    double negotiation_timeout;/* seconds a client may take to send its first
+                                * byte of anything; 0 = never */
+    double stall_timeout;      /* seconds output may stay stuck before the
+                                * client is dropped */
+    int input_rate;            /* input bytes per second per client; more is
+                                * dropped */
+    int output_cap;            /* bytes of output queued per client at most
+                                * beyond one frame */
+    double fov_deg;            /* players' field of view */
+    uint64_t seed;             /* world seed (spawn tie-breaks, headings) */
+    bool seed_set;             /* --seed given; else the server picks one */
+    enum log_level log_level;
+};
+
+/* Defaults (see config.c for the values and why). */
+void config_default(struct config *c);
+
+/*
+ * Parse the command line into *c (which holds the defaults).  Returns 0 to
+ * run, 1 when --help or --version was printed (exit 0), or -1 after printing
+ * a message for a bad flag to stderr (exit 2).
+ */
+int config_parse(struct config *c, int argc, char **argv);
+
+#endif
