@@ -1,0 +1,386 @@
+/*
+ * map.c - parse `.map` text into a grid of cells, strictly.
+ *
+ * The format is described in docs/maps.md.  In short:
+ *
+ *     ; comment lines (a ';' in column 1) may appear anywhere
+ *     W H                  <- the header: two decimal integers, 3..4096
+ *     ####                 <- exactly H rows of exactly W of '#', '.', 'S'
+ *
+ * Blank lines are allowed before the header and after the last row (they
+ * are treated like comments there); inside the grid an empty line is a row
+ * of 0 cells, i.e. a short row.  Lines end in LF or CR LF; the final line
+ * end may be missing.  Anything else is an error.
+ *
+ * How: one pass over the lines.  Each error class has its own message, and
+ * the position is the 1-based line and column of the offending byte, so an
+ * editor can jump to it (`FILE:LINE:COL: message`, the compiler style).
+ * The grid is filled into a fresh buffer which only replaces *m when the
+ * whole text is good, so a map is never half-loaded.
+ *
+ * map_load() is the engine's single door to the file system: fopen, fread,
+ * fclose and nothing else; it never prints and never exits.
+ */
+#include "w3d/map.h"
+
+#include <errno.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum {
+    /* Digits a header number may have: 9 decimal digits always fit an int,
+     * and anything longer is certainly out of range anyway. */
+    MAP_NUMBER_DIGITS_MAX = 9,
+    /* Largest map file map_load() accepts, bytes: the largest grid (4096 x
+     * 4096 with CR LF line ends) is 16.8 MB, so this leaves ample room for
+     * comments while refusing to slurp a huge wrong file into memory. */
+    MAP_FILE_MAX = 32 * 1024 * 1024,
+    /* How much map_load() reads per fread() call, bytes. */
+    MAP_READ_CHUNK = 64 * 1024
+};
+
+/* One line of the input: [start, end) without its line end. */
+struct line {
+    size_t start, end;
+    unsigned long no; /* 1-based line number */
+};
+
+/* Write "NAME:LINE:COL: message" into err. */
+static void report(char *err, size_t errlen, const char *name,
+                   unsigned long line, unsigned long col, const char *fmt, ...)
+{
+    if (!err || errlen == 0)
+        return;
+    int n = snprintf(err, errlen, "%s:%lu:%lu: ", name, line, col);
+    if (n < 0 || (size_t)n >= errlen)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(err + n, errlen - (size_t)n, fmt, ap);
+    va_end(ap);
+}
+
+/* A byte as it appears in a message: 'c' when printable, else '\xNN'. */
+static void show_byte(unsigned char c, char out[8])
+{
+    if (c >= 0x20 && c <= 0x7e && c != '\'' && c != '\\')
+        snprintf(out, 8, "'%c'", c);
+    else
+        snprintf(out, 8, "'\\x%02X'", c);
+}
+
+/* Find the line starting at *pos (which is < len); advance *pos past it.
+ * A CR directly before the LF belongs to the line end. */
+static void next_line(const char *text, size_t len, size_t *pos,
+                      struct line *ln)
+{
+    const char *lf = memchr(text + *pos, '\n', len - *pos);
+    ln->start = *pos;
+    if (lf) {
+        ln->end = (size_t)(lf - text);
+        *pos = ln->end + 1;
+        if (ln->end > ln->start && text[ln->end - 1] == '\r')
+            ln->end--;
+    } else {
+        ln->end = len;
+        *pos = len;
+    }
+}
+
+static bool is_blank(char c)
+{
+    return c == ' ' || c == '\t';
+}
+
+static bool is_digit(char c)
+{
+    return c >= '0' && c <= '9';
+}
+
+/* Parse one header number at *i of line ln into *value. */
+enum header_err { HDR_OK, HDR_NUMBER, HDR_LONG };
+
+static enum header_err header_number(const char *text, const struct line *ln,
+                                     size_t *i, int *value)
+{
+    if (*i >= ln->end || !is_digit(text[*i]))
+        return HDR_NUMBER;
+    long v = 0;
+    size_t digits = 0;
+    while (*i < ln->end && is_digit(text[*i])) {
+        if (++digits > MAP_NUMBER_DIGITS_MAX)
+            return HDR_LONG;
+        v = v * 10 + (text[*i] - '0');
+        (*i)++;
+    }
+    *value = (int)v;
+    return HDR_OK;
+}
+
+/*
+ * The header "W H": optional blanks, a number, one or more blanks, a
+ * number, optional blanks.  Returns 0, or -1 with the message written.
+ */
+static int parse_header(const char *name, const char *text,
+                        const struct line *ln, int *w, int *h, char *err,
+                        size_t errlen)
+{
+    size_t i = ln->start;
+    size_t num_at[2];
+    int val[2];
+    for (int k = 0; k < 2; k++) {
+        size_t before = i;
+        while (i < ln->end && is_blank(text[i]))
+            i++;
+        num_at[k] = i;
+        /* k == 1 && i == before: e.g. "24x16", no blank after the width */
+        enum header_err e = k == 1 && i == before
+                                ? HDR_NUMBER
+                                : header_number(text, ln, &i, &val[k]);
+        if (e == HDR_NUMBER) {
+            report(err, errlen, name, ln->no, i - ln->start + 1,
+                   "bad header: expected 'WIDTH HEIGHT', two decimal "
+                   "integers separated by spaces, such as '24 16'");
+            return -1;
+        }
+        if (e == HDR_LONG) {
+            report(err, errlen, name, ln->no, num_at[k] - ln->start + 1,
+                   "bad header: number too long (more than %d digits)",
+                   MAP_NUMBER_DIGITS_MAX);
+            return -1;
+        }
+    }
+    while (i < ln->end && is_blank(text[i]))
+        i++;
+    if (i < ln->end) {
+        char shown[8];
+        show_byte((unsigned char)text[i], shown);
+        report(err, errlen, name, ln->no, i - ln->start + 1,
+               "bad header: unexpected %s after 'WIDTH HEIGHT'", shown);
+        return -1;
+    }
+    for (int k = 0; k < 2; k++) {
+        if (val[k] < MAP_SIDE_MIN || val[k] > MAP_SIDE_MAX) {
+            report(err, errlen, name, ln->no, num_at[k] - ln->start + 1,
+                   "map size %dx%d out of range: width and height must "
+                   "each be %d..%d",
+                   val[0], val[1], MAP_SIDE_MIN, MAP_SIDE_MAX);
+            return -1;
+        }
+    }
+    *w = val[0];
+    *h = val[1];
+    return 0;
+}
+
+/* One grid row into cells[0..w-1].  Returns 0, or -1 with the message. */
+static int parse_row(const char *name, const char *text,
+                     const struct line *ln, int w, unsigned char *cells,
+                     int *spawns, int *floors, char *err, size_t errlen)
+{
+    size_t n = ln->end - ln->start;
+    size_t upto = n < (size_t)w ? n : (size_t)w;
+    const char *row = text + ln->start;
+    for (size_t x = 0; x < upto; x++) {
+        switch (row[x]) {
+        case '#': cells[x] = MAP_WALL; break;
+        case '.': cells[x] = MAP_FLOOR; (*floors)++; break;
+        case 'S': cells[x] = MAP_SPAWN; (*floors)++; (*spawns)++; break;
+        default: {
+            char shown[8];
+            show_byte((unsigned char)row[x], shown);
+            report(err, errlen, name, ln->no, x + 1,
+                   "unknown character %s (a map row has only '#' wall, "
+                   "'.' floor and 'S' spawn)", shown);
+            return -1;
+        }
+        }
+    }
+    if (n < (size_t)w) {
+        report(err, errlen, name, ln->no, n + 1,
+               "short row: %zu cells, expected %d", n, w);
+        return -1;
+    }
+    if (n > (size_t)w) {
+        report(err, errlen, name, ln->no, (unsigned long)w + 1,
+               "long row: %zu cells, expected %d", n, w);
+        return -1;
+    }
+    return 0;
+}
+
+int map_parse(struct map *m, const char *name, const char *text, size_t len,
+              char *err, size_t errlen)
+{
+    if (err && errlen > 0)
+        err[0] = '\0';
+    if (!name)
+        name = "<map>";
+    if (!m || (!text && len > 0)) {
+        report(err, errlen, name, 0, 0, "no map given");
+        return -1;
+    }
+    if (len == 0) {
+        report(err, errlen, name, 1, 1, "empty file");
+        return -1;
+    }
+
+    /* NUL bytes first, over the whole text: a binary file should be called
+     * one rather than be reported for whatever its first line holds. */
+    const char *nul = memchr(text, '\0', len);
+    if (nul) {
+        unsigned long line = 1;
+        size_t line_start = 0;
+        for (const char *p = text; p < nul; p++)
+            if (*p == '\n') {
+                line++;
+                line_start = (size_t)(p - text) + 1;
+            }
+        report(err, errlen, name, line, (size_t)(nul - text) - line_start + 1,
+               "NUL byte (this is not a text map file)");
+        return -1;
+    }
+
+    int w = 0, h = 0, rows = 0, spawns = 0, floors = 0;
+    unsigned long header_line = 0;
+    unsigned char *cells = NULL;
+    size_t pos = 0;
+    unsigned long no = 1;
+    while (pos < len) {
+        struct line ln;
+        next_line(text, len, &pos, &ln);
+        ln.no = no++;
+        bool empty = ln.end == ln.start;
+        if (!empty && text[ln.start] == ';')
+            continue; /* a comment, anywhere */
+        if (!cells) {
+            if (empty)
+                continue; /* blank lines before the header */
+            if (parse_header(name, text, &ln, &w, &h, err, errlen) < 0)
+                return -1;
+            header_line = ln.no;
+            cells = malloc((size_t)w * (size_t)h);
+            if (!cells) {
+                report(err, errlen, name, ln.no, 1,
+                       "out of memory for a %dx%d map", w, h);
+                return -1;
+            }
+            continue;
+        }
+        if (rows == h) {
+            if (empty)
+                continue; /* blank lines after the last row */
+            report(err, errlen, name, ln.no, 1,
+                   "extra rows: the map has %d rows, only comments and "
+                   "blank lines may follow", h);
+            free(cells);
+            return -1;
+        }
+        if (parse_row(name, text, &ln, w, cells + (size_t)rows * (size_t)w,
+                      &spawns, &floors, err, errlen) < 0) {
+            free(cells);
+            return -1;
+        }
+        rows++;
+    }
+    /* `no` is now the number of the line after the last one. */
+    if (!cells) {
+        report(err, errlen, name, no, 1,
+               "missing header: expected a line 'WIDTH HEIGHT' such as "
+               "'24 16'");
+        return -1;
+    }
+    if (rows < h) {
+        report(err, errlen, name, no, 1,
+               "missing rows: the file ends after %d of %d rows", rows, h);
+        free(cells);
+        return -1;
+    }
+    if (floors == 0) {
+        report(err, errlen, name, header_line, 1,
+               "no floor cell: a map needs at least one '.' or 'S'");
+        free(cells);
+        return -1;
+    }
+    m->w = w;
+    m->h = h;
+    m->x0 = 0;
+    m->y0 = 0;
+    m->cells = cells;
+    m->spawn_count = spawns;
+    m->floor_count = floors;
+    return 0;
+}
+
+int map_load(struct map *m, const char *path, char *err, size_t errlen)
+{
+    if (err && errlen > 0)
+        err[0] = '\0';
+    if (!path)
+        path = "<null>";
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        report(err, errlen, path, 0, 0, "%s", strerror(errno));
+        return -1;
+    }
+    char *buf = NULL;
+    size_t len = 0, cap = 0;
+    for (;;) {
+        if (len == cap) {
+            size_t ncap = cap ? cap * 2 : MAP_READ_CHUNK;
+            if (ncap > (size_t)MAP_FILE_MAX + 1)
+                ncap = (size_t)MAP_FILE_MAX + 1; /* one more byte tells */
+            char *nb = realloc(buf, ncap);
+            if (!nb) {
+                report(err, errlen, path, 0, 0, "%s", strerror(ENOMEM));
+                free(buf);
+                fclose(f);
+                return -1;
+            }
+            buf = nb;
+            cap = ncap;
+        }
+        errno = 0;
+        size_t got = fread(buf + len, 1, cap - len, f);
+        len += got;
+        if (got == 0) {
+            if (ferror(f)) {
+                int e = errno ? errno : EIO;
+                report(err, errlen, path, 0, 0, "%s", strerror(e));
+                free(buf);
+                fclose(f);
+                return -1;
+            }
+            break; /* end of file */
+        }
+        if (len > MAP_FILE_MAX) {
+            report(err, errlen, path, 0, 0,
+                   "file too large: a map file may have at most %d bytes",
+                   MAP_FILE_MAX);
+            free(buf);
+            fclose(f);
+            return -1;
+        }
+    }
+    fclose(f);
+    int r = map_parse(m, path, buf, len, err, errlen);
+    free(buf);
+    return r;
+}
+
+int map_load_default(struct map *m, char *err, size_t errlen)
+{
+    size_t len = 0;
+    const char *text = map_default_text(&len);
+    return map_parse(m, "<default>", text, len, err, errlen);
+}
+
+void map_free(struct map *m)
+{
+    if (!m)
+        return;
+    free(m->cells);
+    memset(m, 0, sizeof *m);
+}
