@@ -44,7 +44,7 @@ PROGRAMS := $(LIBW3D) $(LIBNET) $(if $(wildcard tools/w3d-render.c),$(RENDER)) \
 	$(if $(BENCH_SRC),$(BENCH)) $(if $(wildcard bench/loadgen.c),$(LOADGEN))
 
 .SECONDARY:
-.PHONY: all run deps test check test-unit test-integration test-e2e test-san \
+.PHONY: all run deps golden test check test-unit test-integration test-e2e test-san \
 	bench fuzz clean
 all: $(PROGRAMS)
 
@@ -120,6 +120,13 @@ test-e2e: all
 
 test-san:
 	$(MAKE) --no-print-directory SAN=1 BUILD=$(BUILD)/san CFLAGS='-O1 -g' check
+
+# Remake the golden frames of tests/golden/ from the flags on their first
+# line, after a change to what the renderer should draw (then look at them).
+golden: $(RENDER)
+	@for f in tests/golden/*.txt; do \
+	  a=$$(head -n 1 $$f | sed 's/^args: //'); \
+	  { echo "args: $$a"; $(RENDER) $$a; } > $$f.new && mv $$f.new $$f; done
 
 # --- running ------------------------------------------------------------------
 deps:

@@ -86,7 +86,10 @@ void render_cast(const struct render_opts *o, const struct map *m,
 {
     for (int c = 0; c < w; c++) {
         struct column *col = &cols[c];
-        double u = 2.0 * (c + 0.5) / w - 1.0;
+        /* u = 2(c + 0.5)/W - 1, written so that the numerator is an exact
+         * integer: columns c and W-1-c get exactly opposite offsets and a
+         * symmetric scene renders exactly symmetric. */
+        double u = (double)(2 * c + 1 - w) / w;
         col->ray_dx = cam->dir_x + u * cam->plane_x;
         col->ray_dy = cam->dir_y + u * cam->plane_y;
         ray_cast(o->algo, m, cam->x, cam->y, col->ray_dx, col->ray_dy,
