@@ -1,0 +1,487 @@
+/*
+ * raycast.c - where a ray first meets a wall: the exact grid DDA and the
+ * seed's fixed-step march.
+ *
+ * The DDA (Amanatides & Woo) walks the cells a ray p + t*r crosses, in
+ * order.  In each cell the ray leaves through the next vertical grid line
+ * (x = gx) or the next horizontal one (y = gy), whichever it reaches first,
+ * and the whole algorithm is only as right as that one decision.  Textbook
+ * code compares two accumulated floating-point distances (sideDist +=
+ * deltaDist) and so takes the wrong branch whenever rounding has moved them
+ * past each other: near grid corners, for far coordinates, after many steps.
+ * Here the decision is exact for the double inputs given: it is the sign of
+ * a 2D orientation, evaluated first in plain double with a proven error
+ * bound and, only when that bound cannot decide, exactly (error-free
+ * transformations, see exact_sign()).  Nothing is accumulated: the t of a
+ * crossing is computed from its own grid line each time.  A ray exactly
+ * through a grid corner follows the corner rule of raycast.h and
+ * docs/raycasting.md, so it never slips between two walls that touch only at
+ * that corner.
+ *
+ * The march is the seed's method, kept for comparison: it samples the ray at
+ * fixed Euclidean steps and stops at the first sample inside a wall.
+ *
+ * Pure: no globals, no I/O, no allocation.
+ */
+#include "w3d/raycast.h"
+
+#include <float.h>
+#include <limits.h>
+#include <math.h>
+
+/* Unit roundoff of double, 2^-53: |fl(x) - x| <= U_ROUND * |fl(x)|. */
+#define U_ROUND (DBL_EPSILON / 2)
+/* Absolute slack that covers the rounding of results in the subnormal range
+ * (at most 2^-1075 each) in the error bounds below. */
+#define TINY_SLACK 0x1p-1000
+/* Exponent gap that separates the groups of exact_sign(); see there. */
+#define EXACT_GAP 60
+/* The march takes at most this many samples (then reports no hit). */
+#define MARCH_SAMPLES_MAX 100000000.0
+
+/* ---------------------------------------------------------------------------
+ * Error-free transformations and the exact sign of a sum of products.
+ */
+
+/* s + e == a + b exactly, s = fl(a + b) (Knuth's TwoSum; no overflow). */
+static void two_sum(double a, double b, double *s, double *e)
+{
+    double x = a + b;
+    double bv = x - a;
+    double av = x - bv;
+    *s = x;
+    *e = (a - av) + (b - bv);
+}
+
+/* Sign of x[0] + ... + x[n-1], exactly.  Shewchuk's Grow-Expansion adds the
+ * numbers one by one into a nonoverlapping expansion e[] (ordered by
+ * increasing magnitude, zeros allowed) whose sum is exactly the sum so far;
+ * the sign of such an expansion is the sign of its largest nonzero part. */
+static int expansion_sign(int n, const double *x)
+{
+    double e[8];
+    int ne = 0;
+    for (int i = 0; i < n; i++) {
+        double q = x[i];
+        for (int j = 0; j < ne; j++)
+            two_sum(q, e[j], &q, &e[j]);
+        e[ne++] = q;
+    }
+    for (int j = ne - 1; j >= 0; j--)
+        if (e[j] != 0)
+            return e[j] > 0 ? 1 : -1;
+    return 0;
+}
+
+/*
+ * Sign of u[0]*v[0] + ... + u[n-1]*v[n-1] (n <= 4), exactly, for any finite
+ * doubles, subnormal or huge.
+ *
+ * Each product is split into a power of two and two doubles near 1: with
+ * u = mu * 2^eu and v = mv * 2^ev (mu, mv in [1, 2), exact by ilogb/scalbn),
+ * mu * mv = p + q exactly, where p = fl(mu * mv) and q = fma(mu, mv, -p).
+ * Neither p nor q can underflow or overflow, whatever eu and ev are.
+ *
+ * That leaves at most 8 parts f * 2^x with 53-bit f in [1, 2).  Sorted by x,
+ * they fall into groups in which neighbours are at most EXACT_GAP binades
+ * apart.  Within a group, scaling every part by 2^-(largest x) is exact (the
+ * smallest part is at least 2^-(7*EXACT_GAP) and keeps all its bits), so the
+ * group sums exactly with expansion_sign().  A nonzero group sum is a
+ * multiple of the lowest bit of its smallest part, 2^(xmin - 52), while all
+ * later parts together are below 8 * 2^(xmin - EXACT_GAP + 1) <= 2^(xmin -
+ * 56): they cannot change its sign.  If the group sums to zero, the next
+ * group decides, and so on.
+ */
+static int exact_sign(int n, const double *u, const double *v)
+{
+    double f[8];
+    int x[8];
+    int k = 0;
+    for (int i = 0; i < n; i++) {
+        if (u[i] == 0 || v[i] == 0)
+            continue;
+        int eu = ilogb(u[i]), ev = ilogb(v[i]);
+        double mu = scalbn(u[i], -eu), mv = scalbn(v[i], -ev);
+        double pq[2];
+        pq[0] = mu * mv;
+        pq[1] = fma(mu, mv, -pq[0]);
+        for (int j = 0; j < 2; j++) {
+            if (pq[j] == 0)
+                continue;
+            int e = ilogb(pq[j]);
+            double fj = scalbn(pq[j], -e);
+            int xj = eu + ev + e;
+            int at = k++; /* insertion sort, largest exponent first */
+            while (at > 0 && x[at - 1] < xj) {
+                f[at] = f[at - 1];
+                x[at] = x[at - 1];
+                at--;
+            }
+            f[at] = fj;
+            x[at] = xj;
+        }
+    }
+    for (int i = 0; i < k;) {
+        double g[8];
+        int j = i, top = x[i];
+        do {
+            g[j - i] = scalbn(f[j], x[j] - top);
+            j++;
+        } while (j < k && x[j - 1] - x[j] <= EXACT_GAP);
+        int s = expansion_sign(j - i, g);
+        if (s != 0)
+            return s;
+        i = j;
+    }
+    return 0;
+}
+
+/* ---------------------------------------------------------------------------
+ * The two decisions of the DDA.
+ *
+ * The DDA works in mirrored coordinates in which both steps are positive:
+ * qx = sx * px and gx = sx * (next x line), with sx the sign of rdx (and the
+ * same for y), ax = |rdx|.  Negation is exact, so gx - qx is exactly the
+ * distance |bx - px| to the next x line, and the ray reaches it at
+ * tx = (gx - qx) / ax.  Grid lines are integers, exact in double.
+ */
+
+/*
+ * Which line does the ray reach first?  1: the x line (tx < ty), -1: the y
+ * line, 0: both at once, i.e. the ray passes exactly through the corner
+ * (gx, gy).  tx < ty  <=>  ax*(gy - qy) - ay*(gx - qx) > 0, which is (up to
+ * the sign sx*sy) the orientation rdx*(by - py) - rdy*(bx - px) of the
+ * corner relative to the ray.
+ *
+ * Filter: with hx = fl(gx - qx) = (gx - qx)(1 + d1), |d1| <= u, and each
+ * product and the difference rounded once, the computed d differs from the
+ * true value by at most 3u(ax*hy + ay*hx) + u^2(...) + the subnormal slack;
+ * 4u * fl(a1 + a2) + TINY_SLACK covers that.  Only when |d| is below the
+ * bound (the corner is within a few ulps of the ray, or overflow produced an
+ * inf or NaN, which fails both comparisons) do we pay for the exact sign of
+ * ax*(hy + ly) - ay*(hx + lx), with both differences split exactly by
+ * TwoSum.
+ */
+static int first_line(double ax, double ay, double gx, double qx, double gy,
+                      double qy)
+{
+    double hx = gx - qx, hy = gy - qy;
+    double a1 = ax * hy, a2 = ay * hx;
+    double d = a1 - a2;
+    double bound = 4 * U_ROUND * (a1 + a2) + TINY_SLACK;
+    if (d > bound)
+        return 1;
+    if (d < -bound)
+        return -1;
+    double lx, ly;
+    two_sum(gx, -qx, &hx, &lx);
+    two_sum(gy, -qy, &hy, &ly);
+    const double u[4] = {ax, ax, -ay, -ay};
+    const double v[4] = {hy, ly, hx, lx};
+    return exact_sign(4, u, v);
+}
+
+/*
+ * Is the crossing of line g at t = (g - q)/a beyond max_depth?  Exactly:
+ * (g - q)/a > md  <=>  g - q - md*a > 0.  The computed t has a relative
+ * error below 2u + u^2 (plus subnormal slack), so the filter with 8u
+ * decides all but near-ties, which exact_sign() settles.
+ */
+static bool beyond(double g, double q, double a, double md)
+{
+    double t = (g - q) / a;
+    if (t > md * (1 + 8 * U_ROUND) + TINY_SLACK)
+        return true;
+    if (t < md * (1 - 8 * U_ROUND) - TINY_SLACK)
+        return false;
+    const double u[3] = {g, -q, -md};
+    const double v[3] = {1, 1, a};
+    return exact_sign(3, u, v) > 0;
+}
+
+/* t = (g - q)/a, nearly correctly rounded: with g - q = h + l exactly,
+ * t0 = fl(h/a) and the remainder h - t0*a (exact by fma), t0 is corrected
+ * by (remainder + l)/a. */
+static double cross_t(double g, double q, double a)
+{
+    double h, l;
+    two_sum(g, -q, &h, &l);
+    double t = h / a;
+    if (!isfinite(t))
+        return t;
+    return t + (fma(-t, a, h) + l) / a;
+}
+
+/* ---------------------------------------------------------------------------
+ * Shared helpers.
+ */
+
+static double clamp01(double v)
+{
+    return v < 0 ? 0 : v > 1 ? 1 : v;
+}
+
+/* floor(v) as an int, saturated: only ever called on finite v. */
+static int floor_int(double v)
+{
+    double f = floor(v);
+    if (f < (double)INT_MIN)
+        return INT_MIN;
+    if (f > (double)INT_MAX)
+        return INT_MAX;
+    return (int)f;
+}
+
+/* (x, y) lies in the grid: x0 <= x < x0 + w and likewise for y.  Checked in
+ * double before any conversion, so huge values never reach an int. */
+static bool in_grid(const struct map *m, double x, double y)
+{
+    return x >= (double)m->x0 && x < (double)((long)m->x0 + m->w) &&
+           y >= (double)m->y0 && y < (double)((long)m->y0 + m->h);
+}
+
+static bool inputs_ok(const struct map *m, double px, double py, double rdx,
+                      double rdy, double max_depth)
+{
+    return m && isfinite(px) && isfinite(py) && isfinite(rdx) &&
+           isfinite(rdy) && isfinite(max_depth) && max_depth > 0 &&
+           (rdx != 0 || rdy != 0);
+}
+
+/* The camera's own cell is a wall (or outside the grid): hit at t = 0.  The
+ * cell is floor(p), saturated to the int range for far-away cameras; the
+ * face is taken as SIDE_X with offset y - floor(y). */
+static void hit_own_cell(double px, double py, struct ray_hit *hit)
+{
+    *hit = (struct ray_hit){
+        .hit = true,
+        .cell_x = floor_int(px),
+        .cell_y = floor_int(py),
+        .side = SIDE_X,
+        .dist = 0,
+        .offset = clamp01(py - floor(py)),
+        .steps = 1,
+    };
+}
+
+static void miss(double max_depth, struct ray_hit *hit)
+{
+    *hit = (struct ray_hit){.hit = false, .dist = max_depth};
+}
+
+/* Offset of the hit along its face: (coordinate p + t*r) - cell, with
+ * p - cell split exactly by TwoSum so that only t's rounding and one fma
+ * rounding remain. */
+static double face_offset(double p, double t, double r, long cell)
+{
+    double h, l;
+    two_sum(p, -(double)cell, &h, &l);
+    return clamp01(fma(t, r, h) + l);
+}
+
+/* ---------------------------------------------------------------------------
+ * The exact DDA.
+ */
+
+/*
+ * The corner rule.  The ray passes exactly through the corner between cell
+ * (cx, cy) and its neighbours across the x line, across the y line and on
+ * the diagonal, touching all three at the same t.  The first wall in that
+ * order is hit (side SIDE_X, SIDE_Y, SIDE_X).  The hit point is the corner
+ * itself, so the offset is exactly 0 or 1.  Returns false (the ray goes on
+ * into the diagonal cell) when none is a wall.
+ */
+static bool corner_hit(const struct map *m, long cx, long cy, int sx, int sy,
+                       int *steps, long *hx, long *hy, enum ray_side *side,
+                       double *offset)
+{
+    const long nx[3] = {cx + sx, cx, cx + sx};
+    const long ny[3] = {cy, cy + sy, cy + sy};
+    const enum ray_side sd[3] = {SIDE_X, SIDE_Y, SIDE_X};
+    /* y of the corner minus the cell's y for the x faces, x minus the
+     * cell's x for the y face */
+    const double off[3] = {sy > 0 ? 1 : 0, sx > 0 ? 1 : 0, sy > 0 ? 0 : 1};
+    for (int i = 0; i < 3; i++) {
+        ++*steps;
+        if (map_is_wall(m, nx[i], ny[i])) {
+            *hx = nx[i];
+            *hy = ny[i];
+            *side = sd[i];
+            *offset = off[i];
+            return true;
+        }
+    }
+    return false;
+}
+
+int ray_cast_dda(const struct map *m, double px, double py, double rdx,
+                 double rdy, double max_depth, struct ray_hit *hit)
+{
+    if (!hit)
+        return -1;
+    *hit = (struct ray_hit){0};
+    if (!inputs_ok(m, px, py, rdx, rdy, max_depth))
+        return -1;
+    if (!in_grid(m, px, py)) {
+        hit_own_cell(px, py, hit);
+        return 0;
+    }
+    /* In the grid, floor() is a small integer: safe to convert.  A camera
+     * exactly on x = 3.0 is in cell 3 (cells are half-open). */
+    long cx = (long)floor(px), cy = (long)floor(py);
+    if (map_is_wall(m, cx, cy)) {
+        hit_own_cell(px, py, hit);
+        return 0;
+    }
+
+    int sx = (rdx > 0) - (rdx < 0), sy = (rdy > 0) - (rdy < 0);
+    double ax = fabs(rdx), ay = fabs(rdy);
+    /* Mirrored coordinates (see first_line()).  Moving -x from x = 3.0, the
+     * next line is x = 3 itself: gx - qx = 0, crossed at t = 0. */
+    double qx = sx < 0 ? -px : px, gx = sx < 0 ? -(double)cx : cx + 1.0;
+    double qy = sy < 0 ? -py : py, gy = sy < 0 ? -(double)cy : cy + 1.0;
+    int steps = 1;
+
+    /* Every pass moves at least one cell in x or y, so the ray is outside
+     * the grid (a wall) after at most w + h - 1 passes. */
+    long limit = (long)m->w + m->h + 4;
+    for (long pass = 0; pass < limit; pass++) {
+        int line = sy == 0 ? 1 : sx == 0 ? -1
+                                         : first_line(ax, ay, gx, qx, gy, qy);
+        double g = line >= 0 ? gx : gy, q = line >= 0 ? qx : qy;
+        double a = line >= 0 ? ax : ay;
+        if (beyond(g, q, a, max_depth))
+            break;
+
+        long hx, hy;            /* the cell entered (or hit) */
+        enum ray_side side;
+        double offset = -1;     /* -1: compute from t below */
+        if (line != 0) {
+            if (line > 0) {
+                cx += sx;
+                gx += 1;
+            } else {
+                cy += sy;
+                gy += 1;
+            }
+            steps++;
+            if (!map_is_wall(m, cx, cy))
+                continue;
+            hx = cx;
+            hy = cy;
+            side = line > 0 ? SIDE_X : SIDE_Y;
+        } else {
+            gx += 1;
+            gy += 1;
+            if (!corner_hit(m, cx, cy, sx, sy, &steps, &hx, &hy, &side,
+                            &offset)) {
+                cx += sx; /* on into the diagonal cell */
+                cy += sy;
+                continue;
+            }
+        }
+
+        /* A wall: t of the crossing, then the hit point along the face. */
+        double t = cross_t(g, q, a);
+        t = t < max_depth ? t : max_depth; /* the exact t is <= max_depth */
+        if (offset < 0)
+            offset = side == SIDE_X ? face_offset(py, t, rdy, hy)
+                                    : face_offset(px, t, rdx, hx);
+        *hit = (struct ray_hit){
+            .hit = true,
+            .cell_x = (int)hx,
+            .cell_y = (int)hy,
+            .side = side,
+            .dist = t,
+            .offset = offset,
+            .steps = steps,
+        };
+        return 0;
+    }
+    miss(max_depth, hit);
+    return 0;
+}
+
+/* ---------------------------------------------------------------------------
+ * The seed's march.
+ */
+
+int ray_cast_march(const struct map *m, double px, double py, double rdx,
+                   double rdy, double max_depth, double step,
+                   struct ray_hit *hit)
+{
+    if (!hit)
+        return -1;
+    *hit = (struct ray_hit){0};
+    if (!inputs_ok(m, px, py, rdx, rdy, max_depth) || !isfinite(step) ||
+        !(step > 0))
+        return -1;
+    if (!in_grid(m, px, py) ||
+        map_is_wall(m, (long)floor(px), (long)floor(py))) {
+        hit_own_cell(px, py, hit);
+        return 0;
+    }
+
+    /* Sample k is at Euclidean length k*step, i.e. t_k = k*dt with
+     * dt = step/|r|.  |r| is computed as s*hypot(rdx/s, rdy/s), s the larger
+     * component, so it cannot overflow.  The sample count is capped at
+     * MARCH_SAMPLES_MAX: a step tiny next to max_depth*|r| reports no hit
+     * after that many samples instead of looping for ages. */
+    double s = fmax(fabs(rdx), fabs(rdy));
+    double dt = step / s / hypot(rdx / s, rdy / s);
+    double kmax = max_depth / dt + 1;
+    if (!(kmax <= MARCH_SAMPLES_MAX))
+        kmax = MARCH_SAMPLES_MAX;
+
+    double prev_x = floor(px), prev_y = floor(py);
+    for (long k = 1; k <= (long)kmax; k++) {
+        double t = (double)k * dt;
+        if (t > max_depth)
+            break;
+        double x = px + t * rdx, y = py + t * rdy;
+        double fx = floor(x), fy = floor(y);
+        if (in_grid(m, x, y) && !map_is_wall(m, (long)fx, (long)fy)) {
+            prev_x = fx;
+            prev_y = fy;
+            continue;
+        }
+        /* Guess the face from how the cell changed since the last sample:
+         * only x changed -> an x face, only y -> a y face.  Both: the line
+         * crossed last (smaller overshoot in t) is taken as the face. */
+        enum ray_side side = SIDE_X;
+        if (fx == prev_x)
+            side = SIDE_Y;
+        else if (fy != prev_y) {
+            double bx = rdx > 0 ? fx : fx + 1, by = rdy > 0 ? fy : fy + 1;
+            if (fabs(x - bx) * fabs(rdy) > fabs(y - by) * fabs(rdx))
+                side = SIDE_Y;
+        }
+        *hit = (struct ray_hit){
+            .hit = true,
+            .cell_x = floor_int(x),
+            .cell_y = floor_int(y),
+            .side = side,
+            .dist = t,
+            .offset = clamp01(side == SIDE_X ? y - fy : x - fx),
+            .steps = (int)k,
+        };
+        return 0;
+    }
+    miss(max_depth, hit);
+    return 0;
+}
+
+int ray_cast(enum ray_algo algo, const struct map *m, double px, double py,
+             double rdx, double rdy, double max_depth, double step,
+             struct ray_hit *hit)
+{
+    switch (algo) {
+    case RAY_DDA:
+        return ray_cast_dda(m, px, py, rdx, rdy, max_depth, hit);
+    case RAY_MARCH:
+        return ray_cast_march(m, px, py, rdx, rdy, max_depth, step, hit);
+    }
+    if (hit)
+        *hit = (struct ray_hit){0};
+    return -1;
+}
