@@ -1,0 +1,946 @@
+/*
+ * test_encode.c - the frame encoder, checked against a real terminal
+ * emulator (libvterm through tests/lib/vt.h).
+ *
+ * The core check is the round trip: a vterm that shows frame `prev`, fed
+ * encode_diff(prev, next), must show exactly `next`, characters and
+ * attributes, over long chains of frames so that the encoder's idea of the
+ * terminal (cursor, SGR) is exercised too; where the encoder claims to know
+ * the cursor and the pen, they must match the emulator's.  Around it:
+ * zero bytes for an unchanged frame, the synchronized-output wrapper,
+ * encode_max_bytes() as a true bound, all-or-nothing on a full buffer, byte
+ * costs, and the session sequences (enter, leave, clear).
+ *
+ * Random frames come from a seeded xorshift generator, so every run tests
+ * the same frames and a failure names its seed.
+ */
+#include <criterion/criterion.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "encode.h"
+#include "../lib/vt.h" /* the Makefile has no -Itests/lib */
+#include "w3d/frame.h"
+
+static const double PI = 3.14159265358979323846;
+
+/* --- helpers -------------------------------------------------------------- */
+
+struct rng {
+    uint64_t s;
+};
+
+static uint64_t rnd(struct rng *r)
+{
+    r->s ^= r->s << 13;
+    r->s ^= r->s >> 7;
+    r->s ^= r->s << 17;
+    return r->s;
+}
+
+static int rnd_below(struct rng *r, int n)
+{
+    return (int)(rnd(r) % (uint64_t)n);
+}
+
+static bool rnd_chance(struct rng *r, double p)
+{
+    return (double)(rnd(r) >> 11) / 9007199254740992.0 < p;
+}
+
+static unsigned char rnd_attr(struct rng *r)
+{
+    return (unsigned char)(rnd(r) & ATTR_MASK);
+}
+
+static char rnd_char(struct rng *r)
+{
+    return (char)(0x20 + rnd_below(r, 0x7f - 0x20));
+}
+
+static struct cell rnd_cell(struct rng *r)
+{
+    struct cell c = {rnd_char(r), rnd_attr(r)};
+    return c;
+}
+
+static void new_frame(struct frame *f, int w, int h)
+{
+    cr_assert_eq(frame_init(f, w, h), 0, "frame_init %dx%d", w, h);
+}
+
+/* Every cell random. */
+static void fill_random(struct frame *f, struct rng *r)
+{
+    for (int y = 0; y < f->h; y++)
+        for (int x = 0; x < f->w; x++)
+            *frame_at(f, x, y) = rnd_cell(r);
+}
+
+/* Each cell replaced with probability p; a replaced cell may keep its
+ * character and change only its attribute, or the reverse. */
+static void mutate(struct frame *f, struct rng *r, double p)
+{
+    for (int y = 0; y < f->h; y++)
+        for (int x = 0; x < f->w; x++) {
+            if (!rnd_chance(r, p))
+                continue;
+            struct cell *c = frame_at(f, x, y);
+            switch (rnd_below(r, 3)) {
+            case 0: *c = rnd_cell(r); break;
+            case 1: c->attr = rnd_attr(r); break;
+            default: c->ch = rnd_char(r); break;
+            }
+        }
+}
+
+/* A client: the emulator, what the encoder knows of it, what it shows. */
+struct client {
+    struct vt *vt;
+    struct term t;
+    struct frame shown; /* what the screen shows */
+    unsigned char *mem;
+    struct buf out;
+    size_t max;         /* encode_max_bytes */
+    size_t frames, bytes, worst;
+};
+
+static void feed(struct client *c)
+{
+    vt_feed(c->vt, c->out.data, c->out.len);
+}
+
+/* Where the encoder says it knows the terminal, the emulator must agree. */
+static void check_term(struct client *c)
+{
+    if (c->t.row != TERM_UNKNOWN) {
+        int x, y;
+        vt_cursor(c->vt, &x, &y);
+        cr_assert(x == c->t.col && y == c->t.row,
+                  "cursor: encoder (%d,%d), terminal (%d,%d)", c->t.col,
+                  c->t.row, x, y);
+    }
+    if (c->t.attr != TERM_UNKNOWN)
+        cr_assert_eq(vt_pen_attr(c->vt), (unsigned)c->t.attr,
+                     "pen: encoder 0x%x, terminal 0x%x", c->t.attr,
+                     vt_pen_attr(c->vt));
+}
+
+static void expect_screen(struct client *c, const struct frame *f,
+                          const char *what)
+{
+    char msg[200];
+    cr_assert(vt_equals(c->vt, f, msg, sizeof msg), "%s: %s", what, msg);
+}
+
+/* A client whose screen shows `first`: enter + full redraw. */
+static void client_start(struct client *c, const struct frame *first)
+{
+    memset(c, 0, sizeof *c);
+    c->vt = vt_new(first->w, first->h);
+    cr_assert_not_null(c->vt);
+    c->max = encode_max_bytes(first->w, first->h);
+    c->mem = malloc(c->max);
+    cr_assert_not_null(c->mem);
+    c->out = buf_over(c->mem, c->max);
+    new_frame(&c->shown, first->w, first->h);
+    encode_term_unknown(&c->t);
+    cr_assert_eq(encode_enter(&c->t, &c->out), 0);
+    cr_assert_eq(encode_full(&c->t, first, false, &c->out), 0);
+    cr_assert_leq(c->out.len, c->max);
+    feed(c);
+    frame_copy(&c->shown, first);
+    expect_screen(c, first, "after enter + full");
+    check_term(c);
+}
+
+static void client_free(struct client *c)
+{
+    vt_free(c->vt);
+    frame_free(&c->shown);
+    free(c->mem);
+}
+
+static bool has_prefix(const struct buf *b, const char *s)
+{
+    size_t n = strlen(s);
+    return b->len >= n && memcmp(b->data, s, n) == 0;
+}
+
+static bool has_suffix(const struct buf *b, const char *s)
+{
+    size_t n = strlen(s);
+    return b->len >= n && memcmp(b->data + b->len - n, s, n) == 0;
+}
+
+static size_t count_of(const struct buf *b, const char *s)
+{
+    size_t n = strlen(s), k = 0;
+    for (size_t i = 0; i + n <= b->len; i++)
+        if (memcmp(b->data + i, s, n) == 0)
+            k++;
+    return k;
+}
+
+#define SYNC_ON "\x1b[?2026h"
+#define SYNC_OFF "\x1b[?2026l"
+#define WRAP_BYTES 16
+
+/* Send `next`: encode_diff, the checks every diff must pass, feed. */
+static size_t client_step(struct client *c, const struct frame *next)
+{
+    c->out.len = 0;
+    struct term before = c->t;
+    cr_assert_eq(encode_diff(&c->t, &c->shown, next, &c->out), 0);
+    cr_assert_leq(c->out.len, c->max - ENCODE_SESSION_MAX,
+                  "%zu bytes over the bound %zu", c->out.len, c->max);
+    if (frame_equal(&c->shown, next)) {
+        cr_assert_eq(c->out.len, 0, "unchanged frame sent %zu bytes",
+                     c->out.len);
+        cr_assert(memcmp(&before, &c->t, sizeof before) == 0,
+                  "unchanged frame changed the term state");
+    } else {
+        cr_assert(has_prefix(&c->out, SYNC_ON) && has_suffix(&c->out, SYNC_OFF),
+                  "frame not wrapped in synchronized output");
+        cr_assert_eq(count_of(&c->out, SYNC_ON), 1);
+        cr_assert_eq(count_of(&c->out, SYNC_OFF), 1);
+        cr_assert_gt(c->out.len, WRAP_BYTES);
+    }
+    for (size_t i = 0; i < c->out.len; i++)
+        cr_assert(c->out.data[i] != 0xff && c->out.data[i] != 0 &&
+                      (c->out.data[i] >= 0x20 || c->out.data[i] == 0x1b ||
+                       c->out.data[i] == '\r' || c->out.data[i] == '\n'),
+                  "byte 0x%02x at %zu", c->out.data[i], i);
+    feed(c);
+    expect_screen(c, next, "after diff");
+    check_term(c);
+    frame_copy(&c->shown, next);
+    c->frames++;
+    c->bytes += c->out.len;
+    if (c->out.len > c->worst)
+        c->worst = c->out.len;
+    return c->out.len;
+}
+
+/* --- session sequences ------------------------------------------------------ */
+
+Test(encode, enter_sets_up_the_screen)
+{
+    struct vt *vt = vt_new(30, 5);
+    cr_assert_not_null(vt);
+    const char junk[] = "\x1b[1;4;31mjunk on the main screen\x1b[3;7H";
+    vt_feed(vt, junk, sizeof junk - 1);
+    cr_assert(!vt_altscreen(vt));
+    cr_assert(vt_cursor_visible(vt));
+
+    unsigned char mem[ENCODE_SESSION_MAX];
+    struct buf out = buf_over(mem, sizeof mem);
+    struct term t;
+    encode_term_unknown(&t);
+    cr_assert_eq(encode_enter(&t, &out), 0);
+    vt_feed(vt, out.data, out.len);
+
+    cr_assert(vt_altscreen(vt), "alternate screen not entered");
+    cr_assert(!vt_cursor_visible(vt), "cursor still visible");
+    cr_assert_eq(vt_pen_attr(vt), 0, "attributes not reset");
+    int x, y;
+    vt_cursor(vt, &x, &y);
+    cr_assert(x == 0 && y == 0, "cursor at (%d,%d)", x, y);
+    cr_assert(t.row == 0 && t.col == 0 && t.attr == 0);
+    struct frame blank;
+    new_frame(&blank, 30, 5);
+    char msg[200];
+    cr_assert(vt_equals(vt, &blank, msg, sizeof msg), "not blank: %s", msg);
+    frame_free(&blank);
+    vt_free(vt);
+}
+
+Test(encode, leave_restores_the_terminal)
+{
+    struct vt *vt = vt_new(20, 4);
+    const char main_text[] = "main";
+    vt_feed(vt, main_text, sizeof main_text - 1);
+
+    struct frame f;
+    new_frame(&f, 20, 4);
+    /* Ends on the bottom right cell: the pen is left non-default. */
+    frame_text(&f, 13, 3, "in game", ATTR_BOLD | ATTR_REVERSE | ATTR_FG(2));
+    unsigned char mem[4096];
+    struct buf out = buf_over(mem, sizeof mem);
+    struct term t;
+    encode_term_unknown(&t);
+    cr_assert_eq(encode_enter(&t, &out), 0);
+    cr_assert_eq(encode_full(&t, &f, false, &out), 0);
+    vt_feed(vt, out.data, out.len);
+    cr_assert(vt_altscreen(vt));
+    cr_assert_neq(vt_pen_attr(vt), 0);
+
+    out.len = 0;
+    cr_assert_eq(encode_leave(&t, &out), 0);
+    cr_assert_leq(out.len, ENCODE_SESSION_MAX);
+    vt_feed(vt, out.data, out.len);
+    cr_assert(!vt_altscreen(vt), "still on the alternate screen");
+    cr_assert(vt_cursor_visible(vt), "cursor still hidden");
+    cr_assert_eq(vt_pen_attr(vt), 0, "attributes not reset");
+    char row[32];
+    vt_row_text(vt, 0, row, sizeof row);
+    cr_assert_str_eq(row, "main                ", "main screen lost");
+    cr_assert(t.row == TERM_UNKNOWN && t.col == TERM_UNKNOWN && t.attr == 0);
+    frame_free(&f);
+    vt_free(vt);
+}
+
+Test(encode, clear_then_diff_against_blank)
+{
+    struct rng r = {11};
+    struct frame f, blank;
+    new_frame(&f, 50, 12);
+    new_frame(&blank, 50, 12);
+    fill_random(&f, &r);
+    struct client c;
+    client_start(&c, &f);
+    const char garbage[] = "\x1b[5;5H\x1b[1;35mgarbage\x1b[?25h";
+    vt_feed(c.vt, garbage, sizeof garbage - 1);
+
+    c.out.len = 0;
+    cr_assert_eq(encode_clear(&c.t, &c.out), 0);
+    feed(&c);
+    expect_screen(&c, &blank, "after clear");
+    cr_assert(!vt_cursor_visible(c.vt));
+    cr_assert(vt_altscreen(c.vt));
+    check_term(&c);
+    frame_copy(&c.shown, &blank);
+    client_step(&c, &f);
+    client_free(&c);
+    frame_free(&f);
+    frame_free(&blank);
+}
+
+/* --- basic properties ------------------------------------------------------- */
+
+Test(encode, unchanged_frame_is_zero_bytes)
+{
+    struct rng r = {3};
+    struct frame a, b;
+    new_frame(&a, 80, 24);
+    new_frame(&b, 80, 24);
+    fill_random(&a, &r);
+    frame_copy(&b, &a);
+    unsigned char mem[16];
+    struct buf out = buf_over(mem, sizeof mem);
+    struct term t = {5, 7, ATTR_BOLD}, t0 = t;
+    cr_assert_eq(encode_diff(&t, &a, &b, &out), 0);
+    cr_assert_eq(out.len, 0);
+    cr_assert(memcmp(&t, &t0, sizeof t) == 0);
+    /* Even with no room at all. */
+    struct buf none = buf_over(mem, 0);
+    cr_assert_eq(encode_diff(&t, &a, &b, &none), 0);
+    frame_free(&a);
+    frame_free(&b);
+}
+
+Test(encode, size_mismatch_is_refused)
+{
+    struct frame a, b;
+    new_frame(&a, 10, 5);
+    new_frame(&b, 11, 5);
+    unsigned char mem[4096];
+    struct buf out = buf_over(mem, sizeof mem);
+    out.len = 3;
+    struct term t = {1, 1, 0}, t0 = t;
+    cr_assert_eq(encode_diff(&t, &a, &b, &out), -2);
+    cr_assert_eq(out.len, 3);
+    cr_assert(memcmp(&t, &t0, sizeof t) == 0);
+    frame_free(&a);
+    frame_free(&b);
+}
+
+Test(encode, max_bytes_rejects_bad_sizes)
+{
+    cr_assert_eq(encode_max_bytes(0, 5), 0);
+    cr_assert_eq(encode_max_bytes(5, 0), 0);
+    cr_assert_eq(encode_max_bytes(FRAME_SIDE_MAX + 1, 5), 0);
+    cr_assert_gt(encode_max_bytes(1, 1), 0);
+    cr_assert_gt(encode_max_bytes(FRAME_SIDE_MAX, FRAME_SIDE_MAX),
+                 encode_max_bytes(FRAME_SIDE_MAX - 1, FRAME_SIDE_MAX));
+}
+
+/* One changed cell anywhere: payload (without the 16-byte wrapper) is a
+ * CUP or cheaper, the character, and an SGR only if the attribute differs
+ * from the pen's. */
+Test(encode, one_cell_costs_a_dozen_bytes)
+{
+    struct rng r = {5};
+    struct frame prev, next;
+    new_frame(&prev, 120, 40);
+    new_frame(&next, 120, 40);
+    struct client c;
+    client_start(&c, &prev);
+    for (int i = 0; i < 3000; i++) {
+        int x = rnd_below(&r, 120), y = rnd_below(&r, 40);
+        if (i < 4) { /* the corners */
+            x = (i & 1) ? 119 : 0;
+            y = (i & 2) ? 39 : 0;
+        }
+        struct cell *cell = frame_at(&next, x, y);
+        bool same_attr = rnd_chance(&r, 0.5);
+        if (same_attr && c.t.attr >= 0) {
+            cell->attr = (unsigned char)c.t.attr;
+            cell->ch = (char)(cell->ch == 'a' ? 'b' : 'a');
+        } else {
+            struct cell n;
+            do
+                n = rnd_cell(&r);
+            while (n.ch == cell->ch && n.attr == cell->attr);
+            *cell = n;
+            same_attr = c.t.attr == cell->attr;
+        }
+        size_t n = client_step(&c, &next) - WRAP_BYTES;
+        /* ESC[40;120H is 9 bytes; the longest SGR 13. */
+        if (same_attr)
+            cr_assert_leq(n, 10, "cell (%d,%d): %zu bytes", x, y, n);
+        else
+            cr_assert_leq(n, 10 + 13, "cell (%d,%d): %zu bytes", x, y, n);
+    }
+    /* The typical case: a plain cell next to the cursor. */
+    cr_assert_leq(c.bytes / c.frames, WRAP_BYTES + 12);
+    client_free(&c);
+    frame_free(&prev);
+    frame_free(&next);
+}
+
+/* Bytes that are not printable ASCII never leave the encoder. */
+Test(encode, bad_characters_become_question_marks)
+{
+    struct frame prev, next, want;
+    new_frame(&prev, 8, 2);
+    new_frame(&next, 8, 2);
+    new_frame(&want, 8, 2);
+    frame_text(&next, 0, 0, "abcdefgh", 0);
+    frame_copy(&want, &next);
+    frame_at(&next, 2, 0)->ch = '\x1b';
+    frame_at(&next, 3, 0)->ch = (char)0xff;
+    frame_at(&next, 4, 0)->ch = '\n';
+    frame_at(&next, 5, 0)->attr = 0xc0 | ATTR_BOLD; /* bits 6..7 ignored */
+    frame_at(&want, 2, 0)->ch = '?';
+    frame_at(&want, 3, 0)->ch = '?';
+    frame_at(&want, 4, 0)->ch = '?';
+    frame_at(&want, 5, 0)->attr = ATTR_BOLD;
+    struct client c;
+    client_start(&c, &prev);
+    c.out.len = 0;
+    cr_assert_eq(encode_diff(&c.t, &c.shown, &next, &c.out), 0);
+    for (size_t i = 0; i < c.out.len; i++)
+        cr_assert(c.out.data[i] != 0xff && c.out.data[i] != '\n');
+    feed(&c);
+    expect_screen(&c, &want, "sanitized");
+    client_free(&c);
+    frame_free(&prev);
+    frame_free(&next);
+    frame_free(&want);
+}
+
+/* --- round trips -------------------------------------------------------------- */
+
+/* A chain of `n` random frames at w x h, mixing sparse, dense, full and
+ * edge (last row / last column) changes. */
+static void chain(int w, int h, int n, uint64_t seed)
+{
+    struct rng r = {seed};
+    struct frame f;
+    new_frame(&f, w, h);
+    fill_random(&f, &r);
+    struct client c;
+    client_start(&c, &f);
+    for (int i = 0; i < n; i++) {
+        switch (rnd_below(&r, 8)) {
+        case 0: mutate(&f, &r, 0.002); break;
+        case 1: mutate(&f, &r, 0.02); break;
+        case 2: mutate(&f, &r, 0.2); break;
+        case 3: mutate(&f, &r, 0.7); break;
+        case 4: fill_random(&f, &r); break;
+        case 5: /* the last column */
+            for (int y = 0; y < h; y++)
+                if (rnd_chance(&r, 0.5))
+                    *frame_at(&f, w - 1, y) = rnd_cell(&r);
+            break;
+        case 6: /* the last row, and the bottom right cell */
+            for (int x = 0; x < w; x++)
+                if (rnd_chance(&r, 0.5))
+                    *frame_at(&f, x, h - 1) = rnd_cell(&r);
+            *frame_at(&f, w - 1, h - 1) = rnd_cell(&r);
+            break;
+        default: /* nothing: must cost nothing */
+            break;
+        }
+        client_step(&c, &f);
+    }
+    client_free(&c);
+    frame_free(&f);
+}
+
+Test(encode, round_trip_tiny)
+{
+    chain(1, 1, 500, 1);
+    chain(2, 1, 500, 2);
+    chain(1, 3, 500, 3);
+    chain(2, 2, 500, 4);
+    chain(5, 3, 500, 5);
+}
+
+Test(encode, round_trip_long_chain)
+{
+    chain(40, 12, 3000, 6);
+}
+
+Test(encode, round_trip_common_sizes)
+{
+    chain(80, 24, 300, 7);
+    chain(120, 40, 200, 8);
+    chain(200, 60, 60, 9);
+}
+
+Test(encode, round_trip_odd_sizes)
+{
+    struct rng r = {10};
+    for (int i = 0; i < 40; i++)
+        chain(1 + rnd_below(&r, 200), 1 + rnd_below(&r, 60), 20, rnd(&r));
+}
+
+Test(encode, round_trip_400x200)
+{
+    chain(400, 200, 8, 12);
+}
+
+/* Starting from a terminal the encoder knows nothing about. */
+Test(encode, round_trip_from_unknown_state)
+{
+    struct rng r = {13};
+    struct frame a, b;
+    new_frame(&a, 60, 20);
+    new_frame(&b, 60, 20);
+    fill_random(&a, &r);
+    struct client c;
+    client_start(&c, &a);
+    for (int i = 0; i < 200; i++) {
+        const char moves[] = "\x1b[7;9H\x1b[0;1;35m";
+        vt_feed(c.vt, moves, sizeof moves - 1); /* someone else's bytes */
+        encode_term_unknown(&c.t);
+        frame_copy(&b, &c.shown);
+        mutate(&b, &r, 0.05);
+        client_step(&c, &b);
+    }
+    client_free(&c);
+    frame_free(&a);
+    frame_free(&b);
+}
+
+/* A stale cursor position from a larger screen is not trusted. */
+Test(encode, position_outside_the_frame_is_ignored)
+{
+    struct frame a, b;
+    new_frame(&a, 10, 4);
+    new_frame(&b, 10, 4);
+    frame_text(&b, 3, 2, "x", 0);
+    struct client c;
+    client_start(&c, &a);
+    const char home[] = "\x1b[H";
+    vt_feed(c.vt, home, 3);
+    c.t.row = 50;
+    c.t.col = 70;
+    client_step(&c, &b);
+    client_free(&c);
+    frame_free(&a);
+    frame_free(&b);
+}
+
+/* --- scripted scenes ----------------------------------------------------------- */
+
+/* A synthetic first-person view: a square room seen from (px, py) facing
+ * `heading`, walls shaded by distance, tile edges, floor by row, a HUD line
+ * at the bottom.  Not the renderer - just frames that change the way the
+ * renderer's do. */
+static void scene(struct frame *f, double px, double py, double heading,
+                  int tick)
+{
+    const double room = 16.0, fov = 60.0 * PI / 180.0;
+    int w = f->w, h = f->h, view_h = h - 1;
+    struct cell blank = {' ', 0};
+    frame_fill(f, blank);
+    for (int x = 0; x < w; x++) {
+        double u = (2.0 * (x + 0.5) / w - 1.0) * tan(fov / 2);
+        double dx = cos(heading) - u * sin(heading);
+        double dy = sin(heading) + u * cos(heading);
+        double tx = dx > 0 ? (room - px) / dx : dx < 0 ? -px / dx : 1e9;
+        double ty = dy > 0 ? (room - py) / dy : dy < 0 ? -py / dy : 1e9;
+        double d = tx < ty ? tx : ty; /* perpendicular: ray is d + u r */
+        double hit = tx < ty ? py + d * dy : px + d * dx;
+        bool edge = fabs(hit - floor(hit + 0.5)) < 0.02 * d;
+        int rows = (int)(w / (2 * tan(fov / 2) * d * 2.0));
+        int top = view_h / 2 - rows / 2, bottom = view_h / 2 + rows / 2;
+        char shade = d < 4 ? '#' : d < 5 ? 'X' : d < 8 ? 'x' : d < 16 ? '.' : ' ';
+        unsigned char attr = ATTR_FG(tx < ty ? 3 : 4) | (d < 4 ? ATTR_BOLD : 0);
+        for (int y = 0; y < view_h; y++) {
+            struct cell *c = frame_at(f, x, y);
+            if (y >= top && y <= bottom) {
+                c->ch = edge ? ' ' : shade;
+                c->attr = edge ? 0 : attr;
+            } else if (y > bottom) {
+                double b = 1.0 - (double)(y - view_h / 2) / (view_h / 2.0);
+                c->ch = b < .25 ? '_' : b < .5 ? ':' : b < .75 ? ';' : b < .9 ? ',' : ' ';
+                c->attr = ATTR_FG(2);
+            }
+        }
+    }
+    char hud[128];
+    snprintf(hud, sizeof hud, " x %5.2f  y %5.2f  heading %3.0f  tick %6d  players 3 ",
+             px, py, fmod(heading * 180 / PI + 360, 360), tick);
+    frame_text(f, 0, h - 1, hud, ATTR_REVERSE);
+}
+
+Test(encode, scripted_walk_and_turn)
+{
+    struct frame f;
+    new_frame(&f, 120, 40);
+    double px = 3, py = 8, hd = 0.3;
+    scene(&f, px, py, hd, 0);
+    struct client c;
+    client_start(&c, &f);
+    for (int i = 1; i <= 300; i++) {
+        if (i % 100 < 50) { /* walk */
+            px += 0.08 * cos(hd);
+            py += 0.08 * sin(hd);
+        } else {            /* turn */
+            hd += 3.0 * PI / 180.0;
+        }
+        scene(&f, px, py, hd, i);
+        client_step(&c, &f);
+    }
+    cr_assert_lt(c.bytes / c.frames, 120 * 40, "a step costs more than a redraw");
+    client_free(&c);
+    frame_free(&f);
+}
+
+Test(encode, scripted_hud_text)
+{
+    struct frame f;
+    new_frame(&f, 80, 24);
+    struct client c;
+    client_start(&c, &f);
+    char text[64];
+    for (int i = 0; i < 500; i++) {
+        snprintf(text, sizeof text, "fps %2d  ping %3d ms  score %d", 25 + i % 6,
+                 i * 7 % 300, i * 13);
+        frame_text(&f, 80 - (int)strlen(text), 23, text,
+                   ATTR_FG(1 + i % 7) | (i & 1 ? ATTR_BOLD : 0));
+        frame_text(&f, 0, 0, i % 2 ? "HIT!" : "    ", ATTR_FG(1) | ATTR_BOLD);
+        size_t n = client_step(&c, &f);
+        cr_assert_lt(n, 120, "HUD update cost %zu bytes", n);
+    }
+    client_free(&c);
+    frame_free(&f);
+}
+
+Test(encode, scripted_wall_moving)
+{
+    struct frame f;
+    new_frame(&f, 100, 30);
+    struct client c;
+    client_start(&c, &f);
+    for (int i = 0; i < 200; i++) {
+        struct cell bg = {'.', ATTR_FG(2)};
+        frame_fill(&f, bg);
+        int x0 = i % 100;
+        for (int y = 5; y < 25; y++)
+            for (int x = x0; x < x0 + 10 && x < 100; x++)
+                *frame_at(&f, x, y) = (struct cell){'#', ATTR_FG(3) | ATTR_BOLD};
+        client_step(&c, &f);
+    }
+    client_free(&c);
+    frame_free(&f);
+}
+
+/* --- full redraw -------------------------------------------------------------------- */
+
+static void full_round_trip(bool every)
+{
+    struct rng r = {14};
+    struct frame f;
+    new_frame(&f, 90, 30);
+    struct client c;
+    client_start(&c, &f);
+    for (int i = 0; i < 20; i++) {
+        fill_random(&f, &r);
+        if (i % 3 == 0) { /* someone else's bytes: the encoder must forget */
+            const char junk[] = "\x1b[2;2H\x1b[7mjunk";
+            vt_feed(c.vt, junk, sizeof junk - 1);
+            encode_term_unknown(&c.t);
+        }
+        c.out.len = 0;
+        cr_assert_eq(encode_full(&c.t, &f, every, &c.out), 0);
+        cr_assert(has_prefix(&c.out, SYNC_ON "\x1b[H") && has_suffix(&c.out, SYNC_OFF));
+        cr_assert_leq(c.out.len, c.max - ENCODE_SESSION_MAX);
+        feed(&c);
+        expect_screen(&c, &f, every ? "full, SGR every cell" : "full");
+        check_term(&c);
+        frame_copy(&c.shown, &f);
+        mutate(&f, &r, 0.1);
+        client_step(&c, &f); /* and diffs carry on from there */
+    }
+    client_free(&c);
+    frame_free(&f);
+}
+
+Test(encode, full_redraw_round_trip)
+{
+    full_round_trip(false);
+}
+
+Test(encode, full_redraw_sgr_every_cell_round_trip)
+{
+    full_round_trip(true);
+}
+
+Test(encode, full_redraw_sgr_every_cell_costs_more)
+{
+    struct frame f;
+    new_frame(&f, 120, 40);
+    scene(&f, 5, 5, 0.5, 1);
+    unsigned char *mem = malloc(encode_max_bytes(120, 40));
+    struct buf out = buf_over(mem, encode_max_bytes(120, 40));
+    struct term t = {0, 0, 0};
+    cr_assert_eq(encode_full(&t, &f, false, &out), 0);
+    size_t lean = out.len;
+    out.len = 0;
+    cr_assert_eq(encode_full(&t, &f, true, &out), 0);
+    cr_assert_gt(out.len, 2 * lean, "every-cell SGR %zu vs %zu", out.len, lean);
+    free(mem);
+    frame_free(&f);
+}
+
+/* --- bounds and errors ------------------------------------------------------------------ */
+
+/* Worst cases for the bound: every cell changes attribute between the
+ * longest and shortest SGR, every other cell changes (moves between
+ * cells whose attributes forbid re-printing), alternating runs... */
+Test(encode, output_never_exceeds_max_bytes)
+{
+    struct rng r = {15};
+    const int sizes[][2] = {{1, 1}, {2, 1}, {1, 2}, {7, 3}, {120, 40},
+                            {999, 2}, {3, 999}, {1000, 1000}};
+    for (size_t s = 0; s < sizeof sizes / sizeof sizes[0]; s++) {
+        int w = sizes[s][0], h = sizes[s][1];
+        size_t max = encode_max_bytes(w, h);
+        unsigned char *mem = malloc(max);
+        struct frame a, b;
+        new_frame(&a, w, h);
+        new_frame(&b, w, h);
+        for (int pattern = 0; pattern < 6; pattern++) {
+            for (int y = 0; y < h; y++)
+                for (int x = 0; x < w; x++) {
+                    bool odd = (x + y) & 1;
+                    struct cell *ca = frame_at(&a, x, y), *cb = frame_at(&b, x, y);
+                    ca->ch = 'a';
+                    cb->ch = 'b';
+                    switch (pattern) {
+                    case 0: /* attributes alternate: max SGR, reset */
+                        ca->attr = odd ? ATTR_MASK : 0;
+                        cb->attr = odd ? 0 : ATTR_MASK;
+                        break;
+                    case 1: /* every other cell changes, gaps foreign */
+                        ca->attr = ATTR_FG(1);
+                        cb->attr = (x & 1) ? ATTR_FG(1) : (odd ? ATTR_MASK : ATTR_FG(2) | ATTR_UNDERLINE);
+                        if (x & 1)
+                            cb->ch = 'a';
+                        break;
+                    case 2: /* every third cell changes */
+                        ca->attr = ATTR_REVERSE;
+                        cb->attr = x % 3 ? ATTR_REVERSE : ATTR_MASK & ~(unsigned)ATTR_REVERSE;
+                        if (x % 3)
+                            cb->ch = 'a';
+                        break;
+                    case 3: /* random everything */
+                        *ca = rnd_cell(&r);
+                        *cb = rnd_cell(&r);
+                        break;
+                    case 4: /* sparse with long gaps */
+                        *ca = rnd_cell(&r);
+                        *cb = *ca;
+                        if (rnd_chance(&r, 0.05))
+                            *cb = rnd_cell(&r);
+                        break;
+                    default: /* max attribute then drop one bit, alternating */
+                        ca->attr = ATTR_MASK;
+                        cb->attr = odd ? ATTR_MASK & ~(unsigned)ATTR_BOLD
+                                       : ATTR_MASK & ~(unsigned)ATTR_FG_MASK;
+                        break;
+                    }
+                }
+            struct buf out = buf_over(mem, max);
+            struct term t;
+            encode_term_unknown(&t);
+            cr_assert_eq(encode_enter(&t, &out), 0);
+            cr_assert_eq(encode_full(&t, &a, true, &out), 0, "%dx%d", w, h);
+            cr_assert_leq(out.len, max);
+            out.len = 0;
+            cr_assert_eq(encode_diff(&t, &a, &b, &out), 0, "%dx%d pattern %d", w, h, pattern);
+            cr_assert_leq(out.len + ENCODE_SESSION_MAX, max, "%dx%d pattern %d: %zu > %zu",
+                          w, h, pattern, out.len, max);
+            out.len = 0;
+            cr_assert_eq(encode_diff(&t, &b, &a, &out), 0);
+            cr_assert_leq(out.len + ENCODE_SESSION_MAX, max);
+        }
+        free(mem);
+        frame_free(&a);
+        frame_free(&b);
+    }
+}
+
+/* The round-trip check of those worst cases, at a size vterm reads fast. */
+Test(encode, worst_cases_round_trip)
+{
+    struct frame a;
+    new_frame(&a, 33, 9);
+    struct client c;
+    client_start(&c, &a);
+    for (int i = 0; i < 60; i++) {
+        for (int y = 0; y < 9; y++)
+            for (int x = 0; x < 33; x++) {
+                bool odd = (x + y + i) & 1;
+                struct cell *cell = frame_at(&a, x, y);
+                cell->ch = (char)('a' + (x * i) % 26);
+                cell->attr = (i % 3 == 0) ? (odd ? ATTR_MASK : 0)
+                             : (i % 3 == 1) ? (unsigned char)((x * 7 + y + i) & ATTR_MASK)
+                                            : (odd ? ATTR_FG(i % 8) : ATTR_UNDERLINE);
+            }
+        client_step(&c, &a);
+    }
+    client_free(&c);
+    frame_free(&a);
+}
+
+Test(encode, out_of_room_writes_nothing)
+{
+    struct rng r = {16};
+    struct frame a, b;
+    new_frame(&a, 70, 20);
+    new_frame(&b, 70, 20);
+    fill_random(&a, &r);
+    size_t max = encode_max_bytes(70, 20);
+    unsigned char *mem = malloc(max), *copy = malloc(max);
+    for (int round = 0; round < 20; round++) {
+        frame_copy(&b, &a);
+        mutate(&b, &r, round < 10 ? 0.01 : 0.5);
+        struct term t0 = {rnd_below(&r, 20), rnd_below(&r, 70), rnd_attr(&r)};
+        /* The length it needs, after a 5-byte prefix already there. */
+        struct buf out = buf_over(mem, max);
+        memcpy(mem, "hello", 5);
+        out.len = 5;
+        struct term t = t0;
+        cr_assert_eq(encode_diff(&t, &a, &b, &out), 0);
+        size_t need = out.len;
+        memcpy(copy, mem, need);
+        const struct term done = t;
+        size_t caps[] = {0, 5, 6, 12, need / 2, need - 8, need - 1, need};
+        for (size_t k = 0; k < sizeof caps / sizeof caps[0]; k++) {
+            size_t cap = caps[k] < 5 ? 5 : caps[k];
+            out = buf_over(mem, cap);
+            out.len = 5;
+            t = t0;
+            int rc = encode_diff(&t, &a, &b, &out);
+            if (cap >= need) {
+                cr_assert_eq(rc, 0);
+                cr_assert_eq(out.len, need);
+                cr_assert(memcmp(mem, copy, need) == 0);
+                cr_assert(memcmp(&t, &done, sizeof t) == 0);
+            } else {
+                cr_assert_eq(rc, -1, "cap %zu of %zu", cap, need);
+                cr_assert_eq(out.len, 5);
+                cr_assert(memcmp(&t, &t0, sizeof t) == 0, "term changed");
+                cr_assert(memcmp(mem, "hello", 5) == 0);
+            }
+        }
+        /* encode_full the same way. */
+        out = buf_over(mem, max);
+        t = t0;
+        cr_assert_eq(encode_full(&t, &b, false, &out), 0);
+        need = out.len;
+        out = buf_over(mem, need - 1);
+        t = t0;
+        cr_assert_eq(encode_full(&t, &b, false, &out), -1);
+        cr_assert_eq(out.len, 0);
+        cr_assert(memcmp(&t, &t0, sizeof t) == 0);
+        out = buf_over(mem, need);
+        cr_assert_eq(encode_full(&t, &b, false, &out), 0);
+        frame_copy(&a, &b);
+    }
+    /* Session sequences. */
+    struct term t = {1, 2, 3}, t0 = t;
+    for (int which = 0; which < 3; which++) {
+        struct buf out = buf_over(mem, 2);
+        int rc = which == 0 ? encode_enter(&t, &out)
+                 : which == 1 ? encode_clear(&t, &out)
+                              : encode_leave(&t, &out);
+        cr_assert_eq(rc, -1);
+        cr_assert_eq(out.len, 0);
+        cr_assert(memcmp(&t, &t0, sizeof t) == 0);
+    }
+    free(mem);
+    free(copy);
+    frame_free(&a);
+    frame_free(&b);
+}
+
+/* --- the test helper itself ------------------------------------------------------------ */
+
+Test(vt, reads_back_attributes_and_colours)
+{
+    struct vt *vt = vt_new(12, 2);
+    const char s[] = "a\x1b[1mb\x1b[4mc\x1b[7md\x1b[0;31me\x1b[37mf\x1b[39mg"
+                     "\x1b[30mh\x1b[0;42mi\x1b[0;3mj\x1b[0;91mk";
+    vt_feed(vt, s, sizeof s - 1);
+    const unsigned char want[] = {
+        0, ATTR_BOLD, ATTR_BOLD | ATTR_UNDERLINE,
+        ATTR_BOLD | ATTR_UNDERLINE | ATTR_REVERSE, ATTR_FG(1), ATTR_FG(7), 0,
+        VT_ATTR_ALIEN_COLOUR, VT_ATTR_ALIEN_COLOUR, VT_ATTR_ALIEN_STYLE,
+        VT_ATTR_ALIEN_COLOUR};
+    for (int x = 0; x < 11; x++) {
+        struct cell c = vt_cell(vt, x, 0);
+        cr_assert_eq(c.ch, 'a' + x);
+        cr_assert_eq(c.attr, want[x], "cell %d: attr 0x%x, want 0x%x", x, c.attr,
+                     want[x]);
+    }
+    cr_assert_eq(vt_cell(vt, 11, 0).ch, ' ');
+    cr_assert_eq(vt_cell(vt, 99, 0).ch, ' ');
+    char row[16];
+    cr_assert_eq(vt_row_text(vt, 0, row, sizeof row), 12);
+    cr_assert_str_eq(row, "abcdefghijk ");
+    cr_assert_eq(vt_row_text(vt, 0, row, 4), 3);
+    cr_assert_str_eq(row, "abc");
+    int x, y;
+    vt_cursor(vt, &x, &y);
+    cr_assert(x == 11 && y == 0);
+    cr_assert_eq(vt_pen_attr(vt), VT_ATTR_ALIEN_COLOUR);
+
+    struct frame f;
+    new_frame(&f, 12, 2);
+    cr_assert_eq(vt_to_frame(vt, &f), 0);
+    cr_assert_eq(frame_at(&f, 4, 0)->attr, ATTR_FG(1));
+    char msg[128];
+    cr_assert(vt_equals(vt, &f, msg, sizeof msg));
+    frame_at(&f, 3, 1)->ch = 'Z';
+    cr_assert(!vt_equals(vt, &f, msg, sizeof msg));
+    cr_assert(strstr(msg, "x=3, y=1") != NULL, "%s", msg);
+
+    cr_assert_eq(vt_resize(vt, 20, 3), 0);
+    cr_assert(vt_width(vt) == 20 && vt_height(vt) == 3);
+    cr_assert(!vt_equals(vt, &f, msg, sizeof msg));
+    cr_assert(strstr(msg, "size") != NULL, "%s", msg);
+    cr_assert_eq(vt_to_frame(vt, &f), -1);
+    cr_assert_eq(vt_cell(vt, 0, 0).ch, 'a');
+    frame_free(&f);
+    vt_free(vt);
+}
