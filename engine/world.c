@@ -1,0 +1,632 @@
+/*
+ * world.c - players on a map, moved by queued commands on a fixed tick.
+ *
+ * Everything here is pure: no I/O, no clock, no rand(), no globals.  The
+ * only randomness is the world's own splitmix64 generator (w->rng, seeded
+ * from cfg.seed), used for spawn tie-breaks, initial headings and sampling
+ * spawn candidates on huge maps, so the same config and the same commands
+ * give the same world bit for bit.  docs/world.md explains the rules with
+ * diagrams; the comments below explain the how.
+ *
+ * Memory.  world_init() makes ONE allocation, w->players, laid out as
+ *
+ *     struct player[capacity] | struct index | head[] | next[] | pools
+ *
+ * The part after the player table is private to this file (the header has
+ * no field for it, and keeping it in the same block means world_free()
+ * stays "free the player table"):
+ *
+ *   - a bucket grid for player-player collision, rebuilt at the start of
+ *     every tick from the players' positions (so a caller that moves a
+ *     player by hand between ticks, as the tests do, cannot make it stale):
+ *     the plane is cut into BUCKET_SIZE x BUCKET_SIZE squares hashed into
+ *     `head` (a power of two of lists, linked through `next`);
+ *   - the spawn candidate pools: the cells of the map players may appear on
+ *     ('S' cells, and all floor cells), or a uniform random sample of at
+ *     most SPAWN_POOL_MAX of them on huge maps, so that world_join() never
+ *     scans a 4096 x 4096 map.
+ */
+#include "w3d/world.h"
+
+#include <limits.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "w3d/angle.h"
+#include "w3d/raycast.h"
+
+/* --- configuration constants ------------------------------------------------ */
+
+static const double default_radius = 0.2;    /* map units */
+static const double default_move_step = 0.15; /* map units per command */
+enum {
+    DEFAULT_TURN_STEP = 40,  /* angle units (4 degrees) per command */
+    DEFAULT_QUEUE_MAX = 3,   /* waiting presses per command */
+    DEFAULT_SEED = 0x5eed,
+
+    SPAWN_POOL_MAX = 65536,  /* spawn candidate cells kept, per kind */
+    SPAWN_EVAL_MAX = 4096,   /* candidates scored by one join, at most */
+    SPAWN_EVAL_MIN = 64,     /* ... and at least (if the pool has them) */
+    SPAWN_WORK = 1 << 18,    /* candidate x player pairs one join may
+                              * score; more players => fewer candidates */
+    SPAWN_HEADINGS = 8,      /* initial headings tried: every 45 degrees */
+    BUCKETS_MIN = 16         /* smallest bucket table */
+};
+/* A spawn candidate is "in sight" of a player when it lies within this
+ * distance (map units) ... */
+static const double spawn_view_dist = 16.0;
+/* ... inside the player's 60-degree field of view, i.e. within 30 degrees
+ * of its heading: cos^2(30 degrees) = 3/4 exactly ... */
+static const double spawn_view_cos2 = 0.75;
+/* ... and nothing blocks the line between them (ray_cast_dda). */
+
+/* Bucket side, map units.  It must be at least the reach of one move plus
+ * a player's width so that a query looks at few buckets; 2 is a power of
+ * two, so x / BUCKET_SIZE is exact. */
+static const double bucket_size = 2.0;
+/* Slack added to bucket queries, map units, for the rounding of positions
+ * (a few ulps of map coordinates below 2^30). */
+static const double bucket_slack = 1e-6;
+
+static const double sqrt1_2 = 0.70710678118654752440; /* 1/sqrt(2) */
+
+/* --- the private part of the allocation -------------------------------------- */
+
+struct index {
+    unsigned nbuckets;     /* power of two */
+    int *head;             /* nbuckets list heads, -1 = empty */
+    int *next;             /* capacity links, -1 = end */
+    uint32_t *spawn_pool;  /* cell indices (y*w + x) of 'S' cells */
+    int spawn_n;
+    uint32_t *floor_pool;  /* cell indices of every non-wall cell */
+    int floor_n;
+};
+
+static struct index *index_of(const struct world *w)
+{
+    return (struct index *)(void *)(w->players + w->cfg.capacity);
+}
+
+/* --- the generator ------------------------------------------------------------ */
+
+/* splitmix64 (Steele, Lea, Flood 2014): one 64-bit add and a mix. */
+static uint64_t rng_next(uint64_t *s)
+{
+    uint64_t z = (*s += 0x9E3779B97F4A7C15u);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9u;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBu;
+    return z ^ (z >> 31);
+}
+
+/* A number in [0, n), n >= 1 (the modulo bias is below 2^-32 here). */
+static uint64_t rng_below(uint64_t *s, uint64_t n)
+{
+    return rng_next(s) % n;
+}
+
+/* --- config --------------------------------------------------------------------- */
+
+void world_config_default(struct world_config *c)
+{
+    c->capacity = WORLD_CAPACITY_DEFAULT;
+    c->radius = default_radius;
+    c->move_step = default_move_step;
+    c->turn_step = DEFAULT_TURN_STEP;
+    c->queue_max = DEFAULT_QUEUE_MAX;
+    c->seed = DEFAULT_SEED;
+}
+
+static bool config_ok(const struct world_config *c)
+{
+    return c->capacity >= WORLD_CAPACITY_MIN &&
+           c->capacity <= WORLD_CAPACITY_MAX && isfinite(c->radius) &&
+           c->radius > 0 && c->radius < 0.5 && isfinite(c->move_step) &&
+           c->move_step > 0 && c->move_step < 1 - 2 * c->radius &&
+           c->turn_step >= 1 && c->turn_step < ANGLE_UNITS &&
+           c->queue_max >= 1 && c->queue_max <= UCHAR_MAX;
+}
+
+static bool map_ok(const struct map *m)
+{
+    return m && m->cells && m->w >= 1 && m->h >= 1 && m->w <= MAP_SIDE_MAX &&
+           m->h <= MAP_SIDE_MAX;
+}
+
+/* Fill pool[0..cap-1] with the cells of the given kind: all of them when
+ * there are at most cap, else a uniform random sample (reservoir sampling,
+ * Algorithm R).  `spawn_only` picks 'S' cells, else every non-wall cell. */
+static void pool_fill(const struct map *m, bool spawn_only, uint32_t *pool,
+                      int cap, uint64_t *rng)
+{
+    uint64_t seen = 0;
+    size_t n = (size_t)m->w * (size_t)m->h;
+    for (size_t i = 0; i < n; i++) {
+        unsigned char c = m->cells[i];
+        if (spawn_only ? c != MAP_SPAWN : c == MAP_WALL)
+            continue;
+        if (seen < (uint64_t)cap) {
+            pool[seen] = (uint32_t)i;
+        } else {
+            uint64_t j = rng_below(rng, seen + 1);
+            if (j < (uint64_t)cap)
+                pool[j] = (uint32_t)i;
+        }
+        seen++;
+    }
+}
+
+static unsigned buckets_for(int capacity)
+{
+    unsigned n = BUCKETS_MIN;
+    while (n < 2u * (unsigned)capacity)
+        n *= 2;
+    return n;
+}
+
+int world_init(struct world *w, const struct map *m,
+               const struct world_config *cfg)
+{
+    struct world_config c;
+    if (!w)
+        return -1;
+    memset(w, 0, sizeof *w);
+    if (cfg)
+        c = *cfg;
+    else
+        world_config_default(&c);
+    if (!config_ok(&c) || !map_ok(m))
+        return -1;
+
+    /* count the candidate cells ourselves rather than trusting the counts */
+    long spawns = 0, floors = 0;
+    size_t ncells = (size_t)m->w * (size_t)m->h;
+    for (size_t i = 0; i < ncells; i++) {
+        spawns += m->cells[i] == MAP_SPAWN;
+        floors += m->cells[i] != MAP_WALL;
+    }
+    if (floors == 0)
+        return -1;
+    int spawn_n = spawns < SPAWN_POOL_MAX ? (int)spawns : SPAWN_POOL_MAX;
+    int floor_n = floors < SPAWN_POOL_MAX ? (int)floors : SPAWN_POOL_MAX;
+    unsigned nb = buckets_for(c.capacity);
+
+    size_t size = (size_t)c.capacity * sizeof(struct player) +
+                  sizeof(struct index) + nb * sizeof(int) +
+                  (size_t)c.capacity * sizeof(int) +
+                  (size_t)(spawn_n + floor_n) * sizeof(uint32_t);
+    struct player *players = calloc(1, size);
+    if (!players)
+        return -1;
+
+    w->map = m;
+    w->cfg = c;
+    w->players = players;
+    w->count = 0;
+    w->tick = 0;
+    w->rng = c.seed;
+
+    /* struct player holds a uint64_t, so the index after the table is
+     * aligned; the int and uint32_t arrays after it are too. */
+    struct index *ix = index_of(w);
+    ix->nbuckets = nb;
+    ix->head = (int *)(void *)(ix + 1);
+    ix->next = ix->head + nb;
+    ix->spawn_pool = (uint32_t *)(void *)(ix->next + c.capacity);
+    ix->spawn_n = spawn_n;
+    ix->floor_pool = ix->spawn_pool + spawn_n;
+    ix->floor_n = floor_n;
+    pool_fill(m, true, ix->spawn_pool, spawn_n, &w->rng);
+    pool_fill(m, false, ix->floor_pool, floor_n, &w->rng);
+    return 0;
+}
+
+void world_free(struct world *w)
+{
+    if (!w)
+        return;
+    free(w->players);
+    memset(w, 0, sizeof *w);
+}
+
+const struct player *world_player(const struct world *w, int id)
+{
+    if (!w || !w->players || id < 0 || id >= w->cfg.capacity ||
+        !w->players[id].active)
+        return NULL;
+    return &w->players[id];
+}
+
+/* --- spawning ------------------------------------------------------------------- */
+
+/* Whether nothing blocks the segment from (ax, ay) to (bx, by). */
+static bool line_clear(const struct map *m, double ax, double ay, double bx,
+                       double by)
+{
+    double vx = bx - ax, vy = by - ay;
+    double len = sqrt(vx * vx + vy * vy);
+    if (len == 0)
+        return !map_is_wall(m, (long)floor(ax), (long)floor(ay));
+    struct ray_hit hit;
+    if (ray_cast_dda(m, ax, ay, vx / len, vy / len, len, &hit) < 0)
+        return false;
+    return !(hit.hit && hit.dist < len);
+}
+
+/* Whether the point (x, y) is "in sight right in front of" some player:
+ * within spawn_view_dist, inside its 60-degree view, line of sight clear. */
+static bool in_sight(const struct world *w, double x, double y)
+{
+    const double far2 = spawn_view_dist * spawn_view_dist;
+    for (int j = 0; j < w->cfg.capacity; j++) {
+        const struct player *p = &w->players[j];
+        if (!p->active)
+            continue;
+        double vx = x - p->x, vy = y - p->y;
+        double d2 = vx * vx + vy * vy;
+        if (d2 >= far2)
+            continue;
+        double hx, hy;
+        angle_dir(p->heading, &hx, &hy);
+        double dot = hx * vx + hy * vy;
+        if (dot <= 0 || dot * dot < spawn_view_cos2 * d2)
+            continue;
+        if (line_clear(w->map, p->x, p->y, x, y))
+            return true;
+    }
+    return false;
+}
+
+/* The best candidate so far. */
+struct best {
+    bool found;
+    bool seen;     /* in sight of someone */
+    double d2;     /* squared distance to the nearest player */
+    uint64_t ties; /* candidates equal to it so far (reservoir sampling) */
+    double x, y;
+};
+
+/*
+ * Score the cell centre (x, y) against every player and keep it in *b if
+ * it is better: free of overlap first, then not in sight, then farther from
+ * its nearest player, ties broken uniformly at random.  Once the best is
+ * out of sight, a candidate is dropped as soon as one player is closer to
+ * it than the best's nearest, which keeps big joins cheap.
+ */
+static void spawn_consider(struct world *w, struct best *b, double x,
+                           double y)
+{
+    const double d = 2 * w->cfg.radius;
+    double d2min = INFINITY;
+    bool prune = b->found && !b->seen;
+    for (int j = 0; j < w->cfg.capacity; j++) {
+        const struct player *p = &w->players[j];
+        if (!p->active)
+            continue;
+        double dx = p->x - x, dy = p->y - y;
+        if (fabs(dx) < d && fabs(dy) < d)
+            return; /* would overlap */
+        double d2 = dx * dx + dy * dy;
+        if (d2 < d2min) {
+            d2min = d2;
+            if (prune && d2min < b->d2)
+                return; /* cannot beat the best any more */
+        }
+    }
+    bool seen = in_sight(w, x, y);
+    if (b->found) {
+        if (seen != b->seen) {
+            if (seen)
+                return;
+        } else if (d2min < b->d2) {
+            return;
+        } else if (d2min == b->d2) {
+            b->ties++;
+            if (rng_below(&w->rng, b->ties) != 0)
+                return;
+            b->x = x;
+            b->y = y;
+            return;
+        }
+    }
+    b->found = true;
+    b->seen = seen;
+    b->d2 = d2min;
+    b->ties = 1;
+    b->x = x;
+    b->y = y;
+}
+
+/* Pick a place among the n pool cells.  Scores a bounded, evenly spread
+ * sample of them (random offset), or all when few; if the sample has no
+ * free place, all of them.  Returns whether a place was found. */
+static bool spawn_from(struct world *w, const uint32_t *pool, int n,
+                       double *x, double *y)
+{
+    if (n <= 0)
+        return false;
+    const struct map *m = w->map;
+    long eval = SPAWN_WORK / (w->count + 1);
+    if (eval > SPAWN_EVAL_MAX)
+        eval = SPAWN_EVAL_MAX;
+    if (eval < SPAWN_EVAL_MIN)
+        eval = SPAWN_EVAL_MIN;
+    struct best b = {0};
+    for (int pass = 0; pass < 2 && !b.found; pass++) {
+        long k = n, start = 0, stride = 1;
+        if (pass == 0 && eval < n) {
+            k = eval;
+            stride = n / eval;
+            start = (long)rng_below(&w->rng, (uint64_t)n);
+        } else if (pass == 1 && eval >= n) {
+            break; /* the first pass already saw every cell */
+        }
+        for (long i = 0; i < k; i++) {
+            uint32_t c = pool[(start + i * stride) % n];
+            double cx = m->x0 + (double)(c % (uint32_t)m->w) + 0.5;
+            double cy = m->y0 + (double)(c / (uint32_t)m->w) + 0.5;
+            spawn_consider(w, &b, cx, cy);
+        }
+    }
+    *x = b.x;
+    *y = b.y;
+    return b.found;
+}
+
+/* The initial heading: the one of SPAWN_HEADINGS directions with the most
+ * open view (longest ray, capped at spawn_view_dist), ties at random. */
+static int spawn_heading(struct world *w, double x, double y)
+{
+    int best = 0;
+    double best_len = -1;
+    uint64_t ties = 0;
+    for (int k = 0; k < SPAWN_HEADINGS; k++) {
+        int h = k * (ANGLE_UNITS / SPAWN_HEADINGS);
+        double dx, dy;
+        angle_dir(h, &dx, &dy);
+        struct ray_hit hit;
+        double len = spawn_view_dist;
+        if (ray_cast_dda(w->map, x, y, dx, dy, spawn_view_dist, &hit) == 0 &&
+            hit.hit)
+            len = hit.dist;
+        if (len > best_len) {
+            best = h;
+            best_len = len;
+            ties = 1;
+        } else if (len == best_len && rng_below(&w->rng, ++ties) == 0) {
+            best = h;
+        }
+    }
+    return best;
+}
+
+int world_join(struct world *w)
+{
+    if (!w || !w->players || w->count >= w->cfg.capacity)
+        return -1;
+    int id = 0;
+    while (id < w->cfg.capacity && w->players[id].active)
+        id++;
+    if (id == w->cfg.capacity)
+        return -1;
+    const struct index *ix = index_of(w);
+    double x, y;
+    /* 'S' cells if the map has any; when all of them are taken, any floor */
+    if (!spawn_from(w, ix->spawn_pool, ix->spawn_n, &x, &y) &&
+        !spawn_from(w, ix->floor_pool, ix->floor_n, &x, &y))
+        return -1;
+    int heading = spawn_heading(w, x, y);
+
+    struct player *p = &w->players[id];
+    memset(p, 0, sizeof *p);
+    p->active = true;
+    p->letter = WORLD_LETTERS[id % (int)(sizeof WORLD_LETTERS - 1)];
+    p->x = x;
+    p->y = y;
+    p->heading = heading;
+    p->joined = w->tick;
+    p->moved = w->tick;
+    w->count++;
+    return id;
+}
+
+void world_leave(struct world *w, int id)
+{
+    if (!world_player(w, id))
+        return;
+    memset(&w->players[id], 0, sizeof w->players[id]);
+    w->count--;
+}
+
+int world_command(struct world *w, int id, enum cmd c)
+{
+    if (!world_player(w, id) || (unsigned)c >= CMD_COUNT)
+        return -1;
+    unsigned char *q = &w->players[id].pending[c];
+    if (*q >= w->cfg.queue_max)
+        return -1;
+    (*q)++;
+    return 0;
+}
+
+/* --- the tick: buckets ------------------------------------------------------------ */
+
+static long bucket_coord(double v)
+{
+    return (long)floor(v / bucket_size);
+}
+
+static unsigned bucket_hash(const struct index *ix, long bx, long by)
+{
+    uint64_t h = (uint64_t)bx * 0x9E3779B97F4A7C15u ^
+                 (uint64_t)by * 0xC2B2AE3D27D4EB4Fu;
+    return (unsigned)(h >> 32) & (ix->nbuckets - 1);
+}
+
+static void buckets_build(struct world *w, struct index *ix)
+{
+    for (unsigned b = 0; b < ix->nbuckets; b++)
+        ix->head[b] = -1;
+    for (int i = 0; i < w->cfg.capacity; i++) {
+        const struct player *p = &w->players[i];
+        if (!p->active)
+            continue;
+        unsigned b = bucket_hash(ix, bucket_coord(p->x), bucket_coord(p->y));
+        ix->next[i] = ix->head[b];
+        ix->head[b] = i;
+    }
+}
+
+/* --- the tick: collision ------------------------------------------------------------ */
+
+/* Axis 0 moves x (across is y), axis 1 moves y (across is x). */
+static bool wall_at(const struct map *m, int axis, long along, long across)
+{
+    return axis ? map_is_wall(m, across, along) : map_is_wall(m, along, across);
+}
+
+/* Whether any cell (c, b0..b1) (along, across) is wall. */
+static bool band_blocked(const struct map *m, int axis, long c, long b0,
+                         long b1)
+{
+    for (long b = b0; b <= b1; b++)
+        if (wall_at(m, axis, c, b))
+            return true;
+    return false;
+}
+
+/*
+ * Move player `self`, at `a` along the axis and `b` across it, by `dist`
+ * along the axis; return the new coordinate, shortened so that its square
+ * touches but does not overlap a wall cell or another player.
+ *
+ * Walls: the cells across that the square overlaps are b0..b1.  Going
+ * +along, the cells the front edge a + r enters are ceil(a + r) ..
+ * ceil(na + r) - 1; the first wall cell c among them stops the square at
+ * a = c - r, nudged down with nextafter() until a + r > c is false in
+ * floating point (exactly the overlap test).  Going -along, mirrored.
+ *
+ * Players: one in the same band across (|db| < 2r) and ahead stops the
+ * square at its own coordinate - 2r, nudged likewise.  Each limit only ever
+ * lowers the result and the set of allowed positions is a half-line, so the
+ * minimum of all limits is allowed by all of them; and the square never
+ * moves backwards (a, where it was, was allowed).
+ */
+static double slide(const struct world *w, const struct index *ix, int self,
+                    int axis, double a, double b, double dist)
+{
+    const struct map *m = w->map;
+    const double r = w->cfg.radius, d = 2 * r;
+    double na = a + dist;
+    long b0 = (long)floor(b - r), b1 = (long)ceil(b + r) - 1;
+
+    if (dist > 0) {
+        long c1 = (long)ceil(na + r) - 1;
+        for (long c = (long)ceil(a + r); c <= c1; c++) {
+            if (band_blocked(m, axis, c, b0, b1)) {
+                na = (double)c - r;
+                while (na + r > (double)c)
+                    na = nextafter(na, -INFINITY);
+                break;
+            }
+        }
+    } else {
+        long c1 = (long)floor(na - r);
+        for (long c = (long)floor(a - r) - 1; c >= c1; c--) {
+            if (band_blocked(m, axis, c, b0, b1)) {
+                na = (double)(c + 1) + r;
+                while (na - r < (double)(c + 1))
+                    na = nextafter(na, INFINITY);
+                break;
+            }
+        }
+    }
+
+    /* Players whose centre could be in reach.  The buckets hold positions
+     * from the start of the tick; a player has moved at most move_step on
+     * each axis since, hence the margin. */
+    const double margin = w->cfg.move_step + bucket_slack;
+    double lo = fmin(a, na) - d - margin, hi = fmax(a, na) + d + margin;
+    long a0 = bucket_coord(lo), a1 = bucket_coord(hi);
+    long c0 = bucket_coord(b - d - margin), c1 = bucket_coord(b + d + margin);
+    for (long ba = a0; ba <= a1; ba++) {
+        for (long bb = c0; bb <= c1; bb++) {
+            unsigned h = axis ? bucket_hash(ix, bb, ba) : bucket_hash(ix, ba, bb);
+            for (int j = ix->head[h]; j >= 0; j = ix->next[j]) {
+                if (j == self)
+                    continue;
+                const struct player *p = &w->players[j];
+                double pa = axis ? p->y : p->x, pb = axis ? p->x : p->y;
+                if (!(fabs(pb - b) < d))
+                    continue;
+                if (dist > 0 && pa > a && pa - na < d) {
+                    na = pa - d;
+                    while (pa - na < d)
+                        na = nextafter(na, -INFINITY);
+                } else if (dist < 0 && pa < a && na - pa < d) {
+                    na = pa + d;
+                    while (na - pa < d)
+                        na = nextafter(na, INFINITY);
+                }
+            }
+        }
+    }
+    if ((dist > 0 && na < a) || (dist < 0 && na > a))
+        na = a;
+    return na;
+}
+
+/* Take one queued press of c: 1 if there was one, else 0. */
+static int take(struct player *p, enum cmd c)
+{
+    if (p->pending[c] == 0)
+        return 0;
+    p->pending[c]--;
+    return 1;
+}
+
+static void player_step(struct world *w, const struct index *ix, int id)
+{
+    struct player *p = &w->players[id];
+    int left = take(p, CMD_TURN_LEFT), right = take(p, CMD_TURN_RIGHT);
+    int fwd = take(p, CMD_FORWARD), back = take(p, CMD_BACK);
+    int sl = take(p, CMD_STRAFE_LEFT), sr = take(p, CMD_STRAFE_RIGHT);
+
+    /* turns first: integer units, so a full turn returns exactly */
+    int heading = angle_wrap((long)p->heading +
+                             (long)(right - left) * w->cfg.turn_step);
+    double x = p->x, y = p->y;
+    int f = fwd - back, s = sr - sl;
+    if (f != 0 || s != 0) {
+        double dx, dy;
+        angle_dir(heading, &dx, &dy);
+        /* forward along d, right along r = (-dy, dx); a diagonal
+         * (forward + strafe) is scaled so it is never longer than one step */
+        double step = (f != 0 && s != 0) ? w->cfg.move_step * sqrt1_2
+                                         : w->cfg.move_step;
+        double vx = (f * dx - s * dy) * step;
+        double vy = (f * dy + s * dx) * step;
+        /* x first, then y from where x ended: sliding along walls */
+        if (vx != 0)
+            x = slide(w, ix, id, 0, x, y, vx);
+        if (vy != 0)
+            y = slide(w, ix, id, 1, y, x, vy);
+    }
+    if (x != p->x || y != p->y || heading != p->heading)
+        p->moved = w->tick;
+    p->x = x;
+    p->y = y;
+    p->heading = heading;
+}
+
+void world_step(struct world *w)
+{
+    if (!w || !w->players)
+        return;
+    struct index *ix = index_of(w);
+    w->tick++;
+    buckets_build(w, ix);
+    for (int i = 0; i < w->cfg.capacity; i++)
+        if (w->players[i].active)
+            player_step(w, ix, i);
+}
