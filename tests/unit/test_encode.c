@@ -412,6 +412,74 @@ Test(encode, one_cell_costs_a_dozen_bytes)
     frame_free(&next);
 }
 
+/* Bytes as text, ESC as "\e", CR as "\r", LF as "\n". */
+static void visible(char *s, size_t n, const unsigned char *b, size_t len)
+{
+    size_t k = 0;
+    for (size_t i = 0; i < len && k + 3 < n; i++) {
+        const char *e = b[i] == 0x1b ? "\\e" : b[i] == '\r' ? "\\r" : b[i] == '\n' ? "\\n" : NULL;
+        if (e) {
+            s[k++] = e[0];
+            s[k++] = e[1];
+        } else {
+            s[k++] = (char)b[i];
+        }
+    }
+    s[k] = '\0';
+}
+
+/* The cost model's choices, byte for byte, on a 10 x 3 screen. */
+Test(encode, exact_bytes_of_the_cheapest_moves)
+{
+    static const struct {
+        int x, y;
+        char ch;
+        unsigned char attr;
+        const char *want; /* between the synchronized-output brackets */
+    } step[] = {
+        {0, 0, 'a', 0, "a"},                       /* cursor already there */
+        {5, 0, 'b', 0, "\x1b[4Cb"},                /* CUF beats 4 re-printed */
+        {8, 0, 'c', 0, "  c"},                     /* 2 re-printed beat ESC[2C */
+        {2, 1, 'd', 0, "\r\n  d"},                 /* CR LF, re-print 2 */
+        {3, 1, 'e', ATTR_BOLD, "\x1b[1me"},        /* incremental SGR */
+        {5, 1, 'f', 0, "\x1b[m f"},                /* reset first, the gap is plain */
+        /* CUD + 3 re-printed (6) ties CR LF + ESC[9C and beats ESC[3;10H */
+        {9, 2, 'g', ATTR_FG(2) | ATTR_UNDERLINE, "\x1b[B   \x1b[4;32mg"},
+        {0, 0, 'h', ATTR_FG(2), "\x1b[H\x1b[0;32mh"}, /* after the last column: CUP */
+        {9, 1, 'i', ATTR_FG(5) | ATTR_BOLD, "\r\n\x1b[9C\x1b[1;35mi"}, /* 6 < CUP 7 */
+        {0, 2, 'j', ATTR_MASK, "\x1b[3H\x1b[4;7;37mj"},
+        {7, 2, 'k', 0, "\x1b[6C\x1b[mk"},
+        {3, 2, 'l', 0, "\x1b[5Dl"},                /* CUB */
+        {1, 2, 'm', 0, "\x1b[3Dm"}, /* ties CR ESC[C: 'j' cannot be re-printed */
+        {1, 0, 'n', 0, "\x1b[1;2Hn"},   /* CUP 6 beats ESC[2A ESC[D 7 */
+        {0, 1, 'q', 0, "\r\nq"},        /* CR LF 2 beats ESC[B CR 4 */
+        {6, 1, 'o', 0, "\x1b[5Co"},
+        {2, 1, 'p', 0, "\rq p"},        /* CR + re-print 2 beats ESC[5D */
+        {3, 0, 'r', 0, "\x1b[Ar"},      /* CUU */
+    };
+    struct frame f;
+    new_frame(&f, 10, 3);
+    struct client c;
+    client_start(&c, &f);
+    c.t.row = c.t.col = 0; /* as after encode_enter */
+    const char home[] = "\x1b[H";
+    vt_feed(c.vt, home, sizeof home - 1);
+    for (size_t i = 0; i < sizeof step / sizeof step[0]; i++) {
+        frame_at(&f, step[i].x, step[i].y)->ch = step[i].ch;
+        frame_at(&f, step[i].x, step[i].y)->attr = step[i].attr;
+        client_step(&c, &f);
+        size_t n = strlen(step[i].want);
+        char got[128];
+        visible(got, sizeof got, c.out.data + WRAP_BYTES / 2,
+                c.out.len > WRAP_BYTES ? c.out.len - WRAP_BYTES : 0);
+        cr_assert(c.out.len == n + WRAP_BYTES &&
+                      memcmp(c.out.data + WRAP_BYTES / 2, step[i].want, n) == 0,
+                  "step %zu: got %s", i, got);
+    }
+    client_free(&c);
+    frame_free(&f);
+}
+
 /* Bytes that are not printable ASCII never leave the encoder. */
 Test(encode, bad_characters_become_question_marks)
 {
