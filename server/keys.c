@@ -112,10 +112,11 @@ static enum keys_action step(struct keys *k, unsigned char c)
             return k->plain ? arrow(c) : KEYS_NONE;
         }
         if (c >= SEQ_FIRST && c < FINAL_FIRST) {
-            if (++k->len > KEYS_SEQ_MAX) {
+            if (k->len == KEYS_SEQ_MAX) {
                 k->state = K_GROUND; /* too long: give up on it */
                 return KEYS_NONE;
             }
+            k->len++;
             if (!((c >= '0' && c <= '9') || c == ';'))
                 k->plain = false;
             return KEYS_NONE;
