@@ -211,7 +211,7 @@ Test(render, a_cube_looks_like_a_cube)
             top = cols[c].top;
             bottom = cols[c].bottom;
         }
-    double expect = 200 / (2 * tan(M_PI / 6) * 2.5); /* 69.28 columns */
+    double expect = 200 / (2 * tan(3.14159265358979323846 / 6) * 2.5); /* 69.28 columns */
     cr_assert(fabs(ncols - expect) <= 1.0, "face is %d columns, want %.2f",
               ncols, expect);
     int rows = bottom - top + 1;

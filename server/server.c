@@ -1,0 +1,761 @@
+/*
+ * server.c - the event loop: a listener, one read watcher per client, a
+ * write watcher only while output is pending, one repeating tick timer and
+ * the signal watchers, all on one libev loop in one thread.
+ *
+ * Each tick the world steps once; then every client whose output has left
+ * (our buffer empty and the kernel's queue short) and whose view may have
+ * changed gets one frame: rendered, diffed against what its screen shows,
+ * encoded and written with one send().  A client that cannot keep up simply
+ * gets fewer frames (latest frame wins, decided when the frame is made; no
+ * byte already queued is ever dropped, because the terminal's state depends
+ * on all of them).  One whose output makes no progress for --stall-timeout
+ * seconds is dropped; nobody else waits for it.
+ *
+ * Every client owns one struct client (holding its session), its frames and
+ * one output buffer sized for the largest frame of its window plus
+ * --output-cap bytes of slack for telnet replies; nothing is allocated per
+ * frame.  Models: Redis networking.c (output buffers, write watchers only
+ * while needed, closing at a safe point), the design notes.
+ */
+#define _GNU_SOURCE /* accept4, SIOCOUTQ */
+#include "server.h"
+
+#include <arpa/inet.h>
+#include <errno.h>
+#include <ev.h>
+#include <fcntl.h>
+#include <linux/sockios.h>
+#include <netdb.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/ioctl.h>
+#include <sys/resource.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include "encode.h"
+#include "session.h"
+#include "telnet.h"
+#include "w3d/world.h"
+
+enum {
+    FPS_RING = 64,              /* delivery times kept per client */
+    OUTQ_READY_MAX = 64 * 1024, /* kernel bytes unacknowledged, at most, for
+                                 * a client to get its next frame */
+    PEER_MAX = INET6_ADDRSTRLEN + 8,
+    MESSAGE_MAX = 64,
+    LINE_MAX_BYTES = 256
+};
+
+static const double negotiation_grace = 0.25; /* s to wait for NAWS before
+                                                * the first frame */
+static const double accept_retry = 0.5;       /* s between accept retries
+                                                * when out of descriptors */
+static const double close_linger = 2.0;       /* s a closing client may take
+                                                * to drain its goodbye */
+static const double shutdown_linger = 0.5;    /* s to drain at shutdown */
+static const double message_seconds = 4.0;    /* "B joined" stays this long */
+
+struct server;
+
+struct client {
+    struct server *srv;
+    struct client *prev, *next;
+    int fd;
+    ev_io rio, wio;
+    struct session s;
+    unsigned char *out;      /* pending output is out[off, len) */
+    size_t off, len, cap;
+    char peer[PEER_MAX];     /* "addr port" for logs */
+    char ip[INET6_ADDRSTRLEN];
+    double connected, last_key, last_progress;
+    double tokens, tokens_at; /* input rate limit: token bucket */
+    bool reading;            /* read watcher active */
+    bool frame_pending;      /* a frame is in out, not yet fully sent */
+    bool closing;            /* goodbye queued: close once drained */
+    double close_by;
+    const char *close_reason;
+    uint64_t bytes_in, bytes_out, frames_sent;
+    double sent_at[FPS_RING]; /* when recent frames were fully sent */
+    int sent_head, sent_n;
+};
+
+struct server {
+    struct ev_loop *loop;
+    const struct config *cfg;
+    const struct log *log;
+    const struct map *map;
+    struct world world;
+    struct render_opts ropts;
+    int lfd;
+    ev_io accept_w;
+    ev_timer tick_w, retry_w, shutdown_w;
+    ev_signal sigint_w, sigterm_w;
+    struct client *clients;
+    int nclients;
+    bool stopping;
+    char message[MESSAGE_MAX];
+    double message_until;
+    unsigned message_seq, roster_seq;
+};
+
+/* --- small helpers ----------------------------------------------------------- */
+
+static size_t pending(const struct client *c)
+{
+    return c->len - c->off;
+}
+
+static size_t kernel_queued(const struct client *c)
+{
+    int n = 0;
+    if (ioctl(c->fd, SIOCOUTQ, &n) < 0 || n < 0)
+        return 0;
+    return (size_t)n;
+}
+
+/* Frames per second actually sent to c over the last second. */
+static double delivered_fps(const struct client *c, double now)
+{
+    int n = 0;
+    double oldest = now;
+    for (int i = 0; i < c->sent_n; i++) {
+        double t = c->sent_at[(c->sent_head - 1 - i + FPS_RING) % FPS_RING];
+        if (now - t > 1.0)
+            break;
+        oldest = t;
+        n++;
+    }
+    if (n == FPS_RING && now > oldest) /* more than the ring holds */
+        return (n - 1) / (now - oldest);
+    return n;
+}
+
+static void note_delivery(struct client *c, double now)
+{
+    c->sent_at[c->sent_head] = now;
+    c->sent_head = (c->sent_head + 1) % FPS_RING;
+    if (c->sent_n < FPS_RING)
+        c->sent_n++;
+    c->frames_sent++;
+    c->frame_pending = false;
+}
+
+static void set_message(struct server *srv, const char *text)
+{
+    snprintf(srv->message, sizeof srv->message, "%s", text);
+    srv->message_until = ev_now(srv->loop) + message_seconds;
+    srv->message_seq++;
+}
+
+/* --- closing ----------------------------------------------------------------- */
+
+static void client_free(struct client *c, const char *reason)
+{
+    struct server *srv = c->srv;
+    const struct player *p = world_player(&srv->world, c->s.player);
+    char who = p ? p->letter : '?';
+    ev_io_stop(srv->loop, &c->rio);
+    ev_io_stop(srv->loop, &c->wio);
+    close(c->fd);
+    session_close(&c->s, &srv->world);
+    if (c->prev)
+        c->prev->next = c->next;
+    else
+        srv->clients = c->next;
+    if (c->next)
+        c->next->prev = c->prev;
+    srv->nclients--;
+    srv->roster_seq++;
+    log_msg(srv->log, LOG_INFO,
+            "disconnect %s player=%c reason=\"%s\" seconds=%.1f bytes_in=%llu "
+            "bytes_out=%llu frames=%llu renders=%llu clients=%d",
+            c->peer, who, reason, ev_now(srv->loop) - c->connected,
+            (unsigned long long)c->bytes_in, (unsigned long long)c->bytes_out,
+            (unsigned long long)c->frames_sent,
+            (unsigned long long)c->s.renders, srv->nclients);
+    if (!srv->stopping && p) {
+        char text[MESSAGE_MAX];
+        snprintf(text, sizeof text, "%c left", who);
+        set_message(srv, text);
+    }
+    free(c->out);
+    free(c);
+    if (srv->stopping && srv->nclients == 0)
+        ev_break(srv->loop, EVBREAK_ALL);
+}
+
+static bool flush(struct client *c);
+
+/* Queue the goodbye (terminal restored, then `line`) and close once it has
+ * been sent, or after close_linger seconds at the latest.  Returns false if
+ * c is already gone (everything was sent at once). */
+static bool client_finish(struct client *c, const char *reason,
+                          const char *line)
+{
+    if (c->closing)
+        return true;
+    struct buf b = buf_over(c->out + c->len, c->cap - c->len);
+    session_goodbye(&c->s, line, &b); /* the cap always leaves room */
+    c->len += b.len;
+    c->closing = true;
+    c->close_reason = reason;
+    c->close_by = ev_now(c->srv->loop) + close_linger;
+    ev_io_stop(c->srv->loop, &c->rio);
+    c->reading = false;
+    return flush(c);
+}
+
+/* --- output ------------------------------------------------------------------ */
+
+/* Send what is pending; start the write watcher if the kernel is full.
+ * Returns false if c was freed (error, or a finished goodbye). */
+static bool flush(struct client *c)
+{
+    struct server *srv = c->srv;
+    while (pending(c) > 0) {
+        ssize_t n = send(c->fd, c->out + c->off, pending(c), MSG_NOSIGNAL);
+        if (n > 0) {
+            c->off += (size_t)n;
+            c->bytes_out += (uint64_t)n;
+            c->last_progress = ev_now(srv->loop);
+            continue;
+        }
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
+            ev_io_start(srv->loop, &c->wio);
+            return true;
+        }
+        client_free(c, n < 0 ? strerror(errno) : "send returned 0");
+        return false;
+    }
+    c->off = c->len = 0;
+    ev_io_stop(srv->loop, &c->wio);
+    if (c->frame_pending)
+        note_delivery(c, ev_now(srv->loop));
+    if (c->closing) {
+        client_free(c, c->close_reason);
+        return false;
+    }
+    return true;
+}
+
+static void on_writable(struct ev_loop *loop, ev_io *w, int revents)
+{
+    (void)loop;
+    (void)revents;
+    flush(w->data);
+}
+
+/* The output buffer holds the largest frame of the client's size plus the
+ * configured slack; resized with the window, keeping what is pending. */
+static int size_output(struct client *c)
+{
+    size_t want = encode_max_bytes(session_w(&c->s), session_h(&c->s)) +
+                  (size_t)c->srv->cfg->output_cap;
+    if (c->off > 0) {
+        memmove(c->out, c->out + c->off, pending(c));
+        c->len -= c->off;
+        c->off = 0;
+    }
+    if (want < c->len)
+        want = c->len;
+    unsigned char *p = realloc(c->out, want);
+    if (!p)
+        return -1;
+    c->out = p;
+    c->cap = want;
+    return 0;
+}
+
+/* --- input ------------------------------------------------------------------- */
+
+static void refill_tokens(struct client *c, double now)
+{
+    double rate = c->srv->cfg->input_rate;
+    c->tokens += (now - c->tokens_at) * rate;
+    if (c->tokens > rate) /* a burst of at most one second's worth */
+        c->tokens = rate;
+    c->tokens_at = now;
+}
+
+static void on_readable(struct ev_loop *loop, ev_io *w, int revents)
+{
+    (void)revents;
+    struct client *c = w->data;
+    struct server *srv = c->srv;
+    double now = ev_now(loop);
+    refill_tokens(c, now);
+    if (c->tokens < 1) {
+        /* Over the input rate: leave the bytes in the kernel (TCP slows the
+         * sender down) and read again once the tick sees tokens. */
+        ev_io_stop(loop, &c->rio);
+        c->reading = false;
+        log_msg(srv->log, LOG_DEBUG, "input-rate %s: pausing reads",
+                c->peer);
+        return;
+    }
+    unsigned char in[SESSION_READ_MAX];
+    size_t want = sizeof in < (size_t)c->tokens ? sizeof in
+                                                : (size_t)c->tokens;
+    ssize_t n = recv(c->fd, in, want, 0);
+    if (n == 0) {
+        client_free(c, "closed by peer");
+        return;
+    }
+    if (n < 0) {
+        if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)
+            client_free(c, strerror(errno));
+        return;
+    }
+    c->bytes_in += (uint64_t)n;
+    c->tokens -= (double)n;
+
+    /* Replies go straight into the output buffer.  A client that floods us
+     * with requests while never reading our answers runs out of room. */
+    if (c->off > 0 && size_output(c) < 0) {
+        client_free(c, "out of memory");
+        return;
+    }
+    if (c->cap - c->len < TELNET_REPLY_MAX((size_t)n)) {
+        log_msg(srv->log, LOG_WARN, "output-cap %s: %zu bytes pending",
+                c->peer, pending(c));
+        client_free(c, "output cap exceeded");
+        return;
+    }
+    struct buf reply = buf_over(c->out + c->len, c->cap - c->len);
+    int r = session_input(&c->s, &srv->world, in, (size_t)n, &reply);
+    c->len += reply.len;
+    if (r == -2) {
+        client_free(c, "out of memory");
+        return;
+    }
+    if (r & SESSION_KEYS)
+        c->last_key = now;
+    if ((r & SESSION_RESIZED)) {
+        log_msg(srv->log, LOG_DEBUG, "resize %s %dx%d", c->peer,
+                session_w(&c->s), session_h(&c->s));
+        if (size_output(c) < 0) {
+            client_free(c, "out of memory");
+            return;
+        }
+    }
+    if (r & SESSION_QUIT) {
+        client_finish(c, "quit", "Thanks for playing w3d. Goodbye!");
+        return;
+    }
+    if (pending(c) > 0)
+        flush(c);
+}
+
+/* --- accepting --------------------------------------------------------------- */
+
+static void refuse(struct server *srv, int fd, const char *peer,
+                   const char *why, const char *line)
+{
+    ssize_t n = send(fd, line, strlen(line), MSG_NOSIGNAL | MSG_DONTWAIT);
+    (void)n; /* best effort: the connection is closed either way */
+    close(fd);
+    log_msg(srv->log, LOG_WARN, "refuse %s reason=\"%s\"", peer, why);
+}
+
+static void format_peer(const struct sockaddr_storage *sa, char *ip,
+                        size_t iplen, char *peer, size_t peerlen)
+{
+    char port[8] = "?";
+    if (getnameinfo((const struct sockaddr *)sa, sizeof *sa, ip,
+                    (socklen_t)iplen, port, sizeof port,
+                    NI_NUMERICHOST | NI_NUMERICSERV) != 0)
+        snprintf(ip, iplen, "?");
+    /* Show IPv4 clients of a dual-stack socket as plain IPv4. */
+    if (strncmp(ip, "::ffff:", 7) == 0 && strchr(ip + 7, '.'))
+        memmove(ip, ip + 7, strlen(ip + 7) + 1);
+    snprintf(peer, peerlen, "%s %s", ip, port);
+}
+
+static int count_ip(const struct server *srv, const char *ip)
+{
+    int n = 0;
+    for (const struct client *c = srv->clients; c; c = c->next)
+        n += strcmp(c->ip, ip) == 0;
+    return n;
+}
+
+static void add_client(struct server *srv, int fd,
+                       const struct sockaddr_storage *sa)
+{
+    const struct config *cfg = srv->cfg;
+    char ip[INET6_ADDRSTRLEN], peer[PEER_MAX];
+    format_peer(sa, ip, sizeof ip, peer, sizeof peer);
+    if (srv->nclients >= cfg->max_clients) {
+        refuse(srv, fd, peer, "server full",
+               "w3d: the server is full right now, please try again later.\r\n");
+        return;
+    }
+    if (cfg->max_per_ip > 0 && count_ip(srv, ip) >= cfg->max_per_ip) {
+        refuse(srv, fd, peer, "too many connections from this address",
+               "w3d: too many connections from your address.\r\n");
+        return;
+    }
+    int one = 1;
+    setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+
+    struct client *c = calloc(1, sizeof *c);
+    size_t cap = encode_max_bytes(TELNET_DEFAULT_WIDTH, TELNET_DEFAULT_HEIGHT) +
+                 (size_t)cfg->output_cap;
+    unsigned char *out = c ? malloc(cap) : NULL;
+    if (!out) {
+        free(c);
+        refuse(srv, fd, peer, "out of memory", "w3d: server error.\r\n");
+        return;
+    }
+    c->out = out;
+    c->cap = cap;
+    struct buf b = buf_over(c->out, c->cap);
+    int r = session_open(&c->s, &srv->world, &b);
+    if (r < 0) {
+        free(c->out);
+        free(c);
+        refuse(srv, fd, peer, r == -1 ? "no free place on the map" : "out of memory",
+               "w3d: the server is full right now, please try again later.\r\n");
+        return;
+    }
+    c->len = b.len;
+    c->srv = srv;
+    c->fd = fd;
+    snprintf(c->ip, sizeof c->ip, "%s", ip);
+    snprintf(c->peer, sizeof c->peer, "%s", peer);
+    double now = ev_now(srv->loop);
+    c->connected = c->last_key = c->last_progress = c->tokens_at = now;
+    c->tokens = cfg->input_rate;
+    ev_io_init(&c->rio, on_readable, fd, EV_READ);
+    ev_io_init(&c->wio, on_writable, fd, EV_WRITE);
+    c->rio.data = c->wio.data = c;
+    ev_io_start(srv->loop, &c->rio);
+    c->reading = true;
+    c->next = srv->clients;
+    if (c->next)
+        c->next->prev = c;
+    srv->clients = c;
+    srv->nclients++;
+    srv->roster_seq++;
+
+    const struct player *p = world_player(&srv->world, c->s.player);
+    log_msg(srv->log, LOG_INFO, "connect %s player=%c x=%.2f y=%.2f clients=%d",
+            peer, p->letter, p->x, p->y, srv->nclients);
+    char text[MESSAGE_MAX];
+    snprintf(text, sizeof text, "%c joined", p->letter);
+    set_message(srv, text);
+    flush(c);
+}
+
+static void on_accept(struct ev_loop *loop, ev_io *w, int revents)
+{
+    (void)revents;
+    struct server *srv = w->data;
+    for (;;) {
+        struct sockaddr_storage sa;
+        socklen_t len = sizeof sa;
+        int fd = accept4(srv->lfd, (struct sockaddr *)&sa, &len,
+                         SOCK_NONBLOCK | SOCK_CLOEXEC);
+        if (fd >= 0) {
+            add_client(srv, fd, &sa);
+            continue;
+        }
+        if (errno == EINTR || errno == ECONNABORTED)
+            continue;
+        if (errno == EAGAIN || errno == EWOULDBLOCK)
+            return;
+        /* Out of descriptors or memory: stop accepting for a while rather
+         * than spin on a listener that stays readable. */
+        log_msg(srv->log, LOG_WARN,
+                "accept: %s; pausing new connections for %.1f s (clients=%d)",
+                strerror(errno), accept_retry, srv->nclients);
+        ev_io_stop(loop, &srv->accept_w);
+        ev_timer_set(&srv->retry_w, accept_retry, 0);
+        ev_timer_start(loop, &srv->retry_w);
+        return;
+    }
+}
+
+static void on_accept_retry(struct ev_loop *loop, ev_timer *w, int revents)
+{
+    (void)revents;
+    struct server *srv = w->data;
+    ev_io_start(loop, &srv->accept_w);
+    on_accept(loop, &srv->accept_w, EV_READ);
+}
+
+/* --- the tick ------------------------------------------------------------------ */
+
+/* Timeouts and paused reads; true if c is still open. */
+static bool housekeeping(struct client *c, double now)
+{
+    const struct config *cfg = c->srv->cfg;
+    char line[LINE_MAX_BYTES];
+    if (c->closing) {
+        if (now > c->close_by) {
+            client_free(c, c->close_reason);
+            return false;
+        }
+        return true;
+    }
+    if (pending(c) > 0 && now - c->last_progress > cfg->stall_timeout) {
+        log_msg(c->srv->log, LOG_WARN,
+                "stall %s: %zu bytes unsent for %.1f s", c->peer, pending(c),
+                now - c->last_progress);
+        client_free(c, "output stalled");
+        return false;
+    }
+    if (cfg->negotiation_timeout > 0 && c->bytes_in == 0 &&
+        now - c->connected > cfg->negotiation_timeout) {
+        log_msg(c->srv->log, LOG_WARN, "negotiation-timeout %s", c->peer);
+        snprintf(line, sizeof line,
+                 "w3d: nothing received for %.0f seconds. Goodbye.",
+                 cfg->negotiation_timeout);
+        return client_finish(c, "negotiation timeout", line);
+    }
+    if (cfg->idle_timeout > 0 && now - c->last_key > cfg->idle_timeout) {
+        log_msg(c->srv->log, LOG_INFO, "idle-timeout %s", c->peer);
+        snprintf(line, sizeof line,
+                 "w3d: no key for %.0f seconds, see you next time.",
+                 cfg->idle_timeout);
+        return client_finish(c, "idle timeout", line);
+    }
+    if (!c->reading) {
+        refill_tokens(c, now);
+        if (c->tokens >= 1) {
+            ev_io_start(c->srv->loop, &c->rio);
+            c->reading = true;
+        }
+    }
+    return true;
+}
+
+static bool ready_for_frame(const struct client *c, double now)
+{
+    if (c->closing || pending(c) > 0)
+        return false;
+    if (!c->s.size_known && now - c->connected < negotiation_grace)
+        return false;
+    return true;
+}
+
+static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
+{
+    (void)revents;
+    struct server *srv = w->data;
+    double now = ev_now(loop);
+    world_step(&srv->world);
+    if (srv->message[0] && now > srv->message_until) {
+        srv->message[0] = 0;
+        srv->message_seq++;
+    }
+    struct session_env env = {
+        .world = &srv->world,
+        .map = srv->map,
+        .ropts = &srv->ropts,
+        .message = srv->message[0] ? srv->message : NULL,
+        .message_seq = srv->message_seq,
+        .roster_seq = srv->roster_seq,
+    };
+    struct client *next;
+    for (struct client *c = srv->clients; c; c = next) {
+        next = c->next;
+        if (!housekeeping(c, now) || !ready_for_frame(c, now))
+            continue;
+        if (!session_dirty(&c->s, &env))
+            continue;
+        /* The kernel still holds a lot for this client: it is reading
+         * slowly, so skip this frame rather than queue behind it. */
+        if (kernel_queued(c) > OUTQ_READY_MAX)
+            continue;
+        struct buf b = buf_over(c->out, c->cap);
+        if (session_frame(&c->s, &env, delivered_fps(c, now), &b) < 0)
+            continue;
+        c->off = 0;
+        c->len = b.len;
+        if (b.len > 0) {
+            c->frame_pending = true;
+            flush(c);
+        }
+    }
+}
+
+/* --- signals and shutdown ------------------------------------------------------ */
+
+static void on_shutdown_timeout(struct ev_loop *loop, ev_timer *w, int revents)
+{
+    (void)revents;
+    struct server *srv = w->data;
+    while (srv->clients)
+        client_free(srv->clients, "server shutdown");
+    ev_break(loop, EVBREAK_ALL);
+}
+
+static void on_signal(struct ev_loop *loop, ev_signal *w, int revents)
+{
+    (void)revents;
+    struct server *srv = w->data;
+    if (srv->stopping)
+        return;
+    srv->stopping = true;
+    log_msg(srv->log, LOG_INFO, "shutdown signal=%d clients=%d", w->signum,
+            srv->nclients);
+    ev_io_stop(loop, &srv->accept_w);
+    ev_timer_stop(loop, &srv->retry_w);
+    ev_timer_stop(loop, &srv->tick_w);
+    ev_timer_set(&srv->shutdown_w, shutdown_linger, 0);
+    ev_timer_start(loop, &srv->shutdown_w);
+    struct client *next;
+    for (struct client *c = srv->clients; c; c = next) {
+        next = c->next;
+        client_finish(c, "server shutdown",
+                      "w3d: the server is shutting down. Goodbye!");
+    }
+    if (srv->nclients == 0)
+        ev_break(loop, EVBREAK_ALL);
+}
+
+/* --- the listener -------------------------------------------------------------- */
+
+static int try_listen(struct server *srv, const struct addrinfo *ai)
+{
+    int fd = socket(ai->ai_family, ai->ai_socktype | SOCK_NONBLOCK | SOCK_CLOEXEC,
+                    ai->ai_protocol);
+    if (fd < 0)
+        return -1;
+    int one = 1, zero = 0;
+    setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+    if (ai->ai_family == AF_INET6 && !srv->cfg->bind)
+        setsockopt(fd, IPPROTO_IPV6, IPV6_V6ONLY, &zero, sizeof zero);
+    if (bind(fd, ai->ai_addr, ai->ai_addrlen) < 0 ||
+        listen(fd, SOMAXCONN) < 0) {
+        int e = errno;
+        close(fd);
+        errno = e;
+        return -1;
+    }
+    return fd;
+}
+
+static int open_listener(struct server *srv)
+{
+    char port[8];
+    snprintf(port, sizeof port, "%d", srv->cfg->port);
+    struct addrinfo hints = {
+        .ai_family = srv->cfg->bind ? AF_UNSPEC : AF_INET6,
+        .ai_socktype = SOCK_STREAM,
+        .ai_flags = AI_PASSIVE | AI_NUMERICSERV,
+    };
+    struct addrinfo *res;
+    int e = getaddrinfo(srv->cfg->bind, port, &hints, &res);
+    if (e != 0 && !srv->cfg->bind) { /* no IPv6 at all: IPv4 only */
+        hints.ai_family = AF_INET;
+        e = getaddrinfo(NULL, port, &hints, &res);
+    }
+    if (e != 0) {
+        log_msg(srv->log, LOG_ERROR, "listen: %s: %s",
+                srv->cfg->bind ? srv->cfg->bind : "*", gai_strerror(e));
+        return -1;
+    }
+    int fd = -1, err = 0;
+    for (struct addrinfo *ai = res; ai && fd < 0; ai = ai->ai_next)
+        if ((fd = try_listen(srv, ai)) < 0)
+            err = errno;
+    freeaddrinfo(res);
+    if (fd < 0 && !srv->cfg->bind) { /* IPv6 socket refused: try IPv4 */
+        hints.ai_family = AF_INET;
+        if (getaddrinfo(NULL, port, &hints, &res) == 0) {
+            fd = try_listen(srv, res);
+            err = errno;
+            freeaddrinfo(res);
+        }
+    }
+    if (fd < 0) {
+        log_msg(srv->log, LOG_ERROR, "listen on port %d: %s", srv->cfg->port,
+                strerror(err));
+        return -1;
+    }
+    struct sockaddr_storage sa;
+    socklen_t len = sizeof sa;
+    char ip[INET6_ADDRSTRLEN], peer[PEER_MAX];
+    getsockname(fd, (struct sockaddr *)&sa, &len);
+    format_peer(&sa, ip, sizeof ip, peer, sizeof peer);
+    log_msg(srv->log, LOG_INFO, "listening on %s port %s", ip,
+            strchr(peer, ' ') + 1);
+    return fd;
+}
+
+/* More descriptors for more players: raise the soft limit to the hard one. */
+static void raise_fd_limit(const struct log *log)
+{
+    struct rlimit rl;
+    if (getrlimit(RLIMIT_NOFILE, &rl) == 0 && rl.rlim_cur < rl.rlim_max) {
+        rl.rlim_cur = rl.rlim_max;
+        setrlimit(RLIMIT_NOFILE, &rl);
+    }
+    if (getrlimit(RLIMIT_NOFILE, &rl) == 0)
+        log_msg(log, LOG_DEBUG, "descriptor limit %llu",
+                (unsigned long long)rl.rlim_cur);
+}
+
+int server_run(const struct config *cfg, const struct map *m,
+               const struct log *log)
+{
+    struct server srv = {.cfg = cfg, .log = log, .map = m, .lfd = -1};
+    struct world_config wc;
+    world_config_default(&wc);
+    wc.capacity = cfg->max_clients;
+    wc.seed = cfg->seed;
+    if (world_init(&srv.world, m, &wc) < 0) {
+        log_msg(log, LOG_ERROR, "cannot set up a world of %d players",
+                cfg->max_clients);
+        return 1;
+    }
+    render_opts_default(&srv.ropts);
+    srv.ropts.fov_deg = cfg->fov_deg;
+    signal(SIGPIPE, SIG_IGN);
+    raise_fd_limit(log);
+
+    srv.loop = ev_default_loop(EVFLAG_AUTO);
+    if (!srv.loop || (srv.lfd = open_listener(&srv)) < 0) {
+        world_free(&srv.world);
+        return 1;
+    }
+    log_msg(log, LOG_INFO,
+            "start w3d-server " W3D_VERSION " map=%s (%dx%d) tick=%d Hz "
+            "max-clients=%d seed=%llu",
+            cfg->map_path ? cfg->map_path : "built-in", m->w, m->h,
+            cfg->tick_hz, cfg->max_clients, (unsigned long long)cfg->seed);
+
+    ev_io_init(&srv.accept_w, on_accept, srv.lfd, EV_READ);
+    ev_timer_init(&srv.tick_w, on_tick, 1.0 / cfg->tick_hz,
+                  1.0 / cfg->tick_hz);
+    ev_timer_init(&srv.retry_w, on_accept_retry, accept_retry, 0);
+    ev_timer_init(&srv.shutdown_w, on_shutdown_timeout, shutdown_linger, 0);
+    ev_signal_init(&srv.sigint_w, on_signal, SIGINT);
+    ev_signal_init(&srv.sigterm_w, on_signal, SIGTERM);
+    srv.accept_w.data = srv.tick_w.data = srv.retry_w.data =
+        srv.shutdown_w.data = srv.sigint_w.data = srv.sigterm_w.data = &srv;
+    ev_io_start(srv.loop, &srv.accept_w);
+    ev_timer_start(srv.loop, &srv.tick_w);
+    ev_signal_start(srv.loop, &srv.sigint_w);
+    ev_signal_start(srv.loop, &srv.sigterm_w);
+
+    ev_run(srv.loop, 0);
+
+    while (srv.clients)
+        client_free(srv.clients, "server shutdown");
+    close(srv.lfd);
+    world_free(&srv.world);
+    ev_loop_destroy(srv.loop);
+    log_msg(log, LOG_INFO, "stopped");
+    return 0;
+}

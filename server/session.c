@@ -1,0 +1,256 @@
+/*
+ * session.c - one connection's player: input to commands, world to bytes.
+ *
+ * The flow of one session, as in the design notes:
+ *
+ *   bytes -> telnet_feed (replies, NAWS) -> keys_feed -> world_command
+ *   world -> render_view + render_hud -> frame `next`
+ *         -> encode_diff(shown -> next) -> bytes;  then `next` is `shown`
+ *
+ * Frames are swapped, not copied.  session_dirty() is the "skip what the
+ * view does not need" rule: a frame is rendered only when one of its inputs
+ * changed since the shown frame was made, and other players count only if
+ * they moved since then and the view can show them (or showed them).
+ */
+#include "session.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "w3d/angle.h"
+
+static const struct cell blank = {' ', 0};
+
+static int clamp(int v, int lo, int hi)
+{
+    return v < lo ? lo : v > hi ? hi : v;
+}
+
+/* Give the session w x h frames and columns.  All or nothing: on failure
+ * the old ones stay. */
+static int resize(struct session *s, int w, int h)
+{
+    struct frame a, b;
+    struct column *cols = malloc((size_t)w * sizeof *cols);
+    if (!cols || frame_init(&a, w, h) < 0) {
+        free(cols);
+        return -1;
+    }
+    if (frame_init(&b, w, h) < 0) {
+        frame_free(&a);
+        free(cols);
+        return -1;
+    }
+    frame_free(&s->shown);
+    frame_free(&s->next);
+    free(s->cols);
+    s->shown = a;
+    s->next = b;
+    s->cols = cols;
+    s->rendered = false;
+    return 0;
+}
+
+int session_open(struct session *s, struct world *w, struct buf *out)
+{
+    memset(s, 0, sizeof *s);
+    telnet_init(&s->tn);
+    keys_init(&s->keys);
+    encode_term_unknown(&s->term);
+    s->drawn_bytes = (w->cfg.capacity + 7) / 8;
+    s->drawn = calloc((size_t)s->drawn_bytes, 1);
+    if (!s->drawn ||
+        resize(s, TELNET_DEFAULT_WIDTH, TELNET_DEFAULT_HEIGHT) < 0) {
+        free(s->drawn);
+        free(s->cols);
+        frame_free(&s->shown);
+        frame_free(&s->next);
+        return -2;
+    }
+    s->player = world_join(w);
+    if (s->player < 0) {
+        session_close(s, NULL);
+        return -1;
+    }
+    telnet_start(&s->tn, out);
+    return 0;
+}
+
+void session_close(struct session *s, struct world *w)
+{
+    if (w && s->player >= 0)
+        world_leave(w, s->player);
+    s->player = -1;
+    frame_free(&s->shown);
+    frame_free(&s->next);
+    free(s->cols);
+    free(s->drawn);
+    s->cols = NULL;
+    s->drawn = NULL;
+}
+
+/* A key's world command, or -1 for keys that are not movement. */
+static int command_of(enum keys_action a)
+{
+    switch (a) {
+    case KEYS_FORWARD: return CMD_FORWARD;
+    case KEYS_BACK: return CMD_BACK;
+    case KEYS_TURN_LEFT: return CMD_TURN_LEFT;
+    case KEYS_TURN_RIGHT: return CMD_TURN_RIGHT;
+    case KEYS_STRAFE_LEFT: return CMD_STRAFE_LEFT;
+    case KEYS_STRAFE_RIGHT: return CMD_STRAFE_RIGHT;
+    default: return -1;
+    }
+}
+
+int session_input(struct session *s, struct world *w, const unsigned char *in,
+                  size_t n, struct buf *reply)
+{
+    unsigned char data[SESSION_READ_MAX];
+    enum keys_action acts[SESSION_READ_MAX];
+    int result = 0;
+    if (n > SESSION_READ_MAX)
+        n = SESSION_READ_MAX;
+
+    struct buf d = buf_over(data, sizeof data);
+    unsigned events = 0;
+    telnet_feed(&s->tn, in, n, &d, reply, &events);
+    if (events & TELNET_EV_RESIZE) {
+        int fw = clamp((int)telnet_width(&s->tn), SESSION_W_MIN,
+                       SESSION_W_MAX);
+        int fh = clamp((int)telnet_height(&s->tn), SESSION_H_MIN,
+                       SESSION_H_MAX);
+        s->size_known = true;
+        if (fw != s->next.w || fh != s->next.h) {
+            if (resize(s, fw, fh) < 0)
+                return -2;
+            s->need_clear = true;
+            result |= SESSION_RESIZED;
+        }
+    }
+
+    size_t na = keys_feed(&s->keys, data, d.len, acts, SESSION_READ_MAX, NULL);
+    for (size_t i = 0; i < na; i++) {
+        result |= SESSION_KEYS;
+        s->keys_pressed++;
+        int c = command_of(acts[i]);
+        if (c >= 0)
+            world_command(w, s->player, (enum cmd)c);
+        else if (acts[i] == KEYS_REDRAW)
+            s->need_clear = true;
+        else if (acts[i] == KEYS_QUIT)
+            return result | SESSION_QUIT; /* later keys no longer matter */
+    }
+    return result;
+}
+
+static bool drawn(const struct session *s, int slot)
+{
+    return s->drawn[slot / 8] & (1u << (slot % 8));
+}
+
+/* Can the view show player q?  On the minimap window for now; sprites in
+ * the 3D view join in with issue #4. */
+static bool shows(const struct session *s, const struct player *me,
+                  const struct player *q)
+{
+    return render_minimap_shows(s->next.w, s->next.h, me->x, me->y, q->x,
+                                q->y);
+}
+
+bool session_dirty(const struct session *s, const struct session_env *env)
+{
+    const struct world *w = env->world;
+    const struct player *me = world_player(w, s->player);
+    if (!s->rendered || s->need_clear || !me)
+        return true;
+    if (me->x != s->key.x || me->y != s->key.y ||
+        me->heading != s->key.heading || w->count != s->key.online ||
+        env->message_seq != s->key.message_seq ||
+        env->roster_seq != s->key.roster_seq)
+        return true;
+    for (int i = 0; i < w->cfg.capacity; i++) {
+        const struct player *q = &w->players[i];
+        if (i == s->player)
+            continue;
+        if (!q->active) {
+            if (drawn(s, i))
+                return true; /* it left: its letter must go */
+            continue;
+        }
+        /* Unchanged since the shown frame was made: nothing to do. */
+        if (q->moved <= s->key.tick)
+            continue;
+        if (drawn(s, i) || shows(s, me, q))
+            return true;
+    }
+    return false;
+}
+
+int session_frame(struct session *s, const struct session_env *env,
+                  double fps, struct buf *out)
+{
+    const struct world *w = env->world;
+    const struct player *me = world_player(w, s->player);
+    if (!me || buf_room(out) < encode_max_bytes(s->next.w, s->next.h))
+        return -1;
+
+    struct camera cam;
+    double dx, dy;
+    angle_dir(me->heading, &dx, &dy);
+    camera_init(&cam, me->x, me->y, dx, dy, env->ropts->fov_deg);
+    render_view(env->ropts, env->map, &cam, s->cols, &s->next);
+    struct hud hud = {
+        .x = me->x, .y = me->y, .heading_deg = angle_degrees(me->heading),
+        .letter = me->letter, .fps = fps, .online = w->count,
+        .message = env->message, .help = KEYS_HELP,
+    };
+    render_hud(env->map, &hud, w, s->player, &s->next);
+    s->renders++;
+
+    memset(s->drawn, 0, (size_t)s->drawn_bytes);
+    for (int i = 0; i < w->cfg.capacity; i++) {
+        const struct player *q = &w->players[i];
+        if (q->active && i != s->player && shows(s, me, q))
+            s->drawn[i / 8] |= (unsigned char)(1u << (i % 8));
+    }
+    s->key.x = me->x;
+    s->key.y = me->y;
+    s->key.heading = me->heading;
+    s->key.online = w->count;
+    s->key.message_seq = env->message_seq;
+    s->key.roster_seq = env->roster_seq;
+    s->key.tick = w->tick;
+    s->rendered = true;
+
+    size_t before = out->len;
+    if (!s->entered || s->need_clear) {
+        /* Room was checked above, so these cannot fail. */
+        if (!s->entered)
+            encode_enter(&s->term, out);
+        else
+            encode_clear(&s->term, out);
+        frame_fill(&s->shown, blank);
+        s->entered = true;
+        s->need_clear = false;
+    }
+    encode_diff(&s->term, &s->shown, &s->next, out);
+    struct frame t = s->shown;
+    s->shown = s->next;
+    s->next = t;
+    if (out->len > before)
+        s->frames++;
+    return 0;
+}
+
+int session_goodbye(struct session *s, const char *line, struct buf *out)
+{
+    size_t before = out->len;
+    if ((s->entered && encode_leave(&s->term, out) < 0) ||
+        telnet_escape((const unsigned char *)line, strlen(line), out) < 0 ||
+        buf_str(out, "\r\n") < 0) {
+        out->len = before;
+        return -1;
+    }
+    return 0;
+}
