@@ -496,18 +496,69 @@ static bool band_blocked(const struct map *m, int axis, long c, long b0,
 }
 
 /*
+ * Exact touching.  c - r rounds, so (c - r) + r may come out above c (an
+ * overlap by the overlap test's own arithmetic) or below it (a gap).  These
+ * return the largest double v with v + r <= c (touch_below) or the smallest
+ * with v - r >= c (touch_above), evaluated exactly as the overlap tests do:
+ * a square [v - r, v + r] overlaps cell [c, c+1) only if v + r > c and
+ * v - r < c + 1.  v + r is monotonic in v, so stepping by one ulp with
+ * nextafter() from the rounded guess finds it in a step or two.
+ */
+static double touch_below(double c, double r)
+{
+    double v = c - r;
+    while (v + r > c)
+        v = nextafter(v, -INFINITY);
+    while (nextafter(v, INFINITY) + r <= c)
+        v = nextafter(v, INFINITY);
+    return v;
+}
+
+static double touch_above(double c, double r)
+{
+    double v = c + r;
+    while (v - r < c)
+        v = nextafter(v, INFINITY);
+    while (nextafter(v, -INFINITY) - r >= c)
+        v = nextafter(v, -INFINITY);
+    return v;
+}
+
+/* The same against a player at coordinate p: two squares overlap on an
+ * axis when |p - v| < d = 2r.  Largest v below p with p - v >= d, smallest
+ * v above p with v - p >= d. */
+static double touch_player_below(double p, double d)
+{
+    double v = p - d;
+    while (p - v < d)
+        v = nextafter(v, -INFINITY);
+    while (p - nextafter(v, INFINITY) >= d)
+        v = nextafter(v, INFINITY);
+    return v;
+}
+
+static double touch_player_above(double p, double d)
+{
+    double v = p + d;
+    while (v - p < d)
+        v = nextafter(v, INFINITY);
+    while (nextafter(v, -INFINITY) - p >= d)
+        v = nextafter(v, -INFINITY);
+    return v;
+}
+
+/*
  * Move player `self`, at `a` along the axis and `b` across it, by `dist`
  * along the axis; return the new coordinate, shortened so that its square
  * touches but does not overlap a wall cell or another player.
  *
  * Walls: the cells across that the square overlaps are b0..b1.  Going
  * +along, the cells the front edge a + r enters are ceil(a + r) ..
- * ceil(na + r) - 1; the first wall cell c among them stops the square at
- * a = c - r, nudged down with nextafter() until a + r > c is false in
- * floating point (exactly the overlap test).  Going -along, mirrored.
+ * ceil(na + r) - 1; the first wall cell c among them stops the square
+ * touching it (touch_below).  Going -along, mirrored.
  *
  * Players: one in the same band across (|db| < 2r) and ahead stops the
- * square at its own coordinate - 2r, nudged likewise.  Each limit only ever
+ * square touching it likewise.  Each limit only ever
  * lowers the result and the set of allowed positions is a half-line, so the
  * minimum of all limits is allowed by all of them; and the square never
  * moves backwards (a, where it was, was allowed).
@@ -524,9 +575,7 @@ static double slide(const struct world *w, const struct index *ix, int self,
         long c1 = (long)ceil(na + r) - 1;
         for (long c = (long)ceil(a + r); c <= c1; c++) {
             if (band_blocked(m, axis, c, b0, b1)) {
-                na = (double)c - r;
-                while (na + r > (double)c)
-                    na = nextafter(na, -INFINITY);
+                na = touch_below((double)c, r);
                 break;
             }
         }
@@ -534,9 +583,7 @@ static double slide(const struct world *w, const struct index *ix, int self,
         long c1 = (long)floor(na - r);
         for (long c = (long)floor(a - r) - 1; c >= c1; c--) {
             if (band_blocked(m, axis, c, b0, b1)) {
-                na = (double)(c + 1) + r;
-                while (na - r < (double)(c + 1))
-                    na = nextafter(na, INFINITY);
+                na = touch_above((double)(c + 1), r);
                 break;
             }
         }
@@ -559,15 +606,10 @@ static double slide(const struct world *w, const struct index *ix, int self,
                 double pa = axis ? p->y : p->x, pb = axis ? p->x : p->y;
                 if (!(fabs(pb - b) < d))
                     continue;
-                if (dist > 0 && pa > a && pa - na < d) {
-                    na = pa - d;
-                    while (pa - na < d)
-                        na = nextafter(na, -INFINITY);
-                } else if (dist < 0 && pa < a && na - pa < d) {
-                    na = pa + d;
-                    while (na - pa < d)
-                        na = nextafter(na, INFINITY);
-                }
+                if (dist > 0 && pa > a && pa - na < d)
+                    na = touch_player_below(pa, d);
+                else if (dist < 0 && pa < a && na - pa < d)
+                    na = touch_player_above(pa, d);
             }
         }
     }

@@ -1,0 +1,949 @@
+/*
+ * test_world.c - the shared world: joins and leaves, queued commands, the
+ * fixed tick, collision (never inside a wall, never outside the map, never
+ * overlapping another player, touching exactly), sliding, integer headings,
+ * spawn rules and bit-for-bit determinism.
+ */
+#include <criterion/criterion.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "w3d/angle.h"
+#include "w3d/map.h"
+#include "w3d/world.h"
+
+/* --- helpers ------------------------------------------------------------------ */
+
+/* The tests' own generator (splitmix64), independent of the world's. */
+static uint64_t trng(uint64_t *s)
+{
+    uint64_t z = (*s += 0x9E3779B97F4A7C15u);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9u;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBu;
+    return z ^ (z >> 31);
+}
+
+static void parse(struct map *m, const char *text)
+{
+    char err[MAP_ERR_MAX];
+    cr_assert_eq(map_parse(m, "test", text, strlen(text), err, sizeof err),
+                 0, "%s", err);
+}
+
+static void load(struct map *m, const char *path)
+{
+    char err[MAP_ERR_MAX];
+    cr_assert_eq(map_load(m, path, err, sizeof err), 0, "%s", err);
+}
+
+static void init(struct world *w, const struct map *m, int capacity,
+                 uint64_t seed)
+{
+    struct world_config c;
+    world_config_default(&c);
+    c.capacity = capacity;
+    c.seed = seed;
+    cr_assert_eq(world_init(w, m, &c), 0);
+}
+
+/* A random map: border walls, about a quarter of the inside walls, some
+ * spawn cells.  Written as text and parsed, so it goes the usual way. */
+static char *random_map_text(uint64_t seed, int w, int h)
+{
+    uint64_t s = seed;
+    size_t cap = (size_t)(w + 1) * (size_t)h + 32;
+    char *t = malloc(cap);
+    int n = snprintf(t, cap, "%d %d\n", w, h);
+    for (int y = 0; y < h; y++) {
+        for (int x = 0; x < w; x++) {
+            char c = '.';
+            uint64_t r = trng(&s) % 100;
+            if (x == 0 || y == 0 || x == w - 1 || y == h - 1 || r < 25)
+                c = '#';
+            else if (r > 96)
+                c = 'S';
+            t[n++] = c;
+        }
+        t[n++] = '\n';
+    }
+    t[n] = '\0';
+    return t;
+}
+
+/* Every invariant of world.h, checked for every player. */
+static void check_world(const struct world *w, const char *what, long tick)
+{
+    const struct map *m = w->map;
+    const double r = w->cfg.radius, d = 2 * r;
+    int count = 0;
+    for (int i = 0; i < w->cfg.capacity; i++) {
+        const struct player *p = &w->players[i];
+        if (!p->active)
+            continue;
+        count++;
+        if (!isfinite(p->x) || !isfinite(p->y))
+            cr_assert_fail("%s tick %ld: player %d at non-finite position",
+                           what, tick, i);
+        if (p->heading < 0 || p->heading >= ANGLE_UNITS)
+            cr_assert_fail("%s tick %ld: player %d heading %d", what, tick,
+                           i, p->heading);
+        if (p->letter != WORLD_LETTERS[i % 62])
+            cr_assert_fail("%s: player %d letter %c", what, i, p->letter);
+        if (p->x - r < m->x0 || p->y - r < m->y0 ||
+            p->x + r > m->x0 + m->w || p->y + r > m->y0 + m->h)
+            cr_assert_fail("%s tick %ld: player %d outside the map at "
+                           "(%.17g, %.17g)", what, tick, i, p->x, p->y);
+        long fx = (long)floor(p->x), fy = (long)floor(p->y);
+        for (long cy = fy - 1; cy <= fy + 1; cy++)
+            for (long cx = fx - 1; cx <= fx + 1; cx++)
+                if (map_is_wall(m, cx, cy) && p->x + r > cx &&
+                    p->x - r < cx + 1 && p->y + r > cy && p->y - r < cy + 1)
+                    cr_assert_fail("%s tick %ld: player %d at (%.17g, %.17g) "
+                                   "overlaps wall (%ld, %ld)", what, tick, i,
+                                   p->x, p->y, cx, cy);
+        for (int j = i + 1; j < w->cfg.capacity; j++) {
+            const struct player *q = &w->players[j];
+            if (q->active && fabs(p->x - q->x) < d && fabs(p->y - q->y) < d)
+                cr_assert_fail("%s tick %ld: players %d (%.17g, %.17g) and "
+                               "%d (%.17g, %.17g) overlap", what, tick, i,
+                               p->x, p->y, j, q->x, q->y);
+        }
+    }
+    if (count != w->count)
+        cr_assert_fail("%s: count %d but %d active", what, w->count, count);
+}
+
+/* Random key presses for every active player: each follows a "mode" that
+ * changes now and then, so players really travel, press into walls and
+ * corners and into each other; sometimes everything at once. */
+static void random_commands(struct world *w, uint64_t *s, unsigned char *mode)
+{
+    for (int i = 0; i < w->cfg.capacity; i++) {
+        if (!w->players[i].active)
+            continue;
+        if (trng(s) % 40 == 0)
+            mode[i] = (unsigned char)(trng(s) % 8);
+        uint64_t r = trng(s);
+        switch (mode[i]) {
+        case 0: world_command(w, i, CMD_FORWARD); break;
+        case 1:
+            world_command(w, i, CMD_FORWARD);
+            world_command(w, i, CMD_TURN_LEFT);
+            break;
+        case 2:
+            world_command(w, i, CMD_FORWARD);
+            world_command(w, i, CMD_STRAFE_RIGHT);
+            break;
+        case 3: world_command(w, i, CMD_BACK); break;
+        case 4:
+            world_command(w, i, CMD_STRAFE_LEFT);
+            if (r & 1)
+                world_command(w, i, CMD_TURN_RIGHT);
+            break;
+        case 5:
+            world_command(w, i, CMD_BACK);
+            world_command(w, i, CMD_STRAFE_LEFT);
+            break;
+        default:
+            for (int c = 0; c < CMD_COUNT; c++)
+                if (r >> c & 1)
+                    world_command(w, i, (enum cmd)c);
+            break;
+        }
+    }
+}
+
+/* Join up to n players, step random commands for `ticks`, churn a little
+ * (a leave and a join every 97 ticks), check every invariant every tick. */
+static void random_walk(const struct map *m, int n, long ticks, uint64_t seed,
+                        const char *what)
+{
+    struct world w;
+    init(&w, m, n, seed);
+    for (int i = 0; i < n; i++)
+        world_join(&w);
+    cr_assert_gt(w.count, 0, "%s: nobody could join", what);
+    check_world(&w, what, 0);
+    unsigned char *mode = calloc((size_t)n, 1);
+    uint64_t s = seed ^ 0xabcdef;
+    long moves = 0;
+    for (long t = 1; t <= ticks; t++) {
+        random_commands(&w, &s, mode);
+        world_step(&w);
+        check_world(&w, what, t);
+        for (int i = 0; i < n; i++)
+            moves += w.players[i].active && w.players[i].moved == w.tick;
+        if (t % 97 == 0) {
+            world_leave(&w, (int)(trng(&s) % (uint64_t)n));
+            world_join(&w);
+            check_world(&w, what, t);
+        }
+    }
+    /* they did move: at least a third of player-ticks changed something */
+    cr_assert_gt(moves, ticks * w.count / 3, "%s: only %ld moves", what,
+                 moves);
+    free(mode);
+    world_free(&w);
+}
+
+static bool touching_below(double v, double r, double c)
+{
+    return v + r <= c && nextafter(v, INFINITY) + r > c;
+}
+
+static bool touching_above(double v, double r, double c)
+{
+    return v - r >= c && nextafter(v, -INFINITY) - r < c;
+}
+
+/* --- random walks -------------------------------------------------------------- */
+
+Test(walk, default_map_64_players_20000_ticks)
+{
+    struct map m = {0};
+    char err[MAP_ERR_MAX];
+    cr_assert_eq(map_load_default(&m, err, sizeof err), 0, "%s", err);
+    random_walk(&m, 64, 20000, 1, "default");
+    map_free(&m);
+}
+
+Test(walk, random_map_64_players_20000_ticks)
+{
+    struct map m = {0};
+    char *t = random_map_text(42, 48, 32);
+    parse(&m, t);
+    free(t);
+    random_walk(&m, 64, 20000, 2, "random");
+    map_free(&m);
+}
+
+Test(walk, crowded_room_and_far_coordinates)
+{
+    /* 64 players in a 10 x 10 room: they push each other all the time.
+     * The map is shifted to far (and negative) coordinates, as the
+     * benchmarks do. */
+    struct map m = {0};
+    parse(&m, "12 12\n############\n#S........S#\n#..........#\n"
+              "#..........#\n#..........#\n#....##....#\n#....##....#\n"
+              "#..........#\n#..........#\n#..........#\n#S........S#\n"
+              "############\n");
+    m.x0 = -3000;
+    m.y0 = 100000;
+    random_walk(&m, 64, 5000, 3, "crowded");
+    map_free(&m);
+}
+
+Test(walk, maze_and_corner_touching_walls)
+{
+    struct map m = {0};
+    load(&m, "maps/maze.map");
+    random_walk(&m, 16, 5000, 4, "maze");
+    map_free(&m);
+    load(&m, "maps/arena.map");
+    random_walk(&m, 64, 5000, 5, "arena");
+    map_free(&m);
+}
+
+/* --- collision ------------------------------------------------------------------ */
+
+static const char *room5 =
+    "5 5\n#####\n#...#\n#.S.#\n#...#\n#####\n";
+
+Test(collision, pressed_into_corners_at_many_angles)
+{
+    struct map m = {0};
+    parse(&m, room5);
+    const double r = 0.2;
+    for (int h = 0; h < ANGLE_UNITS; h += 7) {
+        struct world w;
+        init(&w, &m, 1, (uint64_t)h);
+        int id = world_join(&w);
+        cr_assert_eq(id, 0);
+        cr_assert_float_eq(w.players[0].x, 2.5, 0);
+        w.players[0].heading = h;
+        for (int t = 0; t < 1000; t++) {
+            world_command(&w, id, CMD_FORWARD);
+            world_step(&w);
+            check_world(&w, "corner", t);
+        }
+        const struct player *p = world_player(&w, id);
+        double dx, dy;
+        angle_dir(h, &dx, &dy);
+        /* touching exactly the walls it walks into: the interior is
+         * [1, 4) x [1, 4).  Off the axes by 3 degrees or more, 1000 steps
+         * reach the corner. */
+        int off = h % ANGLE_QUARTER;
+        bool corner = off >= 30 && off <= ANGLE_QUARTER - 30;
+        if (dx > 0 && (corner || fabs(dx) > 0.5))
+            cr_assert(touching_below(p->x, r, 4.0), "h %d x %.17g", h, p->x);
+        if (dx < 0 && (corner || fabs(dx) > 0.5))
+            cr_assert(touching_above(p->x, r, 1.0), "h %d x %.17g", h, p->x);
+        if (dy > 0 && (corner || fabs(dy) > 0.5))
+            cr_assert(touching_below(p->y, r, 4.0), "h %d y %.17g", h, p->y);
+        if (dy < 0 && (corner || fabs(dy) > 0.5))
+            cr_assert(touching_above(p->y, r, 1.0), "h %d y %.17g", h, p->y);
+        if (corner) {
+            /* in the corner, pressing on changes nothing */
+            uint64_t moved = p->moved;
+            double x = p->x, y = p->y;
+            for (int t = 0; t < 10; t++) {
+                world_command(&w, id, CMD_FORWARD);
+                world_step(&w);
+            }
+            cr_assert_eq(p->x, x);
+            cr_assert_eq(p->y, y);
+            cr_assert_eq(p->moved, moved);
+        }
+        world_free(&w);
+    }
+    map_free(&m);
+}
+
+Test(collision, sliding_along_a_wall)
+{
+    /* Walk north-east (heading -45 degrees) from (3.5, 2.5) into the north
+     * wall (row 0): y stops touching it at 1.2, x keeps going by the full
+     * x part of every step. */
+    struct map m = {0};
+    parse(&m, "12 5\n############\n#..........#\n#..S.......#\n"
+              "#..........#\n############\n");
+    struct world w;
+    init(&w, &m, 1, 9);
+    int id = world_join(&w);
+    struct player *p = &w.players[id];
+    cr_assert_eq(p->x, 3.5);
+    cr_assert_eq(p->y, 2.5);
+    p->heading = angle_wrap(-ANGLE_UNITS / 8);
+    double dx, dy;
+    angle_dir(p->heading, &dx, &dy);
+    double vx = dx * 0.15, vy = dy * 0.15;
+    double x = p->x;
+    for (int t = 0; t < 40; t++) {
+        world_command(&w, id, CMD_FORWARD);
+        world_step(&w);
+        check_world(&w, "slide", t);
+        x += vx;
+        cr_assert_eq(p->x, x, "tick %d: x %.17g, expected %.17g", t, p->x, x);
+        if (t >= 12)
+            cr_assert(touching_above(p->y, 0.2, 1.0), "y %.17g", p->y);
+    }
+    /* 40 steps of 0.15 * cos 45 = 4.2426 east */
+    cr_assert_float_eq(p->x, 3.5 + 40 * 0.15 * sqrt(0.5), 1e-9);
+    /* y: exactly the first full steps, then stopped at the wall */
+    cr_assert(vy < 0);
+    /* on to the east wall: then it is stuck in the corner */
+    for (int t = 0; t < 40; t++) {
+        world_command(&w, id, CMD_FORWARD);
+        world_step(&w);
+    }
+    cr_assert(touching_below(p->x, 0.2, 11.0));
+    cr_assert(touching_above(p->y, 0.2, 1.0));
+    world_free(&w);
+    map_free(&m);
+}
+
+Test(collision, strafe_and_diagonal_never_exceed_one_step)
+{
+    struct map m = {0};
+    load(&m, "maps/arena.map");
+    struct world w;
+    init(&w, &m, 1, 11);
+    int id = world_join(&w);
+    struct player *p = &w.players[id];
+    p->x = 20.5;
+    p->y = 20.5;
+    for (int h = 0; h < ANGLE_UNITS; h += 13) {
+        p->x = 20.5;
+        p->y = 20.5;
+        p->heading = h;
+        world_command(&w, id, CMD_FORWARD);
+        world_command(&w, id, CMD_STRAFE_RIGHT);
+        world_step(&w);
+        double dx = p->x - 20.5, dy = p->y - 20.5;
+        cr_assert_float_eq(hypot(dx, dy), 0.15, 1e-12, "h %d", h);
+        /* 45 degrees to the right of the heading */
+        double hx, hy;
+        angle_dir(h + ANGLE_UNITS / 8, &hx, &hy);
+        cr_assert_float_eq(dx, 0.15 * hx, 1e-12);
+        cr_assert_float_eq(dy, 0.15 * hy, 1e-12);
+    }
+    /* strafe right at heading 0 goes south (+y), exactly */
+    p->x = 20.5;
+    p->y = 20.5;
+    p->heading = 0;
+    world_command(&w, id, CMD_STRAFE_RIGHT);
+    world_step(&w);
+    cr_assert_eq(p->x, 20.5);
+    cr_assert_eq(p->y, 20.5 + 0.15);
+    world_command(&w, id, CMD_STRAFE_LEFT);
+    world_command(&w, id, CMD_STRAFE_RIGHT);
+    world_step(&w); /* they cancel */
+    cr_assert_eq(p->y, 20.5 + 0.15);
+    world_free(&w);
+    map_free(&m);
+}
+
+Test(collision, players_stop_touching_each_other)
+{
+    struct map m = {0};
+    parse(&m, "12 3\n############\n#S........S#\n############\n");
+    struct world w;
+    init(&w, &m, 2, 5);
+    int a = world_join(&w), b = world_join(&w);
+    cr_assert_geq(a, 0);
+    cr_assert_geq(b, 0);
+    struct player *pa = &w.players[a], *pb = &w.players[b];
+    /* the second one takes the other end */
+    cr_assert_eq(fabs(pa->x - pb->x), 9.0);
+    struct player *west = pa->x < pb->x ? pa : pb;
+    struct player *east = pa->x < pb->x ? pb : pa;
+    west->heading = 0;
+    east->heading = ANGLE_UNITS / 2;
+    for (int t = 0; t < 100; t++) {
+        world_command(&w, a, CMD_FORWARD);
+        world_command(&w, b, CMD_FORWARD);
+        world_step(&w);
+        check_world(&w, "face to face", t);
+    }
+    /* touching exactly: any nearer and they would overlap */
+    cr_assert(east->x - west->x >= 0.4);
+    cr_assert(east->x - nextafter(west->x, INFINITY) < 0.4);
+    cr_assert_eq(west->y, east->y);
+    world_free(&w);
+    map_free(&m);
+}
+
+/* --- headings, commands, ticks ------------------------------------------------- */
+
+Test(heading, a_million_turns_each_way_return_exactly)
+{
+    struct map m = {0};
+    parse(&m, room5);
+    struct world w;
+    init(&w, &m, 1, 1);
+    int id = world_join(&w);
+    const struct player *p = world_player(&w, id);
+    int start = p->heading;
+    double x = p->x, y = p->y;
+    for (long i = 0; i < 1000000; i++) {
+        world_command(&w, id, CMD_TURN_LEFT);
+        world_step(&w);
+    }
+    cr_assert_eq(p->heading, angle_wrap(start - 1000000L * 40));
+    for (long i = 0; i < 1000000; i++) {
+        world_command(&w, id, CMD_TURN_RIGHT);
+        world_step(&w);
+    }
+    cr_assert_eq(p->heading, start);
+    cr_assert_eq(p->x, x);
+    cr_assert_eq(p->y, y);
+    /* 90 turns of 4 degrees are exactly one full turn */
+    for (int i = 0; i < 90; i++) {
+        world_command(&w, id, CMD_TURN_RIGHT);
+        world_step(&w);
+        cr_assert_eq(p->heading, angle_wrap(start + (i + 1) * 40));
+    }
+    cr_assert_eq(p->heading, start);
+    world_free(&w);
+    map_free(&m);
+}
+
+Test(commands, queue_max_drops_and_one_press_per_tick)
+{
+    struct map m = {0};
+    parse(&m, room5);
+    struct world w;
+    init(&w, &m, 2, 1);
+    int id = world_join(&w);
+    struct player *p = &w.players[id];
+    p->heading = 0;
+    for (int i = 0; i < 3; i++)
+        cr_assert_eq(world_command(&w, id, CMD_TURN_RIGHT), 0);
+    cr_assert_eq(world_command(&w, id, CMD_TURN_RIGHT), -1); /* dropped */
+    cr_assert_eq(world_command(&w, id, CMD_TURN_LEFT), 0); /* other queue */
+    cr_assert_eq(p->pending[CMD_TURN_RIGHT], 3);
+    world_step(&w); /* one right and one left: net zero */
+    cr_assert_eq(p->heading, 0);
+    cr_assert_eq(p->pending[CMD_TURN_RIGHT], 2);
+    cr_assert_eq(p->pending[CMD_TURN_LEFT], 0);
+    cr_assert_eq(p->moved, p->joined); /* nothing changed */
+    world_step(&w);
+    cr_assert_eq(p->heading, 40);
+    cr_assert_eq(p->moved, w.tick);
+    cr_assert_eq(world_command(&w, id, CMD_TURN_RIGHT), 0);
+    cr_assert_eq(world_command(&w, id, CMD_TURN_RIGHT), 0);
+    cr_assert_eq(world_command(&w, id, CMD_TURN_RIGHT), -1);
+    world_step(&w);
+    world_step(&w);
+    world_step(&w);
+    cr_assert_eq(p->heading, 160);
+    world_step(&w);
+    cr_assert_eq(p->heading, 160);
+    cr_assert_eq(p->moved, w.tick - 1);
+    /* bad ids and commands */
+    cr_assert_eq(world_command(&w, -1, CMD_FORWARD), -1);
+    cr_assert_eq(world_command(&w, 1, CMD_FORWARD), -1); /* inactive */
+    cr_assert_eq(world_command(&w, 2, CMD_FORWARD), -1);
+    cr_assert_eq(world_command(&w, id, CMD_COUNT), -1);
+    cr_assert_eq(world_command(&w, id, (enum cmd)-1), -1);
+    world_free(&w);
+    map_free(&m);
+}
+
+Test(commands, ticks_count_and_joined)
+{
+    struct map m = {0};
+    parse(&m, room5);
+    struct world w;
+    init(&w, &m, 1, 1);
+    cr_assert_eq(w.tick, 0);
+    world_step(&w);
+    world_step(&w);
+    int id = world_join(&w);
+    cr_assert_eq(w.players[id].joined, 2);
+    cr_assert_eq(w.players[id].moved, 2);
+    world_step(&w);
+    cr_assert_eq(w.tick, 3);
+    world_free(&w);
+    map_free(&m);
+}
+
+/* --- determinism ------------------------------------------------------------------ */
+
+static void scripted_run(struct world *w, const struct map *m, uint64_t seed,
+                         long ticks)
+{
+    init(w, m, 40, seed);
+    uint64_t s = 777; /* the same commands whatever the world's seed */
+    unsigned char mode[40] = {0};
+    for (int i = 0; i < 30; i++)
+        world_join(w);
+    for (long t = 0; t < ticks; t++) {
+        random_commands(w, &s, mode);
+        world_step(w);
+        if (t % 50 == 0) {
+            world_leave(w, (int)(trng(&s) % 40));
+            world_join(w);
+        }
+    }
+}
+
+Test(determinism, same_config_same_commands_same_world)
+{
+    struct map m = {0};
+    load(&m, "maps/arena.map");
+    struct world a, b;
+    scripted_run(&a, &m, 123, 3000);
+    scripted_run(&b, &m, 123, 3000);
+    cr_assert_eq(a.count, b.count);
+    cr_assert_eq(a.tick, b.tick);
+    cr_assert_eq(a.rng, b.rng);
+    cr_assert_eq(memcmp(a.players, b.players,
+                        sizeof(struct player) * (size_t)a.cfg.capacity),
+                 0);
+    /* another seed: other tie-breaks, another world */
+    struct world c;
+    scripted_run(&c, &m, 124, 3000);
+    cr_assert_neq(memcmp(a.players, c.players,
+                         sizeof(struct player) * (size_t)a.cfg.capacity),
+                  0);
+    world_free(&a);
+    world_free(&b);
+    world_free(&c);
+    map_free(&m);
+}
+
+Test(determinism, seed_decides_spawn_tie_breaks)
+{
+    /* In an empty world every 'S' cell ties: the seed picks one. */
+    struct map m = {0};
+    load(&m, "maps/arena.map");
+    double xs[32], ys[32];
+    int distinct = 0;
+    for (int s = 0; s < 32; s++) {
+        struct world w, v;
+        init(&w, &m, 4, (uint64_t)s);
+        init(&v, &m, 4, (uint64_t)s);
+        int id = world_join(&w);
+        world_join(&v);
+        xs[s] = w.players[id].x;
+        ys[s] = w.players[id].y;
+        cr_assert_eq(xs[s], v.players[id].x);
+        cr_assert_eq(ys[s], v.players[id].y);
+        cr_assert_eq(w.players[id].heading, v.players[id].heading);
+        bool fresh = true;
+        for (int k = 0; k < s; k++)
+            fresh &= xs[k] != xs[s] || ys[k] != ys[s];
+        distinct += fresh;
+        world_free(&w);
+        world_free(&v);
+    }
+    cr_assert_geq(distinct, 4, "only %d spawn places over 32 seeds",
+                  distinct);
+    map_free(&m);
+}
+
+/* --- joins, leaves, capacity ------------------------------------------------------ */
+
+Test(join, capacity_full_and_letters_reused)
+{
+    struct map m = {0};
+    load(&m, "maps/arena.map");
+    struct world w;
+    init(&w, &m, 4, 1);
+    for (int i = 0; i < 4; i++) {
+        cr_assert_eq(world_join(&w), i);
+        cr_assert_eq(world_player(&w, i)->letter, "ABCD"[i]);
+    }
+    cr_assert_eq(world_join(&w), -1);
+    cr_assert_eq(w.count, 4);
+    world_leave(&w, 1);
+    cr_assert_null(world_player(&w, 1));
+    cr_assert_eq(w.count, 3);
+    world_leave(&w, 1); /* no-op */
+    world_leave(&w, -5);
+    world_leave(&w, 99);
+    cr_assert_eq(w.count, 3);
+    cr_assert_eq(world_join(&w), 1); /* the lowest free slot */
+    cr_assert_eq(world_player(&w, 1)->letter, 'B');
+    cr_assert_eq(world_join(&w), -1);
+    world_free(&w);
+
+    /* letters wrap after 62 slots */
+    init(&w, &m, 70, 1);
+    for (int i = 0; i < 70; i++)
+        cr_assert_eq(world_join(&w), i);
+    cr_assert_eq(world_player(&w, 61)->letter, '9');
+    cr_assert_eq(world_player(&w, 62)->letter, 'A');
+    cr_assert_eq(world_player(&w, 69)->letter, 'H');
+    check_world(&w, "70 joined", 0);
+    world_free(&w);
+    cr_assert_null(w.players);
+    map_free(&m);
+}
+
+Test(join, no_free_place)
+{
+    struct map m = {0};
+    load(&m, "maps/small.map"); /* one cell */
+    struct world w;
+    init(&w, &m, 2, 1);
+    cr_assert_eq(world_join(&w), 0);
+    cr_assert_eq(world_player(&w, 0)->x, 1.5);
+    cr_assert_eq(world_join(&w), -1);
+    world_leave(&w, 0);
+    cr_assert_eq(world_join(&w), 0);
+    world_free(&w);
+    map_free(&m);
+}
+
+Test(join, world_player_bad_ids)
+{
+    struct map m = {0};
+    parse(&m, room5);
+    struct world w;
+    init(&w, &m, 3, 1);
+    cr_assert_null(world_player(&w, 0));
+    cr_assert_eq(world_join(&w), 0);
+    cr_assert_not_null(world_player(&w, 0));
+    cr_assert_null(world_player(&w, 1));
+    cr_assert_null(world_player(&w, -1));
+    cr_assert_null(world_player(&w, 3));
+    cr_assert_null(world_player(NULL, 0));
+    world_free(&w);
+    world_free(&w); /* safe twice */
+    cr_assert_null(world_player(&w, 0));
+    map_free(&m);
+}
+
+Test(config, bad_values_rejected)
+{
+    struct map m = {0};
+    parse(&m, room5);
+    struct world_config good;
+    world_config_default(&good);
+    cr_assert_eq(good.capacity, 64);
+    cr_assert_float_eq(good.radius, 0.2, 0);
+    cr_assert_float_eq(good.move_step, 0.15, 0);
+    cr_assert_eq(good.turn_step, 40);
+    cr_assert_eq(good.queue_max, 3);
+    struct world w;
+    cr_assert_eq(world_init(&w, &m, &good), 0);
+    world_free(&w);
+    cr_assert_eq(world_init(&w, &m, NULL), 0); /* NULL: the defaults */
+    cr_assert_eq(w.cfg.capacity, 64);
+    world_free(&w);
+
+    struct world_config c;
+#define BAD(field, value)                                                     \
+    do {                                                                      \
+        c = good;                                                             \
+        c.field = value;                                                      \
+        memset(&w, 0x5a, sizeof w);                                           \
+        cr_assert_lt(world_init(&w, &m, &c), 0, #field " = " #value);          \
+        cr_assert_null(w.players);                                            \
+    } while (0)
+    BAD(capacity, 0);
+    BAD(capacity, -1);
+    BAD(capacity, WORLD_CAPACITY_MAX + 1);
+    BAD(radius, 0);
+    BAD(radius, -0.2);
+    BAD(radius, 0.5);
+    BAD(radius, NAN);
+    BAD(radius, INFINITY);
+    BAD(move_step, 0);
+    BAD(move_step, -0.1);
+    BAD(move_step, 0.6); /* 1 - 2 * 0.2 */
+    BAD(move_step, 0.7);
+    BAD(move_step, NAN);
+    BAD(turn_step, 0);
+    BAD(turn_step, -40);
+    BAD(turn_step, ANGLE_UNITS);
+    BAD(queue_max, 0);
+    BAD(queue_max, 256);
+#undef BAD
+    c = good;
+    c.move_step = 0.59;
+    cr_assert_eq(world_init(&w, &m, &c), 0);
+    world_free(&w);
+    c = good;
+    c.capacity = WORLD_CAPACITY_MAX;
+    cr_assert_eq(world_init(&w, &m, &c), 0);
+    world_free(&w);
+
+    /* bad maps */
+    cr_assert_lt(world_init(&w, NULL, &good), 0);
+    struct map walls = m;
+    unsigned char cells[9];
+    memset(cells, MAP_WALL, sizeof cells);
+    walls.w = walls.h = 3;
+    walls.cells = cells;
+    cr_assert_lt(world_init(&w, &walls, &good), 0);
+    cr_assert_lt(world_init(NULL, &m, &good), 0);
+    map_free(&m);
+}
+
+/* --- spawn rules ------------------------------------------------------------------ */
+
+Test(spawn, prefers_s_cells_then_floor)
+{
+    struct map m = {0};
+    /* 2 'S' cells in a room of floor */
+    parse(&m, "8 5\n########\n#S.....#\n#......#\n#.....S#\n########\n");
+    struct world w;
+    init(&w, &m, 8, 3);
+    int a = world_join(&w), b = world_join(&w);
+    const struct player *pa = world_player(&w, a), *pb = world_player(&w, b);
+    double sx[2] = {1.5, 6.5}, sy[2] = {1.5, 3.5};
+    cr_assert((pa->x == sx[0] && pa->y == sy[0]) ||
+              (pa->x == sx[1] && pa->y == sy[1]));
+    cr_assert((pb->x == sx[0] && pb->y == sy[0]) ||
+              (pb->x == sx[1] && pb->y == sy[1]));
+    cr_assert(pa->x != pb->x);
+    /* both taken: the next one still finds a floor cell */
+    int c = world_join(&w);
+    cr_assert_geq(c, 0);
+    const struct player *pc = world_player(&w, c);
+    cr_assert_eq(pc->x - floor(pc->x), 0.5);
+    cr_assert_eq(pc->y - floor(pc->y), 0.5);
+    check_world(&w, "spawn", 0);
+    world_free(&w);
+    map_free(&m);
+}
+
+Test(spawn, farthest_from_everyone)
+{
+    /* Three rooms (no line of sight between them) with one 'S' each, at
+     * x = 1, 9 and 20.  Whoever comes second goes to the room farthest
+     * from the first; the third fills the last one. */
+    struct map m = {0};
+    parse(&m, "23 3\n#######################\n"
+              "#S######S###########S##\n"
+              "#######################\n");
+    for (int s = 0; s < 16; s++) {
+        struct world w;
+        init(&w, &m, 3, (uint64_t)s);
+        int a = world_join(&w), b = world_join(&w), c = world_join(&w);
+        cr_assert(a >= 0 && b >= 0 && c >= 0);
+        double xa = w.players[a].x, xb = w.players[b].x;
+        double cand[3] = {1.5, 8.5, 20.5}, far = 0;
+        for (int k = 0; k < 3; k++)
+            far = fmax(far, fabs(cand[k] - xa));
+        cr_assert_eq(fabs(xb - xa), far, "seed %d: a %g b %g", s, xa, xb);
+        cr_assert_eq(world_join(&w), -1);
+        world_free(&w);
+    }
+    map_free(&m);
+}
+
+Test(spawn, avoids_being_seen)
+{
+    /* A stands at (1.5, 1.5).  'S' cells: (7,1) along the corridor at
+     * distance 6 and (1,4) down the side passage at distance 3. */
+    struct map m = {0};
+    parse(&m, "9 6\n#########\n#S.....S#\n#.#######\n#.#######\n"
+              "#S#######\n#########\n");
+    struct {
+        int heading;
+        double bx, by;
+    } cases[] = {
+        {0, 1.5, 4.5},                  /* A looks east at (7,1): avoid */
+        {ANGLE_UNITS / 2, 7.5, 1.5},    /* looks west: the farther one */
+        {ANGLE_QUARTER, 7.5, 1.5},      /* looks south at (1,4): avoid */
+        {3 * ANGLE_QUARTER, 7.5, 1.5},  /* looks north at a wall */
+        {250, 1.5, 4.5},                /* 25 degrees off: still seen */
+        {350, 7.5, 1.5},                /* 35 degrees: out of view */
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        struct world w;
+        init(&w, &m, 2, 7);
+        int a = world_join(&w);
+        w.players[a].x = 1.5;
+        w.players[a].y = 1.5;
+        w.players[a].heading = cases[k].heading;
+        int b = world_join(&w);
+        cr_assert_geq(b, 0);
+        cr_assert_eq(w.players[b].x, cases[k].bx, "case %zu", k);
+        cr_assert_eq(w.players[b].y, cases[k].by, "case %zu", k);
+        world_free(&w);
+    }
+    /* seen only up to 16 units: on a long corridor the far end is fine */
+    map_free(&m);
+    parse(&m, "24 6\n########################\n#S....................S#\n"
+              "#.######################\n#.######################\n"
+              "#S######################\n########################\n");
+    struct world w;
+    init(&w, &m, 2, 7);
+    int a = world_join(&w);
+    w.players[a].x = 1.5;
+    w.players[a].y = 1.5;
+    w.players[a].heading = 0; /* looking at (22,1), 21 units away */
+    int b = world_join(&w);
+    cr_assert_eq(w.players[b].x, 22.5);
+    world_free(&w);
+    map_free(&m);
+}
+
+Test(spawn, equal_distances_tie_at_random)
+{
+    /* A in the middle of a corridor, looking at the wall: both ends are 4
+     * units away, and the seed decides between them. */
+    struct map m = {0};
+    parse(&m, "11 3\n###########\n#S...S...S#\n###########\n");
+    int left = 0, right = 0;
+    for (int s = 0; s < 32; s++) {
+        struct world w;
+        init(&w, &m, 2, (uint64_t)s);
+        int a = world_join(&w);
+        w.players[a].x = 5.5;
+        w.players[a].y = 1.5;
+        w.players[a].heading = 3 * ANGLE_QUARTER;
+        int b = world_join(&w);
+        left += w.players[b].x == 1.5;
+        right += w.players[b].x == 9.5;
+        world_free(&w);
+    }
+    cr_assert_eq(left + right, 32);
+    cr_assert_gt(left, 4, "left %d right %d", left, right);
+    cr_assert_gt(right, 4, "left %d right %d", left, right);
+    map_free(&m);
+}
+
+Test(spawn, heading_faces_the_open)
+{
+    /* At the west end of an east-west corridor the only open view is east */
+    struct map m = {0};
+    parse(&m, "12 3\n############\n#S.........#\n############\n");
+    for (int s = 0; s < 8; s++) {
+        struct world w;
+        init(&w, &m, 1, (uint64_t)s);
+        int a = world_join(&w);
+        cr_assert_eq(w.players[a].heading, 0);
+        world_free(&w);
+    }
+    map_free(&m);
+}
+
+Test(spawn, huge_open_map_joins_fast)
+{
+    /* 4096 x 4096 of floor: 16.7 million candidates, sampled */
+    struct map m = {0};
+    m.w = m.h = MAP_SIDE_MAX;
+    m.cells = calloc((size_t)m.w * (size_t)m.h, 1); /* all MAP_FLOOR */
+    m.floor_count = m.w * m.h;
+    struct world w;
+    struct timespec t0, t1, t2;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    init(&w, &m, 256, 1);
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    for (int i = 0; i < 256; i++)
+        cr_assert_eq(world_join(&w), i);
+    clock_gettime(CLOCK_MONOTONIC, &t2);
+    check_world(&w, "huge", 0);
+    double init_ms = (t1.tv_sec - t0.tv_sec) * 1e3 +
+                     (t1.tv_nsec - t0.tv_nsec) / 1e6;
+    double join_ms = ((t2.tv_sec - t1.tv_sec) * 1e3 +
+                      (t2.tv_nsec - t1.tv_nsec) / 1e6) / 256;
+    fprintf(stderr, "world: 4096x4096 open map: init %.1f ms, join %.3f ms "
+                    "each (256 players)\n", init_ms, join_ms);
+    /* spread out: nobody within 8 units of anybody */
+    double dmin = INFINITY;
+    for (int i = 0; i < 256; i++)
+        for (int j = i + 1; j < 256; j++)
+            dmin = fmin(dmin, hypot(w.players[i].x - w.players[j].x,
+                                    w.players[i].y - w.players[j].y));
+    cr_assert_gt(dmin, 8.0, "nearest pair %g", dmin);
+    world_free(&w);
+    free(m.cells);
+}
+
+/* --- performance -------------------------------------------------------------------- */
+
+Test(perf, step_with_1000_moving_players)
+{
+    struct map m = {0};
+    load(&m, "maps/big.map");
+    struct world w;
+    init(&w, &m, 1000, 1);
+    struct timespec t0, t1, t2;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    for (int i = 0; i < 1000; i++)
+        cr_assert_eq(world_join(&w), i);
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    const int ticks = 300;
+    uint64_t s = 99;
+    long moved = 0;
+    double step_ns = 0;
+    for (int t = 0; t < ticks; t++) {
+        for (int i = 0; i < 1000; i++) {
+            world_command(&w, i, CMD_FORWARD);
+            if (trng(&s) % 4 == 0)
+                world_command(&w, i, CMD_TURN_LEFT);
+        }
+        struct timespec a, b;
+        clock_gettime(CLOCK_MONOTONIC, &a);
+        world_step(&w);
+        clock_gettime(CLOCK_MONOTONIC, &b);
+        step_ns += (b.tv_sec - a.tv_sec) * 1e9 + (b.tv_nsec - a.tv_nsec);
+        for (int i = 0; i < 1000; i++)
+            moved += w.players[i].moved == w.tick;
+    }
+    clock_gettime(CLOCK_MONOTONIC, &t2);
+    check_world(&w, "perf", ticks);
+    double join_ms = ((t1.tv_sec - t0.tv_sec) * 1e3 +
+                      (t1.tv_nsec - t0.tv_nsec) / 1e6);
+    double step_us = step_ns / ticks / 1e3;
+    fprintf(stderr, "world: big.map, 1000 players: 1000 joins %.1f ms, "
+                    "world_step %.1f us per tick (%ld of %d player-ticks "
+                    "moved)\n", join_ms, step_us, moved, 1000 * ticks);
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__OPTIMIZE_SIZE__)
+    /* a loose bound, to catch an accidental O(n^2) on a busy machine */
+    cr_assert_lt(step_us, 5000.0);
+#endif
+    world_free(&w);
+    map_free(&m);
+}
