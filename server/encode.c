@@ -25,6 +25,7 @@
  *                                                 then SGR goes first)
  *        CUF  ESC[nC  (ESC[C for n = 1)     3 + d(n), 3 for n = 1
  *        CUB  ESC[nD                        same
+ *        BS, k times                        k    (backwards, k <= 3)
  *        CUU / CUD  ESC[nA / ESC[nB         same, then a horizontal move
  *        CR                                 1, then a forward move
  *        CR LF, k times                     2k, then a forward move from 0
@@ -68,6 +69,7 @@
  */
 #include "encode.h"
 
+#include <stdint.h>
 #include <string.h>
 
 #define ESC "\x1b"
@@ -86,6 +88,7 @@ enum {
     ATTR_FLAGS = ATTR_BOLD | ATTR_UNDERLINE | ATTR_REVERSE
 };
 
+_Static_assert(sizeof(struct cell) == 2, "next_change() compares cells as bytes");
 _Static_assert(sizeof ENTER - 1 <= ENCODE_SESSION_MAX, "enter fits");
 _Static_assert(sizeof CLEAR - 1 <= ENCODE_SESSION_MAX, "clear fits");
 _Static_assert(sizeof LEAVE - 1 <= ENCODE_SESSION_MAX, "leave fits");
@@ -109,7 +112,9 @@ static inline void wr_put(struct wr *w, const void *s, size_t n)
         w->full = true;
         return;
     }
-    memcpy(w->p, s, n);
+    const unsigned char *b = s; /* sequences are short: no memcpy call */
+    for (size_t i = 0; i < n; i++)
+        w->p[i] = b[i];
     w->p += n;
 }
 
@@ -253,6 +258,44 @@ static inline int attr_of(const struct cell *c)
     return c->attr & ATTR_MASK;
 }
 
+/* The first column >= c where rows a and b differ, or w.  Compares four
+ * cells (8 bytes) at a time: in a changed row of a typical frame most
+ * cells are still equal, and a byte-by-byte scan with a branch per cell is
+ * where the time went. */
+static int next_change(const struct cell *a, const struct cell *b, int c,
+                       int w)
+{
+    enum { STEP = sizeof(uint64_t) / sizeof(struct cell) };
+    while (c + STEP <= w) {
+        uint64_t x, y;
+        memcpy(&x, a + c, sizeof x);
+        memcpy(&y, b + c, sizeof y);
+        if (x != y)
+            break;
+        c += STEP;
+    }
+    while (c < w && a[c].ch == b[c].ch && a[c].attr == b[c].attr)
+        c++;
+    return c;
+}
+
+static inline bool same_cell(const struct cell *a, const struct cell *b)
+{
+    return a->ch == b->ch && a->attr == b->attr;
+}
+
+/* Append the characters of n cells. */
+static void wr_chars(struct wr *w, const struct cell *c, int n)
+{
+    if (w->end - w->p < n) {
+        w->full = true;
+        return;
+    }
+    for (int i = 0; i < n; i++)
+        w->p[i] = (unsigned char)printable(c[i].ch);
+    w->p += n;
+}
+
 /* Do cells [from, to) of row all have attribute a? */
 static bool run_has(const struct cell *row, int from, int to, int a)
 {
@@ -264,147 +307,162 @@ static bool run_has(const struct cell *row, int from, int to, int a)
 
 /* --- movement planning ----------------------------------------------------- */
 
-enum hmove { H_NONE, H_CUF, H_CUB, H_REPRINT };
+/* Plans are small values returned in registers: the planner runs once per
+ * run of changed cells, and copying plan structs through memory (byte
+ * stores, then wide loads) cost more than the planning itself. */
 
-/* How to reach a cell: either a CUP, or a vertical part (CUU/CUD or CR LF
- * pairs), an optional CR, then a horizontal part.  `cost` excludes SGR,
- * whose bytes do not depend on the move. */
-struct plan {
-    int cost;
-    bool cup;
-    char vert;       /* 0, 'A' (CUU) or 'B' (CUD) */
-    int vn;          /* its count */
-    int crlf;        /* CR LF pairs */
-    bool cr;         /* a CR after the vertical part */
-    enum hmove h;
-    int hn;          /* CUF/CUB count, or cells re-printed before target */
-    bool sgr_first;  /* re-printed cells have the target's attribute */
+enum hkind { H_NONE, H_CUF, H_CUB, H_BS, H_REPRINT };
+
+/* The horizontal part of a move, within the target row. */
+struct hmove {
+    int16_t cost;      /* bytes, SGR excluded */
+    int16_t n;         /* CUF/CUB count, or cells re-printed before target */
+    uint8_t kind;      /* enum hkind */
+    bool cr;           /* a CR first (then n counts from column 0) */
+    bool sgr_first;    /* the re-printed cells have the target's attribute,
+                        * so SGR goes before them */
 };
+
+enum vkind { V_NONE, V_CUU, V_CUD, V_CRLF, V_CUP };
+
+/* A whole move: a vertical part (or a CUP, which is all of it), then the
+ * horizontal part. */
+struct plan {
+    struct hmove h;
+    int16_t cost;      /* bytes of the whole move, SGR excluded */
+    int16_t vn;        /* CUU/CUD count, or CR LF pairs */
+    uint8_t vkind;     /* enum vkind */
+};
+
+static struct hmove hmove_of(int cost, int kind, int n)
+{
+    struct hmove m = {(int16_t)cost, (int16_t)n, (uint8_t)kind, false, false};
+    return m;
+}
 
 /* Forwards from column `from` to `to` > from on this row; a = current
  * attribute (may be unknown), ta = the target cell's. */
-static int plan_forward(const struct cell *row, int from, int to, int a,
-                        int ta, struct plan *p)
+static struct hmove plan_forward(const struct cell *row, int from, int to,
+                                 int a, int ta)
 {
     int g = to - from;
-    int best = count_cost(g);
-    p->h = H_CUF;
-    p->hn = g;
-    p->sgr_first = false;
-    if (g < best) {
+    struct hmove m = hmove_of(count_cost(g), H_CUF, g);
+    if (g < m.cost) {
         if (a >= 0 && run_has(row, from, to, a)) {
-            p->h = H_REPRINT;
-            best = g;
+            m = hmove_of(g, H_REPRINT, g);
         } else if (ta != a && run_has(row, from, to, ta)) {
-            p->h = H_REPRINT;
-            p->sgr_first = true;
-            best = g;
+            m = hmove_of(g, H_REPRINT, g);
+            m.sgr_first = true;
         }
     }
-    return best;
+    return m;
 }
 
 /* Any horizontal move on this row from a known column. */
-static int plan_horiz(const struct cell *row, int from, int to, int a, int ta,
-                      struct plan *p)
+static struct hmove plan_horiz(const struct cell *row, int from, int to,
+                               int a, int ta)
 {
-    p->cr = false;
-    p->h = H_NONE;
-    p->hn = 0;
-    p->sgr_first = false;
     if (to == from)
-        return 0;
+        return hmove_of(0, H_NONE, 0);
     if (to > from)
-        return plan_forward(row, from, to, a, ta, p);
-    int best = count_cost(from - to);
-    p->h = H_CUB;
-    p->hn = from - to;
-    if (to == 0) {          /* CR: 1 byte, cheaper than any CUB */
-        p->h = H_NONE;
-        p->hn = 0;
-        p->cr = true;
-        return 1;
+        return plan_forward(row, from, to, a, ta);
+    struct hmove cr = hmove_of(1, H_NONE, 0); /* CR: cheaper than any CUB */
+    cr.cr = true;
+    if (to == 0)
+        return cr;
+    int k = from - to;
+    struct hmove back = k < count_cost(k) ? hmove_of(k, H_BS, k)
+                                          : hmove_of(count_cost(k), H_CUB, k);
+    struct hmove fwd = plan_forward(row, 0, to, a, ta);
+    if (1 + fwd.cost < back.cost) {
+        fwd.cost = (int16_t)(fwd.cost + 1);
+        fwd.cr = true;
+        return fwd;
     }
-    struct plan q = *p;
-    int c = 1 + plan_forward(row, 0, to, a, ta, &q);
-    if (c < best) {
-        *p = q;
-        p->cr = true;
-        best = c;
-    }
-    return best;
+    return back;
+}
+
+static struct plan plan_of(int vkind, int vn, int vcost, struct hmove h)
+{
+    struct plan p = {h, (int16_t)(vcost + h.cost), (int16_t)vn,
+                     (uint8_t)vkind};
+    return p;
 }
 
 /* The cheapest way from the cursor in *t to cell (r, c). */
-static void plan_move(const struct term *t, const struct cell *row, int r,
-                      int c, int ta, struct plan *p)
+static struct plan plan_move(const struct term *t, const struct cell *row,
+                             int r, int c, int ta)
 {
-    memset(p, 0, sizeof *p);
-    p->cup = true;
-    p->cost = cup_cost(r, c);
+    struct plan best = plan_of(V_CUP, 0, cup_cost(r, c),
+                               hmove_of(0, H_NONE, 0));
     if (t->row < 0)
-        return;
+        return best;
     int a = t->attr;
-    struct plan q;
-    memset(&q, 0, sizeof q);
-    int cost;
+    struct plan p;
     if (r == t->row) {
-        cost = plan_horiz(row, t->col, c, a, ta, &q);
-    } else {
-        int k = r > t->row ? r - t->row : t->row - r;
-        q.vert = r > t->row ? 'B' : 'A';
-        q.vn = k;
-        cost = count_cost(k) + plan_horiz(row, t->col, c, a, ta, &q);
-        if (r > t->row && 2 * k < cost) {
-            struct plan q2;
-            memset(&q2, 0, sizeof q2);
-            int c2 = 2 * k + plan_horiz(row, 0, c, a, ta, &q2);
-            if (c2 < cost) {
-                q = q2;
-                q.crlf = k;
-                cost = c2;
-            }
+        p = plan_of(V_NONE, 0, 0, plan_horiz(row, t->col, c, a, ta));
+    } else if (r > t->row) {
+        int k = r - t->row;
+        p = plan_of(V_CUD, k, count_cost(k),
+                    plan_horiz(row, t->col, c, a, ta));
+        if (2 * k < p.cost) {
+            struct plan q = plan_of(V_CRLF, k, 2 * k,
+                                    plan_horiz(row, 0, c, a, ta));
+            if (q.cost < p.cost)
+                p = q;
         }
+    } else {
+        int k = t->row - r;
+        p = plan_of(V_CUU, k, count_cost(k),
+                    plan_horiz(row, t->col, c, a, ta));
     }
-    if (cost < p->cost) {
-        q.cost = cost;
-        q.cup = false;
-        *p = q;
-    }
+    return p.cost < best.cost ? p : best;
 }
 
-static void emit_move(struct wr *w, const struct plan *p,
-                      const struct cell *row, int r, int c, const char *sgr,
-                      int sgrn)
+static void emit_move(struct wr *w, struct plan p, const struct cell *row,
+                      int r, int c, const char *sgr, int sgrn)
 {
     char s[SEQ_MAX];
-    if (p->cup) {
+    switch (p.vkind) {
+    case V_CUP:
         wr_put(w, s, (size_t)cup_build(s, r, c));
-    } else {
-        if (p->vert)
-            wr_put(w, s, (size_t)count_build(s, p->vn, p->vert));
-        for (int i = 0; i < p->crlf; i++)
+        break;
+    case V_CUU:
+        wr_put(w, s, (size_t)count_build(s, p.vn, 'A'));
+        break;
+    case V_CUD:
+        wr_put(w, s, (size_t)count_build(s, p.vn, 'B'));
+        break;
+    case V_CRLF:
+        for (int i = 0; i < p.vn; i++)
             wr_put(w, "\r\n", 2);
-        if (p->cr)
-            wr_byte(w, '\r');
-        if (p->sgr_first)
-            wr_put(w, sgr, (size_t)sgrn);
-        switch (p->h) {
-        case H_CUF:
-            wr_put(w, s, (size_t)count_build(s, p->hn, 'C'));
-            break;
-        case H_CUB:
-            wr_put(w, s, (size_t)count_build(s, p->hn, 'D'));
-            break;
-        case H_REPRINT:
-            for (int i = c - p->hn; i < c; i++)
-                wr_byte(w, printable(row[i].ch));
-            break;
-        case H_NONE:
-            break;
-        }
+        break;
+    default:
+        break;
     }
-    if (!p->sgr_first)
+    if (p.h.cr)
+        wr_byte(w, '\r');
+    if (p.h.sgr_first)
+        wr_put(w, sgr, (size_t)sgrn);
+    switch (p.h.kind) {
+    case H_CUF:
+        wr_put(w, s, (size_t)count_build(s, p.h.n, 'C'));
+        break;
+    case H_CUB:
+        wr_put(w, s, (size_t)count_build(s, p.h.n, 'D'));
+        break;
+    case H_BS:
+        for (int i = 0; i < p.h.n; i++)
+            wr_byte(w, '\b');
+        break;
+    case H_REPRINT:
+        for (int i = c - p.h.n; i < c; i++)
+            wr_byte(w, printable(row[i].ch));
+        break;
+    default:
+        break;
+    }
+    if (!p.h.sgr_first)
         wr_put(w, sgr, (size_t)sgrn);
 }
 
@@ -417,9 +475,7 @@ static void emit_cell(struct wr *w, struct term *t, const struct cell *row,
     char sgr[SEQ_MAX];
     int sgrn = sgr_build(t->attr, a, sgr);
     if (t->row != r || t->col != c) {
-        struct plan p;
-        plan_move(t, row, r, c, a, &p);
-        emit_move(w, &p, row, r, c, sgr, sgrn);
+        emit_move(w, plan_move(t, row, r, c, a), row, r, c, sgr, sgrn);
     } else if (sgrn) {
         wr_put(w, sgr, (size_t)sgrn);
     }
@@ -512,10 +568,22 @@ int encode_diff(struct term *t, const struct frame *prev,
         const struct cell *nr = next->cells + (size_t)r * (size_t)w;
         if (memcmp(pr, nr, row_bytes) == 0)
             continue;
-        for (int c = 0; c < w; c++) {
-            if (pr[c].ch == nr[c].ch && pr[c].attr == nr[c].attr)
-                continue;
+        int c = next_change(pr, nr, 0, w);
+        while (c < w) {
             emit_cell(&wr, t, nr, r, c, w);
+            /* The common case, in a tight loop: the run goes on with
+             * changed cells of the same attribute, short of the last
+             * column, so the cursor and the pen are already right. */
+            int e = ++c;
+            while (e < w - 1 && !same_cell(&pr[e], &nr[e]) &&
+                   attr_of(&nr[e]) == t->attr)
+                e++;
+            if (e > c) {
+                wr_chars(&wr, nr + c, e - c);
+                t->col = e;
+                c = e;
+            }
+            c = next_change(pr, nr, c, w);
         }
     }
     wr_put(&wr, SYNC_OFF, sizeof SYNC_OFF - 1);
@@ -536,13 +604,17 @@ int encode_full(struct term *t, const struct frame *next, bool sgr_every_cell,
          * position is unknown, so each starts with a CUP. */
         wr_put(&wr, s, (size_t)cup_build(s, r, 0));
         const struct cell *row = next->cells + (size_t)r * (size_t)w;
-        for (int c = 0; c < w; c++) {
+        for (int c = 0; c < w;) {
             int a = attr_of(&row[c]);
             int n = sgr_build(sgr_every_cell ? TERM_UNKNOWN : t->attr, a, s);
             if (n)
                 wr_put(&wr, s, (size_t)n);
             t->attr = a;
-            wr_byte(&wr, printable(row[c].ch));
+            int e = c + 1; /* the run of cells with this attribute */
+            while (!sgr_every_cell && e < w && attr_of(&row[e]) == a)
+                e++;
+            wr_chars(&wr, row + c, e - c);
+            c = e;
         }
     }
     t->row = TERM_UNKNOWN;

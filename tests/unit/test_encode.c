@@ -212,7 +212,8 @@ static size_t client_step(struct client *c, const struct frame *next)
     for (size_t i = 0; i < c->out.len; i++)
         cr_assert(c->out.data[i] != 0xff && c->out.data[i] != 0 &&
                       (c->out.data[i] >= 0x20 || c->out.data[i] == 0x1b ||
-                       c->out.data[i] == '\r' || c->out.data[i] == '\n'),
+                       c->out.data[i] == '\r' || c->out.data[i] == '\n' ||
+                       c->out.data[i] == '\b'),
                   "byte 0x%02x at %zu", c->out.data[i], i);
     feed(c);
     expect_screen(c, next, "after diff");
@@ -437,25 +438,34 @@ Test(encode, exact_bytes_of_the_cheapest_moves)
         unsigned char attr;
         const char *want; /* between the synchronized-output brackets */
     } step[] = {
-        {0, 0, 'a', 0, "a"},                       /* cursor already there */
-        {5, 0, 'b', 0, "\x1b[4Cb"},                /* CUF beats 4 re-printed */
-        {8, 0, 'c', 0, "  c"},                     /* 2 re-printed beat ESC[2C */
-        {2, 1, 'd', 0, "\r\n  d"},                 /* CR LF, re-print 2 */
-        {3, 1, 'e', ATTR_BOLD, "\x1b[1me"},        /* incremental SGR */
-        {5, 1, 'f', 0, "\x1b[m f"},                /* reset first, the gap is plain */
-        /* CUD + 3 re-printed (6) ties CR LF + ESC[9C and beats ESC[3;10H */
+        /* x, y, ch, attr, bytes: why */
+        {0, 0, 'a', 0, "a"},                 /* cursor already there */
+        {5, 0, 'b', 0, "\x1b[4Cb"},          /* CUF 4 beats 4 re-printed */
+        {8, 0, 'c', 0, "  c"},               /* 2 re-printed beat ESC[2C */
+        {2, 1, 'd', 0, "\r\n  d"},           /* CR LF, re-print 2 */
+        {3, 1, 'e', ATTR_BOLD, "\x1b[1me"},  /* incremental SGR */
+        {5, 1, 'f', 0, "\x1b[m f"},          /* SGR reset first: gap plain */
+        /* CUD + 3 re-printed (6) ties CR LF ESC[9C, beats ESC[3;10H (7) */
         {9, 2, 'g', ATTR_FG(2) | ATTR_UNDERLINE, "\x1b[B   \x1b[4;32mg"},
-        {0, 0, 'h', ATTR_FG(2), "\x1b[H\x1b[0;32mh"}, /* after the last column: CUP */
-        {9, 1, 'i', ATTR_FG(5) | ATTR_BOLD, "\r\n\x1b[9C\x1b[1;35mi"}, /* 6 < CUP 7 */
-        {0, 2, 'j', ATTR_MASK, "\x1b[3H\x1b[4;7;37mj"},
-        {7, 2, 'k', 0, "\x1b[6C\x1b[mk"},
-        {3, 2, 'l', 0, "\x1b[5Dl"},                /* CUB */
-        {1, 2, 'm', 0, "\x1b[3Dm"}, /* ties CR ESC[C: 'j' cannot be re-printed */
-        {1, 0, 'n', 0, "\x1b[1;2Hn"},   /* CUP 6 beats ESC[2A ESC[D 7 */
-        {0, 1, 'q', 0, "\r\nq"},        /* CR LF 2 beats ESC[B CR 4 */
+        /* after the last column: position unknown, CUP; SGR reset */
+        {0, 0, 'h', ATTR_FG(2), "\x1b[H\x1b[0;32mh"},
+        /* CR LF ESC[9C (6) beats CUP (7); colour change + bold: 1;35 */
+        {9, 1, 'i', ATTR_FG(5) | ATTR_BOLD, "\r\n\x1b[9C\x1b[1;35mi"},
+        {0, 2, 'j', ATTR_MASK, "\x1b[3H\x1b[4;7;37mj"}, /* CUP ESC[3H */
+        {7, 2, 'k', 0, "\x1b[6C\x1b[mk"},    /* CUF; ESC[m for plain */
+        {3, 2, 'l', 0, "\x1b[5Dl"},          /* CUB */
+        {3, 1, 's', 0, "\x1b[A\bs"},         /* CUU, BS */
+        /* CR LF ESC[C (5) beats ESC[B BS BS BS (6): 'j' cannot be re-printed */
+        {1, 2, 'm', 0, "\r\n\x1b[Cm"},
+        {1, 0, 'n', 0, "\x1b[2A\bn"},        /* CUU BS (5) beats ESC[1;2H */
+        {8, 1, 't', 0, "\x1b[2;9Ht"},        /* CUP (6) ties CR LF ESC[8C */
+        {0, 1, 'q', 0, "\rq"},               /* CR */
+        {0, 2, 'u', 0, "\r\nu"},             /* CR LF (2) beats ESC[B CR */
+        {0, 1, 'v', 0, "\x1b[2Hv"},          /* ESC[2H (4) ties ESC[A CR */
         {6, 1, 'o', 0, "\x1b[5Co"},
-        {2, 1, 'p', 0, "\rq p"},        /* CR + re-print 2 beats ESC[5D */
-        {3, 0, 'r', 0, "\x1b[Ar"},      /* CUU */
+        {2, 1, 'p', 0, "\rv p"},             /* CR + re-print 2 (3) beat
+                                              * ESC[5D */
+        {3, 0, 'r', 0, "\x1b[Ar"},           /* CUU */
     };
     struct frame f;
     new_frame(&f, 10, 3);
