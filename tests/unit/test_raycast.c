@@ -1,0 +1,759 @@
+/*
+ * test_raycast.c - the exact DDA against an independent exact reference,
+ * and the seed's march.
+ *
+ * Every DDA answer is checked against tests/lib/ref_ray.c, which orders the
+ * ray's grid crossings by their t in long double and settles near-ties with
+ * exact GMP rationals.  A ray passes when the engine and the reference agree
+ * on hit or no hit, on the wall cell and on the side, and the distance and
+ * the offset are within 1e-9 (the distance in map units: |dt| * |r| for a
+ * short direction r, |dt| for |r| >= 1), and no output is NaN or infinite.
+ *
+ * Rays: over a million seeded random ones (splitmix64, fixed seeds) on a
+ * 40x28 map with rooms and walls that touch only at corners, on random maps
+ * with 30% walls and on 4096x4096 maps, then adversarial sets: axis rays and
+ * one ulp either side of each component, cameras on grid lines and corners,
+ * rays aimed at corner gaps and at every corner near the camera, long rays
+ * across a 4096x4096 map, and the map origin shifted to 1e5 and 1e6.  Each
+ * test prints a one-line summary.
+ */
+#include <criterion/criterion.h>
+#include <float.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "../lib/ref_ray.h"
+#include "w3d/map.h"
+#include "w3d/raycast.h"
+
+/* --- a small seeded generator --------------------------------------------- */
+
+static uint64_t rng_next(uint64_t *s)
+{
+    uint64_t z = (*s += 0x9e3779b97f4a7c15u);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9u;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebu;
+    return z ^ (z >> 31);
+}
+
+/* Uniform in [0, 1), 53 random bits. */
+static double rng_unit(uint64_t *s)
+{
+    return (double)(rng_next(s) >> 11) * 0x1p-53;
+}
+
+/* Uniform integer in lo..hi. */
+static long rng_range(uint64_t *s, long lo, long hi)
+{
+    return lo + (long)(rng_next(s) % (uint64_t)(hi - lo + 1));
+}
+
+/* --- maps built by hand (no parser involved) ------------------------------ */
+
+static void map_new(struct map *m, int w, int h, int x0, int y0)
+{
+    *m = (struct map){.w = w, .h = h, .x0 = x0, .y0 = y0};
+    m->cells = calloc((size_t)w * (size_t)h, 1);
+    cr_assert_not_null(m->cells);
+}
+
+static void map_done(struct map *m)
+{
+    free(m->cells);
+    *m = (struct map){0};
+}
+
+static void set_wall(struct map *m, long gx, long gy)
+{
+    m->cells[(size_t)gy * (size_t)m->w + (size_t)gx] = MAP_WALL;
+}
+
+static void count_floor(struct map *m)
+{
+    m->floor_count = 0;
+    for (size_t i = 0; i < (size_t)m->w * (size_t)m->h; i++)
+        m->floor_count += m->cells[i] != MAP_WALL;
+}
+
+/* Rooms with doors, a checkerboard patch and isolated pairs of walls that
+ * meet only at a corner, pillars, a diagonal staircase. */
+static const char *const ROOMS[28] = {
+    "########################################",
+    "#...........#..........................#",
+    "#...........#.....................#....#",
+    "#...........#..#.........#.........#...#",
+    "#...........#...#.........#............#",
+    "#..............................#.......#",
+    "#...........#....#......#.....#........#",
+    "#...........#...#...................#..#",
+    "#...........#..........................#",
+    "#...........#..........................#",
+    "#...........#.......########..##########",
+    "#...........#.......#..................#",
+    "######.#####........#..................#",
+    "#...................#..#.........#.....#",
+    "#...............#...#...##.............#",
+    "#..#.#.#.#..........#....##............#",
+    "#...#.#.#.#.........#.....#........#...#",
+    "#..#.#.#.#..........#......#......#....#",
+    "#...#.#.#.#............................#",
+    "#..#.#.#.#..........#..................#",
+    "#...#.#.#.#...#.....#.........#........#",
+    "#..#.#.#.#.....#....#..........#.......#",
+    "#...#.#.#.#.........#..................#",
+    "#...................#......#...........#",
+    "#...............#...#..................#",
+    "#..............#....#..................#",
+    "#...................#..................#",
+    "########################################",
+};
+
+static void rooms_map(struct map *m, int x0, int y0)
+{
+    map_new(m, 40, 28, x0, y0);
+    for (int y = 0; y < 28; y++) {
+        cr_assert_eq(strlen(ROOMS[y]), 40u);
+        for (int x = 0; x < 40; x++)
+            if (ROOMS[y][x] == '#')
+                set_wall(m, x, y);
+    }
+    count_floor(m);
+}
+
+static void random_map(struct map *m, int w, int h, int x0, int y0,
+                       double wall_frac, uint64_t seed)
+{
+    map_new(m, w, h, x0, y0);
+    for (size_t i = 0; i < (size_t)w * (size_t)h; i++)
+        if (rng_unit(&seed) < wall_frac)
+            m->cells[i] = MAP_WALL;
+    count_floor(m);
+}
+
+static bool wall_at(const struct map *m, long cx, long cy)
+{
+    return map_is_wall(m, cx, cy);
+}
+
+/* --- checking one ray ------------------------------------------------------ */
+
+struct checker {
+    struct ref_ray ref;
+    const char *what;
+    long rays, hits, fails;
+    double max_dist_err; /* in map units, see the file comment */
+    double max_off_err;
+    double max_dt_unit;  /* raw |dt| over rays with 0.5 <= |r| <= 2 */
+    clock_t start;
+};
+
+static void checker_init(struct checker *c, const char *what)
+{
+    memset(c, 0, sizeof *c);
+    ref_ray_init(&c->ref);
+    c->what = what;
+    c->start = clock();
+}
+
+static void print_hit(const char *who, int ret, const struct ray_hit *h)
+{
+    fprintf(stderr, "  %s: ret %d hit %d cell (%d,%d) side %d dist %.17g "
+                    "offset %.17g steps %d\n",
+            who, ret, h->hit, h->cell_x, h->cell_y, (int)h->side, h->dist,
+            h->offset, h->steps);
+}
+
+static bool check(struct checker *c, const struct map *m, double px,
+                  double py, double rdx, double rdy, double md)
+{
+    struct ray_hit e, r;
+    memset(&e, 0x55, sizeof e); /* no stale field may pass for an answer */
+    int re = ray_cast_dda(m, px, py, rdx, rdy, md, &e);
+    int rr = ref_ray_cast(&c->ref, m, px, py, rdx, rdy, md, &r);
+    c->rays++;
+    double len = hypot(rdx, rdy);
+    bool ok = re == rr && rr != -2 && isfinite(e.dist) &&
+              isfinite(e.offset) && e.hit == r.hit;
+    if (ok && re == 0 && e.hit) {
+        double dt, oerr;
+        ref_ray_errors(&c->ref, e.dist, e.offset, &dt, &oerr);
+        double derr = dt * (len < 1 ? len : 1);
+        ok = e.cell_x == r.cell_x && e.cell_y == r.cell_y &&
+             e.side == r.side && derr <= 1e-9 && oerr <= 1e-9 &&
+             e.dist >= 0 && e.dist <= md && e.offset >= 0 &&
+             e.offset <= 1 && e.steps >= 1 &&
+             e.steps <= 3 * (m->w + m->h + 4) + 1;
+        if (derr > c->max_dist_err)
+            c->max_dist_err = derr;
+        if (oerr > c->max_off_err)
+            c->max_off_err = oerr;
+        if (len >= 0.5 && len <= 2 && dt > c->max_dt_unit)
+            c->max_dt_unit = dt;
+        c->hits++;
+    } else if (ok && re == 0) {
+        ok = e.dist == md && e.cell_x == 0 && e.cell_y == 0 &&
+             e.offset == 0 && e.steps == 0;
+    } else if (ok) {
+        ok = !e.hit && isfinite(e.dist);
+    }
+    if (!ok && ++c->fails <= 8) {
+        fprintf(stderr,
+                "MISMATCH [%s] map %dx%d at (%d,%d): p=(%a, %a) r=(%a, %a) "
+                "max_depth=%a\n",
+                c->what, m->w, m->h, m->x0, m->y0, px, py, rdx, rdy, md);
+        print_hit("engine", re, &e);
+        print_hit("ref   ", rr, &r);
+    }
+    return ok;
+}
+
+/* One line per test: rays checked, hits, max errors, GMP fallbacks, time. */
+static void checker_done(struct checker *c)
+{
+    double secs = (double)(clock() - c->start) / CLOCKS_PER_SEC;
+    fprintf(stderr,
+            "raycast [%s]: %ld rays (%ld hits), %ld wrong; max dist err %.3g, "
+            "max |dt| (|r|~1) %.3g, max offset err %.3g; %ld exact "
+            "(GMP) comparisons in the reference; %.2f s\n",
+            c->what, c->rays, c->hits, c->fails, c->max_dist_err,
+            c->max_dt_unit, c->max_off_err, c->ref.exact_cmps, secs);
+    ref_ray_free(&c->ref);
+    cr_assert_eq(c->fails, 0, "[%s] %ld of %ld rays wrong", c->what, c->fails,
+                 c->rays);
+}
+
+/* --- random rays ----------------------------------------------------------- */
+
+/* A random camera: any cell of the grid or the ring just outside (floor
+ * cells preferred), a random point in it, sometimes exactly on a grid line,
+ * a corner or a dyadic point. */
+static void random_camera(uint64_t *s, const struct map *m, double *px,
+                          double *py)
+{
+    long cx = 0, cy = 0;
+    for (int tries = 0; tries < 4; tries++) {
+        cx = rng_range(s, m->x0 - 1, (long)m->x0 + m->w);
+        cy = rng_range(s, m->y0 - 1, (long)m->y0 + m->h);
+        if (!wall_at(m, cx, cy))
+            break;
+    }
+    double fx = rng_unit(s), fy = rng_unit(s);
+    switch (rng_next(s) % 16) {
+    case 0: fx = 0; break;
+    case 1: fy = 0; break;
+    case 2: fx = fy = 0; break;
+    case 3: fx = (double)rng_range(s, 0, 7) / 8;
+            fy = (double)rng_range(s, 0, 7) / 8; break;
+    case 4: fx = nextafter(1.0, 0.0); break;
+    default: break;
+    }
+    *px = (double)cx + fx;
+    *py = (double)cy + fy;
+}
+
+/* A random direction: unit, camera-like (d + u*e, |u| <= tan 30deg), small
+ * integer vectors (through grid corners from corner cameras), scaled by
+ * 2^-40..2^40, or aimed at a grid corner near the camera. */
+static void random_dir(uint64_t *s, double px, double py, double *rdx,
+                       double *rdy)
+{
+    double a = rng_unit(s) * 6.283185307179586;
+    switch (rng_next(s) % 8) {
+    case 0:
+    case 1:
+    case 2:
+        *rdx = cos(a), *rdy = sin(a);
+        break;
+    case 3:
+    case 4: {
+        double u = (2 * rng_unit(s) - 1) * 0.57735026918962573;
+        *rdx = cos(a) - u * sin(a), *rdy = sin(a) + u * cos(a);
+        break;
+    }
+    case 5:
+        do {
+            *rdx = (double)rng_range(s, -6, 6);
+            *rdy = (double)rng_range(s, -6, 6);
+        } while (*rdx == 0 && *rdy == 0);
+        break;
+    case 6: {
+        double k = ldexp(1.0, (int)rng_range(s, -40, 40));
+        *rdx = cos(a) * k, *rdy = sin(a) * k;
+        break;
+    }
+    default:
+        do {
+            *rdx = floor(px) + (double)rng_range(s, -5, 6) - px;
+            *rdy = floor(py) + (double)rng_range(s, -5, 6) - py;
+        } while (*rdx == 0 && *rdy == 0);
+        break;
+    }
+}
+
+/* max_depth for a Euclidean reach L: short, room-sized, or the whole map. */
+static double random_depth(uint64_t *s, double rdx, double rdy, double far)
+{
+    double len = hypot(rdx, rdy), L;
+    uint64_t k = rng_next(s) % 10;
+    if (k < 2)
+        L = 0.01 + 3 * rng_unit(s);
+    else if (k < 8)
+        L = 0.01 + 64 * rng_unit(s);
+    else
+        L = far;
+    return L / len;
+}
+
+static void random_rays(struct checker *c, const struct map *m, long n,
+                        uint64_t seed, double far)
+{
+    for (long i = 0; i < n; i++) {
+        double px, py, rdx, rdy;
+        random_camera(&seed, m, &px, &py);
+        random_dir(&seed, px, py, &rdx, &rdy);
+        check(c, m, px, py, rdx, rdy, random_depth(&seed, rdx, rdy, far));
+    }
+}
+
+Test(raycast, random_rooms)
+{
+    struct checker c;
+    checker_init(&c, "random, 40x28 rooms at 0, -20, 1e5, 1e6");
+    static const int origin[][2] = {
+        {0, 0}, {-20, -7}, {100000, 100000}, {1000000, 1000000}, {3, 1000000}};
+    static const long count[] = {250000, 60000, 100000, 100000, 40000};
+    for (int i = 0; i < 5; i++) {
+        struct map m;
+        rooms_map(&m, origin[i][0], origin[i][1]);
+        random_rays(&c, &m, count[i], 0x5eed0001u + (uint64_t)i, 200);
+        map_done(&m);
+    }
+    checker_done(&c);
+}
+
+Test(raycast, random_maps)
+{
+    struct checker c;
+    checker_init(&c, "random, 64x48 maps with 30% walls");
+    static const int origin[][2] = {{0, 0},           {-30, -30},
+                                    {100000, 0},      {0, 100000},
+                                    {1000000, 1000000}, {-1000000, 1000000}};
+    for (int i = 0; i < 6; i++) {
+        struct map m;
+        random_map(&m, 64, 48, origin[i][0], origin[i][1], 0.3,
+                   0xabcd00u + (uint64_t)i);
+        random_rays(&c, &m, 60000, 0x5eed0100u + (uint64_t)i, 200);
+        map_done(&m);
+    }
+    checker_done(&c);
+}
+
+Test(raycast, random_big)
+{
+    struct checker c;
+    checker_init(&c, "random, 4096x4096 maps with 20% and 0.1% walls");
+    struct map m;
+    random_map(&m, 4096, 4096, 0, 0, 0.2, 0x600dull);
+    random_rays(&c, &m, 100000, 0x5eed0200u, 100);
+    map_done(&m);
+    random_map(&m, 4096, 4096, 1000000, 100000, 0.2, 0x600eull);
+    random_rays(&c, &m, 60000, 0x5eed0201u, 100);
+    map_done(&m);
+    random_map(&m, 4096, 4096, 0, 0, 0.001, 0x600full);
+    random_rays(&c, &m, 20000, 0x5eed0202u, 8192);
+    map_done(&m);
+    checker_done(&c);
+}
+
+/* --- adversarial sets ------------------------------------------------------ */
+
+/* Components of nearly axis-parallel directions: the axis value v and one
+ * ulp either side, and 0 with the tiniest nonzero values either side. */
+static const double TINY[] = {0,        DBL_TRUE_MIN, -DBL_TRUE_MIN,
+                              DBL_MIN,  -DBL_MIN,     1e-300,
+                              -1e-300,  DBL_EPSILON,  -DBL_EPSILON};
+enum { NTINY = sizeof TINY / sizeof TINY[0] };
+
+/* Cameras around cell (cx, cy): centre, on its left line, on its top line,
+ * on its corner, one ulp either side of a line and of a corner, random. */
+static int cameras_around(uint64_t *s, long cx, long cy, double out[][2])
+{
+    double x = (double)cx, y = (double)cy;
+    int n = 0;
+    out[n][0] = x + 0.5, out[n++][1] = y + 0.5;
+    out[n][0] = x, out[n++][1] = y + 0.5;
+    out[n][0] = x + 0.5, out[n++][1] = y;
+    out[n][0] = x, out[n++][1] = y;
+    out[n][0] = nextafter(x + 1, 0), out[n++][1] = y + 0.25;
+    out[n][0] = nextafter(x, x + 1), out[n++][1] = nextafter(y, y + 1);
+    out[n][0] = nextafter(x + 1, 0), out[n++][1] = nextafter(y + 1, 0);
+    out[n][0] = x + rng_unit(s), out[n++][1] = y + rng_unit(s);
+    return n;
+}
+
+Test(raycast, axis_rays_and_ulps)
+{
+    struct checker c;
+    checker_init(&c, "axis and diagonal rays, +-1 ulp, subnormal components");
+    static const int origin[][2] = {{0, 0}, {100000, 100000}, {1000000, 7}};
+    uint64_t s = 0xa715u;
+    for (int o = 0; o < 3; o++) {
+        struct map m;
+        rooms_map(&m, origin[o][0], origin[o][1]);
+        for (int cell = 0; cell < 40; cell++) {
+            long cx, cy;
+            do {
+                cx = m.x0 + rng_range(&s, 1, m.w - 2);
+                cy = m.y0 + rng_range(&s, 1, m.h - 2);
+            } while (wall_at(&m, cx, cy));
+            double cam[8][2];
+            int nc = cameras_around(&s, cx, cy, cam);
+            for (int k = 0; k < nc; k++)
+                for (int sgn = -1; sgn <= 1; sgn += 2)
+                    for (int major = -1; major <= 1; major++) {
+                        double v = sgn;
+                        if (major < 0)
+                            v = nextafter(v, 0);
+                        else if (major > 0)
+                            v = nextafter(v, 2.0 * sgn);
+                        for (int t = 0; t < NTINY; t++)
+                            for (int depth = 0; depth < 2; depth++) {
+                                double md = depth ? 8192 : 20;
+                                double x = cam[k][0], y = cam[k][1];
+                                check(&c, &m, x, y, v, TINY[t], md);
+                                check(&c, &m, x, y, TINY[t], v, md);
+                                /* diagonals, one component nudged */
+                                check(&c, &m, x, y, v, sgn + TINY[t], md);
+                                check(&c, &m, x, y, -v, sgn + TINY[t], md);
+                            }
+                    }
+        }
+        map_done(&m);
+    }
+    checker_done(&c);
+}
+
+Test(raycast, cameras_on_grid_lines_and_corners)
+{
+    struct checker c;
+    checker_init(&c, "cameras exactly on grid lines and corners");
+    static const int origin[][2] = {{0, 0}, {100000, 100000}, {1000000, 1000000}};
+    uint64_t s = 0xc0a1u;
+    for (int o = 0; o < 3; o++) {
+        struct map m;
+        rooms_map(&m, origin[o][0], origin[o][1]);
+        for (int i = 0; i < 60000; i++) {
+            double px = (double)rng_range(&s, m.x0, (long)m.x0 + m.w);
+            double py = (double)rng_range(&s, m.y0, (long)m.y0 + m.h);
+            uint64_t kind = rng_next(&s) % 3;
+            if (kind == 1)
+                px += rng_unit(&s);
+            else if (kind == 2)
+                py += rng_unit(&s);
+            double rdx, rdy;
+            random_dir(&s, px, py, &rdx, &rdy);
+            check(&c, &m, px, py, rdx, rdy, random_depth(&s, rdx, rdy, 100));
+        }
+        map_done(&m);
+    }
+    checker_done(&c);
+}
+
+/* The corners where exactly two walls meet diagonally: (X, Y) with walls at
+ * (X-1, Y-1) and (X, Y) and floor at (X, Y-1) and (X-1, Y), or the other
+ * diagonal.  A ray through such a corner must not pass. */
+static int gap_corners(const struct map *m, long (*out)[2], int max)
+{
+    int n = 0;
+    for (long Y = m->y0 + 1; Y < (long)m->y0 + m->h; Y++)
+        for (long X = m->x0 + 1; X < (long)m->x0 + m->w; X++) {
+            bool a = wall_at(m, X - 1, Y - 1), b = wall_at(m, X, Y - 1);
+            bool cc = wall_at(m, X - 1, Y), d = wall_at(m, X, Y);
+            if (((a && d && !b && !cc) || (b && cc && !a && !d)) && n < max) {
+                out[n][0] = X;
+                out[n++][1] = Y;
+            }
+        }
+    return n;
+}
+
+Test(raycast, corner_gaps)
+{
+    struct checker c;
+    checker_init(&c, "rays aimed at corner gaps, exactly and +-1 ulp");
+    static const int origin[][2] = {{0, 0}, {100000, 100000}, {1000000, 1000000}};
+    uint64_t s = 0x9a95u;
+    long leaks = 0, exact_rays = 0;
+    for (int o = 0; o < 3; o++) {
+        struct map m;
+        rooms_map(&m, origin[o][0], origin[o][1]);
+        long corners[256][2];
+        int nk = gap_corners(&m, corners, 256);
+        cr_assert_gt(nk, 40, "the rooms map has corner gaps");
+        for (int k = 0; k < nk; k++) {
+            double X = (double)corners[k][0], Y = (double)corners[k][1];
+            for (int i = 0; i < 60; i++) {
+                /* A floor camera within 8 cells; on even i a dyadic one, so
+                 * that the direction corner - camera is exact and the ray
+                 * passes exactly through the corner at t = 1. */
+                double px, py;
+                do {
+                    px = X + (double)rng_range(&s, -8, 7);
+                    py = Y + (double)rng_range(&s, -8, 7);
+                    if (i % 2 == 0) {
+                        px += (double)rng_range(&s, 0, 15) / 16;
+                        py += (double)rng_range(&s, 0, 15) / 16;
+                    } else {
+                        px += rng_unit(&s);
+                        py += rng_unit(&s);
+                    }
+                } while (wall_at(&m, (long)floor(px), (long)floor(py)) ||
+                         (px == X && py == Y));
+                double rdx = X - px, rdy = Y - py;
+                for (int jx = -1; jx <= 1; jx++)
+                    for (int jy = -1; jy <= 1; jy++) {
+                        double dx = jx ? nextafter(rdx, jx * INFINITY) : rdx;
+                        double dy = jy ? nextafter(rdy, jy * INFINITY) : rdy;
+                        check(&c, &m, px, py, dx, dy, 40);
+                    }
+                if (i % 2 == 0) {
+                    /* Exactly through the corner: it never gets past it. */
+                    struct ray_hit h;
+                    ray_cast_dda(&m, px, py, rdx, rdy, 40, &h);
+                    exact_rays++;
+                    if (!h.hit || h.dist > 1)
+                        leaks++;
+                }
+            }
+        }
+        map_done(&m);
+    }
+    fprintf(stderr, "raycast [corner gaps]: %ld rays exactly through a gap "
+                    "corner, %ld got past it\n",
+            exact_rays, leaks);
+    cr_expect_eq(leaks, 0);
+    checker_done(&c);
+}
+
+Test(raycast, every_corner_near_the_camera)
+{
+    struct checker c;
+    checker_init(&c, "rays at every grid corner within 6 cells");
+    static const int origin[][2] = {{0, 0}, {1000000, 1000000}};
+    uint64_t s = 0xe7e4u;
+    for (int o = 0; o < 2; o++) {
+        struct map m;
+        rooms_map(&m, origin[o][0], origin[o][1]);
+        for (int i = 0; i < 400; i++) {
+            double px, py;
+            random_camera(&s, &m, &px, &py);
+            double bx = floor(px), by = floor(py);
+            for (int j = -6; j <= 7; j++)
+                for (int k = -6; k <= 7; k++) {
+                    double rdx = bx + j - px, rdy = by + k - py;
+                    if (rdx == 0 && rdy == 0)
+                        continue;
+                    check(&c, &m, px, py, rdx, rdy, 30);
+                    check(&c, &m, px, py, nextafter(rdx, INFINITY), rdy, 30);
+                    check(&c, &m, px, py, rdx, nextafter(rdy, -INFINITY), 30);
+                }
+        }
+        map_done(&m);
+    }
+    checker_done(&c);
+}
+
+Test(raycast, far_coordinates_4096)
+{
+    struct checker c;
+    checker_init(&c, "4096x4096, cameras at the far edge, rays across");
+    static const int origin[][2] = {{0, 0}, {100000, 100000}, {1000000, 1000000}};
+    uint64_t s = 0xfa4u;
+    for (int o = 0; o < 3; o++) {
+        struct map m;
+        random_map(&m, 4096, 4096, origin[o][0], origin[o][1], 0.0002,
+                   0xb16u + (uint64_t)o);
+        double x0 = m.x0, y0 = m.y0;
+        for (int i = 0; i < 250; i++) {
+            /* near the far corner (4095.99...), near the near corner, and
+             * the largest double below the map's far edge */
+            double px, py;
+            switch (i % 3) {
+            case 0:
+                px = x0 + 4095.99 + 0.009 * rng_unit(&s);
+                py = y0 + 4095.99 + 0.009 * rng_unit(&s);
+                break;
+            case 1:
+                px = x0 + 0.01 * rng_unit(&s);
+                py = y0 + 0.01 * rng_unit(&s);
+                break;
+            default:
+                px = nextafter(x0 + 4096, 0);
+                py = y0 + 4096 * rng_unit(&s);
+                break;
+            }
+            double rdx, rdy;
+            random_dir(&s, px, py, &rdx, &rdy);
+            check(&c, &m, px, py, rdx, rdy, 8192 / hypot(rdx, rdy));
+            /* and straight across, towards the opposite corner */
+            double tx = (i % 3 == 1 ? x0 + 4096 : x0), ty = (i % 3 == 1 ? y0 + 4096 : y0);
+            check(&c, &m, px, py, tx - px, ty - py, 8192);
+            check(&c, &m, px, py, (tx - px) / 4096, (ty - py) / 4096, 8192);
+        }
+        map_done(&m);
+    }
+    checker_done(&c);
+}
+
+/* --- the predicate needs more than long double ------------------------------ */
+
+/* The textbook comparison: each crossing's t in plain double, x first when
+ * tx < ty, equal t values taken as a corner. */
+static int naive_first(double px, double py, double rdx, double rdy, double X,
+                       double Y)
+{
+    double tx = (X - px) / rdx, ty = (Y - py) / rdy;
+    return tx < ty ? 1 : tx > ty ? -1 : 0;
+}
+
+/* Sign of the orientation D = |rdx| |Y - py| - |rdy| |X - px| evaluated in
+ * long double (64-bit significand): close, but not exact. */
+static int ld_first(double px, double py, double rdx, double rdy, double X,
+                    double Y)
+{
+    long double d = fabsl((long double)rdx) * fabsl((long double)Y - py) -
+                    fabsl((long double)rdy) * fabsl((long double)X - px);
+    return d > 0 ? 1 : d < 0 ? -1 : 0;
+}
+
+struct hair {
+    mpq_t q, a, b, best;
+    long rays, ties, ld_wrong, naive_wrong;
+};
+
+/* |D| = |rx (Y - py) - ry (X - px)| exactly, into h->q. */
+static void exact_abs_orient(struct hair *h, double px, double py, double rx,
+                             double ry, long X, long Y)
+{
+    mpq_set_si(h->a, Y, 1), mpq_set_d(h->b, py), mpq_sub(h->a, h->a, h->b);
+    mpq_set_d(h->b, rx), mpq_mul(h->a, h->a, h->b);
+    mpq_set_si(h->q, X, 1), mpq_set_d(h->b, px), mpq_sub(h->q, h->q, h->b);
+    mpq_set_d(h->b, ry), mpq_mul(h->q, h->q, h->b);
+    mpq_sub(h->q, h->a, h->q), mpq_abs(h->q, h->q);
+}
+
+/*
+ * One ray that passes the grid corner (X, Y) by a hair.  Start from the
+ * direction corner - camera rounded to double; of the directions within K
+ * ulps of it per component, take the one whose exact orientation |D| is the
+ * smallest nonzero one (GMP).  The corner's x neighbour and y neighbour are
+ * made walls for the cast, so the hit cell shows which line the engine
+ * crossed first.  Both that ray and the rounded one are checked, and we
+ * count how often long double and plain double get the order wrong.
+ */
+static void hair_ray(struct checker *c, struct hair *h, struct map *m,
+                     double px, double py, long X, long Y, int K)
+{
+    double r0x = (double)X - px, r0y = (double)Y - py;
+    int sx = r0x > 0 ? 1 : -1, sy = r0y > 0 ? 1 : -1;
+    long xn = sx > 0 ? X : X - 1, yn = sy > 0 ? Y : Y - 1;
+    long xb = sx > 0 ? X - 1 : X, yb = sy > 0 ? Y - 1 : Y;
+    double bx = r0x, by = r0y;
+    bool found = false;
+    for (int j = -K; j <= K; j++)
+        for (int k = -K; k <= K; k++) {
+            double rx = r0x, ry = r0y;
+            for (int u = 0; u < abs(j); u++)
+                rx = nextafter(rx, j * INFINITY);
+            for (int u = 0; u < abs(k); u++)
+                ry = nextafter(ry, k * INFINITY);
+            exact_abs_orient(h, px, py, rx, ry, X, Y);
+            if (mpq_sgn(h->q) != 0 && (!found || mpq_cmp(h->q, h->best) < 0)) {
+                mpq_set(h->best, h->q);
+                bx = rx, by = ry, found = true;
+            }
+        }
+    size_t ixn = (size_t)(yb - m->y0) * (size_t)m->w + (size_t)(xn - m->x0);
+    size_t iyn = (size_t)(yn - m->y0) * (size_t)m->w + (size_t)(xb - m->x0);
+    m->cells[ixn] = m->cells[iyn] = MAP_WALL;
+    check(c, m, px, py, bx, by, 8192);
+    check(c, m, px, py, r0x, r0y, 8192);
+    m->cells[ixn] = m->cells[iyn] = MAP_FLOOR;
+    int exact = -ref_ray_cmp_t(&c->ref, X, px, bx, Y, py, by);
+    h->rays++;
+    h->ties += exact == 0;
+    h->ld_wrong += ld_first(px, py, bx, by, (double)X, (double)Y) != exact;
+    h->naive_wrong +=
+        naive_first(px, py, bx, by, (double)X, (double)Y) != exact;
+}
+
+/* Near the origin of map coordinates (a map straddling 0, cameras with
+ * coordinates down to subnormal size) the differences corner - camera are
+ * not exact in double and the best directions pass a corner closer than
+ * 2^-64 of the products in D: long double gets some wrong. */
+Test(raycast, orientation_beyond_long_double)
+{
+    struct checker c;
+    checker_init(&c, "rays within a hair of corners, near the origin");
+    struct hair h = {0};
+    mpq_inits(h.q, h.a, h.b, h.best, NULL);
+    uint64_t s = 0x1d0u;
+    struct map m;
+    map_new(&m, 4096, 4096, -2048, -2048);
+    count_floor(&m);
+    for (int i = 0; i < 400; i++) {
+        double px = ldexp(rng_unit(&s), -(int)rng_range(&s, 0, 1080));
+        double py = ldexp(rng_unit(&s), -(int)rng_range(&s, 0, 60));
+        px = rng_next(&s) & 1 ? px : -px;
+        py = rng_next(&s) & 1 ? py : -py;
+        long X = rng_range(&s, 300, 1800), Y = rng_range(&s, 300, 1800);
+        X = rng_next(&s) & 1 ? X : -X;
+        Y = rng_next(&s) & 1 ? Y : -Y;
+        hair_ray(&c, &h, &m, px, py, X, Y, 12);
+    }
+    map_done(&m);
+    mpq_clears(h.q, h.a, h.b, h.best, NULL);
+    fprintf(stderr, "raycast [hair's breadth, origin]: %ld rays; long double "
+                    "orders %ld of them wrong, plain double %ld\n",
+            h.rays, h.ld_wrong, h.naive_wrong);
+    cr_expect_gt(h.ld_wrong, 0, "these rays should need more than long double");
+    checker_done(&c);
+}
+
+/* Far from the origin (map at 1e5 and 1e6) every difference of a corner
+ * and a camera in the map is exact, so corner - camera aims exactly through
+ * the corner (the corner rule at 1e6), and the nearest misses are one
+ * lattice step of ulps away. */
+Test(raycast, hair_breadth_far_corners)
+{
+    struct checker c;
+    checker_init(&c, "rays through and a hair past far corners, 1e5 and 1e6");
+    struct hair h = {0};
+    mpq_inits(h.q, h.a, h.b, h.best, NULL);
+    uint64_t s = 0xfa7u;
+    static const int origin[][2] = {{100000, 100000}, {1000000, 1000000}};
+    for (int o = 0; o < 2; o++) {
+        struct map m;
+        map_new(&m, 4096, 4096, origin[o][0], origin[o][1]);
+        count_floor(&m);
+        for (int i = 0; i < 150; i++) {
+            long X = m.x0 + rng_range(&s, 1000, 3000);
+            long Y = m.y0 + rng_range(&s, 1000, 3000);
+            double px = m.x0 + 4096 * rng_unit(&s);
+            double py = m.y0 + 4096 * rng_unit(&s);
+            if (fabs(px - X) < 2 || fabs(py - Y) < 2)
+                continue;
+            hair_ray(&c, &h, &m, px, py, X, Y, 6);
+        }
+        map_done(&m);
+    }
+    mpq_clears(h.q, h.a, h.b, h.best, NULL);
+    fprintf(stderr, "raycast [hair's breadth, far]: %ld near misses; long "
+                    "double orders %ld wrong, plain double %ld\n",
+            h.rays, h.ld_wrong, h.naive_wrong);
+    checker_done(&c);
+}
