@@ -10,7 +10,8 @@
  *
  * Memory.  world_init() makes ONE allocation, w->players, laid out as
  *
- *     struct player[capacity] | struct index | head[] | next[] | pools
+ *     struct player[capacity] | struct index | head[] | next[] | active[]
+ *     | pools
  *
  * The part after the player table is private to this file (the header has
  * no field for it, and keeping it in the same block means world_free()
@@ -77,6 +78,9 @@ struct index {
     unsigned nbuckets;     /* power of two */
     int *head;             /* nbuckets list heads, -1 = empty */
     int *next;             /* capacity links, -1 = end */
+    int *active;           /* capacity: the active slots, in order, as
+                            * listed by world_join() for scoring */
+    int nactive;
     uint32_t *spawn_pool;  /* cell indices (y*w + x) of 'S' cells */
     int spawn_n;
     uint32_t *floor_pool;  /* cell indices of every non-wall cell */
@@ -193,7 +197,7 @@ int world_init(struct world *w, const struct map *m,
 
     size_t size = (size_t)c.capacity * sizeof(struct player) +
                   sizeof(struct index) + nb * sizeof(int) +
-                  (size_t)c.capacity * sizeof(int) +
+                  2 * (size_t)c.capacity * sizeof(int) +
                   (size_t)(spawn_n + floor_n) * sizeof(uint32_t);
     struct player *players = calloc(1, size);
     if (!players)
@@ -212,7 +216,8 @@ int world_init(struct world *w, const struct map *m,
     ix->nbuckets = nb;
     ix->head = (int *)(void *)(ix + 1);
     ix->next = ix->head + nb;
-    ix->spawn_pool = (uint32_t *)(void *)(ix->next + c.capacity);
+    ix->active = ix->next + c.capacity;
+    ix->spawn_pool = (uint32_t *)(void *)(ix->active + c.capacity);
     ix->spawn_n = spawn_n;
     ix->floor_pool = ix->spawn_pool + spawn_n;
     ix->floor_n = floor_n;
@@ -255,13 +260,12 @@ static bool line_clear(const struct map *m, double ax, double ay, double bx,
 
 /* Whether the point (x, y) is "in sight right in front of" some player:
  * within spawn_view_dist, inside its 60-degree view, line of sight clear. */
-static bool in_sight(const struct world *w, double x, double y)
+static bool in_sight(const struct world *w, const struct index *ix, double x,
+                     double y)
 {
     const double far2 = spawn_view_dist * spawn_view_dist;
-    for (int j = 0; j < w->cfg.capacity; j++) {
-        const struct player *p = &w->players[j];
-        if (!p->active)
-            continue;
+    for (int k = 0; k < ix->nactive; k++) {
+        const struct player *p = &w->players[ix->active[k]];
         double vx = x - p->x, vy = y - p->y;
         double d2 = vx * vx + vy * vy;
         if (d2 >= far2)
@@ -293,16 +297,14 @@ struct best {
  * out of sight, a candidate is dropped as soon as one player is closer to
  * it than the best's nearest, which keeps big joins cheap.
  */
-static void spawn_consider(struct world *w, struct best *b, double x,
-                           double y)
+static void spawn_consider(struct world *w, const struct index *ix,
+                           struct best *b, double x, double y)
 {
     const double d = 2 * w->cfg.radius;
     double d2min = INFINITY;
     bool prune = b->found && !b->seen;
-    for (int j = 0; j < w->cfg.capacity; j++) {
-        const struct player *p = &w->players[j];
-        if (!p->active)
-            continue;
+    for (int k = 0; k < ix->nactive; k++) {
+        const struct player *p = &w->players[ix->active[k]];
         double dx = p->x - x, dy = p->y - y;
         if (fabs(dx) < d && fabs(dy) < d)
             return; /* would overlap */
@@ -313,7 +315,7 @@ static void spawn_consider(struct world *w, struct best *b, double x,
                 return; /* cannot beat the best any more */
         }
     }
-    bool seen = in_sight(w, x, y);
+    bool seen = in_sight(w, ix, x, y);
     if (b->found) {
         if (seen != b->seen) {
             if (seen)
@@ -340,8 +342,8 @@ static void spawn_consider(struct world *w, struct best *b, double x,
 /* Pick a place among the n pool cells.  Scores a bounded, evenly spread
  * sample of them (random offset), or all when few; if the sample has no
  * free place, all of them.  Returns whether a place was found. */
-static bool spawn_from(struct world *w, const uint32_t *pool, int n,
-                       double *x, double *y)
+static bool spawn_from(struct world *w, const struct index *ix,
+                       const uint32_t *pool, int n, double *x, double *y)
 {
     if (n <= 0)
         return false;
@@ -365,7 +367,7 @@ static bool spawn_from(struct world *w, const uint32_t *pool, int n,
             uint32_t c = pool[(start + i * stride) % n];
             double cx = m->x0 + (double)(c % (uint32_t)m->w) + 0.5;
             double cy = m->y0 + (double)(c / (uint32_t)m->w) + 0.5;
-            spawn_consider(w, &b, cx, cy);
+            spawn_consider(w, ix, &b, cx, cy);
         }
     }
     *x = b.x;
@@ -409,11 +411,17 @@ int world_join(struct world *w)
         id++;
     if (id == w->cfg.capacity)
         return -1;
-    const struct index *ix = index_of(w);
+    struct index *ix = index_of(w);
+    /* the players to score candidates against: the active ones only, so a
+     * world with a large capacity and few players joins fast */
+    ix->nactive = 0;
+    for (int j = 0; j < w->cfg.capacity; j++)
+        if (w->players[j].active)
+            ix->active[ix->nactive++] = j;
     double x, y;
     /* 'S' cells if the map has any; when all of them are taken, any floor */
-    if (!spawn_from(w, ix->spawn_pool, ix->spawn_n, &x, &y) &&
-        !spawn_from(w, ix->floor_pool, ix->floor_n, &x, &y))
+    if (!spawn_from(w, ix, ix->spawn_pool, ix->spawn_n, &x, &y) &&
+        !spawn_from(w, ix, ix->floor_pool, ix->floor_n, &x, &y))
         return -1;
     int heading = spawn_heading(w, x, y);
 

@@ -901,6 +901,27 @@ Test(spawn, huge_open_map_joins_fast)
     free(m.cells);
 }
 
+Test(spawn, few_players_in_a_huge_capacity_join_fast)
+{
+    struct map m = {0};
+    load(&m, "maps/big.map");
+    struct world w;
+    init(&w, &m, WORLD_CAPACITY_MAX, 1);
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    for (int i = 0; i < 100; i++)
+        cr_assert_eq(world_join(&w), i);
+    for (int t = 0; t < 10; t++)
+        world_step(&w);
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    check_world(&w, "huge capacity", 10);
+    fprintf(stderr, "world: capacity %d, 100 joins and 10 steps: %.1f ms\n",
+            WORLD_CAPACITY_MAX,
+            (t1.tv_sec - t0.tv_sec) * 1e3 + (t1.tv_nsec - t0.tv_nsec) / 1e6);
+    world_free(&w);
+    map_free(&m);
+}
+
 /* --- performance -------------------------------------------------------------------- */
 
 Test(perf, step_with_1000_moving_players)
