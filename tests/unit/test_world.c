@@ -811,8 +811,37 @@ Test(spawn, avoids_being_seen)
         cr_assert_eq(w.players[b].y, cases[k].by, "case %zu", k);
         world_free(&w);
     }
-    /* seen only up to 16 units: on a long corridor the far end is fine */
     map_free(&m);
+
+    /* In view but behind a wall is not in sight.  A looks east; (7,1) is
+     * behind the wall (4,1), so the farther place is fine.  And a line of
+     * sight exactly through the corner where two walls touch, (3,2) and
+     * (2,3) at the point (3,3), is blocked too: (4,4) is not seen. */
+    struct {
+        const char *map;
+        int heading;
+        double bx, by;
+    } hidden[] = {
+        {"9 4\n#########\n#S..#..S#\n#.#######\n#S#######\n", 0, 7.5, 1.5},
+        {"7 7\n#######\n#S....#\n#..#..#\n#.#...#\n#S..S.#\n#.....#\n"
+         "#######\n", ANGLE_UNITS / 8, 4.5, 4.5},
+    };
+    for (size_t k = 0; k < sizeof hidden / sizeof hidden[0]; k++) {
+        parse(&m, hidden[k].map);
+        struct world w;
+        init(&w, &m, 2, 7);
+        int a = world_join(&w);
+        w.players[a].x = 1.5;
+        w.players[a].y = 1.5;
+        w.players[a].heading = hidden[k].heading;
+        int b = world_join(&w);
+        cr_assert_eq(w.players[b].x, hidden[k].bx, "hidden %zu", k);
+        cr_assert_eq(w.players[b].y, hidden[k].by, "hidden %zu", k);
+        world_free(&w);
+        map_free(&m);
+    }
+
+    /* seen only up to 16 units: on a long corridor the far end is fine */
     parse(&m, "24 6\n########################\n#S....................S#\n"
               "#.######################\n#.######################\n"
               "#S######################\n########################\n");
