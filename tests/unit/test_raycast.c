@@ -19,6 +19,7 @@
  */
 #include <criterion/criterion.h>
 #include <float.h>
+#include <limits.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -70,6 +71,11 @@ static void map_done(struct map *m)
 static void set_wall(struct map *m, long gx, long gy)
 {
     m->cells[(size_t)gy * (size_t)m->w + (size_t)gx] = MAP_WALL;
+}
+
+static void map_set_floor(struct map *m, long gx, long gy)
+{
+    m->cells[(size_t)gy * (size_t)m->w + (size_t)gx] = MAP_FLOOR;
 }
 
 static void count_floor(struct map *m)
@@ -137,6 +143,13 @@ static void random_map(struct map *m, int w, int h, int x0, int y0,
 static bool wall_at(const struct map *m, long cx, long cy)
 {
     return map_is_wall(m, cx, cy);
+}
+
+/* The point lies in the grid, in a floor cell. */
+static bool in_floor(const struct map *m, double x, double y)
+{
+    return x >= m->x0 && x < (double)m->x0 + m->w && y >= m->y0 &&
+           y < (double)m->y0 + m->h && !wall_at(m, (long)floor(x), (long)floor(y));
 }
 
 /* --- checking one ray ------------------------------------------------------ */
@@ -756,4 +769,323 @@ Test(raycast, hair_breadth_far_corners)
                     "double orders %ld wrong, plain double %ld\n",
             h.rays, h.ld_wrong, h.naive_wrong);
     checker_done(&c);
+}
+
+/* --- a naive comparison picks the wrong cell ------------------------------- */
+
+/*
+ *       x=1   x=2   x=3   x=4   x=5
+ *   y=1  +-----+-----+-----+-----+     The camera C at about (1.18, 1.59)
+ *        |  C  |     |     |     |     looks at the corner K = (4, 4)
+ *   y=2  +---\-+-----+-----+-----+     between the walls (4,3) and (3,4),
+ *        |     \     |     |     |     which touch only there.  The ray
+ *   y=3  +-----+-\---+-----+-----+     misses K by a hair on the side of
+ *        |     |   \ |     |#####|     (3,4): exactly, it crosses y = 4
+ *   y=4  +-----+-----\-----K-----+     just before x = 4.  In plain double
+ *        |     |     |#####|           the two crossing times round the
+ *        |     |     |#####|           other way (tx < ty strictly), and a
+ *   y=5  +-----+-----+-----+           DDA that compares them (no
+ *                                      accumulation, just tx < ty) reports
+ * the wall (4,3) instead.  (Found by searching random rays near K with the
+ * reference; the picture is not to scale.)
+ */
+Test(raycast, naive_double_picks_the_wrong_cell)
+{
+    static const char *const rows[8] = {
+        "########", "#......#", "#......#", "#...#..#",
+        "#..#...#", "#......#", "#......#", "########",
+    };
+    struct map m;
+    map_new(&m, 8, 8, 0, 0);
+    for (int y = 0; y < 8; y++)
+        for (int x = 0; x < 8; x++)
+            if (rows[y][x] == '#')
+                set_wall(&m, x, y);
+    double px = 0x1.2cf8b9622653cp+0, py = 0x1.96cd209dc2a3dp+0;
+    double rdx = 0x1.6983a34eecd6p+1, rdy = 0x1.34996fb11eaep+1;
+
+    /* exactly (GMP): the y line comes first; in double: the x line */
+    struct ref_ray ref;
+    ref_ray_init(&ref);
+    cr_assert_gt(ref_ray_cmp_t(&ref, 4, px, rdx, 4, py, rdy), 0);
+    cr_assert_eq(naive_first(px, py, rdx, rdy, 4, 4), 1);
+
+    struct ray_hit h, r;
+    cr_assert_eq(ray_cast_dda(&m, px, py, rdx, rdy, 20, &h), 0);
+    cr_assert_eq(ref_ray_cast(&ref, &m, px, py, rdx, rdy, 20, &r), 0);
+    cr_assert(h.hit && h.cell_x == 3 && h.cell_y == 4 && h.side == SIDE_Y,
+              "engine: (%d,%d) side %d", h.cell_x, h.cell_y, (int)h.side);
+    cr_assert(r.cell_x == 3 && r.cell_y == 4 && r.side == SIDE_Y);
+    double derr, oerr;
+    ref_ray_errors(&ref, h.dist, h.offset, &derr, &oerr);
+    cr_assert(derr <= 1e-15 && oerr <= 1e-15);
+    /* the offset along the y face: the hit is a hair left of x = 4 */
+    cr_assert(h.offset > 1 - 1e-12 && h.offset <= 1);
+    ref_ray_free(&ref);
+    map_done(&m);
+}
+
+/* --- contract details ------------------------------------------------------- */
+
+static bool hit_finite(const struct ray_hit *h)
+{
+    return isfinite(h->dist) && isfinite(h->offset);
+}
+
+Test(raycast, bad_input_is_refused)
+{
+    struct map m;
+    rooms_map(&m, 0, 0);
+    const double bad[] = {NAN, INFINITY, -INFINITY};
+    struct ray_hit h;
+    for (int i = 0; i < 3; i++) {
+        double v = bad[i];
+        double args[5][5] = {{v, 2.5, 1, 0, 10}, {2.5, v, 1, 0, 10},
+                             {2.5, 2.5, v, 0, 10}, {2.5, 2.5, 1, v, 10},
+                             {2.5, 2.5, 1, 0, v}};
+        for (int k = 0; k < 5; k++) {
+            double *a = args[k];
+            cr_assert_eq(ray_cast_dda(&m, a[0], a[1], a[2], a[3], a[4], &h), -1);
+            cr_assert(!h.hit && hit_finite(&h));
+            cr_assert_eq(ray_cast_march(&m, a[0], a[1], a[2], a[3], a[4], 0.1, &h), -1);
+            cr_assert(!h.hit && hit_finite(&h));
+        }
+        cr_assert_eq(ray_cast_march(&m, 2.5, 2.5, 1, 0, 10, v, &h), -1);
+    }
+    cr_assert_eq(ray_cast_dda(&m, 2.5, 2.5, 0, 0, 10, &h), -1);
+    cr_assert_eq(ray_cast_dda(&m, 2.5, 2.5, 0.0, -0.0, 10, &h), -1);
+    cr_assert_eq(ray_cast_dda(&m, 2.5, 2.5, 1, 0, 0, &h), -1);
+    cr_assert_eq(ray_cast_dda(&m, 2.5, 2.5, 1, 0, -1, &h), -1);
+    cr_assert_eq(ray_cast_dda(NULL, 2.5, 2.5, 1, 0, 10, &h), -1);
+    cr_assert_eq(ray_cast_dda(&m, 2.5, 2.5, 1, 0, 10, NULL), -1);
+    cr_assert_eq(ray_cast_march(&m, 2.5, 2.5, 1, 0, 10, 0, &h), -1);
+    cr_assert_eq(ray_cast_march(&m, 2.5, 2.5, 1, 0, 10, -0.1, &h), -1);
+    cr_assert_eq(ray_cast_march(&m, 2.5, 2.5, 0, 0, 10, 0.1, &h), -1);
+    cr_assert_eq(ray_cast((enum ray_algo)7, &m, 2.5, 2.5, 1, 0, 10, 0.1, &h), -1);
+    cr_assert(!h.hit);
+    /* dispatch */
+    struct ray_hit a, b;
+    cr_assert_eq(ray_cast(RAY_DDA, &m, 2.5, 2.25, 1, 0.3, 50, 0.1, &a), 0);
+    cr_assert_eq(ray_cast_dda(&m, 2.5, 2.25, 1, 0.3, 50, &b), 0);
+    cr_assert(memcmp(&a, &b, sizeof a) == 0 || (a.dist == b.dist && a.cell_x == b.cell_x));
+    cr_assert_eq(ray_cast(RAY_MARCH, &m, 2.5, 2.25, 1, 0.3, 50, 0.1, &a), 0);
+    cr_assert_eq(ray_cast_march(&m, 2.5, 2.25, 1, 0.3, 50, 0.1, &b), 0);
+    cr_assert(a.dist == b.dist && a.cell_x == b.cell_x && a.steps == b.steps);
+    map_done(&m);
+}
+
+Test(raycast, camera_in_a_wall_or_outside)
+{
+    struct map m;
+    rooms_map(&m, 0, 0);
+    struct ray_hit h;
+    const struct { double x, y; int cx, cy; } cams[] = {
+        {0.5, 0.25, 0, 0},       /* in the border wall */
+        {12.0, 3.5, 12, 3},      /* on the face of a wall cell: inside it */
+        {-5.5, 3.25, -6, 3},     /* outside the grid */
+        {40.0, 1.5, 40, 1},      /* x = w: outside */
+        {1e300, -1e300, INT_MAX, INT_MIN}, /* far away: saturated */
+        {-0x1p-1074, 2.5, -1, 2},
+    };
+    for (size_t i = 0; i < sizeof cams / sizeof cams[0]; i++) {
+        for (int algo = 0; algo < 2; algo++) {
+            cr_assert_eq(ray_cast((enum ray_algo)algo, &m, cams[i].x, cams[i].y,
+                                  -0.6, 0.8, 30, 0.1, &h), 0);
+            cr_assert(h.hit && h.dist == 0 && h.cell_x == cams[i].cx &&
+                          h.cell_y == cams[i].cy && h.side == SIDE_X &&
+                          h.offset >= 0 && h.offset <= 1 && h.steps == 1,
+                      "camera %zu algo %d: (%d,%d) dist %g", i, algo, h.cell_x,
+                      h.cell_y, h.dist);
+        }
+    }
+    cr_assert_eq(ray_cast_dda(&m, 12.0, 3.5, -1, 0, 30, &h), 0);
+    cr_assert_float_eq(h.offset, 0.5, 1e-15);
+    map_done(&m);
+}
+
+Test(raycast, cameras_on_grid_lines)
+{
+    /* Column 2 is a wall.  A camera at x = 3.0 is in cell 3; moving -x it
+     * crosses x = 3 at t = 0 and hits (2, y) there; moving +x it first
+     * crosses x = 4 at t = 1. */
+    struct map m;
+    map_new(&m, 8, 6, 0, 0);
+    for (int y = 0; y < 6; y++)
+        set_wall(&m, 2, y), set_wall(&m, 7, y);
+    struct ray_hit h;
+    cr_assert_eq(ray_cast_dda(&m, 3.0, 2.5, -1, 0, 10, &h), 0);
+    cr_assert(h.hit && h.cell_x == 2 && h.cell_y == 2 && h.side == SIDE_X &&
+              h.dist == 0 && h.offset == 0.5 && h.steps == 2);
+    cr_assert_eq(ray_cast_dda(&m, 3.0, 2.5, -1, 0.5, 10, &h), 0);
+    cr_assert(h.hit && h.cell_x == 2 && h.dist == 0 && h.offset == 0.5);
+    cr_assert_eq(ray_cast_dda(&m, 3.0, 2.5, 1, 0, 10, &h), 0);
+    cr_assert(h.hit && h.cell_x == 7 && h.dist == 4.0 && h.steps == 5);
+    /* on a corner, moving (-1, -1): x neighbour (2, 1) is a wall, t = 0 */
+    cr_assert_eq(ray_cast_dda(&m, 3.0, 2.0, -1, -1, 10, &h), 0);
+    cr_assert(h.hit && h.cell_x == 2 && h.cell_y == 2 && h.side == SIDE_X &&
+              h.dist == 0 && h.offset == 0);
+    /* on the corner (3, 3) moving (-1, -1) with the x neighbour (2, 3)
+     * open and the y neighbour (3, 2) floor: the diagonal (2, 2), t = 0 */
+    map_set_floor(&m, 2, 3);
+    cr_assert_eq(ray_cast_dda(&m, 3.0, 3.0, -1, -1, 10, &h), 0);
+    cr_assert(h.hit && h.cell_x == 2 && h.cell_y == 2 && h.side == SIDE_X &&
+              h.dist == 0 && h.offset == 1.0 && h.steps == 4,
+              "(%d,%d) side %d off %g", h.cell_x, h.cell_y, (int)h.side,
+              h.offset);
+    /* along the grid line y = 2.0 exactly: stays in row 2, no NaN */
+    cr_assert_eq(ray_cast_dda(&m, 3.0, 2.0, 1, 0, 10, &h), 0);
+    cr_assert(h.hit && h.cell_x == 7 && h.cell_y == 2 && h.offset == 0);
+    cr_assert_eq(ray_cast_dda(&m, 3.5, 2.0, 1, -0.0, 10, &h), 0);
+    cr_assert(h.hit && h.cell_x == 7 && h.cell_y == 2 && h.dist == 3.5);
+    map_done(&m);
+}
+
+Test(raycast, max_depth_is_inclusive_and_exact)
+{
+    struct map m;
+    rooms_map(&m, 0, 0);
+    struct ray_hit h;
+    /* from (1.25, 1.5) east, the wall (12, 1) is entered at t = 10.75 */
+    cr_assert_eq(ray_cast_dda(&m, 1.25, 1.5, 1, 0, 10.75, &h), 0);
+    cr_assert(h.hit && h.cell_x == 12 && h.dist == 10.75);
+    cr_assert_eq(ray_cast_dda(&m, 1.25, 1.5, 1, 0, nextafter(10.75, 0), &h), 0);
+    cr_assert(!h.hit && h.dist == nextafter(10.75, 0) && h.steps == 0);
+    /* a long t: direction scaled down by 2^-1000 (t ~ 2^1000) */
+    cr_assert_eq(ray_cast_dda(&m, 1.25, 1.5, 0x1p-1000, 0, 0x1p1010, &h), 0);
+    cr_assert(h.hit && h.cell_x == 12 && h.dist == 10.75 * 0x1p1000);
+    /* subnormal direction: the t of the wall overflows double, no inf */
+    cr_assert_eq(ray_cast_dda(&m, 1.25, 1.5, 0x1p-1074, 0, DBL_MAX, &h), 0);
+    cr_assert(!h.hit && h.dist == DBL_MAX);
+    /* a huge max_depth still stops at the map's edge */
+    struct map big;
+    map_new(&big, 4096, 4096, 1000000, 1000000);
+    cr_assert_eq(ray_cast_dda(&big, 1000000.5, 1000000.5, 1, 0.999, 1e300, &h), 0);
+    cr_assert(h.hit && h.cell_x == 1004096 && h.side == SIDE_X && hit_finite(&h));
+    cr_assert(h.steps <= 4096 + 4096 + 4);
+    map_done(&big);
+    map_done(&m);
+}
+
+/* --- the seed's march --------------------------------------------------------- */
+
+Test(raycast, march_finds_walls_and_overshoots_by_less_than_a_step)
+{
+    struct map m;
+    rooms_map(&m, 0, 0);
+    struct ray_hit h, d;
+    /* east from (1.25, 1.5): the wall face is at t = 10.75; with step 0.1
+     * the first sample inside is k = 108, t = 10.8 */
+    cr_assert_eq(ray_cast_march(&m, 1.25, 1.5, 1, 0, 30, 0.1, &h), 0);
+    cr_assert(h.hit && h.cell_x == 12 && h.cell_y == 1 && h.side == SIDE_X &&
+              h.steps == 108);
+    cr_assert_float_eq(h.dist, 10.8, 1e-12);
+    cr_assert_float_eq(h.offset, 0.5, 1e-12);
+    /* step 0.25: sample 43 lands exactly on the face x = 12, which belongs
+     * to the wall cell: t = 10.75, no overshoot */
+    cr_assert_eq(ray_cast_march(&m, 1.25, 1.5, 1, 0, 30, 0.25, &h), 0);
+    cr_assert(h.hit && h.cell_x == 12 && h.dist == 10.75 && h.steps == 43);
+    /* step 0.3: sample 36, t = 10.8 */
+    cr_assert_eq(ray_cast_march(&m, 1.25, 1.5, 1, 0, 30, 0.3, &h), 0);
+    cr_assert(h.hit && h.cell_x == 12 && h.steps == 36);
+    cr_assert_float_eq(h.dist, 10.8, 1e-12);
+    /* the step is Euclidean: a direction of length 2 halves t */
+    cr_assert_eq(ray_cast_march(&m, 1.25, 1.5, 2, 0, 30, 0.25, &h), 0);
+    cr_assert(h.hit && h.cell_x == 12 && h.dist == 5.375 && h.steps == 43);
+    /* south: a y face */
+    cr_assert_eq(ray_cast_march(&m, 6.5, 1.5, 0, 1, 30, 0.1, &h), 0);
+    cr_assert_eq(ray_cast_dda(&m, 6.5, 1.5, 0, 1, 30, &d), 0);
+    cr_assert(h.hit && h.cell_x == d.cell_x && h.cell_y == d.cell_y &&
+              h.side == SIDE_Y && d.side == SIDE_Y);
+    cr_assert_float_eq(h.offset, 0.5, 1e-12);
+
+    /* Random rays: the march never reports a wall before the exact first
+     * one, and when it finds the same cell it is late by less than a step. */
+    uint64_t s = 0x3a7cu;
+    long same = 0, n = 0;
+    const double steps[] = {0.1, 0.05, 0.3};
+    for (int i = 0; i < 30000; i++) {
+        double px, py, rdx, rdy;
+        do
+            random_camera(&s, &m, &px, &py);
+        while (!in_floor(&m, px, py));
+        random_dir(&s, px, py, &rdx, &rdy);
+        double step = steps[i % 3], len = hypot(rdx, rdy);
+        ray_cast_dda(&m, px, py, rdx, rdy, 100 / len, &d);
+        ray_cast_march(&m, px, py, rdx, rdy, 100 / len, step, &h);
+        cr_assert(hit_finite(&h) && h.offset >= 0 && h.offset <= 1);
+        cr_assert(h.hit && d.hit);
+        cr_assert_geq(h.dist * len, d.dist * len - 1e-9, "march before the wall");
+        n++;
+        if (h.cell_x == d.cell_x && h.cell_y == d.cell_y) {
+            same++;
+            cr_assert_leq((h.dist - d.dist) * len, step + 1e-9);
+        }
+    }
+    fprintf(stderr, "raycast [march]: %ld of %ld random rays hit the exact "
+                    "first wall cell\n", same, n);
+    cr_assert_gt(same, n * 9 / 10);
+    map_done(&m);
+}
+
+/*
+ *        x=4   x=5   x=6       Walls (5,4) and (4,5) touch only at K = (5,5).
+ *    y=4  +-----+-----+        A ray along the diagonal x = y passes exactly
+ *         | .   |#####|        through K.  The DDA's corner rule hits (5,4)
+ *         |   . |#####|        there, at t = 3.5.  Every march sample on the
+ *    y=5  +-----K-----+        line x = y lies in a cell (i, i), never in
+ *         |#####| .   |        either wall: the march slips through the gap
+ *         |#####|   . |        and reports the far wall.
+ *    y=6  +-----+-----+
+ */
+Test(raycast, march_slips_through_a_corner_gap)
+{
+    struct map m;
+    map_new(&m, 12, 12, 0, 0);
+    for (int i = 0; i < 12; i++) {
+        set_wall(&m, i, 0), set_wall(&m, i, 11);
+        set_wall(&m, 0, i), set_wall(&m, 11, i);
+    }
+    set_wall(&m, 5, 4);
+    set_wall(&m, 4, 5);
+    struct ray_hit d, h;
+    cr_assert_eq(ray_cast_dda(&m, 1.5, 1.5, 1, 1, 30, &d), 0);
+    cr_assert(d.hit && d.cell_x == 5 && d.cell_y == 4 && d.side == SIDE_X &&
+              d.dist == 3.5 && d.offset == 1.0);
+    const double steps[] = {0.1, 0.05, 0.01, 0.3};
+    for (int i = 0; i < 4; i++) {
+        cr_assert_eq(ray_cast_march(&m, 1.5, 1.5, 1, 1, 30, steps[i], &h), 0);
+        cr_assert(h.hit && h.dist > 8, "step %g: (%d,%d) at %g", steps[i],
+                  h.cell_x, h.cell_y, h.dist);
+    }
+    /* a unit diagonal direction, as a camera would have, slips too */
+    double u = sqrt(0.5);
+    cr_assert_eq(ray_cast_dda(&m, 1.5, 1.5, u, u, 30, &d), 0);
+    cr_assert(d.hit && d.cell_x == 5 && d.cell_y == 4);
+    cr_assert_eq(ray_cast_march(&m, 1.5, 1.5, u, u, 30, 0.1, &h), 0);
+    cr_assert(h.hit && h.dist > 8);
+    map_done(&m);
+}
+
+Test(raycast, march_is_bounded_for_tiny_and_huge_steps)
+{
+    struct map m;
+    rooms_map(&m, 0, 0);
+    struct ray_hit h;
+    clock_t t0 = clock();
+    /* 10.75 / 1e-12 samples would be 1e13: the cap (1e8) stops it, no hit */
+    cr_assert_eq(ray_cast_march(&m, 1.25, 1.5, 1, 0, 30, 1e-12, &h), 0);
+    cr_assert(!h.hit && h.dist == 30);
+    double secs = (double)(clock() - t0) / CLOCKS_PER_SEC;
+    fprintf(stderr, "raycast [march cap]: a capped march (1e8 samples) took "
+                    "%.2f s\n", secs);
+    /* a step past the map: the first sample is outside, a wall */
+    cr_assert_eq(ray_cast_march(&m, 1.25, 1.5, 1, 0, DBL_MAX, 1e300, &h), 0);
+    cr_assert(h.hit && h.cell_x == INT_MAX && h.cell_y == 1 && h.dist == 1e300);
+    /* a step longer than max_depth: nothing sampled, no hit */
+    cr_assert_eq(ray_cast_march(&m, 1.25, 1.5, 1, 0, 5, 6, &h), 0);
+    cr_assert(!h.hit && h.dist == 5);
+    /* subnormal direction: t of the first sample overflows, no hit, no inf */
+    cr_assert_eq(ray_cast_march(&m, 1.25, 1.5, 0x1p-1074, 0, DBL_MAX, 0.1, &h), 0);
+    cr_assert(!h.hit && h.dist == DBL_MAX);
+    map_done(&m);
 }
