@@ -77,6 +77,8 @@ struct client {
     double tokens, tokens_at; /* input rate limit: token bucket */
     bool reading;            /* read watcher active */
     bool frame_pending;      /* a frame is in out, not yet fully sent */
+    bool blocked;            /* frames held back: the kernel queue is long */
+    size_t last_queued;      /* kernel queue when last looked at */
     bool closing;            /* goodbye queued: close once drained */
     double close_by;
     const char *close_reason;
@@ -506,10 +508,12 @@ static bool housekeeping(struct client *c, double now)
         }
         return true;
     }
-    if (pending(c) > 0 && now - c->last_progress > cfg->stall_timeout) {
+    if ((pending(c) > 0 || c->blocked) &&
+        now - c->last_progress > cfg->stall_timeout) {
         log_msg(c->srv->log, LOG_WARN,
-                "stall %s: %zu bytes unsent for %.1f s", c->peer, pending(c),
-                now - c->last_progress);
+                "stall %s: no output progress for %.1f s (%zu bytes unsent, "
+                "%zu in the kernel)", c->peer, now - c->last_progress,
+                pending(c), kernel_queued(c));
         client_free(c, "output stalled");
         return false;
     }
@@ -573,9 +577,17 @@ static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
         if (!session_dirty(&c->s, &env))
             continue;
         /* The kernel still holds a lot for this client: it is reading
-         * slowly, so skip this frame rather than queue behind it. */
-        if (kernel_queued(c) > OUTQ_READY_MAX)
+         * slowly, so skip this frame rather than queue behind it.  The
+         * queue shrinking counts as progress for the stall limit. */
+        size_t queued = kernel_queued(c);
+        if (queued > OUTQ_READY_MAX) {
+            if (!c->blocked || queued < c->last_queued)
+                c->last_progress = now;
+            c->blocked = true;
+            c->last_queued = queued;
             continue;
+        }
+        c->blocked = false;
         struct buf b = buf_over(c->out, c->cap);
         if (session_frame(&c->s, &env, delivered_fps(c, now), &b) < 0)
             continue;

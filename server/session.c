@@ -115,12 +115,13 @@ int session_input(struct session *s, struct world *w, const unsigned char *in,
     struct buf d = buf_over(data, sizeof data);
     unsigned events = 0;
     telnet_feed(&s->tn, in, n, &d, reply, &events);
+    if (events & TELNET_EV_NAWS)
+        s->size_known = true;
     if (events & TELNET_EV_RESIZE) {
         int fw = clamp((int)telnet_width(&s->tn), SESSION_W_MIN,
                        SESSION_W_MAX);
         int fh = clamp((int)telnet_height(&s->tn), SESSION_H_MIN,
                        SESSION_H_MAX);
-        s->size_known = true;
         if (fw != s->next.w || fh != s->next.h) {
             if (resize(s, fw, fh) < 0)
                 return -2;

@@ -176,6 +176,7 @@ static void got_naws(struct telnet *t, struct out *o, const unsigned char *p,
         w = TELNET_SIZE_MAX;
     if (h > TELNET_SIZE_MAX)
         h = TELNET_SIZE_MAX;
+    o->events |= TELNET_EV_NAWS;
     if (w != t->width || h != t->height) {
         t->width = w;
         t->height = h;

@@ -78,7 +78,9 @@ enum telnet_ttype_cmd {
 /* Events reported by telnet_feed(), as bits of *events. */
 enum telnet_event {
     TELNET_EV_RESIZE = 1u << 0, /* telnet_width()/telnet_height() changed */
-    TELNET_EV_TTYPE = 1u << 1   /* a terminal type arrived: telnet_ttype() */
+    TELNET_EV_TTYPE = 1u << 1,  /* a terminal type arrived: telnet_ttype() */
+    TELNET_EV_NAWS = 1u << 2    /* a valid window size report arrived, even
+                                 * one equal to the size already known */
 };
 
 /* Per side and option, the state of RFC 1143's "Q method" that we need. */

@@ -318,7 +318,7 @@ Test(telnet, inetutils_session)
     feed(&r, answer, sizeof answer);
     EXPECT(&r.reply, IAC, SB, TTYPE, SEND, IAC, SE);
     cr_assert_eq(r.data.len, 0);
-    cr_assert_eq(r.events, TELNET_EV_RESIZE);
+    cr_assert_eq(r.events, TELNET_EV_RESIZE | TELNET_EV_NAWS);
     cr_assert_eq(telnet_width(&r.t), 100);
     cr_assert_eq(telnet_height(&r.t), 30);
     cr_assert(telnet_char_mode(&r.t));
@@ -334,7 +334,7 @@ Test(telnet, inetutils_session)
     feed(&r, keys, sizeof keys);
     EXPECT_STR(&r.data, "w\n\x1b[A\x03q");
     cr_assert_eq(r.reply.len, 0);
-    cr_assert_eq(r.events, TELNET_EV_RESIZE);
+    cr_assert_eq(r.events, TELNET_EV_RESIZE | TELNET_EV_NAWS);
     cr_assert_eq(telnet_width(&r.t), 90);
     cr_assert_eq(telnet_height(&r.t), 25);
     cr_assert_eq(r.t.stats.refused + r.t.stats.sb_invalid +
@@ -375,7 +375,7 @@ Test(telnet, putty_like_session)
     FEED(&r, IAC, SB, NAWS, 0, 132, 0, 43, IAC, SE,
          IAC, SB, TTYPE, IS, 'x', 't', 'e', 'r', 'm', IAC, SE);
     cr_assert_eq(r.reply.len, 0);
-    cr_assert_eq(r.events, TELNET_EV_RESIZE | TELNET_EV_TTYPE);
+    cr_assert_eq(r.events, TELNET_EV_RESIZE | TELNET_EV_NAWS | TELNET_EV_TTYPE);
     cr_assert_eq(telnet_width(&r.t), 132);
     cr_assert_eq(telnet_height(&r.t), 43);
     cr_assert_str_eq(telnet_ttype(&r.t), "xterm");
@@ -427,14 +427,14 @@ Test(telnet, naws_parsed_and_event_only_on_change)
 
     rig_init(&r, true);
     FEED(&r, IAC, SB, NAWS, 0, 200, 0, 60, IAC, SE);
-    cr_assert_eq(r.events, TELNET_EV_RESIZE);
+    cr_assert_eq(r.events, TELNET_EV_RESIZE | TELNET_EV_NAWS);
     cr_assert_eq(telnet_width(&r.t), 200);
     cr_assert_eq(telnet_height(&r.t), 60);
     rig_clear(&r);
     FEED(&r, IAC, SB, NAWS, 0, 200, 0, 60, IAC, SE);
-    cr_assert_eq(r.events, 0, "same size: no event");
+    cr_assert_eq(r.events, TELNET_EV_NAWS, "same size: a report, no resize");
     FEED(&r, IAC, SB, NAWS, 1, 0, 0, 60, IAC, SE);
-    cr_assert_eq(r.events, TELNET_EV_RESIZE);
+    cr_assert_eq(r.events, TELNET_EV_RESIZE | TELNET_EV_NAWS);
     cr_assert_eq(telnet_width(&r.t), 256);
 }
 
@@ -461,7 +461,7 @@ Test(telnet, naws_zero_means_unknown)
 
     rig_init(&r, true);
     FEED(&r, IAC, SB, NAWS, 0, 0, 0, 0, IAC, SE);
-    cr_assert_eq(r.events, 0);
+    cr_assert_eq(r.events, TELNET_EV_NAWS, "0x0: a report of an unknown size");
     cr_assert_eq(telnet_width(&r.t), 80);
     cr_assert_eq(telnet_height(&r.t), 24);
     FEED(&r, IAC, SB, NAWS, 0, 0, 0, 50, IAC, SE);
@@ -777,7 +777,7 @@ Test(telnet, mixed_stream_whole)
     cr_assert_eq(telnet_width(&r.t), 255);
     cr_assert_eq(telnet_height(&r.t), 40);
     cr_assert_str_eq(telnet_ttype(&r.t), "VT100");
-    cr_assert_eq(r.events, TELNET_EV_RESIZE | TELNET_EV_TTYPE);
+    cr_assert_eq(r.events, TELNET_EV_RESIZE | TELNET_EV_NAWS | TELNET_EV_TTYPE);
     cr_assert(telnet_us_on(&r.t, SGA));
     cr_assert_not(telnet_him_on(&r.t, NAWS), "WONT NAWS from WANTYES");
 }
@@ -819,7 +819,7 @@ Test(telnet, naws_split_at_every_point)
         feed(&r, naws + cut, sizeof naws - cut);
         cr_assert_eq(telnet_width(&r.t), TELNET_SIZE_MAX, "cut %zu", cut);
         cr_assert_eq(telnet_height(&r.t), 255, "cut %zu", cut);
-        cr_assert_eq(r.events, TELNET_EV_RESIZE);
+        cr_assert_eq(r.events, TELNET_EV_RESIZE | TELNET_EV_NAWS);
         cr_assert_eq(r.data.len, 0);
     }
 }

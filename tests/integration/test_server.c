@@ -1,0 +1,359 @@
+/*
+ * test_server.c - w3d-server over loopback, seen through a client's screen.
+ *
+ * Each test starts its own server (a child process on a free port, with the
+ * room of tests/integration/maps/room.map), connects scripted clients whose
+ * screens are libvterm terminals, and checks what a player would see.  Rates
+ * are compared within one run (a baseline and the same measurement under a
+ * disturbance), never against wall-clock constants.
+ */
+#include <criterion/criterion.h>
+#include <math.h>
+#include <poll.h>
+#include <signal.h>
+#include <stdio.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "../lib/tclient.h"
+#include "w3d/render.h"
+
+#define ROOM "tests/integration/maps/room.map"
+#define PI 3.14159265358979323846
+
+static const char *const room_flags[] = {"--map", ROOM, NULL};
+
+static struct tserver srv;
+
+static void start(const char *const *flags)
+{
+    cr_assert_eq(tserver_start(&srv, flags), 0, "server did not start:\n%s",
+                 srv.log ? srv.log : "");
+}
+
+/* Stop with SIGTERM; a clean exit is 0 (under ASan, a leak is not). */
+static void stop_clean(void)
+{
+    cr_assert_eq(tserver_stop(&srv, SIGTERM, 5000), 0,
+                 "server did not exit cleanly");
+}
+
+static void join(struct tclient *c, enum tclient_mode mode, int w, int h,
+                 const char *online)
+{
+    cr_assert_eq(tclient_connect(c, srv.port, mode, w, h, 0), 0);
+    cr_assert(tclient_wait_text(c, online, 5000),
+              "no frame with '%s' arrived", online);
+}
+
+static int count(const char *hay, const char *needle)
+{
+    int n = 0;
+    for (const char *p = hay; (p = strstr(p, needle)); p++)
+        n++;
+    return n;
+}
+
+/* The minimap window's characters, as one string. */
+static void minimap(const struct tclient *c, char *out)
+{
+    struct rect r;
+    render_minimap_rect(c->w, c->h, &r);
+    size_t n = 0;
+    for (int y = r.y; y < r.y + r.h; y++) {
+        char row[512];
+        tclient_row(c, y, row, sizeof row);
+        for (int x = r.x; x < r.x + r.w && row[x]; x++)
+            out[n++] = row[x];
+    }
+    out[n] = 0;
+}
+
+Test(server, negotiates_and_shows_view_stats_and_minimap, .timeout = 30)
+{
+    start(room_flags);
+    struct tclient c;
+    join(&c, TCLIENT_TELNET, 100, 30, "Online=1");
+    cr_assert(vt_altscreen(c.vt), "alternate screen");
+    cr_assert_not(vt_cursor_visible(c.vt), "cursor hidden");
+    cr_assert(tclient_row_has(&c, 0, "Player A | X="));
+    char row[512], map[512];
+    /* The 3D view: walls in the middle rows, floor at the bottom. */
+    tclient_row(&c, 15, row, sizeof row);
+    cr_assert(strpbrk(row, "#Xx."), "no wall on the horizon row: '%s'", row);
+    tclient_row(&c, 27, row, sizeof row);
+    cr_assert(strchr(row, '_'), "no floor near the bottom: '%s'", row);
+    /* The minimap: walls of the room around an arrow for the heading. */
+    minimap(&c, map);
+    cr_assert(strpbrk(map, "^>v<"), "no arrow on the minimap: '%s'", map);
+    cr_assert(strchr(map, '#') && strchr(map, '.'), "minimap: '%s'", map);
+    /* The frame is 100x30, as NAWS said: the help line is the last row. */
+    cr_assert(tclient_row_has(&c, 29, "Q quit"));
+    tclient_close(&c);
+    stop_clean();
+}
+
+Test(server, w_moves_forward_and_arrows_turn_and_move, .timeout = 30)
+{
+    start(room_flags);
+    struct tclient c;
+    join(&c, TCLIENT_TELNET, 80, 24, "Online=1");
+    double x0, y0, h0, x, y, h;
+    cr_assert(tclient_pose(&c, &x0, &y0, &h0));
+    tclient_send_str(&c, "www");
+    /* Three presses are applied on three ticks: wait for the last. */
+    double want_x = x0 + 0.45 * cos(h0 * PI / 180);
+    double want_y = y0 + 0.45 * sin(h0 * PI / 180);
+    int64_t end = tclient_now_ms() + 3000;
+    do {
+        tclient_pump(&c, 50);
+        cr_assert(tclient_pose(&c, &x, &y, &h));
+    } while ((fabs(x - want_x) > 0.011 || fabs(y - want_y) > 0.011) &&
+             tclient_now_ms() < end);
+    cr_assert(fabs(x - want_x) <= 0.011 && fabs(y - want_y) <= 0.011,
+              "from %.2f,%.2f heading %.1f three steps gave %.2f,%.2f", x0,
+              y0, h0, x, y);
+    /* Left arrow (CSI form) turns left by 4 degrees, right (SS3) back. */
+    char want[64];
+    snprintf(want, sizeof want, "Heading=%.1f", fmod(h0 - 4 + 360, 360));
+    tclient_send_str(&c, "\033[D");
+    cr_assert(tclient_wait_text(&c, want, 3000), "left arrow: want %s", want);
+    snprintf(want, sizeof want, "Heading=%.1f", h0);
+    tclient_send_str(&c, "\033OC");
+    cr_assert(tclient_wait_text(&c, want, 3000), "right arrow: want %s", want);
+    /* Down arrow walks back one step. */
+    tclient_send_str(&c, "\033[B");
+    want_x -= 0.15 * cos(h0 * PI / 180);
+    want_y -= 0.15 * sin(h0 * PI / 180);
+    snprintf(want, sizeof want, "X=%.2f Y=%.2f", want_x, want_y);
+    cr_assert(tclient_wait_text(&c, want, 3000), "down arrow: want %s", want);
+    tclient_close(&c);
+    stop_clean();
+}
+
+Test(server, q_restores_the_terminal_and_closes, .timeout = 30)
+{
+    start(room_flags);
+    struct tclient c;
+    join(&c, TCLIENT_TELNET, 80, 24, "Online=1");
+    tclient_send_str(&c, "q");
+    cr_assert(tclient_wait_closed(&c, 3000), "server kept the connection");
+    cr_assert_not(vt_altscreen(c.vt), "still on the alternate screen");
+    cr_assert(vt_cursor_visible(c.vt), "cursor still hidden");
+    cr_assert_eq(vt_pen_attr(c.vt), 0, "attributes not reset");
+    cr_assert(tclient_screen_has(&c, "Goodbye"), "no goodbye line");
+    cr_assert(tserver_wait_log(&srv, "reason=\"quit\"", 0, 3000));
+    tclient_close(&c);
+    stop_clean();
+}
+
+Test(server, naws_resize_changes_the_frame_size, .timeout = 30)
+{
+    start(room_flags);
+    struct tclient c;
+    join(&c, TCLIENT_TELNET, 80, 24, "Online=1");
+    cr_assert(tclient_row_has(&c, 23, "Q quit"));
+    static const int sizes[][2] = {{120, 40}, {60, 20}, {400, 200}};
+    for (int i = 0; i < 3; i++) {
+        int w = sizes[i][0], h = sizes[i][1];
+        tclient_resize(&c, w, h);
+        int64_t end = tclient_now_ms() + 3000;
+        while (!tclient_row_has(&c, h - 1, "Q quit") &&
+               tclient_now_ms() < end)
+            tclient_pump(&c, 50);
+        cr_assert(tclient_row_has(&c, h - 1, "Q quit"),
+                  "no help line on row %d at %dx%d", h - 1, w, h);
+        /* The stats line spans the new width in reverse video. */
+        cr_assert(vt_cell(c.vt, w - 1, 0).attr & ATTR_REVERSE,
+                  "stats bar does not reach column %d", w - 1);
+        char row[512];
+        tclient_row(&c, h - 1, row, sizeof row);
+        int col = (int)(strstr(row, "W/S") - row);
+        int len = (int)strlen("W/S move  A/D turn  ,/. strafe  R redraw  "
+                              "Q quit");
+        cr_assert_eq(col, (w - len) / 2, "help line not centred in %d", w);
+    }
+    tclient_close(&c);
+    stop_clean();
+}
+
+Test(server, three_clients_see_each_other_on_their_minimaps, .timeout = 30)
+{
+    start(room_flags);
+    struct tclient c[3];
+    for (int i = 0; i < 3; i++)
+        cr_assert_eq(tclient_connect(&c[i], srv.port, TCLIENT_TELNET, 80, 24,
+                                     0), 0);
+    const char letters[] = "ABC";
+    for (int i = 0; i < 3; i++) {
+        cr_assert(tclient_wait_text(&c[i], "Online=3", 5000));
+        char want[16];
+        snprintf(want, sizeof want, "Player %c", letters[i]);
+        cr_assert(tclient_row_has(&c[i], 0, want), "client %d is not %c", i,
+                  letters[i]);
+    }
+    for (int i = 0; i < 3; i++) {
+        char map[512];
+        int64_t end = tclient_now_ms() + 3000;
+        bool ok;
+        do {
+            tclient_pump(&c[i], 50);
+            minimap(&c[i], map);
+            ok = true;
+            for (int k = 0; k < 3; k++)
+                if (k != i && !strchr(map, letters[k]))
+                    ok = false;
+        } while (!ok && tclient_now_ms() < end);
+        cr_assert(ok, "%c's minimap lacks a player: '%s'", letters[i], map);
+        cr_assert_null(strchr(map, letters[i]), "own letter on own minimap");
+    }
+    for (int i = 0; i < 3; i++)
+        tclient_close(&c[i]);
+    stop_clean();
+}
+
+Test(server, netcat_style_client_plays_at_80x24, .timeout = 30)
+{
+    start(room_flags);
+    struct tclient c;
+    join(&c, TCLIENT_RAW, 80, 24, "Online=1");
+    cr_assert(tclient_row_has(&c, 23, "Q quit"), "not an 80x24 frame");
+    cr_assert(vt_cell(c.vt, 79, 0).attr & ATTR_REVERSE);
+    double x0, y0, h0, x, y, h;
+    cr_assert(tclient_pose(&c, &x0, &y0, &h0));
+    tclient_send_str(&c, "ww\n"); /* netcat sends a line at Enter */
+    char want[64];
+    snprintf(want, sizeof want, "X=%.2f Y=%.2f",
+             x0 + 0.3 * cos(h0 * PI / 180), y0 + 0.3 * sin(h0 * PI / 180));
+    cr_assert(tclient_wait_text(&c, want, 3000), "want %s", want);
+    cr_assert(tclient_pose(&c, &x, &y, &h));
+    cr_assert_float_eq(h, h0, 1e-9);
+    tclient_close(&c);
+    stop_clean();
+}
+
+Test(server, idle_client_in_an_unchanging_scene_gets_no_bytes, .timeout = 40)
+{
+    start(room_flags);
+    struct tclient c;
+    join(&c, TCLIENT_TELNET, 80, 24, "Online=1");
+    /* The "A joined" message goes away after a few seconds; from then on
+     * nothing this client's frame depends on changes. */
+    cr_assert(tclient_wait_gone(&c, "A joined", 10000));
+    tclient_pump(&c, 500);
+    uint64_t before = c.bytes;
+    tclient_pump(&c, 3000);
+    cr_assert_eq(c.bytes, before, "%llu bytes sent to an idle client",
+                 (unsigned long long)(c.bytes - before));
+    tclient_close(&c);
+    stop_clean();
+}
+
+/* Frames received by c over ms milliseconds while it turns continuously
+ * (one key per 33 ms, a tick's worth). */
+static uint64_t frames_while_turning(struct tclient *c, struct tclient *stuck,
+                                     int ms)
+{
+    uint64_t f0 = c->frames;
+    int64_t end = tclient_now_ms() + ms;
+    while (tclient_now_ms() < end) {
+        tclient_send_str(c, "d");
+        if (stuck && !stuck->closed)
+            tclient_send_str(stuck, "d");
+        tclient_pump(c, 33);
+    }
+    return c->frames - f0;
+}
+
+Test(server, a_client_that_never_reads_harms_no_one_and_is_dropped,
+     .timeout = 60)
+{
+    static const char *const flags[] = {"--map", ROOM, "--stall-timeout",
+                                        "1.5", NULL};
+    start(flags);
+    struct tclient a, stuck;
+    join(&a, TCLIENT_TELNET, 120, 40, "Online=1");
+    tclient_wait_gone(&a, "A joined", 10000);
+    uint64_t alone = frames_while_turning(&a, NULL, 2000);
+
+    /* A tiny receive buffer, a big window, and it never reads. */
+    cr_assert_eq(tclient_connect(&stuck, srv.port, TCLIENT_TELNET, 200, 60,
+                                 4096), 0);
+    size_t mark = srv.log_len;
+    uint64_t with_stuck = frames_while_turning(&a, &stuck, 2000);
+    cr_assert_geq(with_stuck * 10, alone * 7,
+                  "A got %llu frames with a stuck client, %llu alone",
+                  (unsigned long long)with_stuck, (unsigned long long)alone);
+    /* The stuck client is dropped; A keeps playing meanwhile. */
+    int64_t end = tclient_now_ms() + 20000;
+    while (!strstr(srv.log + mark, "stall") && tclient_now_ms() < end) {
+        frames_while_turning(&a, &stuck, 200);
+        tserver_read_log(&srv);
+    }
+    cr_assert(strstr(srv.log + mark, "stall"), "stuck client not dropped");
+    cr_assert(tserver_wait_log(&srv, "reason=\"output stalled\"", mark, 1000));
+    uint64_t after = frames_while_turning(&a, NULL, 1000);
+    cr_assert_gt(after, 0);
+    tclient_close(&stuck);
+    tclient_close(&a);
+    stop_clean();
+}
+
+Test(server, connect_disconnect_cycles_leak_nothing, .timeout = 120)
+{
+    start(room_flags);
+    struct tclient c;
+    /* Warm up, then measure. */
+    for (int i = 0; i < 10; i++) {
+        join(&c, TCLIENT_TELNET, 80, 24, "Online=1");
+        tclient_close(&c);
+    }
+    cr_assert(tserver_wait_log(&srv, "clients=0", srv.log_len > 200 ? srv.log_len - 200 : 0, 3000));
+    int fds0 = tserver_fds(&srv);
+    long rss0 = tserver_rss_kib(&srv);
+    for (int i = 0; i < 200; i++) {
+        cr_assert_eq(tclient_connect(&c, srv.port, i % 3 ? TCLIENT_TELNET
+                                                         : TCLIENT_RAW,
+                                     80, 24, 0), 0);
+        if (i % 2) /* half of them wait for a frame, half leave at once */
+            tclient_wait_text(&c, "Online=", 5000);
+        tclient_close(&c);
+    }
+    int64_t end = tclient_now_ms() + 10000;
+    while (count(srv.log, "disconnect ") < 210 && tclient_now_ms() < end) {
+        poll(NULL, 0, 20);
+        tserver_read_log(&srv);
+    }
+    cr_assert_eq(count(srv.log, "disconnect "), 210);
+    cr_assert_eq(tserver_fds(&srv), fds0, "descriptors leaked");
+#ifndef __SANITIZE_ADDRESS__
+    /* (Under ASan, freed memory sits in quarantine; LeakSanitizer checks
+     * for leaks when the server exits instead.) */
+    long rss = tserver_rss_kib(&srv);
+    cr_assert_lt(rss - rss0, 2048, "RSS grew from %ld to %ld KiB", rss0, rss);
+#endif
+    stop_clean();
+}
+
+Test(server, sigterm_restores_every_client, .timeout = 30)
+{
+    start(room_flags);
+    struct tclient c[3];
+    for (int i = 0; i < 3; i++)
+        cr_assert_eq(tclient_connect(&c[i], srv.port, TCLIENT_TELNET, 80, 24,
+                                     0), 0);
+    for (int i = 0; i < 3; i++)
+        cr_assert(tclient_wait_text(&c[i], "Online=3", 5000));
+    int64_t t0 = tclient_now_ms();
+    kill(srv.pid, SIGTERM);
+    for (int i = 0; i < 3; i++) {
+        cr_assert(tclient_wait_closed(&c[i], 2000), "client %d kept open", i);
+        cr_assert_not(vt_altscreen(c[i].vt));
+        cr_assert(vt_cursor_visible(c[i].vt));
+        cr_assert(tclient_screen_has(&c[i], "shutting down"));
+    }
+    cr_assert_eq(tserver_stop(&srv, 0, 1000), 0, "exit status");
+    cr_assert_lt(tclient_now_ms() - t0, 1000, "took over a second");
+    for (int i = 0; i < 3; i++)
+        tclient_close(&c[i]);
+}

@@ -1,0 +1,465 @@
+/*
+ * tclient.c - a scripted telnet client and a server runner for the
+ * integration tests (see tclient.h).
+ *
+ * The telnet side here is deliberately separate from server/telnet.c: it is
+ * the other end of the wire, written from the RFCs' point of view of a
+ * client, so a mistake in the server's parser shows up as a failed test
+ * instead of being mirrored.
+ */
+#define _GNU_SOURCE /* pipe2, dprintf */
+#include "tclient.h"
+
+#include <arpa/inet.h>
+#include <dirent.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <poll.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+enum {
+    IAC = 255, DONT = 254, DO = 253, WONT = 252, WILL = 251, SB = 250,
+    SE = 240,
+    OPT_ECHO = 1, OPT_SGA = 3, OPT_TTYPE = 24, OPT_NAWS = 31,
+    TTYPE_IS = 0, TTYPE_SEND = 1,
+    QUIET_MS = 30 /* a pump ends after this long without data */
+};
+
+int64_t tclient_now_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000 + ts.tv_nsec / 1000000;
+}
+
+/* --- the server process ------------------------------------------------------ */
+
+void tserver_read_log(struct tserver *s)
+{
+    for (;;) {
+        if (s->log_len + 4096 >= TSERVER_LOG_MAX)
+            return;
+        ssize_t n = read(s->log_fd, s->log + s->log_len, 4096);
+        if (n <= 0)
+            return;
+        s->log_len += (size_t)n;
+        s->log[s->log_len] = 0;
+    }
+}
+
+bool tserver_wait_log(struct tserver *s, const char *needle, size_t from,
+                      int timeout_ms)
+{
+    int64_t end = tclient_now_ms() + timeout_ms;
+    for (;;) {
+        tserver_read_log(s);
+        if (from <= s->log_len && strstr(s->log + from, needle))
+            return true;
+        int64_t left = end - tclient_now_ms();
+        if (left <= 0)
+            return false;
+        struct pollfd p = {s->log_fd, POLLIN, 0};
+        poll(&p, 1, (int)(left < 50 ? left : 50));
+    }
+}
+
+int tserver_start(struct tserver *s, const char *const *extra)
+{
+    memset(s, 0, sizeof *s);
+    s->log = calloc(TSERVER_LOG_MAX + 1, 1);
+    int p[2];
+    if (!s->log || pipe2(p, O_CLOEXEC) < 0)
+        return -1;
+    const char *dir = getenv("W3D_BUILD");
+    char path[512];
+    snprintf(path, sizeof path, "%s/w3d-server", dir ? dir : "build");
+    const char *argv[64] = {path, "--bind", "127.0.0.1", "--port", "0",
+                            "--seed", "1", "--log-level", "debug"};
+    int n = 9;
+    for (int i = 0; extra && extra[i] && n < 63; i++)
+        argv[n++] = extra[i];
+    argv[n] = NULL;
+    s->pid = fork();
+    if (s->pid < 0)
+        return -1;
+    if (s->pid == 0) {
+        dup2(p[1], STDERR_FILENO);
+        int null = open("/dev/null", O_RDWR);
+        dup2(null, STDIN_FILENO);
+        dup2(null, STDOUT_FILENO);
+        execv(path, (char *const *)argv);
+        dprintf(p[1], "exec %s: %s\n", path, strerror(errno));
+        _exit(127);
+    }
+    close(p[1]);
+    s->log_fd = p[0];
+    fcntl(s->log_fd, F_SETFL, O_NONBLOCK);
+    if (!tserver_wait_log(s, "listening on", 0, 5000))
+        return -1;
+    const char *at = strstr(s->log, "listening on");
+    const char *port = at ? strstr(at, " port ") : NULL;
+    s->port = port ? atoi(port + 6) : 0;
+    return s->port > 0 ? 0 : -1;
+}
+
+int tserver_fds(const struct tserver *s)
+{
+    char path[64];
+    snprintf(path, sizeof path, "/proc/%d/fd", (int)s->pid);
+    DIR *d = opendir(path);
+    if (!d)
+        return -1;
+    int n = 0;
+    struct dirent *e;
+    while ((e = readdir(d)))
+        n += e->d_name[0] != '.';
+    closedir(d);
+    return n;
+}
+
+long tserver_rss_kib(const struct tserver *s)
+{
+    char path[64], line[256];
+    snprintf(path, sizeof path, "/proc/%d/status", (int)s->pid);
+    FILE *f = fopen(path, "r");
+    long kib = -1;
+    while (f && fgets(line, sizeof line, f))
+        if (sscanf(line, "VmRSS: %ld", &kib) == 1)
+            break;
+    if (f)
+        fclose(f);
+    return kib;
+}
+
+int tserver_stop(struct tserver *s, int sig, int timeout_ms)
+{
+    if (s->pid <= 0)
+        return -1;
+    if (sig)
+        kill(s->pid, sig);
+    int64_t end = tclient_now_ms() + timeout_ms;
+    int status, r = -1;
+    for (;;) {
+        tserver_read_log(s);
+        pid_t w = waitpid(s->pid, &status, WNOHANG);
+        if (w == s->pid) {
+            r = WIFEXITED(status) ? WEXITSTATUS(status)
+                                  : 128 + WTERMSIG(status);
+            break;
+        }
+        if (tclient_now_ms() > end) {
+            kill(s->pid, SIGKILL);
+            waitpid(s->pid, &status, 0);
+            break;
+        }
+        usleep(10000);
+    }
+    tserver_read_log(s);
+    if (r != 0 && s->log_len) /* show the server's side of a failure */
+        fprintf(stderr, "--- server log (exit %d) ---\n%s--- end ---\n", r,
+                s->log);
+    close(s->log_fd);
+    free(s->log);
+    s->log = NULL;
+    s->pid = 0;
+    return r;
+}
+
+/* --- the client ---------------------------------------------------------------- */
+
+int tclient_connect(struct tclient *c, int port, enum tclient_mode mode,
+                    int w, int h, int rcvbuf)
+{
+    memset(c, 0, sizeof *c);
+    c->mode = mode;
+    c->w = w;
+    c->h = h;
+    c->fd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    if (c->fd < 0)
+        return -1;
+    if (rcvbuf > 0)
+        setsockopt(c->fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
+    struct sockaddr_in sa = {.sin_family = AF_INET,
+                             .sin_port = htons((uint16_t)port)};
+    sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    if (connect(c->fd, (struct sockaddr *)&sa, sizeof sa) < 0) {
+        close(c->fd);
+        return -1;
+    }
+    int one = 1;
+    setsockopt(c->fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+    c->vt = vt_new(w, h);
+    return c->vt ? 0 : -1;
+}
+
+int tclient_send(struct tclient *c, const void *p, size_t n)
+{
+    const unsigned char *b = p;
+    while (n > 0) {
+        ssize_t k = send(c->fd, b, n, MSG_NOSIGNAL);
+        if (k < 0 && errno == EINTR)
+            continue;
+        if (k <= 0)
+            return -1;
+        b += k;
+        n -= (size_t)k;
+    }
+    return 0;
+}
+
+int tclient_send_str(struct tclient *c, const char *s)
+{
+    return tclient_send(c, s, strlen(s));
+}
+
+/* IAC SB NAWS w h IAC SE, doubling any 0xFF byte of the size. */
+static int send_naws(struct tclient *c)
+{
+    unsigned char m[16];
+    size_t n = 0;
+    m[n++] = IAC;
+    m[n++] = SB;
+    m[n++] = OPT_NAWS;
+    unsigned v[2] = {(unsigned)c->w, (unsigned)c->h};
+    for (int i = 0; i < 2; i++) {
+        unsigned char b[2] = {(unsigned char)(v[i] >> 8),
+                              (unsigned char)(v[i] & 0xff)};
+        for (int k = 0; k < 2; k++) {
+            m[n++] = b[k];
+            if (b[k] == IAC)
+                m[n++] = IAC;
+        }
+    }
+    m[n++] = IAC;
+    m[n++] = SE;
+    return tclient_send(c, m, n);
+}
+
+int tclient_resize(struct tclient *c, int w, int h)
+{
+    c->w = w;
+    c->h = h;
+    if (vt_resize(c->vt, w, h) < 0)
+        return -1;
+    return c->mode == TCLIENT_TELNET ? send_naws(c) : 0;
+}
+
+static void reply3(struct tclient *c, unsigned char verb, unsigned char opt)
+{
+    unsigned char m[3] = {IAC, verb, opt};
+    tclient_send(c, m, 3);
+}
+
+/* What a Linux telnet answers (each option once: no loops). */
+static void negotiate(struct tclient *c, unsigned char verb, unsigned char opt)
+{
+    if (verb == WILL && !c->answered[1][opt]) {
+        c->answered[1][opt] = true;
+        reply3(c, opt == OPT_ECHO || opt == OPT_SGA ? DO : DONT, opt);
+    } else if (verb == DO && !c->answered[0][opt]) {
+        c->answered[0][opt] = true;
+        if (opt == OPT_NAWS) {
+            reply3(c, WILL, opt);
+            send_naws(c);
+        } else if (opt == OPT_TTYPE) {
+            reply3(c, WILL, opt);
+        } else {
+            reply3(c, WONT, opt);
+        }
+    }
+}
+
+static void subnegotiation(struct tclient *c)
+{
+    if (c->sb_len >= 2 && c->sb[0] == OPT_TTYPE && c->sb[1] == TTYPE_SEND) {
+        static const unsigned char is[] = {IAC, SB, OPT_TTYPE, TTYPE_IS,
+                                           'X', 'T', 'E', 'R', 'M', IAC, SE};
+        tclient_send(c, is, sizeof is);
+    }
+}
+
+/* Count frames: every "ESC [ ? 2 0 2 6 h" in the data stream. */
+static void count_frames(struct tclient *c, const unsigned char *p, size_t n)
+{
+    static const char pat[] = "\033[?2026h";
+    for (size_t i = 0; i < n; i++) {
+        if (p[i] == (unsigned char)pat[c->match])
+            c->match++;
+        else
+            c->match = p[i] == (unsigned char)pat[0];
+        if (c->match == sizeof pat - 1) {
+            c->frames++;
+            c->match = 0;
+        }
+    }
+}
+
+/* Strip telnet commands out of what the server sent, feed the rest to the
+ * screen. */
+static void process(struct tclient *c, const unsigned char *in, size_t n)
+{
+    unsigned char data[8192];
+    size_t d = 0;
+    enum { DATA, CMD, VERB, SBDATA, SBIAC };
+    for (size_t i = 0; i < n; i++) {
+        unsigned char b = in[i];
+        if (c->mode == TCLIENT_RAW) {
+            data[d++] = b;
+        } else {
+            switch (c->tstate) {
+            case DATA:
+                if (b == IAC)
+                    c->tstate = CMD;
+                else
+                    data[d++] = b;
+                break;
+            case CMD:
+                if (b == IAC) {
+                    data[d++] = b;
+                    c->tstate = DATA;
+                } else if (b >= WILL && b <= DONT) {
+                    c->verb = b;
+                    c->tstate = VERB;
+                } else if (b == SB) {
+                    c->sb_len = 0;
+                    c->tstate = SBDATA;
+                } else {
+                    c->tstate = DATA;
+                }
+                break;
+            case VERB:
+                negotiate(c, c->verb, b);
+                c->tstate = DATA;
+                break;
+            case SBDATA:
+                if (b == IAC)
+                    c->tstate = SBIAC;
+                else if (c->sb_len < sizeof c->sb)
+                    c->sb[c->sb_len++] = b;
+                break;
+            case SBIAC:
+                if (b == SE) {
+                    subnegotiation(c);
+                    c->tstate = DATA;
+                } else {
+                    if (c->sb_len < sizeof c->sb)
+                        c->sb[c->sb_len++] = b;
+                    c->tstate = SBDATA;
+                }
+                break;
+            }
+        }
+        if (d == sizeof data) {
+            count_frames(c, data, d);
+            vt_feed(c->vt, data, d);
+            d = 0;
+        }
+    }
+    count_frames(c, data, d);
+    vt_feed(c->vt, data, d);
+}
+
+long tclient_pump(struct tclient *c, int timeout_ms)
+{
+    if (c->closed)
+        return -1;
+    long total = 0;
+    int64_t end = tclient_now_ms() + timeout_ms;
+    for (;;) {
+        int64_t left = end - tclient_now_ms();
+        int wait = total > 0 ? QUIET_MS : (int)(left > 0 ? left : 0);
+        if (total > 0 && left < wait)
+            wait = left > 0 ? (int)left : 0;
+        struct pollfd p = {c->fd, POLLIN, 0};
+        if (poll(&p, 1, wait) <= 0)
+            return total;
+        unsigned char buf[16384];
+        ssize_t n = recv(c->fd, buf, sizeof buf, 0);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0) {
+            c->closed = true;
+            return total > 0 ? total : -1;
+        }
+        c->bytes += (uint64_t)n;
+        total += n;
+        process(c, buf, (size_t)n);
+        if (tclient_now_ms() >= end)
+            return total;
+    }
+}
+
+const char *tclient_row(const struct tclient *c, int y, char *buf, size_t n)
+{
+    vt_row_text(c->vt, y, buf, n);
+    return buf;
+}
+
+bool tclient_row_has(const struct tclient *c, int y, const char *needle)
+{
+    char buf[1024];
+    return strstr(tclient_row(c, y, buf, sizeof buf), needle) != NULL;
+}
+
+bool tclient_screen_has(const struct tclient *c, const char *needle)
+{
+    for (int y = 0; y < vt_height(c->vt); y++)
+        if (tclient_row_has(c, y, needle))
+            return true;
+    return false;
+}
+
+bool tclient_wait_text(struct tclient *c, const char *needle, int timeout_ms)
+{
+    int64_t end = tclient_now_ms() + timeout_ms;
+    while (!tclient_screen_has(c, needle)) {
+        if (tclient_now_ms() >= end || tclient_pump(c, 50) < 0)
+            return tclient_screen_has(c, needle);
+    }
+    return true;
+}
+
+bool tclient_wait_gone(struct tclient *c, const char *needle, int timeout_ms)
+{
+    int64_t end = tclient_now_ms() + timeout_ms;
+    while (tclient_screen_has(c, needle)) {
+        if (tclient_now_ms() >= end || tclient_pump(c, 50) < 0)
+            return !tclient_screen_has(c, needle);
+    }
+    return true;
+}
+
+bool tclient_wait_closed(struct tclient *c, int timeout_ms)
+{
+    int64_t end = tclient_now_ms() + timeout_ms;
+    while (!c->closed && tclient_now_ms() < end)
+        tclient_pump(c, 50);
+    return c->closed;
+}
+
+bool tclient_pose(const struct tclient *c, double *x, double *y,
+                  double *heading)
+{
+    char buf[1024];
+    tclient_row(c, 0, buf, sizeof buf);
+    const char *p = strstr(buf, "X=");
+    return p && sscanf(p, "X=%lf Y=%lf Heading=%lf", x, y, heading) == 3;
+}
+
+void tclient_close(struct tclient *c)
+{
+    if (c->fd >= 0)
+        close(c->fd);
+    c->fd = -1;
+    vt_free(c->vt);
+    c->vt = NULL;
+}

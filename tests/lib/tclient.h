@@ -1,0 +1,130 @@
+/*
+ * tclient.h - integration-test helpers: run w3d-server as a child process
+ * and talk to it over loopback like a real client, keeping the client's
+ * screen in libvterm.
+ *
+ * The client's telnet side is written here independently of server/telnet.c
+ * (a test must not trust the code it tests): it answers the way Linux
+ * inetutils telnet does (DO ECHO, DO SGA, WILL NAWS + the size, WILL TTYPE +
+ * "XTERM"), or, in raw mode, like netcat: no replies at all, every byte
+ * straight to the terminal.
+ *
+ * Every wait is bounded by a timeout in milliseconds.  Memory: the structs
+ * are caller-owned; tclient_close()/tserver_stop() release what they hold.
+ */
+#ifndef W3D_TESTS_TCLIENT_H
+#define W3D_TESTS_TCLIENT_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <sys/types.h>
+
+#include "vt.h"
+
+enum { TSERVER_LOG_MAX = 1 << 20 };
+
+struct tserver {
+    pid_t pid;
+    int port;
+    int log_fd;               /* read end of the server's stderr */
+    char *log;                /* everything it logged so far, NUL-ended */
+    size_t log_len;
+};
+
+/*
+ * Start $W3D_BUILD/w3d-server (build/ by default) on 127.0.0.1, a free port,
+ * --seed 1 and --log-level debug, plus the NULL-terminated extra flags, and
+ * wait for its "listening" line.  Returns 0 or -1.
+ */
+int tserver_start(struct tserver *s, const char *const *extra);
+
+/* Read what the server logged since last time (without waiting). */
+void tserver_read_log(struct tserver *s);
+
+/* Wait until the log contains `needle` (after byte `from`); true if it
+ * does within timeout_ms. */
+bool tserver_wait_log(struct tserver *s, const char *needle, size_t from,
+                      int timeout_ms);
+
+/* Number of open descriptors of the server process (from /proc). */
+int tserver_fds(const struct tserver *s);
+
+/* Resident memory of the server process, KiB (from /proc). */
+long tserver_rss_kib(const struct tserver *s);
+
+/*
+ * Send signal sig (0: none, just wait) and wait up to timeout_ms for the
+ * process to exit.  Returns its exit status (0..255), 128+signal if it was
+ * killed by a signal, or -1 if it was still running (it is then killed).
+ * Frees the log.
+ */
+int tserver_stop(struct tserver *s, int sig, int timeout_ms);
+
+enum tclient_mode {
+    TCLIENT_TELNET, /* negotiates like Linux inetutils telnet */
+    TCLIENT_RAW     /* netcat: no telnet at all */
+};
+
+struct tclient {
+    int fd;
+    enum tclient_mode mode;
+    struct vt *vt;
+    int w, h;
+    bool closed;              /* the server closed the connection */
+    uint64_t bytes;           /* bytes received, telnet commands included */
+    uint64_t frames;          /* synchronized-output frames seen (?2026h) */
+    /* telnet parsing of the server's output */
+    int tstate;
+    unsigned char verb;
+    unsigned char sb[64];
+    size_t sb_len;
+    bool answered[2][256];    /* per option: answered DO [0] / WILL [1] */
+    size_t match;             /* progress through the ?2026h pattern */
+};
+
+/*
+ * Connect to 127.0.0.1:port with a w x h screen.  rcvbuf > 0 sets
+ * SO_RCVBUF first (for slow-reader tests).  Returns 0 or -1.
+ */
+int tclient_connect(struct tclient *c, int port, enum tclient_mode mode,
+                    int w, int h, int rcvbuf);
+
+/* Send bytes as they are.  Returns 0 or -1. */
+int tclient_send(struct tclient *c, const void *p, size_t n);
+int tclient_send_str(struct tclient *c, const char *s);
+
+/* Tell the server a new window size (NAWS) and resize the screen. */
+int tclient_resize(struct tclient *c, int w, int h);
+
+/* Read and process whatever arrives within timeout_ms (returns as soon as
+ * the socket has been quiet after some data, or on close).  Returns the
+ * bytes read, or -1 once closed. */
+long tclient_pump(struct tclient *c, int timeout_ms);
+
+/* Pump until the screen shows `needle` somewhere; true if it did. */
+bool tclient_wait_text(struct tclient *c, const char *needle, int timeout_ms);
+
+/* Pump until the screen no longer shows `needle`. */
+bool tclient_wait_gone(struct tclient *c, const char *needle, int timeout_ms);
+
+/* Pump until the connection is closed by the server. */
+bool tclient_wait_closed(struct tclient *c, int timeout_ms);
+
+/* True if row y / any row of the screen contains needle. */
+bool tclient_row_has(const struct tclient *c, int y, const char *needle);
+bool tclient_screen_has(const struct tclient *c, const char *needle);
+
+/* Row y of the screen as text into buf (at least w + 1 bytes). */
+const char *tclient_row(const struct tclient *c, int y, char *buf, size_t n);
+
+/* Parse "X=.. Y=.. Heading=.." from the stats line; false if absent. */
+bool tclient_pose(const struct tclient *c, double *x, double *y,
+                  double *heading);
+
+void tclient_close(struct tclient *c);
+
+/* Milliseconds on a monotonic clock. */
+int64_t tclient_now_ms(void);
+
+#endif
