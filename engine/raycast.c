@@ -182,17 +182,19 @@ static int first_line(double ax, double ay, double gx, double qx, double gy,
 }
 
 /*
- * Is the crossing of line g at t = (g - q)/a beyond max_depth?  Exactly:
- * (g - q)/a > md  <=>  g - q - md*a > 0.  The computed t has a relative
- * error below 2u + u^2 (plus subnormal slack), so the filter with 8u
- * decides all but near-ties, which exact_sign() settles.
+ * Is the crossing of line g at t = (g - q)/a beyond max_depth md?  Exactly:
+ * (g - q)/a > md  <=>  g - q > md*a, with ma = fl(md*a) computed once per
+ * ray.  fl(g - q) and ma each carry one rounding (relative u, or an
+ * absolute subnormal error below TINY_SLACK; an ma that overflowed to inf
+ * correctly says "not beyond"), so a margin of 4u decides all but near-ties,
+ * which exact_sign() settles.  No division per step.
  */
-static bool beyond(double g, double q, double a, double md)
+static bool beyond(double g, double q, double a, double ma, double md)
 {
-    double t = (g - q) / a;
-    if (t > md * (1 + 8 * U_ROUND) + TINY_SLACK)
+    double h = g - q;
+    if (h > ma * (1 + 4 * U_ROUND) + TINY_SLACK)
         return true;
-    if (t < md * (1 - 8 * U_ROUND) - TINY_SLACK)
+    if (h < ma * (1 - 4 * U_ROUND) - TINY_SLACK)
         return false;
     const double u[3] = {g, -q, -md};
     const double v[3] = {1, 1, a};
@@ -340,6 +342,7 @@ int ray_cast_dda(const struct map *m, double px, double py, double rdx,
      * next line is x = 3 itself: gx - qx = 0, crossed at t = 0. */
     double qx = sx < 0 ? -px : px, gx = sx < 0 ? -(double)cx : cx + 1.0;
     double qy = sy < 0 ? -py : py, gy = sy < 0 ? -(double)cy : cy + 1.0;
+    double max_x = max_depth * ax, max_y = max_depth * ay; /* see beyond() */
     int steps = 1;
 
     /* Every pass moves at least one cell in x or y, so the ray is outside
@@ -349,8 +352,8 @@ int ray_cast_dda(const struct map *m, double px, double py, double rdx,
         int line = sy == 0 ? 1 : sx == 0 ? -1
                                          : first_line(ax, ay, gx, qx, gy, qy);
         double g = line >= 0 ? gx : gy, q = line >= 0 ? qx : qy;
-        double a = line >= 0 ? ax : ay;
-        if (beyond(g, q, a, max_depth))
+        double a = line >= 0 ? ax : ay, ma = line >= 0 ? max_x : max_y;
+        if (beyond(g, q, a, ma, max_depth))
             break;
 
         long hx, hy;            /* the cell entered (or hit) */
