@@ -10,9 +10,12 @@
  *
  * The algorithm (docs/encoding.md has the long version):
  *
- *  - Rows equal in both frames are skipped with one memcmp each.  Within a
- *    row, each changed cell is visited left to right.  Equal frames send
- *    nothing, not even the synchronized-output wrapper.
+ *  - Equal frames send nothing, not even the synchronized-output wrapper.
+ *    Rows equal in both frames are skipped with one memcmp each; a changed
+ *    row is scanned four cells (8 bytes) at a time for the next change, and
+ *    each changed cell is visited left to right.  A run of changed cells
+ *    with one attribute is copied in a tight loop: only the first cell of
+ *    a run needs a move or an SGR.
  *
  *  - For each changed cell the cursor is moved there by the cheapest of the
  *    moves below, costed in bytes (n = count, d(n) = its decimal digits):
@@ -32,14 +35,17 @@
  *        CUP  ESC[r;cH                      4 + d(r) + d(c); ESC[rH (column
  *                                                 1) 3 + d(r); ESC[H 3
  *
- *    Relative moves need a known cursor; after the last column has been
+ *    Relative moves need a known cursor.  After the last column has been
  *    written the cursor is in the "pending wrap" state, which terminals
- *    treat differently (xterm and libvterm keep it on the last column with
- *    a flag that the next printable clears; VT100s without that glitch have
- *    already wrapped), so the position becomes unknown and the next move is
- *    a CUP.  A bare LF is never sent: a client whose tty still translates
- *    LF to CR LF (netcat on a cooked terminal) would move to column 1 too;
- *    CR LF means the same on every client.  ESC[;cH (empty row) would save
+ *    treat differently (the VT100, xterm and libvterm keep it on the last
+ *    column with a flag that the next printable clears, and disagree on
+ *    which controls clear the flag; terminals without that deferred wrap,
+ *    terminfo's xenl, have already moved to the next line), so the
+ *    position becomes unknown and the next move is a CUP.  A bare LF is
+ *    never sent: a client whose tty still translates LF to CR LF (netcat
+ *    on a cooked terminal) would move to column 1 too; CR LF means the
+ *    same on every client.  BS and CR are C0 controls that no tty or
+ *    telnet client rewrites.  ESC[;cH (empty row) would save
  *    one byte on row 1 only, and some simple parsers mishandle empty
  *    leading parameters, so CUP always writes its row.
  *
@@ -49,7 +55,8 @@
  *    rebuilds the target (ESC[0;4;33m, or ESC[m for plain).  The
  *    incremental form's parameters are a subset of the reset form's, so it
  *    is never longer.  The "off" codes 22/24/27/39 are not used: they save
- *    a byte or two, and older ANSI emulations (Windows telnet's) lack them.
+ *    a byte or two, and the VT100 set is only 0, 1, 4, 5, 7, which simple
+ *    emulations stop at.
  *
  *  - Cost bound: a changed cell costs at most 1 (character) + 13 (the
  *    longest SGR, ESC[0;1;4;7;37m) plus its move.  The first move into a row
@@ -59,9 +66,11 @@
  *    encode_max_bytes().
  *
  * The greedy choice per changed cell is not a global optimum (a move could
- * in theory be cheaper by re-printing cells with other attributes), but
- * each step is exact, O(1), and the frames of a raycaster change in long
- * runs, where the moves are a small part of the bytes.
+ * be cheaper by re-printing cells of other attributes with SGRs between,
+ * or by choosing a later move with the following cells in mind), but each
+ * step is exact and O(1).  In a walking step of the real renderer at
+ * 120x40 about half the bytes are moves, nearly all CUFs over the
+ * unchanged stretches between the wall edges that moved.
  *
  * Every append goes through `struct wr`, which checks the room and, once
  * out of room, just records it; the public functions then restore
@@ -74,7 +83,11 @@
 
 #define ESC "\x1b"
 
-static const char SYNC_ON[] = ESC "[?2026h";  /* synchronized output */
+/* Synchronized output (DEC private mode 2026): the terminal holds its
+ * display while a frame arrives and shows it whole, so a diff that jumps
+ * around the screen never appears half-applied (tearing).  A terminal that
+ * lacks the mode ignores it, as it must any unknown DEC mode. */
+static const char SYNC_ON[] = ESC "[?2026h";
 static const char SYNC_OFF[] = ESC "[?2026l";
 static const char ENTER[] = ESC "[?1049h" ESC "[?25l" ESC "[m" ESC "[2J" ESC "[H";
 static const char CLEAR[] = ESC "[?25l" ESC "[m" ESC "[2J" ESC "[H";
@@ -102,12 +115,18 @@ struct wr {
 
 static struct wr wr_over(struct buf *out)
 {
-    struct wr w = {out->data + out->len, out->data + out->cap, false};
+    struct wr w = {NULL, NULL, false};
+    if (out->data) { /* no arithmetic on a NULL buffer (cap 0) */
+        w.p = out->data + out->len;
+        w.end = out->data + out->cap;
+    }
     return w;
 }
 
 static inline void wr_put(struct wr *w, const void *s, size_t n)
 {
+    if (n == 0)
+        return;
     if ((size_t)(w->end - w->p) < n) {
         w->full = true;
         return;
@@ -135,7 +154,8 @@ static int wr_done(struct wr *w, struct buf *out, struct term *t,
         *t = *saved;
         return -1;
     }
-    out->len = (size_t)(w->p - out->data);
+    if (w->p)
+        out->len = (size_t)(w->p - out->data);
     return 0;
 }
 

@@ -955,6 +955,16 @@ Test(encode, out_of_room_writes_nothing)
         cr_assert_eq(encode_full(&t, &b, false, &out), 0);
         frame_copy(&a, &b);
     }
+    /* A buffer with no storage at all. */
+    struct buf none = buf_over(NULL, 0);
+    struct term tn = {0, 0, 0};
+    frame_copy(&b, &a);
+    cr_assert_eq(encode_diff(&tn, &a, &b, &none), 0);
+    frame_at(&b, 3, 3)->ch ^= 1;
+    cr_assert_eq(encode_diff(&tn, &a, &b, &none), -1);
+    cr_assert_eq(encode_full(&tn, &b, false, &none), -1);
+    cr_assert_eq(encode_enter(&tn, &none), -1);
+    cr_assert(none.len == 0 && tn.row == 0 && tn.col == 0 && tn.attr == 0);
     /* Session sequences. */
     struct term t = {1, 2, 3}, t0 = t;
     for (int which = 0; which < 3; which++) {
