@@ -382,6 +382,35 @@ Test(raycast, random_big)
     checker_done(&c);
 }
 
+/* max_depth a hair either side of the exact t of the first wall (and the
+ * exact t rounded down, which is just short of it unless t is a double):
+ * hit or no hit must still come out exactly. */
+Test(raycast, max_depth_at_the_wall)
+{
+    struct checker c;
+    checker_init(&c, "max_depth within an ulp of the wall's t");
+    static const int origin[][2] = {{0, 0}, {1000000, 1000000}};
+    uint64_t s = 0xde97u;
+    for (int o = 0; o < 2; o++) {
+        struct map m;
+        rooms_map(&m, origin[o][0], origin[o][1]);
+        for (int i = 0; i < 40000; i++) {
+            double px, py, rdx, rdy;
+            random_camera(&s, &m, &px, &py);
+            random_dir(&s, px, py, &rdx, &rdy);
+            struct ray_hit r;
+            if (ref_ray_cast(&c.ref, &m, px, py, rdx, rdy, 1e6, &r) != 0 ||
+                !r.hit || r.dist == 0)
+                continue;
+            check(&c, &m, px, py, rdx, rdy, r.dist);
+            check(&c, &m, px, py, rdx, rdy, nextafter(r.dist, INFINITY));
+            check(&c, &m, px, py, rdx, rdy, nextafter(r.dist, 0));
+        }
+        map_done(&m);
+    }
+    checker_done(&c);
+}
+
 /* --- adversarial sets ------------------------------------------------------ */
 
 /* Components of nearly axis-parallel directions: the axis value v and one
