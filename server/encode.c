@@ -544,13 +544,15 @@ size_t encode_max_bytes(int w, int h)
            (size_t)h * (row_move + (size_t)w * CELL_MAX);
 }
 
+/* Append a session sequence; afterwards the cursor is at cell (pos, pos)
+ * (0: home, or TERM_UNKNOWN) and the attribute is attr. */
 static int put_session(struct term *t, struct buf *out, const char *s,
-                       size_t n, int row, int attr)
+                       size_t n, int pos, int attr)
 {
     if (buf_put(out, s, n) < 0)
         return -1;
-    t->row = row;
-    t->col = row;
+    t->row = pos;
+    t->col = pos;
     t->attr = attr;
     return 0;
 }

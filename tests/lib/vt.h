@@ -22,6 +22,9 @@
  * vt_free() releases it.  Every other function only reads or writes the
  * caller's arguments; strings returned through buffers are the caller's.
  * Not thread-safe per instance (libvterm is not).
+ *
+ * The Makefile has no -Itests/lib: from tests/unit or tests/integration,
+ * include it as "../lib/vt.h" (files in tests/lib use "vt.h").
  */
 #ifndef W3D_TESTS_VT_H
 #define W3D_TESTS_VT_H
