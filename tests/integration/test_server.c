@@ -310,7 +310,9 @@ Test(server, connect_disconnect_cycles_leak_nothing, .timeout = 120)
     }
     cr_assert(tserver_wait_log(&srv, "clients=0", srv.log_len > 200 ? srv.log_len - 200 : 0, 3000));
     int fds0 = tserver_fds(&srv);
+#ifndef __SANITIZE_ADDRESS__
     long rss0 = tserver_rss_kib(&srv);
+#endif
     for (int i = 0; i < 200; i++) {
         cr_assert_eq(tclient_connect(&c, srv.port, i % 3 ? TCLIENT_TELNET
                                                          : TCLIENT_RAW,
