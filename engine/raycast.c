@@ -184,17 +184,18 @@ static int first_line(double ax, double ay, double gx, double qx, double gy,
 /*
  * Is the crossing of line g at t = (g - q)/a beyond max_depth md?  Exactly:
  * (g - q)/a > md  <=>  g - q > md*a, with ma = fl(md*a) computed once per
- * ray.  fl(g - q) and ma each carry one rounding (relative u, or an
- * absolute subnormal error below TINY_SLACK; an ma that overflowed to inf
- * correctly says "not beyond"), so a margin of 4u decides all but near-ties,
- * which exact_sign() settles.  No division per step.
+ * ray.  fl(g - q), ma, the margin product and the slack sum round once each
+ * (relative u, or an absolute subnormal error below TINY_SLACK; an ma that
+ * overflowed to inf correctly says "not beyond"), four roundings in all, so
+ * a margin of 8u decides all but near-ties, which exact_sign() settles.  No
+ * division per step.
  */
 static bool beyond(double g, double q, double a, double ma, double md)
 {
     double h = g - q;
-    if (h > ma * (1 + 4 * U_ROUND) + TINY_SLACK)
+    if (h > ma * (1 + 8 * U_ROUND) + TINY_SLACK)
         return true;
-    if (h < ma * (1 - 4 * U_ROUND) - TINY_SLACK)
+    if (h < ma * (1 - 8 * U_ROUND) - TINY_SLACK)
         return false;
     const double u[3] = {g, -q, -md};
     const double v[3] = {1, 1, a};
