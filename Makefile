@@ -45,7 +45,7 @@ PROGRAMS := $(LIBW3D) $(LIBNET) $(if $(wildcard tools/w3d-render.c),$(RENDER)) \
 
 .SECONDARY:
 .PHONY: all run deps golden test check test-unit test-integration test-e2e test-san \
-	bench fuzz clean
+	bench fuzz test-fuzz clean
 all: $(PROGRAMS)
 
 # --- the engine -------------------------------------------------------------
@@ -81,10 +81,12 @@ $(RENDER): $(call obj,tools/w3d-render.c) $(LIBW3D)
 $(SERVER): $(call obj,$(SERVER_SRC)) $(LIBNET) $(LIBW3D)
 	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lev -lm
 
-$(BENCH): $(call obj,$(BENCH_SRC)) $(LIBNET) $(LIBW3D)
-	$(CC) $(ALL_LDFLAGS) -o $@ $^ $(shell pkg-config --libs vterm 2>/dev/null) -lgmp -lm
+# w3d-bench may use the tests' exact ray reference and libvterm screen.
+$(BENCH): $(call obj,$(BENCH_SRC)) $(BUILD)/obj/tests/lib/ref_ray.o \
+	  $(BUILD)/obj/tests/lib/vt.o $(LIBNET) $(LIBW3D)
+	$(CC) $(ALL_LDFLAGS) -o $@ $^ $(shell pkg-config --libs vterm 2>/dev/null || echo -lvterm) -lgmp -lm
 
-$(LOADGEN): $(call obj,bench/loadgen.c) $(LIBNET) $(LIBW3D)
+$(LOADGEN): $(call obj,bench/loadgen.c)
 	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lev -lm
 
 $(BUILD)/obj/%.o: %.c
@@ -105,10 +107,12 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(TESTLIB_OBJ) $(LIBNET) $(LIBW3D)
 # `make test` = the suite (check), then the suite again under sanitizers.
 test: check test-san
 
-check: all $(if $(UNIT_SRC),test-unit) $(if $(INTEG_SRC),test-integration) test-e2e
+check: all $(if $(UNIT_SRC),test-unit) $(if $(INTEG_SRC),test-integration) test-e2e \
+	test-fuzz
 
-test-unit: $(UNIT_BINS)
-	@for t in $(UNIT_BINS); do echo "unit: $$t"; $$t --jobs 2 || exit 1; done
+test-unit: $(UNIT_BINS) $(RENDER)
+	@for t in $(UNIT_BINS); do echo "unit: $$t"; \
+	  W3D_BUILD=$(BUILD) $$t --jobs 2 || exit 1; done
 
 test-integration: $(INTEG_BINS) all
 	@for t in $(INTEG_BINS); do echo "integration: $$t"; \
@@ -120,6 +124,60 @@ test-e2e: all
 
 test-san:
 	$(MAKE) --no-print-directory SAN=1 BUILD=$(BUILD)/san CFLAGS='-O1 -g' check
+
+# --- fuzzing ------------------------------------------------------------------
+# tests/fuzz/fuzz_NAME.c is a libFuzzer target.  `make fuzz` builds each with
+# clang -fsanitize=fuzzer,address,undefined and runs it for FUZZ_SECONDS,
+# starting from the seed corpus tests/fuzz/corpus/NAME/ and the regression
+# inputs tests/fuzz/regress/NAME/; new inputs go to $(BUILD)/fuzz/corpus/NAME/
+# and a crash to $(BUILD)/fuzz/NAME-crash-*: copy it into tests/fuzz/regress/NAME/.
+# `make test` (test-fuzz) replays the stored inputs plus FUZZ_REPLAY_RANDOM
+# deterministic random ones through the same targets, built without libFuzzer
+# by the normal compiler (see tests/fuzz/replay.c).
+FUZZ_CC      ?= clang
+FUZZ_SECONDS ?= 60
+FUZZ_JOBS    ?= 1
+FUZZ_REPLAY_RANDOM ?= 20000
+FUZZ_NAMES   := telnet map encode
+FUZZ_SRC_telnet := server/telnet.c server/keys.c
+FUZZ_SRC_map    := engine/map.c
+FUZZ_SRC_encode := server/encode.c engine/frame.c
+FUZZ_ARGS_telnet := -max_len=4096 -dict=tests/fuzz/telnet.dict
+FUZZ_ARGS_map    := -max_len=16384 -dict=tests/fuzz/map.dict
+FUZZ_ARGS_encode := -max_len=8192
+FUZZ_CFLAGS := -std=c11 -Wall -Wextra -Werror -D_POSIX_C_SOURCE=200809L \
+	-Iinclude -Iserver -O1 -g -fno-omit-frame-pointer \
+	-fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
+FUZZ_BINS   := $(patsubst %,$(BUILD)/fuzz/fuzz-%,$(FUZZ_NAMES))
+REPLAY_BINS := $(patsubst %,$(BUILD)/replay/%,$(FUZZ_NAMES))
+
+.SECONDEXPANSION:
+$(BUILD)/fuzz/fuzz-%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $$(FUZZ_SRC_$$*) \
+		$(wildcard include/w3d/*.h server/*.h)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -o $@ $(filter %.c,$^) -lm
+
+$(BUILD)/replay/%: $(BUILD)/obj/tests/fuzz/fuzz_%.o $(BUILD)/obj/tests/fuzz/replay.o \
+		$(LIBNET) $(LIBW3D)
+	@mkdir -p $(@D)
+	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lm
+
+fuzz: $(FUZZ_BINS)
+	@for t in $(FUZZ_NAMES); do \
+	  mkdir -p $(BUILD)/fuzz/corpus/$$t tests/fuzz/regress/$$t; \
+	  echo "fuzz: $$t for $(FUZZ_SECONDS) s"; \
+	  $(BUILD)/fuzz/fuzz-$$t $(FUZZ_ARGS_$$t) -max_total_time=$(FUZZ_SECONDS) \
+	    $(if $(filter-out 1,$(FUZZ_JOBS)),-jobs=$(FUZZ_JOBS) -workers=$(FUZZ_JOBS)) \
+	    -print_final_stats=1 \
+	    -artifact_prefix=$(BUILD)/fuzz/$$t- \
+	    $(BUILD)/fuzz/corpus/$$t tests/fuzz/corpus/$$t tests/fuzz/regress/$$t \
+	    || { echo "fuzz: $$t found a crash: see $(BUILD)/fuzz/$$t-*"; exit 1; }; \
+	done
+
+test-fuzz: $(REPLAY_BINS)
+	@for t in $(FUZZ_NAMES); do echo "fuzz replay: $$t"; \
+	  $(BUILD)/replay/$$t -r $(FUZZ_REPLAY_RANDOM) tests/fuzz/corpus/$$t \
+	    tests/fuzz/regress/$$t || exit 1; done
 
 # Remake the golden frames of tests/golden/ from the flags on their first
 # line, after a change to what the renderer should draw (then look at them).

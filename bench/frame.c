@@ -1,0 +1,208 @@
+/*
+ * frame.c - `w3d-bench frame`: what one frame costs to render, by stage.
+ *
+ * For each frame size (80x24, 120x40, 200x60, 400x120) and each caster (the
+ * exact DDA, and the seed's march at 0.1), POSES seeded poses on the
+ * built-in map are rendered stage by stage, each stage over all poses in a
+ * row so that the clock is read twice per stage, not per call:
+ *
+ *   rays     render_cast(): one ray per column, plus its wall rows
+ *   fill     render_fill(): ceiling, shaded walls with tile edges, floor
+ *   sprites  the sprite stage: not in the engine yet (include/w3d/render.h
+ *            has no render_sprites()), so the column shows "n/a"; the other
+ *            players stand in view anyway, ready for it
+ *   HUD      render_hud(): stats line, minimap with OTHERS other players
+ *            placed 2-4 cells ahead of the camera, message and help lines
+ *
+ * Times are microseconds per frame, the median of `reps` repetitions; in a
+ * repetition every size and caster runs once, so noise hits all alike.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "bench.h"
+#include "keys.h"
+#include "w3d/map.h"
+#include "w3d/render.h"
+#include "w3d/world.h"
+
+enum {
+    POSES_FULL = 64,
+    POSES_SMOKE = 2,
+    REPS_FULL = 7,
+    OTHERS = 4,     /* other players in view of every pose */
+    NSIZE = 4,
+    NCASTER = 2,
+    NSTAGE = 3      /* rays, fill, HUD (sprites: not yet) */
+};
+
+static const int sizes[NSIZE][2] = {{80, 24}, {120, 40}, {200, 60}, {400, 120}};
+static const char *const caster_names[NCASTER] = {"DDA", "march 0.1"};
+
+struct pose {
+    struct camera cam;
+    struct hud hud;
+    double others[OTHERS][2]; /* where the other players stand */
+};
+
+/* Seeded poses on floor cells, with the other players placed on floor
+ * cells ahead of the camera where there is room (else left where they
+ * are: then they may be off the minimap). */
+static void make_poses(const struct map *m, struct pose *p, int n,
+                       uint64_t seed)
+{
+    for (int i = 0; i < n; i++) {
+        double x, y;
+        do {
+            x = m->w * bench_unit(&seed);
+            y = m->h * bench_unit(&seed);
+        } while (map_is_wall(m, (long)floor(x), (long)floor(y)));
+        double h = 360 * bench_unit(&seed);
+        double dx = cos(h * 3.14159265358979323846 / 180);
+        double dy = sin(h * 3.14159265358979323846 / 180);
+        camera_init(&p[i].cam, x, y, dx, dy, 60.0);
+        p[i].hud = (struct hud){.x = x, .y = y, .heading_deg = h,
+                                .letter = 'A', .fps = 30, .online = OTHERS + 1,
+                                .message = "B joined", .help = KEYS_HELP};
+        for (int k = 0; k < OTHERS; k++) {
+            double ox = x, oy = y;
+            for (int tries = 0; tries < 8; tries++) {
+                double d = 2 + 2 * bench_unit(&seed), s = bench_unit(&seed) - 0.5;
+                double cx = x + d * dx - s * d * dy, cy = y + d * dy + s * d * dx;
+                if (!map_is_wall(m, (long)floor(cx), (long)floor(cy))) {
+                    ox = cx;
+                    oy = cy;
+                    break;
+                }
+            }
+            p[i].others[k][0] = ox;
+            p[i].others[k][1] = oy;
+        }
+    }
+}
+
+struct job {
+    int w, h;
+    struct render_opts o;
+    struct frame f;
+    struct column *cols; /* npose * w */
+    double t[NSTAGE][BENCH_REPS_MAX];
+};
+
+/* One repetition of one job: each stage over all poses, timed. */
+static void run_job(struct job *j, const struct map *m, struct world *world,
+                    const struct pose *p, int np, int rep)
+{
+    double t0 = bench_now();
+    for (int i = 0; i < np; i++)
+        render_cast(&j->o, m, &p[i].cam, j->w, j->h, j->cols + (size_t)i * j->w);
+    double t1 = bench_now();
+    for (int i = 0; i < np; i++)
+        render_fill(&j->o, j->cols + (size_t)i * j->w, &j->f);
+    double t2 = bench_now();
+    for (int i = 0; i < np; i++) {
+        for (int k = 0; k < OTHERS; k++) {
+            world->players[k + 1].x = p[i].others[k][0];
+            world->players[k + 1].y = p[i].others[k][1];
+        }
+        render_hud(m, &p[i].hud, world, 0, &j->f);
+    }
+    double t3 = bench_now();
+    j->t[0][rep] = (t1 - t0) * 1e6 / np;
+    j->t[1][rep] = (t2 - t1) * 1e6 / np;
+    j->t[2][rep] = (t3 - t2) * 1e6 / np;
+}
+
+int bench_frame(const struct bench_args *args)
+{
+    int reps = args->reps ? args->reps : args->smoke ? 1 : REPS_FULL;
+    int np = args->smoke ? POSES_SMOKE : POSES_FULL;
+    char err[MAP_ERR_MAX];
+    struct map m;
+    if (map_load_default(&m, err, sizeof err) != 0) {
+        fprintf(stderr, "frame: %s\n", err);
+        return 1;
+    }
+    struct world world;
+    struct world_config wc;
+    world_config_default(&wc);
+    wc.capacity = OTHERS + 1;
+    struct pose *poses = calloc((size_t)np, sizeof *poses);
+    if (world_init(&world, &m, &wc) != 0 || !poses) {
+        fprintf(stderr, "frame: out of memory\n");
+        return 1;
+    }
+    for (int k = 0; k <= OTHERS; k++)
+        world_join(&world);
+    make_poses(&m, poses, np, 0xf4a3e);
+
+    struct job jobs[NSIZE][NCASTER];
+    int status = 0;
+    for (int s = 0; s < NSIZE; s++)
+        for (int c = 0; c < NCASTER; c++) {
+            struct job *j = &jobs[s][c];
+            j->w = sizes[s][0];
+            j->h = sizes[s][1];
+            render_opts_default(&j->o);
+            j->o.algo = c == 0 ? RAY_DDA : RAY_MARCH;
+            j->o.march_step = 0.1;
+            j->cols = malloc((size_t)np * (size_t)j->w * sizeof *j->cols);
+            if (!j->cols || frame_init(&j->f, j->w, j->h) != 0)
+                status = 1;
+        }
+    if (status) {
+        fprintf(stderr, "frame: out of memory\n");
+        return 1;
+    }
+    /* One untimed warm-up round, then the timed ones. */
+    for (int r = -1; r < reps; r++)
+        for (int s = 0; s < NSIZE; s++)
+            for (int c = 0; c < NCASTER; c++)
+                run_job(&jobs[s][c], &m, &world, poses, np, r < 0 ? 0 : r);
+
+    printf("## w3d-bench frame%s\n\n", args->smoke ? " (smoke)" : "");
+    bench_machine(stdout);
+    printf("\nMicroseconds per frame, median of %d runs over %d poses of the "
+           "built-in map, %d other players in view.  Sprites: no "
+           "render_sprites() in the engine yet.\n\n",
+           reps, np, OTHERS);
+    printf("| size | caster | rays | fill | sprites | HUD | total | frames/s "
+           "(one core) | total / DDA total |\n");
+    printf("|---|---|---:|---:|---:|---:|---:|---:|---:|\n");
+    FILE *csv = bench_csv_open(args);
+    if (csv)
+        fprintf(csv, "width,height,caster,rays_us,fill_us,sprites_us,hud_us,"
+                     "total_us\n");
+    for (int s = 0; s < NSIZE; s++) {
+        double dda_total = 0;
+        for (int c = 0; c < NCASTER; c++) {
+            struct job *j = &jobs[s][c];
+            double med[NSTAGE], total = 0;
+            for (int k = 0; k < NSTAGE; k++) {
+                med[k] = bench_median(j->t[k], reps);
+                total += med[k];
+            }
+            if (c == 0)
+                dda_total = total;
+            printf("| %dx%d | %s | %.1f | %.1f | n/a | %.1f | %.1f | %.0f | "
+                   "%.2f |\n",
+                   j->w, j->h, caster_names[c], med[0], med[1], med[2], total,
+                   1e6 / total, total / dda_total);
+            if (csv)
+                fprintf(csv, "%d,%d,%s,%.3f,%.3f,,%.3f,%.3f\n", j->w, j->h,
+                        caster_names[c], med[0], med[1], med[2], total);
+        }
+    }
+    if (csv)
+        fclose(csv);
+    for (int s = 0; s < NSIZE; s++)
+        for (int c = 0; c < NCASTER; c++) {
+            free(jobs[s][c].cols);
+            frame_free(&jobs[s][c].f);
+        }
+    free(poses);
+    world_free(&world);
+    map_free(&m);
+    return 0;
+}

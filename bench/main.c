@@ -1,0 +1,66 @@
+/*
+ * main.c - w3d-bench: run one part of the benchmarks of docs/benchmarks.md.
+ *
+ *     w3d-bench rays  [--smoke] [--reps N] [--csv FILE]
+ *     w3d-bench frame [--smoke] [--reps N] [--csv FILE]
+ *     w3d-bench wire  [--smoke] [--reps N] [--csv FILE]
+ *
+ * Each part prints the machine and its tables to stdout (Markdown) and, with
+ * --csv, writes its figures for the plots.  --smoke runs tiny sizes: it
+ * checks that a part still works (every verification included), not how
+ * fast it is.  The exit status is 0, 1 if a verification failed, 2 for bad
+ * arguments.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bench.h"
+
+static const char usage[] =
+    "usage: w3d-bench rays|frame|wire [--smoke] [--reps N] [--csv FILE]\n"
+    "  rays   run time against error of the ray casters (march, march +\n"
+    "         bisection, float DDA, double DDA) vs an exact reference\n"
+    "  frame  render time per frame, split into rays, fill, sprites, HUD\n"
+    "  wire   bytes on the wire for scripted play: diff vs full redraws,\n"
+    "         every stream checked in libvterm\n"
+    "  --smoke     tiny sizes, a few seconds: does it still run?\n"
+    "  --reps N    timed repetitions, 1..64 (default per part)\n"
+    "  --csv FILE  write the figures as CSV\n";
+
+int main(int argc, char **argv)
+{
+    if (argc < 2 || strcmp(argv[1], "--help") == 0) {
+        fputs(usage, argc < 2 ? stderr : stdout);
+        return argc < 2 ? 2 : 0;
+    }
+    struct bench_args args = {0};
+    for (int i = 2; i < argc; i++) {
+        if (strcmp(argv[i], "--smoke") == 0) {
+            args.smoke = true;
+        } else if (strcmp(argv[i], "--reps") == 0 && i + 1 < argc) {
+            char *end;
+            long v = strtol(argv[++i], &end, 10);
+            if (*end || v < 1 || v > BENCH_REPS_MAX) {
+                fprintf(stderr, "w3d-bench: --reps wants 1..%d\n",
+                        BENCH_REPS_MAX);
+                return 2;
+            }
+            args.reps = (int)v;
+        } else if (strcmp(argv[i], "--csv") == 0 && i + 1 < argc) {
+            args.csv = argv[++i];
+        } else {
+            fprintf(stderr, "w3d-bench: unknown argument '%s'\n%s", argv[i],
+                    usage);
+            return 2;
+        }
+    }
+    if (strcmp(argv[1], "rays") == 0)
+        return bench_rays(&args);
+    if (strcmp(argv[1], "frame") == 0)
+        return bench_frame(&args);
+    if (strcmp(argv[1], "wire") == 0)
+        return bench_wire(&args);
+    fprintf(stderr, "w3d-bench: unknown part '%s'\n%s", argv[1], usage);
+    return 2;
+}
