@@ -113,18 +113,28 @@ static void draw_minimap(const struct map *m, const struct hud *hud,
             c->attr = 0;
         }
     int sx, sy;
-    if (world)
-        for (int i = 0; i < world->cfg.capacity; i++) {
-            const struct player *p = &world->players[i];
-            if (!p->active || i == self ||
-                !minimap_pos(&r, hud->x, hud->y, p->x, p->y, &sx, &sy))
-                continue;
-            *frame_at(f, sx, sy) = (struct cell){p->letter, ATTR_BOLD};
-        }
-    /* The viewer last, so it is never hidden by a player in its cell. */
     if (minimap_pos(&r, hud->x, hud->y, hud->x, hud->y, &sx, &sy))
         *frame_at(f, sx, sy) =
             (struct cell){arrow(hud->heading_deg), ATTR_BOLD};
+    if (world)
+        for (int i = 0; i < world->cfg.capacity; i++) {
+            const struct player *p = &world->players[i];
+            if (p->active && i != self)
+                render_minimap_mark(hud, p->x, p->y, p->letter, f);
+        }
+}
+
+void render_minimap_mark(const struct hud *hud, double x, double y,
+                         char letter, struct frame *f)
+{
+    struct rect r;
+    int sx, sy, vx, vy;
+    render_minimap_rect(f->w, f->h, &r);
+    /* Never over the viewer's own arrow. */
+    if (minimap_pos(&r, hud->x, hud->y, x, y, &sx, &sy) &&
+        minimap_pos(&r, hud->x, hud->y, hud->x, hud->y, &vx, &vy) &&
+        (sx != vx || sy != vy))
+        *frame_at(f, sx, sy) = (struct cell){letter, ATTR_BOLD};
 }
 
 static void blank_row(struct frame *f, int y, unsigned char attr)

@@ -38,6 +38,9 @@ void render_opts_default(struct render_opts *o)
             .ceiling = ' ',
             .edge = ' ',
         },
+        .sprite_width = 0.5,
+        .sprite_height = 0.9,
+        .sprite_near = 0.1,
     };
 }
 

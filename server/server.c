@@ -94,10 +94,11 @@ struct server {
     const struct map *map;
     struct world world;
     struct render_opts ropts;
+    struct sprite *sprites;  /* scratch for sessions' sprite pass */
     int lfd;
     ev_io accept_w;
     ev_timer tick_w, retry_w, shutdown_w;
-    ev_signal sigint_w, sigterm_w;
+    ev_signal sigint_w, sigterm_w, sigusr1_w;
     struct client *clients;
     int nclients;
     bool stopping;
@@ -565,6 +566,7 @@ static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
         .world = &srv->world,
         .map = srv->map,
         .ropts = &srv->ropts,
+        .sprites = srv->sprites,
         .message = srv->message[0] ? srv->message : NULL,
         .message_seq = srv->message_seq,
         .roster_seq = srv->roster_seq,
@@ -633,6 +635,29 @@ static void on_signal(struct ev_loop *loop, ev_signal *w, int revents)
     }
     if (srv->nclients == 0)
         ev_break(loop, EVBREAK_ALL);
+}
+
+/* SIGUSR1: one "stats" line per client, for operators, tests and
+ * benchmarks (what each client cost: renders, frames, bytes). */
+static void on_stats(struct ev_loop *loop, ev_signal *w, int revents)
+{
+    (void)revents;
+    struct server *srv = w->data;
+    double now = ev_now(loop);
+    log_msg(srv->log, LOG_INFO, "stats clients=%d tick=%llu", srv->nclients,
+            (unsigned long long)srv->world.tick);
+    for (const struct client *c = srv->clients; c; c = c->next) {
+        const struct player *p = world_player(&srv->world, c->s.player);
+        log_msg(srv->log, LOG_INFO,
+                "stats %s player=%c renders=%llu frames=%llu bytes_in=%llu "
+                "bytes_out=%llu fps=%.1f size=%dx%d",
+                c->peer, p ? p->letter : '?',
+                (unsigned long long)c->s.renders,
+                (unsigned long long)c->frames_sent,
+                (unsigned long long)c->bytes_in,
+                (unsigned long long)c->bytes_out, delivered_fps(c, now),
+                session_w(&c->s), session_h(&c->s));
+    }
 }
 
 /* --- the listener -------------------------------------------------------------- */
@@ -733,12 +758,19 @@ int server_run(const struct config *cfg, const struct map *m,
     }
     render_opts_default(&srv.ropts);
     srv.ropts.fov_deg = cfg->fov_deg;
+    srv.sprites = calloc((size_t)cfg->max_clients, sizeof *srv.sprites);
+    if (!srv.sprites) {
+        log_msg(log, LOG_ERROR, "out of memory");
+        world_free(&srv.world);
+        return 1;
+    }
     signal(SIGPIPE, SIG_IGN);
     raise_fd_limit(log);
 
     srv.loop = ev_default_loop(EVFLAG_AUTO);
     if (!srv.loop || (srv.lfd = open_listener(&srv)) < 0) {
         world_free(&srv.world);
+        free(srv.sprites);
         return 1;
     }
     log_msg(log, LOG_INFO,
@@ -754,12 +786,15 @@ int server_run(const struct config *cfg, const struct map *m,
     ev_timer_init(&srv.shutdown_w, on_shutdown_timeout, shutdown_linger, 0);
     ev_signal_init(&srv.sigint_w, on_signal, SIGINT);
     ev_signal_init(&srv.sigterm_w, on_signal, SIGTERM);
+    ev_signal_init(&srv.sigusr1_w, on_stats, SIGUSR1);
     srv.accept_w.data = srv.tick_w.data = srv.retry_w.data =
-        srv.shutdown_w.data = srv.sigint_w.data = srv.sigterm_w.data = &srv;
+        srv.shutdown_w.data = srv.sigint_w.data = srv.sigterm_w.data =
+        srv.sigusr1_w.data = &srv;
     ev_io_start(srv.loop, &srv.accept_w);
     ev_timer_start(srv.loop, &srv.tick_w);
     ev_signal_start(srv.loop, &srv.sigint_w);
     ev_signal_start(srv.loop, &srv.sigterm_w);
+    ev_signal_start(srv.loop, &srv.sigusr1_w);
 
     ev_run(srv.loop, 0);
 
@@ -767,6 +802,7 @@ int server_run(const struct config *cfg, const struct map *m,
         client_free(srv.clients, "server shutdown");
     close(srv.lfd);
     world_free(&srv.world);
+    free(srv.sprites);
     ev_loop_destroy(srv.loop);
     log_msg(log, LOG_INFO, "stopped");
     return 0;

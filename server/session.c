@@ -21,6 +21,9 @@
 
 static const struct cell blank = {' ', 0};
 
+/* Sprites take the colours 1..7 (red .. white) by slot. */
+enum { SPRITE_COLOURS = 7 };
+
 static int clamp(int v, int lo, int hi)
 {
     return v < lo ? lo : v > hi ? hi : v;
@@ -150,13 +153,22 @@ static bool drawn(const struct session *s, int slot)
     return s->drawn[slot / 8] & (1u << (slot % 8));
 }
 
-/* Can the view show player q?  On the minimap window for now; sprites in
- * the 3D view join in with issue #4. */
-static bool shows(const struct session *s, const struct player *me,
-                  const struct player *q)
+static void mark_drawn(struct session *s, int slot)
+{
+    s->drawn[slot / 8] |= (unsigned char)(1u << (slot % 8));
+}
+
+/* Can the shown view show player q, at q's current place?  On the minimap
+ * window, or as a sprite: the view's pose and walls are unchanged when this
+ * is asked (else the frame is dirty anyway), so the shown frame's camera and
+ * depth buffer answer exactly what a new render would draw. */
+static bool shows(const struct session *s, const struct session_env *env,
+                  const struct player *me, const struct player *q)
 {
     return render_minimap_shows(s->next.w, s->next.h, me->x, me->y, q->x,
-                                q->y);
+                                q->y) ||
+           sprite_visible(env->ropts, &s->cam, s->cols, s->next.w, s->next.h,
+                          q->x, q->y);
 }
 
 bool session_dirty(const struct session *s, const struct session_env *env)
@@ -182,7 +194,7 @@ bool session_dirty(const struct session *s, const struct session_env *env)
         /* Unchanged since the shown frame was made: nothing to do. */
         if (q->moved <= s->key.tick)
             continue;
-        if (drawn(s, i) || shows(s, me, q))
+        if (drawn(s, i) || shows(s, env, me, q))
             return true;
     }
     return false;
@@ -196,11 +208,29 @@ int session_frame(struct session *s, const struct session_env *env,
     if (!me || buf_room(out) < encode_max_bytes(s->next.w, s->next.h))
         return -1;
 
-    struct camera cam;
     double dx, dy;
     angle_dir(me->heading, &dx, &dy);
-    camera_init(&cam, me->x, me->y, dx, dy, env->ropts->fov_deg);
-    render_view(env->ropts, env->map, &cam, s->cols, &s->next);
+    camera_init(&s->cam, me->x, me->y, dx, dy, env->ropts->fov_deg);
+    render_view(env->ropts, env->map, &s->cam, s->cols, &s->next);
+
+    /* Every other player as a sprite; the pass culls what the view cannot
+     * show before any per-cell work. */
+    memset(s->drawn, 0, (size_t)s->drawn_bytes);
+    int n = 0;
+    for (int i = 0; i < w->cfg.capacity; i++) {
+        const struct player *q = &w->players[i];
+        if (q->active && i != s->player)
+            env->sprites[n++] = (struct sprite){
+                .x = q->x, .y = q->y, .letter = q->letter, .id = i,
+                .attr = (unsigned char)(ATTR_BOLD |
+                                        ATTR_FG(1 + i % SPRITE_COLOURS)),
+            };
+    }
+    render_sprites(env->ropts, &s->cam, s->cols, env->sprites, n, &s->next);
+    for (int i = 0; i < n; i++)
+        if (env->sprites[i].drawn)
+            mark_drawn(s, env->sprites[i].id);
+
     struct hud hud = {
         .x = me->x, .y = me->y, .heading_deg = angle_degrees(me->heading),
         .letter = me->letter, .fps = fps, .online = w->count,
@@ -209,11 +239,12 @@ int session_frame(struct session *s, const struct session_env *env,
     render_hud(env->map, &hud, w, s->player, &s->next);
     s->renders++;
 
-    memset(s->drawn, 0, (size_t)s->drawn_bytes);
     for (int i = 0; i < w->cfg.capacity; i++) {
         const struct player *q = &w->players[i];
-        if (q->active && i != s->player && shows(s, me, q))
-            s->drawn[i / 8] |= (unsigned char)(1u << (i % 8));
+        if (q->active && i != s->player &&
+            render_minimap_shows(s->next.w, s->next.h, me->x, me->y, q->x,
+                                 q->y))
+            mark_drawn(s, i);
     }
     s->key.x = me->x;
     s->key.y = me->y;

@@ -51,6 +51,8 @@ struct session_env {
     const char *message;  /* the message line ("B joined"), or NULL */
     unsigned message_seq; /* changes whenever message does */
     unsigned roster_seq;  /* changes whenever a player joins or leaves */
+    struct sprite *sprites; /* scratch for the sprite pass: one per world
+                             * slot, shared by all sessions (one thread) */
 };
 
 /* Result bits of session_input(). */
@@ -73,7 +75,9 @@ struct session {
     bool size_known;      /* a window size arrived (NAWS) */
     bool need_clear;      /* the screen must be cleared and redrawn */
     bool entered;         /* the enter sequence went out */
-    bool rendered;        /* `key` below describes the shown frame */
+    bool rendered;        /* `key` and `cam` describe the shown frame */
+    struct camera cam;    /* the shown frame's camera; with `cols`, its
+                           * depth buffer, it says what the view can show */
     struct {              /* what the shown frame was made from */
         double x, y;
         int heading, online;

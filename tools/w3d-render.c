@@ -16,9 +16,11 @@
 #include "w3d/frame.h"
 #include "w3d/map.h"
 #include "w3d/render.h"
+#include "w3d/world.h"
 
 enum {
     EXIT_USAGE = 2,     /* bad flag or bad map file */
+    PLAYERS_MAX = 64,   /* --player flags */
     DEFAULT_W = 120,    /* the seed's screen */
     DEFAULT_H = 40
 };
@@ -26,7 +28,8 @@ enum {
 static const char usage[] =
     "usage: w3d-render [--map FILE] --pos X,Y --heading DEG [--size WxH]\n"
     "                  [--fov DEG] [--aspect A] [--depth D]\n"
-    "                  [--algo dda|march] [--step S] [--no-hud] [--rays]\n"
+    "                  [--algo dda|march] [--step S] [--player X,Y[,L]]...\n"
+    "                  [--no-hud] [--rays]\n"
     "\n"
     "Render one frame of a w3d map, seen from X,Y facing DEG, to stdout as\n"
     "plain text (one line per row).\n"
@@ -42,6 +45,8 @@ static const char usage[] =
     "  --algo ALGO    dda: exact grid traversal (default); march: the seed's\n"
     "                 fixed-step march\n"
     "  --step S       march step, map units (0.1)\n"
+    "  --player X,Y[,L]  another player at X,Y, drawn as a sprite and on the\n"
+    "                 minimap with letter L (default B, C, ...); repeatable\n"
     "  --no-hud       no stats line or minimap\n"
     "  --rays         instead of the frame, print one tab-separated line per\n"
     "                 column after a header line:\n"
@@ -131,6 +136,7 @@ int main(int argc, char **argv)
         {"depth", required_argument, 0, 'd'},
         {"algo", required_argument, 0, 'A'},
         {"step", required_argument, 0, 'S'},
+        {"player", required_argument, 0, 'P'},
         {"no-hud", no_argument, 0, 'n'},
         {"rays", no_argument, 0, 'r'},
         {"help", no_argument, 0, 'h'},
@@ -143,6 +149,8 @@ int main(int argc, char **argv)
     int w = DEFAULT_W, h = DEFAULT_H;
     int hud = 1, rays = 0, opt;
     char a[64], b[64], *end;
+    struct sprite players[PLAYERS_MAX];
+    int nplayers = 0;
 
     while ((opt = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
         switch (opt) {
@@ -190,6 +198,28 @@ int main(int argc, char **argv)
             if (!(o.march_step > 0))
                 die_usage("--step must be positive", optarg);
             break;
+        case 'P': {
+            if (nplayers == PLAYERS_MAX)
+                die_usage("too many --player flags", optarg);
+            struct sprite *sp = &players[nplayers];
+            char rest[64], letter[64] = "";
+            pair(optarg, ',', a, rest, "--player wants X,Y[,L]");
+            if (strchr(rest, ','))
+                pair(rest, ',', b, letter, "--player wants X,Y[,L]");
+            else
+                strcpy(b, rest);
+            if (strlen(letter) > 1)
+                die_usage("--player letter is one character", optarg);
+            *sp = (struct sprite){
+                .x = number(a, "--player wants X,Y[,L]"),
+                .y = number(b, "--player wants X,Y[,L]"),
+                .letter = letter[0] ? letter[0]
+                                    : WORLD_LETTERS[1 + nplayers % 61],
+                .attr = ATTR_BOLD, .id = nplayers,
+            };
+            nplayers++;
+            break;
+        }
         case 'n': hud = 0; break;
         case 'r': rays = 1; break;
         case 'h': fputs(usage, stdout); return 0;
@@ -223,6 +253,10 @@ int main(int argc, char **argv)
     angle_dir_deg(heading, &dx, &dy);
     camera_init(&cam, x, y, dx, dy, o.fov_deg);
     render_view(&o, &m, &cam, cols, &f);
+    /* The sprite pass reorders its array; the minimap wants them as given. */
+    struct sprite sorted[PLAYERS_MAX];
+    memcpy(sorted, players, sizeof players);
+    render_sprites(&o, &cam, cols, sorted, nplayers, &f);
 
     if (rays) {
         print_rays(cols, w);
@@ -234,6 +268,9 @@ int main(int argc, char **argv)
                 .fps = -1, .online = -1,
             };
             render_hud(&m, &info, NULL, -1, &f);
+            for (int i = 0; i < nplayers; i++)
+                render_minimap_mark(&info, players[i].x, players[i].y,
+                                    players[i].letter, &f);
         }
         print_frame(&f);
     }

@@ -52,6 +52,9 @@ struct render_opts {
     double march_step;   /* RAY_MARCH step (0.1, the seed's) */
     struct palette pal;  /* seed's: "#Xx. " at 4,5,8,16; "_:;, " at
                           * .25,.5,.75,.9; ceiling ' '; edge ' ' */
+    double sprite_width; /* a player's billboard, map units (0.5) */
+    double sprite_height;/* ... standing on the floor; walls are 1 (0.9) */
+    double sprite_near;  /* sprites nearer than this are not drawn (0.1) */
 };
 
 struct camera {
@@ -86,6 +89,29 @@ struct hud {
     const char *help;    /* help line with the keys, or NULL */
 };
 
+/*
+ * Another player, drawn as a billboard: a figure facing the viewer, placed
+ * and scaled with the same projection as the walls, standing on the floor.
+ */
+struct sprite {
+    double x, y;          /* centre on the map */
+    char letter;          /* shown on the figure when it is big enough */
+    unsigned char attr;   /* ATTR_* of the figure (colour, bold) */
+    int id;               /* the caller's tag (a player slot) */
+    double depth;         /* set by render_sprites(): perpendicular distance,
+                           * or -1 when culled */
+    bool drawn;           /* set by render_sprites(): some cell was drawn */
+};
+
+/* Where a sprite lands on a w x h screen. */
+struct sprite_box {
+    double depth;         /* perpendicular distance along the view */
+    double left, right;   /* horizontal extent, in column units (column c
+                           * spans [c, c+1)), unclipped */
+    double top, bottom;   /* vertical extent in row units, unclipped */
+    int x0, x1, y0, y1;   /* cells covered, clipped to the screen */
+};
+
 /* Fill *o with the defaults listed above. */
 void render_opts_default(struct render_opts *o);
 
@@ -113,6 +139,31 @@ void render_view(const struct render_opts *o, const struct map *m,
                  const struct camera *cam, struct column *cols,
                  struct frame *f);
 
+/*
+ * Project a sprite at (x, y) for a w x h screen.  Returns false, cheaply
+ * (two dot products), when it is behind the camera or nearer than
+ * sprite_near, beyond max_depth, or outside the field of view; else fills *b.
+ */
+bool sprite_project(const struct render_opts *o, const struct camera *cam,
+                    int w, int h, double x, double y, struct sprite_box *b);
+
+/* Whether a sprite at (x, y) would show at least one cell, given the depth
+ * buffer cols of a view rendered from cam at w x h. */
+bool sprite_visible(const struct render_opts *o, const struct camera *cam,
+                    const struct column *cols, int w, int h, double x,
+                    double y);
+
+/*
+ * Draw the n sprites s[] into f (rendered from cam, cols its depth buffer):
+ * far to near, so near ones cover far ones, each cell only where the wall in
+ * that column is farther than the sprite.  Reorders s[] (by depth, far
+ * first, culled last) and sets each one's depth and drawn.  Returns how many
+ * were drawn.
+ */
+int render_sprites(const struct render_opts *o, const struct camera *cam,
+                   const struct column *cols, struct sprite *s, int n,
+                   struct frame *f);
+
 /* The minimap's place on a fw x fh frame (w or h 0 when it does not fit). */
 void render_minimap_rect(int fw, int fh, struct rect *r);
 
@@ -120,6 +171,11 @@ void render_minimap_rect(int fw, int fh, struct rect *r);
  * fw x fh frame. */
 bool render_minimap_shows(int fw, int fh, double px, double py, double ox,
                           double oy);
+
+/* Put `letter` on the minimap of f, drawn for the viewer of hud, where the
+ * point (x, y) falls (nothing if outside the window or on the viewer). */
+void render_minimap_mark(const struct hud *hud, double x, double y,
+                         char letter, struct frame *f);
 
 /*
  * Draw the HUD over f: the stats line (top row), the minimap (below it, at

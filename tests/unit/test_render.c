@@ -47,57 +47,48 @@ static void view(const struct render_opts *o, const struct map *m, double x,
 /* --- golden frames -------------------------------------------------------- */
 
 /* Each tests/golden/NAME.txt holds on its first line the w3d-render flags
- * that made it ("args: --pos X,Y --heading DEG"), then the 120x40 frame.
- * `make golden` remakes every file from its first line. */
+ * that made it ("args: --pos X,Y --heading DEG ..."), then the frame.  The
+ * test runs $W3D_BUILD/w3d-render with those flags (the sanitizer build's
+ * under `make test-san`) and compares.  `make golden` remakes every file from
+ * its first line after an intended change: then look at them. */
 Test(render, golden_frames)
 {
-    struct map m;
-    char err[MAP_ERR_MAX];
-    cr_assert_eq(map_load_default(&m, err, sizeof err), 0, "%s", err);
-    struct render_opts o;
-    render_opts_default(&o);
-    struct frame f;
-    struct column cols[120];
-    cr_assert_eq(frame_init(&f, 120, 40), 0);
     DIR *dir = opendir("tests/golden");
     cr_assert(dir, "run from the repository root");
+    const char *build = getenv("W3D_BUILD");
     int files = 0;
     struct dirent *e;
     while ((e = readdir(dir))) {
         size_t len = strlen(e->d_name);
         if (len < 5 || strcmp(e->d_name + len - 4, ".txt") != 0)
             continue;
-        char path[300], line[256];
+        char path[300], line[1200], cmd[1600], got[1200];
         snprintf(path, sizeof path, "tests/golden/%s", e->d_name);
         FILE *fp = fopen(path, "r");
         cr_assert(fp, "cannot open %s", path);
-        double x, y, heading;
         cr_assert(fgets(line, sizeof line, fp) &&
-                      sscanf(line, "args: --pos %lf,%lf --heading %lf", &x,
-                             &y, &heading) == 3,
-                  "%s: first line must be 'args: --pos X,Y --heading DEG'",
-                  path);
-        view(&o, &m, x, y, heading, &f, cols);
-        struct hud hud = {.x = x, .y = y, .heading_deg = heading,
-                          .fps = -1, .online = -1};
-        render_hud(&m, &hud, NULL, -1, &f);
-        for (int r = 0; r < f.h; r++) {
-            cr_assert(fgets(line, sizeof line, fp), "%s: short file", path);
-            line[strcspn(line, "\n")] = 0;
-            char got[121];
-            for (int c = 0; c < f.w; c++)
-                got[c] = frame_at(&f, c, r)->ch;
-            got[f.w] = 0;
-            cr_assert_str_eq(got, line, "%s: row %d differs", path, r);
+                      strncmp(line, "args: ", 6) == 0,
+                  "%s: first line must be 'args: FLAGS'", path);
+        line[strcspn(line, "\n")] = 0;
+        snprintf(cmd, sizeof cmd, "%s/w3d-render %s", build ? build : "build",
+                 line + 6);
+        FILE *out = popen(cmd, "r");
+        cr_assert(out, "cannot run %s", cmd);
+        int row = 0;
+        while (fgets(line, sizeof line, fp)) {
+            cr_assert(fgets(got, sizeof got, out), "%s: output ends at row %d",
+                      path, row);
+            cr_assert_str_eq(got, line, "%s: row %d differs", path, row);
+            row++;
         }
-        cr_assert_not(fgets(line, sizeof line, fp), "%s: long file", path);
+        cr_assert_not(fgets(got, sizeof got, out), "%s: output is longer",
+                      path);
+        cr_assert_eq(pclose(out), 0, "%s: w3d-render failed", cmd);
         fclose(fp);
         files++;
     }
     closedir(dir);
     cr_assert_geq(files, 3, "want at least three golden frames");
-    frame_free(&f);
-    map_free(&m);
 }
 
 /* --- projection against the formula, worked by hand ----------------------- */
@@ -381,4 +372,260 @@ Test(render, hud_stats_minimap_and_lines)
     world_free(&world);
     frame_free(&f);
     free(m.cells);
+}
+
+/* --- sprites ------------------------------------------------------------------ */
+
+/* The sprite hall of tests/golden/sprites.map, built by hand. */
+static struct map hall(void)
+{
+    return grid(24, 9,
+                "########################"
+                "#......................#"
+                "#......................#"
+                "#......................#"
+                "#......................#"
+                "#......................#"
+                "#.........#............#"
+                "#......................#"
+                "########################");
+}
+
+struct scene {
+    struct render_opts o;
+    struct camera cam;
+    struct frame f;
+    struct column cols[200];
+};
+
+/* Render the hall from (x, y) facing east at w x h, with n sprites. */
+static void scene(struct scene *s, const struct map *m, double x, double y,
+                  int w, int h, struct sprite *sp, int n)
+{
+    render_opts_default(&s->o);
+    camera_init(&s->cam, x, y, 1, 0, s->o.fov_deg);
+    cr_assert_eq(frame_init(&s->f, w, h), 0);
+    render_view(&s->o, m, &s->cam, s->cols, &s->f);
+    render_sprites(&s->o, &s->cam, s->cols, sp, n, &s->f);
+}
+
+static int sprite_cells(const struct frame *f, const struct frame *bare,
+                        int *rows)
+{
+    int n = 0, top = f->h, bottom = -1;
+    for (int y = 0; y < f->h; y++)
+        for (int x = 0; x < f->w; x++)
+            if (f->cells[y * f->w + x].ch != bare->cells[y * f->w + x].ch ||
+                f->cells[y * f->w + x].attr != bare->cells[y * f->w + x].attr) {
+                n++;
+                top = y < top ? y : top;
+                bottom = y > bottom ? y : bottom;
+            }
+    *rows = bottom - top + 1;
+    return n;
+}
+
+static bool has_letter(const struct frame *f, char letter)
+{
+    for (int i = 0; i < f->w * f->h; i++)
+        if (f->cells[i].ch == letter)
+            return true;
+    return false;
+}
+
+/*
+ * A player straight ahead at 2, 5, 10 and 15 units: centred, standing on the
+ * floor (its feet on the wall's bottom row at that distance), 0.9 of a
+ * wall's height tall as projection says, and each nearer one taller than the
+ * farther.  By hand at 120x40: a wall at z covers 51.96/z rows, the figure
+ * 46.8/z rows and 51.96/z columns: at 15 units 3.1 rows, too small (under 4)
+ * to carry its letter; at 10 units 4.7 rows and 5.2 columns, enough.
+ */
+Test(render, sprite_straight_ahead_at_2_5_and_10_units)
+{
+    struct map m = hall();
+    int last_rows = 1000;
+    double dists[] = {2, 5, 10, 15};
+    for (int i = 0; i < 4; i++) {
+        struct scene bare, s;
+        scene(&bare, &m, 1.5, 4.5, 120, 40, NULL, 0);
+        struct sprite sp = {.x = 1.5 + dists[i], .y = 4.5, .letter = 'B',
+                            .attr = ATTR_BOLD};
+        scene(&s, &m, 1.5, 4.5, 120, 40, &sp, 1);
+        struct sprite_box b;
+        cr_assert(sprite_project(&s.o, &s.cam, 120, 40, sp.x, sp.y, &b));
+        cr_assert_float_eq(b.depth, dists[i], 1e-12);
+        cr_assert_float_eq((b.left + b.right) / 2, 60.0, 1e-9, "centred");
+        /* By hand: a wall at distance z covers 120 / (2 tan 30 z 2) rows. */
+        double rows = 120 / (4 * tan(3.14159265358979323846 / 6) * dists[i]);
+        cr_assert_float_eq(b.bottom, 20 + rows / 2, 1e-9, "on the floor");
+        cr_assert_float_eq(b.bottom - b.top, 0.9 * rows, 1e-9);
+        int wall_top, wall_bottom;
+        render_wall_rows(&s.o, 120, 40, dists[i], &wall_top, &wall_bottom);
+        cr_assert_eq(b.y1, wall_bottom, "feet on the wall's bottom row");
+        cr_assert(sp.drawn);
+        int h;
+        int cells = sprite_cells(&s.f, &bare.f, &h);
+        cr_assert_gt(cells, 0);
+        cr_assert_lt(h, last_rows, "%g units: %d rows, nearer had %d",
+                     dists[i], h, last_rows);
+        last_rows = h;
+        cr_assert_eq(has_letter(&s.f, 'B'), dists[i] < 15,
+                     "letter at %g units", dists[i]);
+        frame_free(&bare.f);
+        frame_free(&s.f);
+    }
+    free(m.cells);
+}
+
+/* Behind the pillar: the frame is exactly the frame without it. */
+Test(render, sprite_fully_behind_a_wall_is_not_drawn)
+{
+    struct map m = hall();
+    struct scene bare, s;
+    scene(&bare, &m, 7.5, 6.5, 80, 24, NULL, 0);
+    struct sprite sp = {.x = 13.5, .y = 6.5, .letter = 'B'};
+    scene(&s, &m, 7.5, 6.5, 80, 24, &sp, 1);
+    cr_assert(frame_equal(&s.f, &bare.f));
+    cr_assert_not(sp.drawn);
+    cr_assert_not(sprite_visible(&s.o, &s.cam, s.cols, 80, 24, 13.5, 6.5));
+    frame_free(&bare.f);
+    frame_free(&s.f);
+    free(m.cells);
+}
+
+/* At the pillar's edge: drawn exactly in the columns where the wall is
+ * farther than the sprite, and some columns are hidden. */
+Test(render, sprite_half_hidden_by_a_wall_edge)
+{
+    struct map m = hall();
+    struct scene bare, s;
+    scene(&bare, &m, 7.5, 6.5, 80, 24, NULL, 0);
+    struct sprite sp = {.x = 13.5, .y = 7.7, .letter = 'B'};
+    scene(&s, &m, 7.5, 6.5, 80, 24, &sp, 1);
+    struct sprite_box b;
+    cr_assert(sprite_project(&s.o, &s.cam, 80, 24, sp.x, sp.y, &b));
+    int shown = 0, hidden = 0;
+    for (int x = b.x0; x <= b.x1; x++) {
+        bool changed = false;
+        for (int y = 0; y < 24; y++)
+            changed |= frame_at(&s.f, x, y)->ch != frame_at(&bare.f, x, y)->ch;
+        bool open = s.cols[x].depth > b.depth;
+        cr_assert(!changed || open, "column %d drawn over a nearer wall", x);
+        shown += changed;
+        hidden += !open;
+    }
+    cr_assert_gt(shown, 0);
+    cr_assert_gt(hidden, 0);
+    for (int x = 0; x < 80; x++)
+        if (x < b.x0 || x > b.x1)
+            for (int y = 0; y < 24; y++)
+                cr_assert_eq(frame_at(&s.f, x, y)->ch,
+                             frame_at(&bare.f, x, y)->ch);
+    frame_free(&bare.f);
+    frame_free(&s.f);
+    free(m.cells);
+}
+
+/* Two overlapping: the near one looks exactly as if it were alone, in
+ * whatever order they are given. */
+Test(render, near_sprite_covers_far_one_in_any_order)
+{
+    struct map m = hall();
+    struct sprite near = {.x = 5.5, .y = 4.4, .letter = 'C', .id = 2,
+                          .attr = ATTR_FG(2)};
+    struct sprite far = {.x = 8.5, .y = 4.7, .letter = 'B', .id = 1,
+                         .attr = ATTR_FG(3)};
+    struct sprite alone[1] = {near}, ab[2] = {near, far}, ba[2] = {far, near};
+    struct scene s1, s2, s3;
+    scene(&s1, &m, 1.5, 4.5, 80, 24, alone, 1);
+    scene(&s2, &m, 1.5, 4.5, 80, 24, ab, 2);
+    scene(&s3, &m, 1.5, 4.5, 80, 24, ba, 2);
+    cr_assert(frame_equal(&s2.f, &s3.f), "order matters");
+    int far_cells = 0;
+    for (int i = 0; i < 80 * 24; i++) {
+        if (s1.f.cells[i].attr == ATTR_FG(2) ||
+            s1.f.cells[i].attr == (ATTR_FG(2) | ATTR_REVERSE))
+            cr_assert_eq(s2.f.cells[i].attr, s1.f.cells[i].attr,
+                         "the far one shows through the near one");
+        far_cells += (s2.f.cells[i].attr & ATTR_FG_MASK) == ATTR_FG(3);
+    }
+    cr_assert_gt(far_cells, 0, "the far one is partly visible");
+    cr_assert(ab[0].depth > ab[1].depth, "sorted far to near");
+    frame_free(&s1.f);
+    frame_free(&s2.f);
+    frame_free(&s3.f);
+    free(m.cells);
+}
+
+/* Just outside the field of view: nothing; just inside: drawn.  Beyond the
+ * view depth or behind the camera: nothing. */
+Test(render, sprites_outside_the_view_cost_nothing)
+{
+    struct map m = hall();
+    struct scene bare;
+    scene(&bare, &m, 1.5, 4.5, 80, 24, NULL, 0);
+    /* At depth 4 the view's edge is 4 tan 30 = 2.309 to the side; the
+     * figure is 0.25 wide each way, so its edge clears the view at 2.559. */
+    struct sprite out[] = {
+        {.x = 5.5, .y = 4.5 + 2.6, .letter = 'B'},
+        {.x = 5.5, .y = 4.5 - 2.6, .letter = 'C'},
+        {.x = 0.5, .y = 4.5, .letter = 'D'},   /* behind */
+        {.x = 18.6, .y = 4.5, .letter = 'E'},  /* 17.1 > 16 deep */
+    };
+    struct scene s;
+    scene(&s, &m, 1.5, 4.5, 80, 24, out, 4);
+    cr_assert(frame_equal(&s.f, &bare.f));
+    struct sprite_box b;
+    for (int i = 0; i < 4; i++)
+        cr_assert_not(sprite_project(&s.o, &s.cam, 80, 24, out[i].x, out[i].y,
+                                     &b), "sprite %d projected", i);
+    struct sprite in = {.x = 5.5, .y = 4.5 + 2.45, .letter = 'B'};
+    struct scene s2;
+    scene(&s2, &m, 1.5, 4.5, 80, 24, &in, 1);
+    cr_assert(in.drawn, "just inside the view");
+    frame_free(&bare.f);
+    frame_free(&s.f);
+    frame_free(&s2.f);
+    free(m.cells);
+}
+
+/* sprite_visible() (the server's "can this player show?") agrees with what
+ * render_sprites() draws, over random poses on the built-in map. */
+Test(render, sprite_visible_agrees_with_drawing)
+{
+    struct map m;
+    char err[MAP_ERR_MAX];
+    cr_assert_eq(map_load_default(&m, err, sizeof err), 0, "%s", err);
+    struct render_opts o;
+    render_opts_default(&o);
+    struct frame f;
+    struct column cols[100];
+    cr_assert_eq(frame_init(&f, 100, 30), 0);
+    unsigned long long r = 12345;
+    int seen = 0;
+    for (int k = 0; k < 5000; k++) {
+        double v[5];
+        for (int i = 0; i < 5; i++) {
+            r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+            v[i] = (double)(r >> 11) / 9007199254740992.0;
+        }
+        double x = 1 + v[0] * 38, y = 1 + v[1] * 26;
+        double sx = x + (v[2] - 0.5) * 8, sy = y + (v[3] - 0.5) * 8;
+        if (map_is_wall(&m, (long)floor(x), (long)floor(y)))
+            continue;
+        struct camera cam;
+        double dx, dy;
+        angle_dir_deg(v[4] * 360, &dx, &dy);
+        camera_init(&cam, x, y, dx, dy, o.fov_deg);
+        render_view(&o, &m, &cam, cols, &f);
+        struct sprite sp = {.x = sx, .y = sy, .letter = 'B'};
+        render_sprites(&o, &cam, cols, &sp, 1, &f);
+        cr_assert_eq(sprite_visible(&o, &cam, cols, 100, 30, sx, sy),
+                     sp.drawn, "pose %d", k);
+        seen += sp.drawn;
+    }
+    cr_assert_gt(seen, 100, "too few visible cases (%d) to mean much", seen);
+    frame_free(&f);
+    map_free(&m);
 }

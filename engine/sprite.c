@@ -1,0 +1,176 @@
+/*
+ * sprite.c - other players as billboards in the 3D view.
+ *
+ * A sprite is a flat figure that always faces the viewer.  Projecting it
+ * uses the same camera as the walls (render.h):
+ *
+ *     rel   = (x - cam.x, y - cam.y)
+ *     depth = rel . d                      perpendicular distance
+ *     side  = rel . e                      e = unit right vector
+ *     u     = side / (depth tan(fov/2))    camera-plane offset, -1..1 on screen
+ *     centre column (in column units) = (u + 1) W / 2
+ *
+ * because column c looks along d + u(c) e with u(c) = (2c + 1 - W)/W, whose
+ * centre c + 0.5 is exactly (u + 1) W / 2.  Sizes scale like a wall's: a
+ * wall one unit high at that depth covers R = W / (2 tan(fov/2) depth
+ * aspect) rows and one unit of width covers R * aspect columns.  The figure
+ * stands on the floor (the wall's bottom edge) and is sprite_height of a
+ * wall tall, sprite_width wide.
+ *
+ * Occlusion is per column: the depth buffer (struct column.depth) says how
+ * far the wall in each column is, and a sprite cell is drawn only where the
+ * sprite is nearer.  Sprites are drawn far to near, so a near player covers a
+ * far one.  The figure's shape and characters change with size and
+ * distance, so a player 2 units away (a tall figure with a head, arms, legs
+ * and its letter) is easy to tell from one 10 units away (a few dim cells).
+ */
+#include "w3d/render.h"
+
+#include <math.h>
+#include <stdlib.h>
+
+/* Characters by distance, nearest first, at the wall ramp's distances. */
+static const char body_ramp[] = "@%*+:";
+static const char head_ramp[] = "OOoo.";
+
+/* Smallest figure, in cells, that carries the letter. */
+enum { LETTER_MIN_W = 3, LETTER_MIN_H = 4 };
+
+/* The figure in box coordinates (u across, v down, both 0..1). */
+static const double head_bottom = 0.25, head_half = 0.17;
+static const double body_bottom = 0.62, body_half = 0.42;
+static const double leg_gap = 0.1; /* half the gap between the legs */
+static const double chest_v = 0.4;
+
+bool sprite_project(const struct render_opts *o, const struct camera *cam,
+                    int w, int h, double x, double y, struct sprite_box *b)
+{
+    double rx = x - cam->x, ry = y - cam->y;
+    double depth = rx * cam->dir_x + ry * cam->dir_y;
+    if (!(depth >= o->sprite_near) || depth > o->max_depth)
+        return false;
+    double side = rx * -cam->dir_y + ry * cam->dir_x;
+    double tan_half = hypot(cam->plane_x, cam->plane_y);
+    double u = side / (depth * tan_half);
+    double half_w = o->sprite_width / 2 / (depth * tan_half) * w / 2;
+    double centre = (u + 1.0) * w / 2;
+    b->left = centre - half_w;
+    b->right = centre + half_w;
+    if (b->right <= 0 || b->left >= w)
+        return false;
+    double z = depth > o->min_dist ? depth : o->min_dist;
+    double rows = w / (2.0 * tan_half * z * o->aspect);
+    b->bottom = h / 2.0 + rows / 2;
+    b->top = b->bottom - o->sprite_height * rows;
+    b->depth = depth;
+    /* A cell is covered when its centre lies inside the box. */
+    double x0 = ceil(b->left - 0.5), x1 = floor(b->right - 0.5);
+    double y0 = ceil(b->top - 0.5), y1 = floor(b->bottom - 0.5);
+    b->x0 = x0 < 0 ? 0 : (int)x0;
+    b->x1 = x1 > w - 1 ? w - 1 : (int)x1;
+    b->y0 = y0 < 0 ? 0 : y0 > h ? h : (int)y0;
+    b->y1 = y1 > h - 1 ? h - 1 : y1 < -1 ? -1 : (int)y1;
+    return b->x0 <= b->x1 && b->y0 <= b->y1;
+}
+
+/* Which part of the figure a point of the box is: 0 none, 1 head, 2 body. */
+static int part(double u, double v, bool tiny)
+{
+    if (tiny) /* one or two columns: a solid mark, head on top */
+        return v < head_bottom ? 1 : 2;
+    if (v < head_bottom) { /* an ellipse filling the head's band */
+        double a = (u - 0.5) / head_half, b = (v - head_bottom / 2) /
+                                              (head_bottom / 2);
+        return a * a + b * b < 1.0 ? 1 : 0;
+    }
+    if (v < body_bottom)
+        return fabs(u - 0.5) < body_half ? 2 : 0;
+    double d = fabs(u - 0.5); /* legs: the body's width less a gap */
+    return d > leg_gap && d < body_half ? 2 : 0;
+}
+
+static int shade_index(const struct render_opts *o, double depth)
+{
+    int i = 0;
+    while (i < 4 && !(depth < o->pal.wall_max[i]))
+        i++;
+    return i;
+}
+
+/* Far first, culled (-1) last; equal depths by id, so the order never
+ * depends on the sort's internals. */
+static int far_first(const void *pa, const void *pb)
+{
+    const struct sprite *a = pa, *b = pb;
+    if (a->depth != b->depth)
+        return (a->depth < b->depth) - (a->depth > b->depth);
+    return (a->id > b->id) - (a->id < b->id);
+}
+
+/* Draw sprite s (projected as b) into f, or with f NULL only find out
+ * whether any cell would be drawn: one loop serves both, so "visible" and
+ * "drawn" can never disagree. */
+static bool draw_one(const struct render_opts *o, const struct column *cols,
+                     const struct sprite *s, const struct sprite_box *b,
+                     struct frame *f)
+{
+    int shade = shade_index(o, b->depth);
+    char body = body_ramp[shade], head = head_ramp[shade];
+    unsigned char attr = s ? s->attr : 0;
+    bool tiny = b->x1 - b->x0 < 2;
+    bool drawn = false;
+    double width = b->right - b->left, height = b->bottom - b->top;
+    for (int x = b->x0; x <= b->x1; x++) {
+        if (cols[x].depth <= b->depth)
+            continue; /* a wall is nearer in this column */
+        double u = (x + 0.5 - b->left) / width;
+        for (int y = b->y0; y <= b->y1; y++) {
+            int p = part(u, (y + 0.5 - b->top) / height, tiny);
+            if (p == 0)
+                continue;
+            if (!f)
+                return true;
+            *frame_at(f, x, y) = (struct cell){p == 1 ? head : body, attr};
+            drawn = true;
+        }
+    }
+    /* The letter on the chest, for figures big enough to carry it. */
+    int lx = (int)floor((b->left + b->right) / 2);
+    int ly = (int)floor(b->top + chest_v * height);
+    if (drawn && b->x1 - b->x0 + 1 >= LETTER_MIN_W &&
+        b->y1 - b->y0 + 1 >= LETTER_MIN_H && lx >= 0 && lx < f->w &&
+        ly >= 0 && ly < f->h && cols[lx].depth > b->depth)
+        *frame_at(f, lx, ly) =
+            (struct cell){s->letter, (unsigned char)(s->attr | ATTR_REVERSE)};
+    return drawn;
+}
+
+bool sprite_visible(const struct render_opts *o, const struct camera *cam,
+                    const struct column *cols, int w, int h, double x,
+                    double y)
+{
+    struct sprite_box b;
+    return sprite_project(o, cam, w, h, x, y, &b) &&
+           draw_one(o, cols, NULL, &b, NULL);
+}
+
+int render_sprites(const struct render_opts *o, const struct camera *cam,
+                   const struct column *cols, struct sprite *s, int n,
+                   struct frame *f)
+{
+    struct sprite_box box;
+    for (int i = 0; i < n; i++) {
+        s[i].drawn = false;
+        s[i].depth = sprite_project(o, cam, f->w, f->h, s[i].x, s[i].y, &box)
+                         ? box.depth
+                         : -1;
+    }
+    qsort(s, (size_t)n, sizeof *s, far_first);
+    int drawn = 0;
+    for (int i = 0; i < n && s[i].depth >= 0; i++) {
+        sprite_project(o, cam, f->w, f->h, s[i].x, s[i].y, &box);
+        s[i].drawn = draw_one(o, cols, &s[i], &box, f);
+        drawn += s[i].drawn;
+    }
+    return drawn;
+}
