@@ -5,8 +5,11 @@
  * full turn is exactly ANGLE_UNITS units, so turning left N times and right N
  * times (or N full turns) returns to exactly the same value: integer addition
  * modulo ANGLE_UNITS has no rounding.  A heading kept as a double and updated
- * with `a += 0.07` would collect one rounding error per turn, and after a few
- * million turns a server's players would face visibly wrong directions.
+ * with `a += step` collects a rounding error on almost every turn: it never
+ * comes back exactly to where it started (a million 4-degree steps drift by
+ * about 1e-6 rad, docs/world.md), so "facing exactly east" stops being a
+ * state the world can be in and two runs that should agree bit for bit
+ * stop agreeing.
  *
  * 0 faces east (+x), a quarter turn faces south (+y):
  *     direction d = (cos h, sin h), right-hand vector r = (-sin h, cos h).
