@@ -1,3 +1,478 @@
-/* wire.c - placeholder, written next. */
+/*
+ * wire.c - `w3d-bench wire`: bytes on the wire for scripted play.
+ *
+ * A world on the built-in map is stepped at 30 ticks per second in process
+ * (world_join, world_command, world_step) for a scripted minute per
+ * scenario, and after every tick player A's 120x40 frame is drawn the way
+ * server/session.c draws it (render_view, then render_hud with the stats,
+ * minimap and help lines; the FPS field is held at 30, what a client at full
+ * rate sees).  Each frame sequence is then encoded three ways:
+ *
+ *   diff        encode_diff() against the previous frame: what w3d sends
+ *   full/cell   encode_full(..., true): every cell, with a complete SGR
+ *               before each one: what the seed does
+ *   full/change encode_full(..., false): every cell, SGR only on change
+ *
+ * Every stream is fed, frame by frame, to its own libvterm screen
+ * (tests/lib/vt) after the session's enter sequence, and the screen must
+ * equal the frame after each one; a mismatch fails the run.  Bytes are
+ * those of the frames after the first (the first is the entry frame, the
+ * same full draw for every encoder, reported apart); encode time is the
+ * mean per frame, the median of `reps` untimed-verification passes.
+ *
+ * Scenarios (A stands at (11.5, 12.5) in the pillared hall, facing east,
+ * unless it moves): idle; walking (forward on every tick, a quarter turn
+ * when blocked); turning (right, every tick); strafing (right, left when
+ * blocked); another player B walking up and down in view (on A's minimap and
+ * in its field of view); B walking out of sight (in the south-west room,
+ * behind A and off its minimap); and a mixed minute of all of these.
+ *
+ * Players are placed by writing their x, y and heading in the world's
+ * player table (world.h has no call to place a player), on free cells.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../tests/lib/vt.h"
 #include "bench.h"
-int bench_wire(const struct bench_args *args) { (void)args; return 0; }
+#include "buf.h"
+#include "encode.h"
+#include "keys.h"
+#include "w3d/angle.h"
+#include "w3d/map.h"
+#include "w3d/render.h"
+#include "w3d/world.h"
+
+enum {
+    VIEW_W = 120,
+    VIEW_H = 40,
+    TICK_HZ = 30,
+    TICKS_FULL = 60 * TICK_HZ, /* a scripted minute */
+    TICKS_SMOKE = 2 * TICK_HZ,
+    REPS_FULL = 5,
+    NENC = 3,
+    QUARTER_TURN = 23          /* turn presses for ~90 degrees (4 each) */
+};
+
+static const char *const enc_names[NENC] = {"diff", "full/cell",
+                                            "full/change"};
+
+enum scenario {
+    SC_IDLE,
+    SC_WALK,
+    SC_TURN,
+    SC_STRAFE,
+    SC_OTHER_IN_VIEW,
+    SC_OTHER_HIDDEN,
+    SC_MINUTE,
+    NSCEN
+};
+
+static const char *const sc_names[NSCEN] = {
+    "idle", "walking", "turning", "strafing", "other player walking in view",
+    "other player walking out of sight", "mixed minute"};
+
+/* What moved on a frame, for the per-kind figures. */
+enum change { CH_NONE, CH_STEP, CH_TURN, CH_OTHER };
+
+/* Where A starts, and the two walks of B: along x = bx between y0 and y1. */
+static const double a_x = 11.5, a_y = 12.5;
+static const double b_view_x = 16.5, b_view_y = 10.5;
+static const double b_hidden_x = 6.5, b_hidden_y = 20.5;
+
+/* The scripted player state that is not in the world. */
+struct script {
+    enum scenario sc;
+    int turning;       /* quarter-turn presses left (walking) */
+    int strafe_dir;    /* +1 right, -1 left */
+    int b_dir;         /* B: +1 forward, -1 back */
+    int b;             /* B's slot, or -1 */
+    double last_x, last_y, b_last_x, b_last_y;
+};
+
+static void place(struct world *w, int id, double x, double y, int heading)
+{
+    w->players[id].x = x;
+    w->players[id].y = y;
+    w->players[id].heading = heading;
+}
+
+static void b_join(struct world *w, struct script *s, double x, double y)
+{
+    s->b = world_join(w);
+    if (s->b >= 0)
+        place(w, s->b, x, y, ANGLE_QUARTER); /* facing south */
+    s->b_dir = 1;
+    s->b_last_x = x;
+    s->b_last_y = -1;
+}
+
+/* B walks forward until blocked, then back until blocked, and so on. */
+static void b_walk(struct world *w, struct script *s)
+{
+    const struct player *p = world_player(w, s->b);
+    if (!p)
+        return;
+    if (p->y == s->b_last_y)
+        s->b_dir = -s->b_dir;
+    s->b_last_y = p->y;
+    world_command(w, s->b, s->b_dir > 0 ? CMD_FORWARD : CMD_BACK);
+}
+
+static void walk(struct world *w, struct script *s)
+{
+    const struct player *a = world_player(w, 0);
+    if (s->turning == 0 && a->x == s->last_x && a->y == s->last_y)
+        s->turning = QUARTER_TURN; /* blocked: turn right a quarter */
+    s->last_x = a->x;
+    s->last_y = a->y;
+    if (s->turning > 0) {
+        s->turning--;
+        world_command(w, 0, CMD_TURN_RIGHT);
+    } else {
+        world_command(w, 0, CMD_FORWARD);
+    }
+}
+
+static void strafe(struct world *w, struct script *s)
+{
+    const struct player *a = world_player(w, 0);
+    if (a->x == s->last_x && a->y == s->last_y)
+        s->strafe_dir = -s->strafe_dir;
+    s->last_x = a->x;
+    s->last_y = a->y;
+    world_command(w, 0, s->strafe_dir > 0 ? CMD_STRAFE_RIGHT : CMD_STRAFE_LEFT);
+}
+
+/* The commands of tick `tick`. */
+static void script_tick(struct world *w, struct script *s, int tick)
+{
+    enum scenario sc = s->sc;
+    if (sc == SC_MINUTE) {
+        /* 10 s idle, 15 s walking, 10 s turning, 10 s strafing, 10 s with B
+         * walking in view, 5 s walking in a circle. */
+        int t = tick / TICK_HZ;
+        sc = t < 10 ? SC_IDLE : t < 25 ? SC_WALK : t < 35 ? SC_TURN
+           : t < 45 ? SC_STRAFE : t < 55 ? SC_OTHER_IN_VIEW : SC_MINUTE;
+        if (t >= 45 && s->b < 0)
+            b_join(w, s, b_view_x, b_view_y);
+        if (sc == SC_MINUTE) {
+            world_command(w, 0, CMD_FORWARD);
+            world_command(w, 0, CMD_TURN_RIGHT);
+        }
+    }
+    switch (sc) {
+    case SC_WALK: walk(w, s); break;
+    case SC_TURN: world_command(w, 0, CMD_TURN_RIGHT); break;
+    case SC_STRAFE: strafe(w, s); break;
+    case SC_OTHER_IN_VIEW:
+    case SC_OTHER_HIDDEN: b_walk(w, s); break;
+    default: break;
+    }
+    if (s->sc == SC_MINUTE && tick / TICK_HZ >= 55 && s->b >= 0)
+        b_walk(w, s); /* B keeps walking in the last seconds */
+}
+
+/* A's frame, drawn as session_frame() draws it. */
+static void draw(const struct map *m, const struct world *w,
+                 const struct render_opts *o, struct column *cols,
+                 struct frame *f)
+{
+    const struct player *a = world_player(w, 0);
+    double dx, dy;
+    angle_dir(a->heading, &dx, &dy);
+    struct camera cam;
+    camera_init(&cam, a->x, a->y, dx, dy, o->fov_deg);
+    render_view(o, m, &cam, cols, f);
+    struct hud hud = {
+        .x = a->x, .y = a->y, .heading_deg = angle_degrees(a->heading),
+        .letter = a->letter, .fps = TICK_HZ, .online = w->count,
+        .message = NULL, .help = KEYS_HELP,
+    };
+    render_hud(m, &hud, w, 0, f);
+}
+
+/* Simulate scenario sc for n ticks into frames[0..n-1] and what changed on
+ * each into ch[].  Returns 0 or -1. */
+static int simulate(enum scenario sc, const struct map *m, int n,
+                    struct frame *frames, enum change *ch)
+{
+    struct world w;
+    struct world_config wc;
+    world_config_default(&wc);
+    wc.capacity = 4;
+    wc.seed = 7;
+    if (world_init(&w, m, &wc) != 0 || world_join(&w) != 0)
+        return -1;
+    place(&w, 0, a_x, a_y, 0);
+    struct script s = {.sc = sc, .strafe_dir = 1, .b = -1, .last_x = -1};
+    if (sc == SC_OTHER_IN_VIEW)
+        b_join(&w, &s, b_view_x, b_view_y);
+    else if (sc == SC_OTHER_HIDDEN)
+        b_join(&w, &s, b_hidden_x, b_hidden_y);
+    struct render_opts o;
+    render_opts_default(&o);
+    struct column *cols = malloc(VIEW_W * sizeof *cols);
+    if (!cols) {
+        world_free(&w);
+        return -1;
+    }
+    double px = 0, py = 0;
+    int ph = -1;
+    for (int i = 0; i < n; i++) {
+        if (i > 0) {
+            script_tick(&w, &s, i);
+            world_step(&w);
+        }
+        draw(m, &w, &o, cols, &frames[i]);
+        const struct player *a = world_player(&w, 0);
+        bool moved = a->x != px || a->y != py, turned = a->heading != ph;
+        ch[i] = turned ? CH_TURN : moved ? CH_STEP : CH_OTHER;
+        if (i > 0 && frame_equal(&frames[i], &frames[i - 1]))
+            ch[i] = CH_NONE;
+        px = a->x;
+        py = a->y;
+        ph = a->heading;
+    }
+    free(cols);
+    world_free(&w);
+    return 0;
+}
+
+static int encode(int e, struct term *t, const struct frame *prev,
+                  const struct frame *next, struct buf *b)
+{
+    b->len = 0;
+    switch (e) {
+    case 0: return encode_diff(t, prev, next, b);
+    case 1: return encode_full(t, next, true, b);
+    default: return encode_full(t, next, false, b);
+    }
+}
+
+/* Results of one scenario for one encoder. */
+struct wire {
+    long first;            /* bytes of the entry frame */
+    long total, max;       /* bytes of frames 1..n-1 */
+    long nonzero;          /* frames that sent anything */
+    double us[BENCH_REPS_MAX];
+    double us_median;      /* encode time per frame */
+    long *bytes;           /* per frame */
+};
+
+/* Encode frames[0..n-1] with encoder e, feeding a libvterm screen and
+ * checking it after every frame.  Returns 0, or -1 on a mismatch. */
+static int verify(int e, const struct frame *frames, int n, struct buf *b,
+                  const struct frame *blank, struct wire *r, const char *sc)
+{
+    struct vt *vt = vt_new(VIEW_W, VIEW_H);
+    if (!vt)
+        return -1;
+    struct term t;
+    encode_term_unknown(&t);
+    b->len = 0;
+    encode_enter(&t, b);
+    vt_feed(vt, b->data, b->len);
+    int status = 0;
+    for (int i = 0; i < n && status == 0; i++) {
+        if (encode(e, &t, i ? &frames[i - 1] : blank, &frames[i], b) != 0) {
+            fprintf(stderr, "wire: %s: %s: encoder error\n", sc, enc_names[e]);
+            status = -1;
+            break;
+        }
+        vt_feed(vt, b->data, b->len);
+        char msg[200];
+        if (!vt_equals(vt, &frames[i], msg, sizeof msg)) {
+            fprintf(stderr, "wire: %s: %s: frame %d differs in libvterm: %s\n",
+                    sc, enc_names[e], i, msg);
+            status = -1;
+        }
+        r->bytes[i] = (long)b->len;
+        if (i == 0) {
+            r->first = (long)b->len;
+            continue;
+        }
+        r->total += (long)b->len;
+        r->nonzero += b->len > 0;
+        if ((long)b->len > r->max)
+            r->max = (long)b->len;
+    }
+    vt_free(vt);
+    return status;
+}
+
+/* Mean encode time per frame (microseconds), one pass, no screen. */
+static double time_pass(int e, const struct frame *frames, int n,
+                        struct buf *b, const struct frame *blank)
+{
+    struct term t;
+    encode_term_unknown(&t);
+    b->len = 0;
+    encode_enter(&t, b);
+    double t0 = bench_now();
+    for (int i = 0; i < n; i++)
+        encode(e, &t, i ? &frames[i - 1] : blank, &frames[i], b);
+    return (bench_now() - t0) * 1e6 / n;
+}
+
+static int cmp_long(const void *a, const void *b)
+{
+    long x = *(const long *)a, y = *(const long *)b;
+    return (x > y) - (x < y);
+}
+
+/* Median of bytes[i] over the frames i >= 1 with ch[i] == kind; -1 if none. */
+static double median_of(const long *bytes, const enum change *ch, int n,
+                        enum change kind, long *tmp)
+{
+    int k = 0;
+    for (int i = 1; i < n; i++)
+        if (ch[i] == kind)
+            tmp[k++] = bytes[i];
+    if (k == 0)
+        return -1;
+    qsort(tmp, (size_t)k, sizeof *tmp, cmp_long);
+    return k % 2 ? (double)tmp[k / 2] : (tmp[k / 2 - 1] + tmp[k / 2]) / 2.0;
+}
+
+int bench_wire(const struct bench_args *args)
+{
+    int reps = args->reps ? args->reps : args->smoke ? 1 : REPS_FULL;
+    int n = args->smoke ? TICKS_SMOKE : TICKS_FULL;
+    double seconds = (double)(n - 1) / TICK_HZ;
+    char err[MAP_ERR_MAX];
+    struct map m;
+    if (map_load_default(&m, err, sizeof err) != 0) {
+        fprintf(stderr, "wire: %s\n", err);
+        return 1;
+    }
+    struct frame *frames = calloc((size_t)n, sizeof *frames);
+    enum change *ch = calloc((size_t)n, sizeof *ch);
+    long *tmp = calloc((size_t)n, sizeof *tmp);
+    size_t cap = encode_max_bytes(VIEW_W, VIEW_H);
+    unsigned char *mem = malloc(cap);
+    struct frame blank;
+    struct wire res[NSCEN][NENC];
+    memset(res, 0, sizeof res);
+    int status = 0;
+    if (!frames || !ch || !tmp || !mem || frame_init(&blank, VIEW_W, VIEW_H))
+        status = 1;
+    for (int i = 0; i < n && status == 0; i++)
+        if (frame_init(&frames[i], VIEW_W, VIEW_H) != 0)
+            status = 1;
+    for (int s = 0; s < NSCEN && status == 0; s++)
+        for (int e = 0; e < NENC; e++)
+            if (!(res[s][e].bytes = calloc((size_t)n, sizeof(long))))
+                status = 1;
+    if (status) {
+        fprintf(stderr, "wire: out of memory\n");
+        return 1;
+    }
+    struct buf b = buf_over(mem, cap);
+
+    printf("## w3d-bench wire%s\n\n", args->smoke ? " (smoke)" : "");
+    bench_machine(stdout);
+    double step_diff = -1, step_full = -1;
+    for (int s = 0; s < NSCEN && status == 0; s++) {
+        if (simulate((enum scenario)s, &m, n, frames, ch) != 0) {
+            fprintf(stderr, "wire: %s: cannot set up the world\n", sc_names[s]);
+            status = 1;
+            break;
+        }
+        for (int e = 0; e < NENC; e++)
+            if (verify(e, frames, n, &b, &blank, &res[s][e], sc_names[s]) != 0)
+                status = 1;
+        for (int r = 0; r < reps; r++)
+            for (int e = 0; e < NENC; e++)
+                res[s][e].us[r] = time_pass(e, frames, n, &b, &blank);
+        for (int e = 0; e < NENC; e++)
+            res[s][e].us_median = bench_median(res[s][e].us, reps);
+        if (s == SC_WALK) {
+            step_diff = median_of(res[s][0].bytes, ch, n, CH_STEP, tmp);
+            step_full = median_of(res[s][2].bytes, ch, n, CH_STEP, tmp);
+        }
+    }
+    if (status == 0) {
+        printf("\n%dx%d, %d ticks/s, %.0f s per scenario (%d frames after "
+               "the entry frame); bytes per frame are means; encode time: "
+               "median of %d runs.  Every stream verified frame by frame in "
+               "libvterm.\n\n",
+               VIEW_W, VIEW_H, TICK_HZ, seconds, n - 1, reps);
+        printf("| scenario | diff B/frame | diff B/s | frames sent | "
+               "full/cell B/s | full/change B/s | full/cell / diff | "
+               "full/change / diff | encode us/frame: diff, full/cell, "
+               "full/change |\n");
+        printf("|---|---:|---:|---:|---:|---:|---:|---:|---|\n");
+        for (int s = 0; s < NSCEN; s++) {
+            const struct wire *r = res[s];
+            char q1[32] = "(diff: 0)", q2[32] = "(diff: 0)";
+            if (r[0].total > 0) {
+                snprintf(q1, sizeof q1, "%.1f",
+                         (double)r[1].total / (double)r[0].total);
+                snprintf(q2, sizeof q2, "%.1f",
+                         (double)r[2].total / (double)r[0].total);
+            }
+            printf("| %s | %.0f | %.0f | %ld | %.0f | %.0f | %s | %s | "
+                   "%.1f, %.1f, %.1f |\n",
+                   sc_names[s], (double)r[0].total / (n - 1),
+                   r[0].total / seconds, r[0].nonzero, r[1].total / seconds,
+                   r[2].total / seconds, q1, q2, r[0].us_median,
+                   r[1].us_median, r[2].us_median);
+        }
+        const struct wire *mi = res[SC_MINUTE];
+        printf("\nEntry frame (all encoders draw every cell once): diff %ld, "
+               "full/cell %ld, full/change %ld bytes.  One full redraw: "
+               "full/cell %ld, full/change %ld bytes (mean).\n",
+               mi[0].first, mi[1].first, mi[2].first,
+               mi[1].total / (n - 1), mi[2].total / (n - 1));
+        printf("\n### Targets\n\n");
+        long idle = res[SC_IDLE][0].total + res[SC_OTHER_HIDDEN][0].total;
+        printf("idle (and another player out of sight): %ld bytes after the "
+               "entry frame (target 0): %s\n",
+               idle, idle == 0 ? "met" : "MISSED");
+        double q = step_diff / step_full;
+        printf("walking step: median %.0f bytes against %.0f for a full "
+               "redraw with SGR on change = %.2f (target well under 0.5): "
+               "%s\n",
+               step_diff, step_full, q, q < 0.5 ? "met" : "MISSED");
+        double f = (double)mi[1].total /
+                   (double)(mi[0].total > 0 ? mi[0].total : 1);
+        printf("mixed minute: %ld bytes against %ld for a full redraw of "
+               "every frame with SGR before every cell = %.1fx fewer "
+               "(target >= 5x): %s; against full/change: %.1fx fewer\n",
+               mi[0].total, mi[1].total, f, f >= 5 ? "met" : "MISSED",
+               (double)mi[2].total /
+                   (double)(mi[0].total > 0 ? mi[0].total : 1));
+    }
+    FILE *csv = status == 0 ? bench_csv_open(args) : NULL;
+    if (csv) {
+        fprintf(csv, "scenario,encoder,frames,first_bytes,total_bytes,"
+                     "bytes_per_frame,bytes_per_s,max_bytes,frames_sent,"
+                     "encode_us_per_frame\n");
+        for (int s = 0; s < NSCEN; s++)
+            for (int e = 0; e < NENC; e++) {
+                const struct wire *r = &res[s][e];
+                fprintf(csv, "%s,%s,%d,%ld,%ld,%.1f,%.1f,%ld,%ld,%.3f\n",
+                        sc_names[s], enc_names[e], n - 1, r->first, r->total,
+                        (double)r->total / (n - 1), r->total / seconds, r->max,
+                        r->nonzero, r->us_median);
+            }
+        fclose(csv);
+    }
+    for (int s = 0; s < NSCEN; s++)
+        for (int e = 0; e < NENC; e++)
+            free(res[s][e].bytes);
+    for (int i = 0; i < n; i++)
+        frame_free(&frames[i]);
+    frame_free(&blank);
+    free(frames);
+    free(ch);
+    free(tmp);
+    free(mem);
+    map_free(&m);
+    if (status)
+        fprintf(stderr, "wire: FAILED\n");
+    return status;
+}
