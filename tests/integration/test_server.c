@@ -12,7 +12,9 @@
 #include <poll.h>
 #include <signal.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "../lib/tclient.h"
@@ -299,6 +301,17 @@ Test(server, a_client_that_never_reads_harms_no_one_and_is_dropped,
     stop_clean();
 }
 
+/* Wait until the server has logged n disconnects in all. */
+static bool wait_disconnects(int n)
+{
+    int64_t end = tclient_now_ms() + 10000;
+    while (count(srv.log, "disconnect ") < n && tclient_now_ms() < end) {
+        poll(NULL, 0, 20);
+        tserver_read_log(&srv);
+    }
+    return count(srv.log, "disconnect ") == n;
+}
+
 Test(server, connect_disconnect_cycles_leak_nothing, .timeout = 120)
 {
     start(room_flags);
@@ -308,7 +321,7 @@ Test(server, connect_disconnect_cycles_leak_nothing, .timeout = 120)
         join(&c, TCLIENT_TELNET, 80, 24, "Online=1");
         tclient_close(&c);
     }
-    cr_assert(tserver_wait_log(&srv, "clients=0", srv.log_len > 200 ? srv.log_len - 200 : 0, 3000));
+    cr_assert(wait_disconnects(10), "warm-up clients still connected");
     int fds0 = tserver_fds(&srv);
 #ifndef __SANITIZE_ADDRESS__
     long rss0 = tserver_rss_kib(&srv);
@@ -321,13 +334,10 @@ Test(server, connect_disconnect_cycles_leak_nothing, .timeout = 120)
             tclient_wait_text(&c, "Online=", 5000);
         tclient_close(&c);
     }
-    int64_t end = tclient_now_ms() + 10000;
-    while (count(srv.log, "disconnect ") < 210 && tclient_now_ms() < end) {
-        poll(NULL, 0, 20);
-        tserver_read_log(&srv);
-    }
-    cr_assert_eq(count(srv.log, "disconnect "), 210);
-    cr_assert_eq(tserver_fds(&srv), fds0, "descriptors leaked");
+    cr_assert(wait_disconnects(210), "%d disconnects logged",
+              count(srv.log, "disconnect "));
+    int fds = tserver_fds(&srv);
+    cr_assert_eq(fds, fds0, "descriptors: %d, were %d", fds, fds0);
 #ifndef __SANITIZE_ADDRESS__
     /* (Under ASan, freed memory sits in quarantine; LeakSanitizer checks
      * for leaks when the server exits instead.) */
@@ -358,4 +368,74 @@ Test(server, sigterm_restores_every_client, .timeout = 30)
     cr_assert_lt(tclient_now_ms() - t0, 1000, "took over a second");
     for (int i = 0; i < 3; i++)
         tclient_close(&c[i]);
+}
+
+/* Run w3d-server with args (no server loop expected); return its exit
+ * status and what it printed on stdout and stderr, together, in out. */
+static int run_server(const char *args, char *out, size_t n)
+{
+    const char *dir = getenv("W3D_BUILD");
+    char cmd[1024];
+    snprintf(cmd, sizeof cmd, "%s/w3d-server %s 2>&1",
+             dir ? dir : "build", args);
+    FILE *p = popen(cmd, "r");
+    cr_assert(p);
+    size_t len = fread(out, 1, n - 1, p);
+    out[len] = 0;
+    int st = pclose(p);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+Test(server, bad_flags_and_bad_maps_exit_2_with_a_message, .timeout = 30)
+{
+    char out[8192];
+    cr_assert_eq(run_server("--bogus", out, sizeof out), 2);
+    cr_assert(strstr(out, "--bogus"), "'%s'", out);
+    cr_assert_eq(run_server("--port 70000", out, sizeof out), 2);
+    cr_assert(strstr(out, "--port") && strstr(out, "70000"), "'%s'", out);
+    cr_assert_eq(run_server("--tick-hz", out, sizeof out), 2);
+    cr_assert_eq(run_server("--fov 200", out, sizeof out), 2);
+    cr_assert_eq(run_server("--log-level loud", out, sizeof out), 2);
+    cr_assert_eq(run_server("stray", out, sizeof out), 2);
+
+    char path[] = "/tmp/w3d-bad-XXXXXX";
+    int fd = mkstemp(path);
+    cr_assert_geq(fd, 0);
+    const char bad[] = "; a map with a typo\n4 3\n####\n#.x#\n####\n";
+    cr_assert_eq(write(fd, bad, sizeof bad - 1), (ssize_t)(sizeof bad - 1));
+    close(fd);
+    char args[256];
+    snprintf(args, sizeof args, "--map %s", path);
+    cr_assert_eq(run_server(args, out, sizeof out), 2);
+    char want[300];
+    snprintf(want, sizeof want, "%s:4:3: unknown character 'x'", path);
+    cr_assert(strstr(out, want), "want '%s' in '%s'", want, out);
+    unlink(path);
+    cr_assert_eq(run_server("--map /nonexistent/w3d.map", out, sizeof out), 2);
+    cr_assert(strstr(out, "/nonexistent/w3d.map:0:0:"), "'%s'", out);
+
+    cr_assert_eq(run_server("--help", out, sizeof out), 0);
+    cr_assert(strstr(out, "--max-clients") && strstr(out, "--tick-hz"));
+    cr_assert_eq(run_server("--version", out, sizeof out), 0);
+    cr_assert(strstr(out, "w3d-server "), "'%s'", out);
+}
+
+Test(server, a_full_server_answers_politely_and_closes, .timeout = 30)
+{
+    static const char *const flags[] = {"--map", ROOM, "--max-clients", "1",
+                                        NULL};
+    start(flags);
+    struct tclient a, b;
+    join(&a, TCLIENT_TELNET, 80, 24, "Online=1");
+    cr_assert_eq(tclient_connect(&b, srv.port, TCLIENT_RAW, 80, 24, 0), 0);
+    cr_assert(tclient_wait_closed(&b, 3000), "second client kept open");
+    cr_assert(tclient_screen_has(&b, "server is full"), "no polite line");
+    cr_assert(tserver_wait_log(&srv, "server full", 0, 1000));
+    /* The first player plays on. */
+    tclient_send_str(&a, "d");
+    cr_assert(tclient_wait_text(&a, "Heading=", 1000));
+    cr_assert_not(a.closed);
+    tclient_close(&a);
+    tclient_close(&b);
+    stop_clean();
 }
