@@ -8,11 +8,18 @@
  *
  *   rays     render_cast(): one ray per column, plus its wall rows
  *   fill     render_fill(): ceiling, shaded walls with tile edges, floor
- *   sprites  the sprite stage: not in the engine yet (include/w3d/render.h
- *            has no render_sprites()), so the column shows "n/a"; the other
- *            players stand in view anyway, ready for it
- *   HUD      render_hud(): stats line, minimap with OTHERS other players
- *            placed 2-4 cells ahead of the camera, message and help lines
+ *   sprites  render_sprites(): OTHERS other players placed 2-4 cells ahead
+ *            of the camera, as billboards with per-column occlusion (the
+ *            sprite list is built as server/session.c builds it)
+ *   HUD      render_hud(): stats line, minimap with the same players,
+ *            message and help lines
+ *
+ * A second table shows what the other players on the map cost per frame,
+ * wherever they are: the sprite and HUD stages at 80x24 on maps/big.map
+ * (256x256) with 0, 10, 100 and 1000 players spread over it by world_join(),
+ * each frame seen by one of them.  Both stages look at every player of the
+ * world for every frame, which is what limits a server with many players
+ * (docs/benchmarks.md, the load test).
  *
  * Times are microseconds per frame, the median of `reps` repetitions; in a
  * repetition every size and caster runs once, so noise hits all alike.
@@ -23,6 +30,7 @@
 
 #include "bench.h"
 #include "keys.h"
+#include "w3d/angle.h"
 #include "w3d/map.h"
 #include "w3d/render.h"
 #include "w3d/world.h"
@@ -34,8 +42,14 @@ enum {
     OTHERS = 4,     /* other players in view of every pose */
     NSIZE = 4,
     NCASTER = 2,
-    NSTAGE = 3      /* rays, fill, HUD (sprites: not yet) */
+    NSTAGE = 4,     /* rays, fill, sprites, HUD */
+    NCROWD = 4,     /* the crowd table: */
+    CROWD_VIEWERS_FULL = 50,
+    CROWD_VIEWERS_SMOKE = 2,
+    SPRITE_COLOURS = 7 /* as server/session.c */
 };
+
+static const int crowds[NCROWD] = {0, 10, 100, 1000};
 
 static const int sizes[NSIZE][2] = {{80, 24}, {120, 40}, {200, 60}, {400, 120}};
 static const char *const caster_names[NCASTER] = {"DDA", "march 0.1"};
@@ -82,6 +96,23 @@ static void make_poses(const struct map *m, struct pose *p, int n,
     }
 }
 
+/* The sprite list of every active player but `self`, as session_frame()
+ * builds it.  Returns the count. */
+static int make_sprites(const struct world *w, int self, struct sprite *s)
+{
+    int n = 0;
+    for (int i = 0; i < w->cfg.capacity; i++) {
+        const struct player *q = &w->players[i];
+        if (q->active && i != self)
+            s[n++] = (struct sprite){
+                .x = q->x, .y = q->y, .letter = q->letter, .id = i,
+                .attr = (unsigned char)(ATTR_BOLD |
+                                        ATTR_FG(1 + i % SPRITE_COLOURS)),
+            };
+    }
+    return n;
+}
+
 struct job {
     int w, h;
     struct render_opts o;
@@ -90,10 +121,20 @@ struct job {
     double t[NSTAGE][BENCH_REPS_MAX];
 };
 
+/* Put the other players where pose p wants them. */
+static void place_others(struct world *world, const struct pose *p)
+{
+    for (int k = 0; k < OTHERS; k++) {
+        world->players[k + 1].x = p->others[k][0];
+        world->players[k + 1].y = p->others[k][1];
+    }
+}
+
 /* One repetition of one job: each stage over all poses, timed. */
 static void run_job(struct job *j, const struct map *m, struct world *world,
                     const struct pose *p, int np, int rep)
 {
+    struct sprite spr[OTHERS];
     double t0 = bench_now();
     for (int i = 0; i < np; i++)
         render_cast(&j->o, m, &p[i].cam, j->w, j->h, j->cols + (size_t)i * j->w);
@@ -102,16 +143,88 @@ static void run_job(struct job *j, const struct map *m, struct world *world,
         render_fill(&j->o, j->cols + (size_t)i * j->w, &j->f);
     double t2 = bench_now();
     for (int i = 0; i < np; i++) {
-        for (int k = 0; k < OTHERS; k++) {
-            world->players[k + 1].x = p[i].others[k][0];
-            world->players[k + 1].y = p[i].others[k][1];
-        }
-        render_hud(m, &p[i].hud, world, 0, &j->f);
+        place_others(world, &p[i]);
+        int n = make_sprites(world, 0, spr);
+        render_sprites(&j->o, &p[i].cam, j->cols + (size_t)i * j->w, spr, n,
+                       &j->f);
     }
     double t3 = bench_now();
+    for (int i = 0; i < np; i++) {
+        place_others(world, &p[i]);
+        render_hud(m, &p[i].hud, world, 0, &j->f);
+    }
+    double t4 = bench_now();
     j->t[0][rep] = (t1 - t0) * 1e6 / np;
     j->t[1][rep] = (t2 - t1) * 1e6 / np;
     j->t[2][rep] = (t3 - t2) * 1e6 / np;
+    j->t[3][rep] = (t4 - t3) * 1e6 / np;
+}
+
+/* The crowd table: sprites and HUD at 80x24 with n players on big.map.
+ * Prints one row; returns 0 or -1. */
+static int crowd_row(const struct map *big, int n, int viewers, int reps,
+                     FILE *csv)
+{
+    struct world w;
+    struct world_config wc;
+    world_config_default(&wc);
+    wc.capacity = n + 1;
+    if (world_init(&w, big, &wc) != 0)
+        return -1;
+    for (int i = 0; i <= n; i++)
+        world_join(&w);
+    if (viewers > n + 1)
+        viewers = n + 1;
+    struct render_opts o;
+    render_opts_default(&o);
+    struct frame f;
+    struct column *cols = malloc((size_t)viewers * 80 * sizeof *cols);
+    struct camera *cam = malloc((size_t)viewers * sizeof *cam);
+    struct hud *hud = malloc((size_t)viewers * sizeof *hud);
+    struct sprite *spr = malloc((size_t)(n + 1) * sizeof *spr);
+    if (!cols || !cam || !hud || !spr || frame_init(&f, 80, 24) != 0) {
+        free(cols), free(cam), free(hud), free(spr);
+        world_free(&w);
+        return -1;
+    }
+    for (int v = 0; v < viewers; v++) {
+        const struct player *p = world_player(&w, v);
+        double dx, dy;
+        angle_dir(p->heading, &dx, &dy);
+        camera_init(&cam[v], p->x, p->y, dx, dy, o.fov_deg);
+        render_cast(&o, big, &cam[v], 80, 24, cols + (size_t)v * 80);
+        hud[v] = (struct hud){.x = p->x, .y = p->y,
+                              .heading_deg = angle_degrees(p->heading),
+                              .letter = p->letter, .fps = 30,
+                              .online = w.count, .help = KEYS_HELP};
+    }
+    double ts[BENCH_REPS_MAX], th[BENCH_REPS_MAX];
+    long drawn = 0;
+    for (int r = -1; r < reps; r++) {
+        double t0 = bench_now();
+        for (int v = 0; v < viewers; v++) {
+            int k = make_sprites(&w, v, spr);
+            drawn += render_sprites(&o, &cam[v], cols + (size_t)v * 80, spr, k,
+                                    &f);
+        }
+        double t1 = bench_now();
+        for (int v = 0; v < viewers; v++)
+            render_hud(big, &hud[v], &w, v, &f);
+        double t2 = bench_now();
+        if (r >= 0) {
+            ts[r] = (t1 - t0) * 1e6 / viewers;
+            th[r] = (t2 - t1) * 1e6 / viewers;
+        }
+    }
+    double ms = bench_median(ts, reps), mh = bench_median(th, reps);
+    printf("| %d | %.2f | %.1f | %.1f | %.1f |\n", n,
+           (double)drawn / (reps + 1) / viewers, ms, mh, ms + mh);
+    if (csv)
+        fprintf(csv, "crowd,%d,80x24,%.3f,%.3f\n", n, ms, mh);
+    free(cols), free(cam), free(hud), free(spr);
+    frame_free(&f);
+    world_free(&w);
+    return 0;
 }
 
 int bench_frame(const struct bench_args *args)
@@ -164,16 +277,15 @@ int bench_frame(const struct bench_args *args)
     printf("## w3d-bench frame%s\n\n", args->smoke ? " (smoke)" : "");
     bench_machine(stdout);
     printf("\nMicroseconds per frame, median of %d runs over %d poses of the "
-           "built-in map, %d other players in view.  Sprites: no "
-           "render_sprites() in the engine yet.\n\n",
+           "built-in map, %d other players placed in view.\n\n",
            reps, np, OTHERS);
     printf("| size | caster | rays | fill | sprites | HUD | total | frames/s "
            "(one core) | total / DDA total |\n");
     printf("|---|---|---:|---:|---:|---:|---:|---:|---:|\n");
     FILE *csv = bench_csv_open(args);
     if (csv)
-        fprintf(csv, "width,height,caster,rays_us,fill_us,sprites_us,hud_us,"
-                     "total_us\n");
+        fprintf(csv, "table,players,size,caster_or_sprites_us,rays_or_hud_us,"
+                     "fill_us,sprites_us,hud_us,total_us\n");
     for (int s = 0; s < NSIZE; s++) {
         double dda_total = 0;
         for (int c = 0; c < NCASTER; c++) {
@@ -185,14 +297,33 @@ int bench_frame(const struct bench_args *args)
             }
             if (c == 0)
                 dda_total = total;
-            printf("| %dx%d | %s | %.1f | %.1f | n/a | %.1f | %.1f | %.0f | "
+            printf("| %dx%d | %s | %.1f | %.1f | %.1f | %.1f | %.1f | %.0f | "
                    "%.2f |\n",
-                   j->w, j->h, caster_names[c], med[0], med[1], med[2], total,
-                   1e6 / total, total / dda_total);
+                   j->w, j->h, caster_names[c], med[0], med[1], med[2], med[3],
+                   total, 1e6 / total, total / dda_total);
             if (csv)
-                fprintf(csv, "%d,%d,%s,%.3f,%.3f,,%.3f,%.3f\n", j->w, j->h,
-                        caster_names[c], med[0], med[1], med[2], total);
+                fprintf(csv, "view,%d,%dx%d,%s,%.3f,%.3f,%.3f,%.3f,%.3f\n",
+                        OTHERS, j->w, j->h, caster_names[c], med[0], med[1],
+                        med[2], med[3], total);
         }
+    }
+    int viewers = args->smoke ? CROWD_VIEWERS_SMOKE : CROWD_VIEWERS_FULL;
+    struct map big;
+    if (map_load(&big, "maps/big.map", err, sizeof err) != 0) {
+        fprintf(stderr, "frame: %s (run from the top of the tree)\n", err);
+        status = 1;
+    } else {
+        printf("\nOther players on the map, wherever they are: sprite and HUD "
+               "stages at 80x24 on maps/big.map (256x256), microseconds per "
+               "frame, median of %d runs over %d viewers.\n\n",
+               reps, viewers);
+        printf("| players | sprites drawn/frame | sprites | HUD | sprites + "
+               "HUD |\n|---:|---:|---:|---:|---:|\n");
+        for (int k = 0; k < NCROWD && status == 0; k++)
+            if (crowd_row(&big, args->smoke ? crowds[k] / 10 : crowds[k],
+                          viewers, reps, csv) != 0)
+                status = 1;
+        map_free(&big);
     }
     if (csv)
         fclose(csv);
@@ -204,5 +335,5 @@ int bench_frame(const struct bench_args *args)
     free(poses);
     world_free(&world);
     map_free(&m);
-    return 0;
+    return status;
 }

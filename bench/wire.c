@@ -4,9 +4,9 @@
  * A world on the built-in map is stepped at 30 ticks per second in process
  * (world_join, world_command, world_step) for a scripted minute per
  * scenario, and after every tick player A's 120x40 frame is drawn the way
- * server/session.c draws it (render_view, then render_hud with the stats,
- * minimap and help lines; the FPS field is held at 30, what a client at full
- * rate sees).  Each frame sequence is then encoded three ways:
+ * server/session.c draws it (render_view, render_sprites for the other
+ * players, then render_hud with the stats, minimap and help lines; the FPS
+ * field is held at 30, what a client at full rate sees).  Each frame sequence is then encoded three ways:
  *
  *   diff        encode_diff() against the previous frame: what w3d sends
  *   full/cell   encode_full(..., true): every cell, with a complete SGR
@@ -53,7 +53,9 @@ enum {
     TICKS_SMOKE = 2 * TICK_HZ,
     REPS_FULL = 5,
     NENC = 3,
-    QUARTER_TURN = 23          /* turn presses for ~90 degrees (4 each) */
+    QUARTER_TURN = 23,         /* turn presses for ~90 degrees (4 each) */
+    CAPACITY = 4,              /* world slots */
+    SPRITE_COLOURS = 7         /* as server/session.c */
 };
 
 static const char *const enc_names[NENC] = {"diff", "full/cell",
@@ -175,7 +177,8 @@ static void script_tick(struct world *w, struct script *s, int tick)
         b_walk(w, s); /* B keeps walking in the last seconds */
 }
 
-/* A's frame, drawn as session_frame() draws it. */
+/* A's frame, drawn as session_frame() draws it: the view, every other
+ * player as a sprite, the HUD. */
 static void draw(const struct map *m, const struct world *w,
                  const struct render_opts *o, struct column *cols,
                  struct frame *f)
@@ -186,6 +189,18 @@ static void draw(const struct map *m, const struct world *w,
     struct camera cam;
     camera_init(&cam, a->x, a->y, dx, dy, o->fov_deg);
     render_view(o, m, &cam, cols, f);
+    struct sprite spr[CAPACITY];
+    int n = 0;
+    for (int i = 1; i < w->cfg.capacity; i++) {
+        const struct player *q = &w->players[i];
+        if (q->active)
+            spr[n++] = (struct sprite){
+                .x = q->x, .y = q->y, .letter = q->letter, .id = i,
+                .attr = (unsigned char)(ATTR_BOLD |
+                                        ATTR_FG(1 + i % SPRITE_COLOURS)),
+            };
+    }
+    render_sprites(o, &cam, cols, spr, n, f);
     struct hud hud = {
         .x = a->x, .y = a->y, .heading_deg = angle_degrees(a->heading),
         .letter = a->letter, .fps = TICK_HZ, .online = w->count,
@@ -202,7 +217,7 @@ static int simulate(enum scenario sc, const struct map *m, int n,
     struct world w;
     struct world_config wc;
     world_config_default(&wc);
-    wc.capacity = 4;
+    wc.capacity = CAPACITY;
     wc.seed = 7;
     if (world_init(&w, m, &wc) != 0 || world_join(&w) != 0)
         return -1;
