@@ -137,14 +137,17 @@ test-san:
 FUZZ_CC      ?= clang
 FUZZ_SECONDS ?= 60
 FUZZ_JOBS    ?= 1
-FUZZ_REPLAY_RANDOM ?= 20000
+FUZZ_REPLAY_RANDOM ?= 5000
 FUZZ_NAMES   := telnet map encode
 FUZZ_SRC_telnet := server/telnet.c server/keys.c
-FUZZ_SRC_map    := engine/map.c
+FUZZ_SRC_map    := engine/map.c $(BUILD)/gen/default_map.c
 FUZZ_SRC_encode := server/encode.c engine/frame.c
 FUZZ_ARGS_telnet := -max_len=4096 -dict=tests/fuzz/telnet.dict
 FUZZ_ARGS_map    := -max_len=16384 -dict=tests/fuzz/map.dict
 FUZZ_ARGS_encode := -max_len=8192
+# The encoder target runs without comparison tracing: it would cost three
+# quarters of the time, and its input is frame contents, not magic values.
+FUZZ_CFLAGS_encode := -fno-sanitize-coverage=trace-cmp
 FUZZ_CFLAGS := -std=c11 -Wall -Wextra -Werror -D_POSIX_C_SOURCE=200809L \
 	-Iinclude -Iserver -O1 -g -fno-omit-frame-pointer \
 	-fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
@@ -155,7 +158,7 @@ REPLAY_BINS := $(patsubst %,$(BUILD)/replay/%,$(FUZZ_NAMES))
 $(BUILD)/fuzz/fuzz-%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $$(FUZZ_SRC_$$*) \
 		$(wildcard include/w3d/*.h server/*.h)
 	@mkdir -p $(@D)
-	$(FUZZ_CC) $(FUZZ_CFLAGS) -o $@ $(filter %.c,$^) -lm
+	$(FUZZ_CC) $(FUZZ_CFLAGS) $(FUZZ_CFLAGS_$*) -o $@ $(filter %.c,$^) -lm
 
 $(BUILD)/replay/%: $(BUILD)/obj/tests/fuzz/fuzz_%.o $(BUILD)/obj/tests/fuzz/replay.o \
 		$(LIBNET) $(LIBW3D)

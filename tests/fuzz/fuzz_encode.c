@@ -1,0 +1,553 @@
+/*
+ * fuzz_encode.c - the frame encoder, checked by decoding what it sends.
+ *
+ * The decoder is a small, strict ANSI interpreter written here for the
+ * purpose (independent of encode.c, and of the libvterm screen the unit
+ * tests use): it understands exactly the sequences the encoder is allowed
+ * to send and fails on anything else, and on anything whose effect
+ * terminals disagree about: a character printed or a relative move made
+ * in the "pending wrap" state after the last column, a cursor moved off
+ * the screen, a bare LF, a scroll, a clear with attributes set, a 0xFF or
+ * other non-ASCII byte, an unbalanced synchronized-output wrapper.
+ *
+ * Input: w and h (1..40 x 1..16, or with a flag 1..1000 each and at most
+ * CELLS_MAX cells: 1000x4, 4x1000), a mode byte, a
+ * buffer-size byte pair, then bytes that make the two frames `prev` and
+ * `next` (the first half fills prev cyclically, the second half patches
+ * next from prev, or fills it independently, or shifts its rows).  Modes:
+ *
+ *   0-3  the session's way: enter, diff blank -> prev, diff prev -> next,
+ *        leave; after each step the screen must show the expected frame
+ *        and the encoder's struct term must describe the interpreter's
+ *        cursor and pen;
+ *   4    the terminal is unknown (cursor anywhere, even pending wrap, any
+ *        pen; or a struct term whose position lies outside the frame) and
+ *        shows prev: diff prev -> next;
+ *   5, 6 encode_full (and its SGR-every-cell variant) over a screen
+ *        showing anything, from an unknown state;
+ *   7    known state, encode_clear, then diff blank -> next.
+ *
+ * In every mode: output bytes <= encode_max_bytes(w, h); equal frames
+ * encode to nothing; and, for the last call, a buffer with `room` bytes
+ * free succeeds exactly when room >= the bytes it needs, and on failure
+ * leaves out->len and *t as they were.
+ */
+#include <stdbool.h>
+#include <string.h>
+
+#include "encode.h"
+#include "fuzz.h"
+#include "w3d/frame.h"
+
+enum { CELLS_MAX = 4096, PARAMS_MAX = 8 };
+
+/* --- the interpreter ------------------------------------------------------- */
+
+struct scr {
+    int w, h;
+    struct cell *cells;
+    int row, col;
+    bool wrap;      /* pending wrap: the last column was just written */
+    int pen;        /* ATTR_* bits */
+    int sync;       /* ?2026h depth */
+    bool alt, cursor_on;
+    unsigned char last; /* previous byte (a LF must follow a CR) */
+    /* parser */
+    int state;      /* 0 ground, 1 after ESC, 2 in CSI */
+    bool priv;
+    int np;
+    long p[PARAMS_MAX];
+    bool pset[PARAMS_MAX];
+};
+
+NO_COVERAGE static long param(const struct scr *s, int i, long dflt)
+{
+    return i < s->np && s->pset[i] ? s->p[i] : dflt;
+}
+
+NO_COVERAGE static void csi_final(struct scr *s, unsigned char f)
+{
+    /* An empty parameter is only allowed as the whole list ("ESC[H"). */
+    if (s->np > 1)
+        for (int i = 0; i < s->np; i++)
+            CHECK(s->pset[i], "empty parameter in a list, final '%c'", f);
+    if (s->priv) {
+        CHECK(s->np == 1 && s->pset[0] && (f == 'h' || f == 'l'),
+              "private sequence final '%c'", f);
+        long mode = s->p[0];
+        bool on = f == 'h';
+        if (mode == 1049) {
+            s->alt = on;
+        } else if (mode == 25) {
+            s->cursor_on = on;
+        } else if (mode == 2026) {
+            CHECK(s->sync == (on ? 0 : 1), "sync %s at depth %d",
+                  on ? "on" : "off", s->sync);
+            s->sync += on ? 1 : -1;
+        } else {
+            CHECK(false, "private mode %ld", mode);
+        }
+        return;
+    }
+    long n;
+    switch (f) {
+    case 'H': {
+        long r = param(s, 0, 1), c = param(s, 1, 1);
+        CHECK(s->np <= 2, "CUP with %d parameters", s->np);
+        CHECK(r >= 1 && r <= s->h && c >= 1 && c <= s->w,
+              "CUP %ld;%ld off a %dx%d screen", r, c, s->w, s->h);
+        s->row = (int)r - 1;
+        s->col = (int)c - 1;
+        s->wrap = false;
+        return;
+    }
+    case 'A': case 'B': case 'C': case 'D':
+        CHECK(s->np <= 1, "move with %d parameters", s->np);
+        n = param(s, 0, 1);
+        CHECK(n >= 1, "move by %ld", n);
+        CHECK(!s->wrap, "relative move '%c' in the pending-wrap state", f);
+        if (f == 'A') {
+            CHECK(s->row - n >= 0, "CUU %ld from row %d", n, s->row);
+            s->row -= (int)n;
+        } else if (f == 'B') {
+            CHECK(s->row + n < s->h, "CUD %ld from row %d", n, s->row);
+            s->row += (int)n;
+        } else if (f == 'C') {
+            CHECK(s->col + n < s->w, "CUF %ld from column %d", n, s->col);
+            s->col += (int)n;
+        } else {
+            CHECK(s->col - n >= 0, "CUB %ld from column %d", n, s->col);
+            s->col -= (int)n;
+        }
+        return;
+    case 'm':
+        if (s->np == 0) {
+            s->pen = 0;
+            return;
+        }
+        for (int i = 0; i < s->np; i++) {
+            long v = s->p[i];
+            if (v == 0)
+                s->pen = 0;
+            else if (v == 1)
+                s->pen |= ATTR_BOLD;
+            else if (v == 4)
+                s->pen |= ATTR_UNDERLINE;
+            else if (v == 7)
+                s->pen |= ATTR_REVERSE;
+            else if (v >= 31 && v <= 37)
+                s->pen = (s->pen & ~ATTR_FG_MASK) | ATTR_FG(v - 30);
+            else
+                CHECK(false, "SGR %ld", v);
+        }
+        return;
+    case 'J':
+        CHECK(s->np == 1 && s->p[0] == 2, "ED other than 2");
+        CHECK(s->pen == 0, "clear with attributes %d set", s->pen);
+        for (int i = 0; i < s->w * s->h; i++)
+            s->cells[i] = (struct cell){' ', 0};
+        return;
+    default:
+        CHECK(false, "CSI final '%c' (%02x)", f, f);
+    }
+}
+
+NO_COVERAGE static void scr_byte(struct scr *s, unsigned char b)
+{
+    unsigned char last = s->last;
+    s->last = b;
+    CHECK(b < 0x80, "byte %02x sent", b);
+    if (s->state == 1) {
+        CHECK(b == '[', "ESC followed by %02x", b);
+        s->state = 2;
+        s->priv = false;
+        s->np = 0;
+        return;
+    }
+    if (s->state == 2) {
+        if (b == '?' && s->np == 0 && !s->priv) {
+            s->priv = true;
+            return;
+        }
+        if (b >= '0' && b <= '9') {
+            if (s->np == 0) {
+                s->np = 1;
+                s->p[0] = 0;
+                s->pset[0] = false;
+            }
+            long *v = &s->p[s->np - 1];
+            CHECK(*v < 100000, "parameter too long");
+            *v = *v * 10 + (b - '0');
+            s->pset[s->np - 1] = true;
+            return;
+        }
+        if (b == ';') {
+            if (s->np == 0) {
+                s->np = 1;
+                s->p[0] = 0;
+                s->pset[0] = false;
+            }
+            CHECK(s->np < PARAMS_MAX, "too many parameters");
+            s->p[s->np] = 0;
+            s->pset[s->np] = false;
+            s->np++;
+            return;
+        }
+        CHECK(b >= 0x40 && b <= 0x7e, "byte %02x inside CSI", b);
+        s->state = 0;
+        csi_final(s, b);
+        return;
+    }
+    if (b >= 0x20 && b < 0x7f) {
+        CHECK(!s->wrap, "'%c' printed in the pending-wrap state", b);
+        s->cells[s->row * s->w + s->col] = (struct cell){(char)b,
+                                                         (unsigned char)s->pen};
+        if (s->col == s->w - 1)
+            s->wrap = true;
+        else
+            s->col++;
+        return;
+    }
+    switch (b) {
+    case 0x1b:
+        s->state = 1;
+        return;
+    case '\r':
+        CHECK(!s->wrap, "CR in the pending-wrap state");
+        s->col = 0;
+        return;
+    case '\n':
+        CHECK(last == '\r', "bare LF");
+        CHECK(s->row < s->h - 1, "LF on the last row scrolls");
+        s->row++;
+        return;
+    case '\b':
+        CHECK(!s->wrap, "BS in the pending-wrap state");
+        CHECK(s->col > 0, "BS at column 0");
+        s->col--;
+        return;
+    default:
+        CHECK(false, "control byte %02x", b);
+    }
+}
+
+NO_COVERAGE static void scr_feed(struct scr *s, const unsigned char *p, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        scr_byte(s, p[i]);
+    CHECK(s->state == 0, "output ends inside an escape sequence");
+    CHECK(s->sync == 0, "output ends inside synchronized output");
+}
+
+/* The screen shows exactly f (after the encoder's own mapping). */
+NO_COVERAGE static void scr_expect(const struct scr *s, const struct frame *f,
+                       const char *when)
+{
+    for (int y = 0; y < f->h; y++)
+        for (int x = 0; x < f->w; x++) {
+            struct cell c = f->cells[y * f->w + x];
+            char ch = c.ch >= 0x20 && c.ch < 0x7f ? c.ch : '?';
+            int attr = c.attr & ATTR_MASK;
+            struct cell got = s->cells[y * s->w + x];
+            CHECK(got.ch == ch && got.attr == attr,
+                  "%s: cell %d,%d shows '%c'/%d, want '%c'/%d", when, x, y,
+                  got.ch, got.attr, ch, attr);
+        }
+}
+
+/* What the encoder claims to know matches the interpreter.  (A position
+ * outside the frame or an attribute outside ATTR_MASK means "unknown" to
+ * the encoder, so it may be left there after a call that sent nothing.) */
+NO_COVERAGE static void scr_agrees(const struct scr *s, const struct term *t,
+                       const char *when)
+{
+    if (t->row >= 0 && t->row < s->h && t->col >= 0 && t->col < s->w) {
+        CHECK(t->row == s->row && t->col == s->col && !s->wrap,
+              "%s: term says %d,%d, screen cursor %d,%d%s", when, t->row,
+              t->col, s->row, s->col, s->wrap ? " (pending wrap)" : "");
+    }
+    if (t->attr >= 0 && t->attr <= ATTR_MASK)
+        CHECK(t->attr == s->pen, "%s: term attr %d, pen %d", when, t->attr,
+              s->pen);
+}
+
+/* --- frames from bytes ------------------------------------------------------ */
+
+NO_COVERAGE static struct cell cell_of(unsigned char a, unsigned char b)
+{
+    /* Mostly printable characters; raw (possibly invalid) ones too. */
+    char ch = a < 0xc0 ? (char)(0x20 + a % 95) : (char)(a - 0xc0 + (a & 1 ? 0x7f : 0));
+    return (struct cell){ch, b};
+}
+
+NO_COVERAGE static void fill_cyclic(struct frame *f, const unsigned char *p, size_t n)
+{
+    size_t cells = (size_t)f->w * (size_t)f->h;
+    if (n < 2) {
+        frame_fill(f, (struct cell){' ', 0});
+        return;
+    }
+    for (size_t i = 0; i < cells; i++)
+        f->cells[i] = cell_of(p[(2 * i) % n], p[(2 * i + 1) % n]);
+}
+
+NO_COVERAGE static void make_next(struct frame *next, const struct frame *prev, int style,
+                      const unsigned char *p, size_t n)
+{
+    size_t cells = (size_t)next->w * (size_t)next->h;
+    frame_copy(next, prev);
+    switch (style) {
+    case 0: /* patches: pos16, char, attr */
+        for (size_t i = 0; i + 4 <= n; i += 4)
+            next->cells[((size_t)p[i] << 8 | p[i + 1]) % cells] =
+                cell_of(p[i + 2], p[i + 3]);
+        break;
+    case 1: /* an independent frame */
+        fill_cyclic(next, p, n);
+        break;
+    case 2: /* runs: pos16, length, char, attr */
+        for (size_t i = 0; i + 5 <= n; i += 5) {
+            size_t at = ((size_t)p[i] << 8 | p[i + 1]) % cells;
+            for (size_t k = 0; k < p[i + 2] && at + k < cells; k++)
+                next->cells[at + k] = cell_of((unsigned char)(p[i + 3] + k),
+                                              p[i + 4]);
+        }
+        break;
+    default: { /* rows shifted by a few rows and columns, then patches */
+        int dy = n ? 1 + p[0] % 3 : 1, dx = n > 1 ? p[1] % 5 - 2 : 0;
+        for (int y = 0; y < next->h; y++)
+            for (int x = 0; x < next->w; x++) {
+                int sy = y + dy, sx = x + dx;
+                if (sy < prev->h && sx >= 0 && sx < prev->w)
+                    next->cells[y * next->w + x] =
+                        prev->cells[sy * prev->w + sx];
+            }
+        for (size_t i = 2; i + 4 <= n; i += 4)
+            next->cells[((size_t)p[i] << 8 | p[i + 1]) % cells] =
+                cell_of(p[i + 2], p[i + 3]);
+        break;
+    }
+    }
+}
+
+/* --- one encoder call, checked ----------------------------------------------- */
+
+struct run {
+    struct scr *s;
+    unsigned char *mem, *again; /* encode_max_bytes bytes each */
+    size_t max;
+    unsigned room_sel;  /* chooses the short buffer of the last call */
+};
+
+enum op { OP_DIFF, OP_FULL, OP_FULL_NAIVE, OP_ENTER, OP_CLEAR, OP_LEAVE };
+
+static int call(enum op op, struct term *t, const struct frame *prev,
+                const struct frame *next, struct buf *b)
+{
+    switch (op) {
+    case OP_DIFF: return encode_diff(t, prev, next, b);
+    case OP_FULL: return encode_full(t, next, false, b);
+    case OP_FULL_NAIVE: return encode_full(t, next, true, b);
+    case OP_ENTER: return encode_enter(t, b);
+    case OP_CLEAR: return encode_clear(t, b);
+    default: return encode_leave(t, b);
+    }
+}
+
+static void step(struct run *run, enum op op, struct term *t,
+                 const struct frame *prev, const struct frame *next,
+                 const char *when, bool short_buffer)
+{
+    struct term before = *t;
+    struct buf b = buf_over(run->mem, run->max);
+    int r = call(op, t, prev, next, &b);
+    CHECK(r == 0, "%s: returned %d with %zu bytes of room", when, r, run->max);
+    CHECK(b.len <= run->max, "%s: %zu bytes > max %zu", when, b.len,
+          run->max);
+    if (op == OP_DIFF && frame_equal(prev, next))
+        CHECK(b.len == 0, "%s: equal frames gave %zu bytes", when, b.len);
+    if (op == OP_DIFF || op == OP_FULL || op == OP_FULL_NAIVE) {
+        static const char on[] = "\x1b[?2026h", off[] = "\x1b[?2026l";
+        if (b.len > 0)
+            CHECK(b.len >= 16 && !memcmp(b.data, on, 8) &&
+                      !memcmp(b.data + b.len - 8, off, 8),
+                  "%s: not wrapped in synchronized output", when);
+        if (op == OP_DIFF && b.len > 0) {
+            /* A second diff of the same frames from the same state gives
+             * the same bytes (nothing hidden in the encoder). */
+            struct term t2 = before;
+            struct buf b2 = buf_over(run->again, run->max);
+            CHECK(call(op, &t2, prev, next, &b2) == 0 && b2.len == b.len &&
+                      !memcmp(run->again, b.data, b.len) &&
+                      !memcmp(&t2, t, sizeof t2),
+                  "%s: not deterministic", when);
+        }
+    }
+    if (short_buffer) {
+        /* All or nothing: `room` bytes after `pre` already used. */
+        size_t need = b.len, pre = run->room_sel & 7;
+        size_t room = (run->room_sel >> 3) % (need + 2);
+        unsigned char *mem = malloc(pre + room + 1);
+        CHECK(mem != NULL, "out of memory");
+        memset(mem, 0x55, pre + room + 1);
+        struct buf sb = {mem, pre, pre + room};
+        struct term t3 = before;
+        int r3 = call(op, &t3, prev, next, &sb);
+        if (room >= need) {
+            CHECK(r3 == 0 && sb.len == pre + need &&
+                      !memcmp(mem + pre, b.data, need) &&
+                      !memcmp(&t3, t, sizeof t3),
+                  "%s: failed with room %zu for %zu bytes", when, room, need);
+        } else {
+            CHECK(r3 == -1 && sb.len == pre && !memcmp(&t3, &before,
+                                                       sizeof t3),
+                  "%s: room %zu for %zu bytes gave %d, len %zu", when, room,
+                  need, r3, sb.len - pre);
+        }
+        for (size_t i = 0; i < pre; i++)
+            CHECK(mem[i] == 0x55, "%s: bytes before out->len changed", when);
+        CHECK(mem[pre + room] == 0x55, "%s: wrote past cap", when);
+        free(mem);
+    }
+    scr_feed(run->s, b.data, b.len);
+    scr_agrees(run->s, t, when);
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    if (size < 6)
+        return 0;
+    /* Small frames (up to 40x16) unless the top four bits of byte 2 ask
+     * for a long one (up to 1000 on a side, CELLS_MAX cells, for 4-digit
+     * coordinates): small ones are where the fuzzer should spend its time,
+     * since they cost microseconds. */
+    int w, h;
+    if ((data[2] & 0xf0) == 0xf0) {
+        w = 1 + (int)(((unsigned)data[0] << 2 | (data[2] & 3)) % 1000);
+        h = 1 + (int)(((unsigned)data[1] << 2 | (data[2] >> 2 & 3)) % 1000);
+    } else {
+        w = 1 + data[0] % 40;
+        h = 1 + data[1] % 16;
+    }
+    while ((long)w * h > CELLS_MAX) {
+        if (w > h)
+            w = (w + 1) / 2;
+        else
+            h = (h + 1) / 2;
+    }
+    int mode = data[3] & 7;
+    int style = data[3] >> 3 & 3;
+    bool short_buffer = data[3] & 0x20;
+    unsigned room_sel = (unsigned)data[4] << 8 | data[5];
+    const unsigned char *rest = data + 6;
+    size_t n = size - 6, half = n / 2;
+
+    struct frame blank, prev, next;
+    CHECK(frame_init(&blank, w, h) == 0 && frame_init(&prev, w, h) == 0 &&
+              frame_init(&next, w, h) == 0,
+          "frame_init %dx%d", w, h);
+    fill_cyclic(&prev, rest, half);
+    make_next(&next, &prev, style, rest + half, n - half);
+
+    struct scr s = {.w = w, .h = h, .cursor_on = true};
+    s.cells = malloc((size_t)w * (size_t)h * sizeof *s.cells);
+    CHECK(s.cells != NULL, "out of memory");
+    /* The screen starts with garbage that is none of the frames' cells. */
+    for (int i = 0; i < w * h; i++)
+        s.cells[i] = (struct cell){'\x01', 0};
+    /* The output buffers are kept from one input to the next: a fresh
+     * block per input costs more (page faults, ASan's fill) than all the
+     * encoding. */
+    static unsigned char *mem, *again;
+    static size_t mem_cap;
+    struct run run = {&s, NULL, NULL, encode_max_bytes(w, h), room_sel};
+    CHECK(run.max > 0, "encode_max_bytes(%d, %d) = 0", w, h);
+    CHECK(encode_max_bytes(0, h) == 0 && encode_max_bytes(w, 0) == 0 &&
+              encode_max_bytes(FRAME_SIDE_MAX + 1, h) == 0,
+          "max bytes of a bad size");
+    if (mem_cap < run.max) {
+        free(mem);
+        free(again);
+        mem = malloc(run.max);
+        again = malloc(run.max);
+        CHECK(mem && again, "out of memory");
+        mem_cap = run.max;
+    }
+    run.mem = mem;
+    run.again = again;
+
+    struct term t;
+    encode_term_unknown(&t);
+    if (mode <= 3 || mode == 7) {
+        /* The cursor starts anywhere, the pen anyhow. */
+        s.row = (int)(room_sel % (unsigned)h);
+        s.col = (int)(room_sel / 7 % (unsigned)w);
+        s.pen = data[4] & ATTR_MASK;
+        step(&run, OP_ENTER, &t, NULL, NULL, "enter", false);
+        CHECK(s.alt && !s.cursor_on && t.row == 0 && t.col == 0 &&
+                  t.attr == 0,
+              "enter: alt %d cursor %d term %d,%d,%d", s.alt, s.cursor_on,
+              t.row, t.col, t.attr);
+        scr_expect(&s, &blank, "after enter");
+        step(&run, OP_DIFF, &t, &blank, &prev, "blank -> prev", false);
+        scr_expect(&s, &prev, "blank -> prev");
+        if (mode == 7) {
+            step(&run, OP_CLEAR, &t, NULL, NULL, "clear", false);
+            scr_expect(&s, &blank, "after clear");
+            CHECK(!s.cursor_on, "clear shows the cursor");
+            step(&run, OP_DIFF, &t, &blank, &next, "clear -> next",
+                 short_buffer);
+        } else {
+            step(&run, OP_DIFF, &t, &prev, &next, "prev -> next",
+                 short_buffer);
+        }
+        scr_expect(&s, &next, "prev -> next");
+        step(&run, OP_DIFF, &t, &next, &next, "next -> next", false);
+        step(&run, OP_LEAVE, &t, NULL, NULL, "leave", false);
+        CHECK(!s.alt && s.cursor_on && s.pen == 0, "leave: alt %d cursor %d "
+              "pen %d", s.alt, s.cursor_on, s.pen);
+    } else {
+        /* Unknown state: the screen shows prev (mode 4) or garbage (full
+         * redraws), the cursor is anywhere, even in the pending-wrap
+         * state, and the pen is anything. */
+        if (mode == 4)
+            for (int i = 0; i < w * h; i++)
+                s.cells[i] = (struct cell){
+                    prev.cells[i].ch >= 0x20 && prev.cells[i].ch < 0x7f
+                        ? prev.cells[i].ch : '?',
+                    (unsigned char)(prev.cells[i].attr & ATTR_MASK)};
+        s.row = (int)(room_sel % (unsigned)h);
+        s.col = (int)(room_sel / 3 % (unsigned)w);
+        s.wrap = s.col == w - 1 && (room_sel & 0x100);
+        s.pen = data[4] & ATTR_MASK;
+        switch (data[5] & 3) {
+        case 1: /* the pen is known */
+            t.attr = s.pen;
+            break;
+        case 2: /* a claimed position outside the frame: ignored */
+            t.row = h + (data[4] & 3);
+            t.col = 0;
+            t.attr = 0x40 + (data[4] & 3); /* not an attribute: ignored */
+            break;
+        case 3:
+            t.row = 0;
+            t.col = w + (data[4] & 3);
+            break;
+        default:
+            break;
+        }
+        enum op op = mode == 4 ? OP_DIFF : mode == 5 ? OP_FULL
+                                                     : OP_FULL_NAIVE;
+        step(&run, op, &t, &prev, &next, "from unknown", short_buffer);
+        if (mode == 4 && frame_equal(&prev, &next))
+            scr_expect(&s, &prev, "from unknown (equal)");
+        else
+            scr_expect(&s, &next, "from unknown");
+    }
+
+    free(s.cells);
+    frame_free(&blank);
+    frame_free(&prev);
+    frame_free(&next);
+    return 0;
+}

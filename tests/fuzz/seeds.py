@@ -1,0 +1,115 @@
+#!/usr/bin/env python3
+"""seeds.py - write the seed corpus of tests/fuzz/corpus/ (run from anywhere).
+
+The seeds are small, valid-looking inputs for each target, so that the
+fuzzer starts from the shapes real clients and map files have instead of
+having to discover them: a real telnet client's negotiation cut in pieces,
+netcat keys, NAWS with doubled IAC, endless subnegotiations; every map of
+maps/ that fits and one file per map error; encoder frame pairs in every
+mode.  Re-running it rewrites the same files (the fuzzers' own finds are
+kept in build/fuzz/corpus/, not here).
+"""
+import os
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+IAC, DONT, DO, WONT, WILL, SB, SE, IP = 255, 254, 253, 252, 251, 250, 240, 244
+ECHO, SGA, TTYPE, NAWS, TSPEED, LINEMODE, NEWENV = 1, 3, 24, 31, 32, 34, 39
+
+
+def put(target, name, data):
+    d = os.path.join(HERE, 'corpus', target)
+    os.makedirs(d, exist_ok=True)
+    with open(os.path.join(d, name), 'wb') as f:
+        f.write(bytes(data))
+
+
+def telnet(name, stream, splits=(), start=True):
+    head = [len(splits) | (0 if start else 0x10)] + list(splits)
+    put('telnet', name, head + list(stream))
+
+
+def naws(w, h):
+    body = []
+    for v in (w >> 8, w & 255, h >> 8, h & 255):
+        body += [v, IAC] if v == IAC else [v]
+    return [IAC, SB, NAWS] + body + [IAC, SE]
+
+
+inetutils = ([IAC, DO, ECHO, IAC, DO, SGA, IAC, WILL, NAWS] + naws(100, 30) +
+             [IAC, WILL, TTYPE, IAC, SB, TTYPE, 0] + list(b'XTERM-256COLOR') +
+             [IAC, SE] + list(b'www\x1b[A\x1bOD,.r\x0cq'))
+telnet('inetutils', inetutils)
+telnet('inetutils-split', inetutils, splits=(1, 1, 1, 2, 3, 5, 8, 13))
+telnet('inetutils-bytes', inetutils, splits=(1,) * 15)
+telnet('netcat', b'wwwddd\nsss\r\naaa\r\x00q\n', start=False)
+telnet('putty', [IAC, WILL, NAWS, IAC, WILL, TSPEED, IAC, WILL, TTYPE,
+                 IAC, WILL, NEWENV, IAC, DO, ECHO, IAC, WILL, LINEMODE] +
+       naws(80, 24) + [IAC, SB, TTYPE, 0] + list(b'xterm') + [IAC, SE] +
+       list(b'w\r\n') + [IAC, IP])
+telnet('naws-iac', naws(255, 255) + naws(0, 0) + naws(1, 1) +
+       naws(65535, 65535) + naws(511, 200), splits=(4, 1, 3))
+telnet('sb-endless', [IAC, SB, NAWS] + [7] * 300 + list(b'wasd'))
+telnet('sb-oversize', [IAC, SB, TTYPE, 0] + [65] * 100 + [IAC, SE] +
+       [IAC, SB, NAWS, 0, 80, IAC, WILL, SGA, IAC, SE])
+telnet('option-flood', sum(([IAC, v, o] for o in range(0, 256, 7)
+                            for v in (WILL, DO, WONT, DONT)), []))
+telnet('refuse-again', [IAC, WILL, LINEMODE] * 4 + [IAC, DO, 200] * 3 +
+       [IAC, DONT, ECHO, IAC, DO, ECHO, IAC, WONT, TTYPE, IAC, WILL, TTYPE])
+telnet('keys-escapes', b'\x1b[1;5C\x1b[?1;2c\x1b[2~\x1b\x1b[B\x1bOP'
+       b'\x1b[' + b'1' * 20 + b'A\x1bx\x03', splits=(2, 1, 1, 7))
+telnet('cr-split', b'a\r\x00b\r\nc\rd\ne\r', splits=(2, 1, 3, 1))
+
+def mapfile(name, text):
+    put('map', name, text if isinstance(text, bytes) else text.encode())
+
+for fn in sorted(os.listdir(os.path.join(ROOT, 'maps'))):
+    p = os.path.join(ROOT, 'maps', fn)
+    if fn.endswith('.map') and os.path.getsize(p) <= 16384:
+        with open(p, 'rb') as f:
+            mapfile(fn, f.read())
+with open(os.path.join(ROOT, 'tests/integration/maps/room.map'), 'rb') as f:
+    room = f.read()
+mapfile('room.map', room)
+mapfile('room-crlf.map', room.replace(b'\n', b'\r\n'))
+mapfile('good-min', '3 3\n###\n#S#\n###\n')
+mapfile('good-comments', '; c\n\n  5\t3  \n; mid\n#####\n#.S.#\n#####\n\n; end')
+mapfile('short-row', '4 3\n####\n#S\n####\n')
+mapfile('long-row', '3 3\n###\n#S##\n###\n')
+mapfile('bad-char', '3 3\n###\n#x#\n###\n')
+mapfile('bad-header', '3x3\n###\n#S#\n###\n')
+mapfile('header-junk', '3 3 3\n###\n#S#\n###\n')
+mapfile('header-long', '0000000000003 3\n')
+mapfile('size-range', '2 5000\n')
+mapfile('nul', '3 3\n###\n#\x00#\n###\n')
+mapfile('missing-rows', '3 3\n###\n#S#\n')
+mapfile('extra-rows', '3 3\n###\n#S#\n###\n###\n')
+mapfile('no-floor', '3 3\n###\n###\n###\n')
+mapfile('empty', '')
+mapfile('no-header', '; only a comment\n\n')
+
+def encode(name, w, h, mode, style=0, short=False, room=0, body=b''):
+    if w <= 40 and h <= 16:
+        size = [w - 1, h - 1, 0]
+    else:
+        size = [(w - 1) >> 2 & 255, (h - 1) >> 2 & 255,
+                0xf0 | ((w - 1) & 3) | ((h - 1) & 3) << 2]
+    head = size + [mode | style << 3 | (0x20 if short else 0), room >> 8,
+                   room & 255]
+    put('encode', name, head + list(body))
+
+body = bytes(range(32, 127)) * 2
+encode('session-40x16', 40, 16, 0, 0, False, 0, body + b'\x00\x10A\x09' * 8)
+encode('session-short', 39, 15, 1, 0, True, 1234, body + b'\x01\x00B\x0d' * 8)
+encode('independent', 40, 12, 2, 1, False, 0, body + bytes(range(200)))
+encode('runs', 40, 16, 3, 2, True, 777, body + b'\x00\x05\x30x\x07' * 10)
+encode('scroll', 30, 12, 0, 3, False, 0, body * 2)
+encode('unknown', 30, 10, 4, 0, True, 0x1ff, body + b'\x00\x00Z\x3f')
+encode('full', 33, 7, 5, 1, False, 0, body)
+encode('full-naive', 17, 5, 6, 1, True, 99, body)
+encode('clear', 25, 9, 7, 0, False, 0, body + b'\x00\x01Q\x00')
+encode('one-cell', 1, 1, 0, 0, True, 5, b'AaBb')
+encode('last-column', 5, 3, 0, 0, False, 0, b'  ' * 15 + b'\x00\x04X\x01')
+encode('tall', 4, 1000, 0, 0, False, 0, b'ab' * 10 + b'\x03\xe0Z\x02')
+encode('wide', 1000, 4, 4, 0, False, 0, b'cd' * 10 + b'\x0b\xb0Z\x02')
+encode('bad-chars', 10, 4, 0, 1, False, 0, bytes(range(0xc0, 0x100)) * 2)
