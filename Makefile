@@ -45,7 +45,7 @@ PROGRAMS := $(LIBW3D) $(LIBNET) $(if $(wildcard tools/w3d-render.c),$(RENDER)) \
 
 .SECONDARY:
 .PHONY: all run deps golden test check test-unit test-integration test-e2e test-san \
-	bench fuzz test-fuzz clean
+	bench test-bench fuzz test-fuzz clean
 all: $(PROGRAMS)
 
 # --- the engine -------------------------------------------------------------
@@ -108,7 +108,7 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(TESTLIB_OBJ) $(LIBNET) $(LIBW3D)
 test: check test-san
 
 check: all $(if $(UNIT_SRC),test-unit) $(if $(INTEG_SRC),test-integration) test-e2e \
-	test-fuzz
+	test-fuzz test-bench
 
 test-unit: $(UNIT_BINS) $(RENDER)
 	@for t in $(UNIT_BINS); do echo "unit: $$t"; \
@@ -124,6 +124,47 @@ test-e2e: all
 
 test-san:
 	$(MAKE) --no-print-directory SAN=1 BUILD=$(BUILD)/san CFLAGS='-O1 -g' check
+
+# --- benchmarks ---------------------------------------------------------------
+# `make bench` runs every benchmark at full size (a few minutes) and writes
+# the sources of the figures in docs/benchmarks.md: docs/bench-*.csv and the
+# plots docs/bench-rays.png and docs/bench-load.png; the printed tables go to
+# $(BUILD)/bench/*.txt.  The load test uses maps/big.map: the built-in map
+# has 832 floor cells, fewer than 1000 players need.  `make test-bench` (part
+# of `make check`) runs each at smoke size, a few seconds in all: it asserts
+# nothing about speed, but fails if a program or a libvterm check fails.
+LOAD_CLIENTS ?= 1 10 100 500 1000
+LOAD_TURN    ?= 100 1000
+LOAD_SECONDS ?= 10
+BENCH_OUT    := $(BUILD)/bench
+LOAD_RUN      = $(LOADGEN) --server $(SERVER) --map maps/big.map \
+	--seconds $(LOAD_SECONDS) --csv docs/bench-load.csv
+
+bench: $(BENCH) $(LOADGEN) $(SERVER)
+	@mkdir -p $(BENCH_OUT)
+	$(BENCH) rays --csv docs/bench-rays.csv > $(BENCH_OUT)/rays.txt; \
+	  s=$$?; cat $(BENCH_OUT)/rays.txt; test $$s = 0
+	gnuplot -e "csv='docs/bench-rays.csv'; out='docs/bench-rays.png'" bench/rays.gp
+	$(BENCH) frame --csv docs/bench-frame.csv > $(BENCH_OUT)/frame.txt; \
+	  s=$$?; cat $(BENCH_OUT)/frame.txt; test $$s = 0
+	$(BENCH) wire --csv docs/bench-wire.csv > $(BENCH_OUT)/wire.txt; \
+	  s=$$?; cat $(BENCH_OUT)/wire.txt; test $$s = 0
+	rm -f docs/bench-load.csv $(BENCH_OUT)/load.txt
+	for n in $(LOAD_CLIENTS); do \
+	  $(LOAD_RUN) --clients $$n --label mix >> $(BENCH_OUT)/load.txt || exit 1; done; \
+	for n in $(LOAD_TURN); do \
+	  $(LOAD_RUN) --clients $$n --mix 100,0,0,0 --label turn \
+	    >> $(BENCH_OUT)/load.txt || exit 1; done; \
+	cat $(BENCH_OUT)/load.txt
+	gnuplot -e "csv='docs/bench-load.csv'; out='docs/bench-load.png'" bench/load.gp
+
+test-bench: $(BENCH) $(LOADGEN) $(SERVER)
+	@echo "bench: smoke runs (figures not checked) into $(BUILD)/bench-smoke.txt"
+	@{ $(BENCH) rays --smoke && $(BENCH) frame --smoke && \
+	   $(BENCH) wire --smoke && \
+	   $(LOADGEN) --server $(SERVER) --clients 5 --seconds 2; \
+	 } > $(BUILD)/bench-smoke.txt 2>&1 || \
+	 { cat $(BUILD)/bench-smoke.txt; echo "bench: a smoke run FAILED"; exit 1; }
 
 # --- fuzzing ------------------------------------------------------------------
 # tests/fuzz/fuzz_NAME.c is a libFuzzer target.  `make fuzz` builds each with

@@ -33,6 +33,11 @@ struct bench_args {
 /* Seconds on a monotonic clock. */
 double bench_now(void);
 
+/* Seconds of CPU time used by the calling thread: what the timings use, so
+ * that on a shared machine the time other processes run is not counted
+ * (their effect on the caches still is). */
+double bench_cpu(void);
+
 /* splitmix64: the next 64 random bits of state *s. */
 uint64_t bench_rng(uint64_t *s);
 

@@ -17,6 +17,13 @@ double bench_now(void)
     return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
 }
 
+double bench_cpu(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
 uint64_t bench_rng(uint64_t *s)
 {
     uint64_t z = (*s += 0x9e3779b97f4a7c15u);
@@ -89,6 +96,18 @@ void bench_machine(FILE *out)
 #endif
     );
 #endif
+    FILE *la = fopen("/proc/loadavg", "r");
+    char load[128] = "?";
+    if (la) {
+        if (fgets(load, sizeof load, la))
+            load[strcspn(load, "\n")] = 0;
+        fclose(la);
+    }
+    fprintf(out, "- load average at the start (1, 5, 15 min, tasks): %s\n",
+            load);
+    fprintf(out, "- times are this thread's CPU time "
+                 "(CLOCK_THREAD_CPUTIME_ID), so time the scheduler gives to "
+                 "other processes on this shared machine is not counted\n");
 #if defined(__SANITIZE_ADDRESS__)
     fprintf(out, "- NOTE: built with AddressSanitizer: times are not "
                  "representative\n");

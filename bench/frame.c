@@ -135,25 +135,25 @@ static void run_job(struct job *j, const struct map *m, struct world *world,
                     const struct pose *p, int np, int rep)
 {
     struct sprite spr[OTHERS];
-    double t0 = bench_now();
+    double t0 = bench_cpu();
     for (int i = 0; i < np; i++)
         render_cast(&j->o, m, &p[i].cam, j->w, j->h, j->cols + (size_t)i * j->w);
-    double t1 = bench_now();
+    double t1 = bench_cpu();
     for (int i = 0; i < np; i++)
         render_fill(&j->o, j->cols + (size_t)i * j->w, &j->f);
-    double t2 = bench_now();
+    double t2 = bench_cpu();
     for (int i = 0; i < np; i++) {
         place_others(world, &p[i]);
         int n = make_sprites(world, 0, spr);
         render_sprites(&j->o, &p[i].cam, j->cols + (size_t)i * j->w, spr, n,
                        &j->f);
     }
-    double t3 = bench_now();
+    double t3 = bench_cpu();
     for (int i = 0; i < np; i++) {
         place_others(world, &p[i]);
         render_hud(m, &p[i].hud, world, 0, &j->f);
     }
-    double t4 = bench_now();
+    double t4 = bench_cpu();
     j->t[0][rep] = (t1 - t0) * 1e6 / np;
     j->t[1][rep] = (t2 - t1) * 1e6 / np;
     j->t[2][rep] = (t3 - t2) * 1e6 / np;
@@ -201,16 +201,16 @@ static int crowd_row(const struct map *big, int n, int viewers, int reps,
     double ts[BENCH_REPS_MAX], th[BENCH_REPS_MAX];
     long drawn = 0;
     for (int r = -1; r < reps; r++) {
-        double t0 = bench_now();
+        double t0 = bench_cpu();
         for (int v = 0; v < viewers; v++) {
             int k = make_sprites(&w, v, spr);
             drawn += render_sprites(&o, &cam[v], cols + (size_t)v * 80, spr, k,
                                     &f);
         }
-        double t1 = bench_now();
+        double t1 = bench_cpu();
         for (int v = 0; v < viewers; v++)
             render_hud(big, &hud[v], &w, v, &f);
-        double t2 = bench_now();
+        double t2 = bench_cpu();
         if (r >= 0) {
             ts[r] = (t1 - t0) * 1e6 / viewers;
             th[r] = (t2 - t1) * 1e6 / viewers;

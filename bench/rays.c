@@ -34,9 +34,9 @@
  * rays aimed exactly at corner gaps (and one ulp off), from cameras within
  * 8 cells.
  *
- * Timing: ns per ray over the camera rays, median of `reps` repetitions; in
- * each repetition every caster runs once, one after another, so that noise
- * hits all of them alike.  The march at 0.001 takes up to 16000 samples a
+ * Timing: CPU ns per ray over the camera rays, median of `reps` repetitions;
+ * in each repetition the rays are cast in chunks of 960, every caster on
+ * each chunk in turn, so that noise hits all of them alike.  The march at 0.001 takes up to 16000 samples a
  * ray: it is timed and scored on every SLOW_STRIDE-th ray only (the table
  * says how many rays each row used).
  */
@@ -59,7 +59,8 @@ enum {
     POSES_SMOKE = 4,
     AIMED_FULL = 2000,   /* rays aimed at corner gaps per map, about */
     AIMED_SMOKE = 60,
-    REPS_FULL = 5,
+    REPS_FULL = 7,
+    CHUNK_RAYS = 8 * 120, /* rays timed in one go, see timed_rep() */
     RANDOM_SIDE = 1024,  /* the random map */
     SLOW_STRIDE = 4,     /* the slowest march uses every 4th ray */
     AIM_RADIUS = 8       /* cameras this many cells from the aimed corner */
@@ -360,38 +361,57 @@ static void cast_one(const struct algo *a, const struct map *m,
     }
 }
 
-/* Cast camera rays 0, stride, 2*stride ... < n_cam into out[] and return the
- * ns per ray.  One loop per kind, so the dispatch is not timed. */
-static double timed_pass(const struct algo *a, const struct map *m,
-                         const struct rayset *s, struct ray_hit *out)
+/* Cast the camera rays i in [lo, hi) with i % stride == 0 into out[] and
+ * return the CPU seconds taken.  One loop per kind, so the dispatch is not
+ * timed. */
+static double timed_range(const struct algo *a, const struct map *m,
+                          const struct rayset *s, long lo, long hi,
+                          struct ray_hit *out)
 {
-    long st = a->stride, n = s->n_cam;
-    double t0 = bench_now();
+    long st = a->stride;
+    long i0 = (lo + st - 1) / st * st;
+    double t0 = bench_cpu();
     switch (a->kind) {
     case K_MARCH:
-        for (long i = 0; i < n; i += st)
+        for (long i = i0; i < hi; i += st)
             ray_cast_march(m, s->px[i], s->py[i], s->dx[i], s->dy[i],
                            s->md[i], a->step, &out[i]);
         break;
     case K_BISECT:
-        for (long i = 0; i < n; i += st)
+        for (long i = i0; i < hi; i += st)
             ray_cast_bisect(m, s->px[i], s->py[i], s->dx[i], s->dy[i],
                             s->md[i], a->step, bisect_tol, &out[i]);
         break;
     case K_FLOAT:
-        for (long i = 0; i < n; i += st)
+        for (long i = i0; i < hi; i += st)
             ray_cast_dda_float(m, s->px[i], s->py[i], s->dx[i], s->dy[i],
                                s->md[i], &out[i]);
         break;
     case K_DDA:
-        for (long i = 0; i < n; i += st)
+        for (long i = i0; i < hi; i += st)
             ray_cast_dda(m, s->px[i], s->py[i], s->dx[i], s->dy[i], s->md[i],
                          &out[i]);
         break;
     }
-    double t1 = bench_now();
-    long cast = (n + st - 1) / st;
-    return (t1 - t0) * 1e9 / (double)cast;
+    return bench_cpu() - t0;
+}
+
+/* One timed repetition: the camera rays in chunks of CHUNK_RAYS, every
+ * caster on each chunk in turn, so that a noisy stretch of time on a shared
+ * machine falls on all casters alike.  Stores ns per ray in ns[a]. */
+static void timed_rep(const struct map *m, const struct rayset *s,
+                      struct ray_hit *out[NALGO], double ns[NALGO])
+{
+    double sum[NALGO] = {0};
+    for (long lo = 0; lo < s->n_cam; lo += CHUNK_RAYS) {
+        long hi = lo + CHUNK_RAYS < s->n_cam ? lo + CHUNK_RAYS : s->n_cam;
+        for (int a = 0; a < NALGO; a++)
+            sum[a] += timed_range(&algos[a], m, s, lo, hi, out[a]);
+    }
+    for (int a = 0; a < NALGO; a++) {
+        long st = algos[a].stride;
+        ns[a] = sum[a] * 1e9 / (double)((s->n_cam + st - 1) / st);
+    }
 }
 
 /* ---------------------------------------------------------------------------
@@ -437,13 +457,15 @@ static int run_map(const struct map *m, struct rayset *s, int reps,
         }
         sc[a] = (struct score){0};
     }
-    /* Timed: every caster once per repetition, in turn, after one untimed
-     * round that warms the caches and the branch predictors. */
-    for (int a = 0; a < NALGO; a++)
-        timed_pass(&algos[a], m, s, out[a]);
-    for (int r = 0; r < reps; r++)
+    /* Timed, after one untimed round that warms the caches and the branch
+     * predictors. */
+    double ns[NALGO];
+    timed_rep(m, s, out, ns);
+    for (int r = 0; r < reps; r++) {
+        timed_rep(m, s, out, ns);
         for (int a = 0; a < NALGO; a++)
-            sc[a].ns[r] = timed_pass(&algos[a], m, s, out[a]);
+            sc[a].ns[r] = ns[a];
+    }
     /* Aimed rays, untimed. */
     for (int a = 0; a < NALGO; a++)
         for (long i = s->n_cam; i < s->n; i++)

@@ -326,10 +326,10 @@ static double time_pass(int e, const struct frame *frames, int n,
     encode_term_unknown(&t);
     b->len = 0;
     encode_enter(&t, b);
-    double t0 = bench_now();
+    double t0 = bench_cpu();
     for (int i = 0; i < n; i++)
         encode(e, &t, i ? &frames[i - 1] : blank, &frames[i], b);
-    return (bench_now() - t0) * 1e6 / n;
+    return (bench_cpu() - t0) * 1e6 / n;
 }
 
 static int cmp_long(const void *a, const void *b)
