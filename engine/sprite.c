@@ -165,7 +165,8 @@ int render_sprites(const struct render_opts *o, const struct camera *cam,
                          ? box.depth
                          : -1;
     }
-    qsort(s, (size_t)n, sizeof *s, far_first);
+    if (n > 1) /* qsort wants a real array even for zero elements */
+        qsort(s, (size_t)n, sizeof *s, far_first);
     int drawn = 0;
     for (int i = 0; i < n && s[i].depth >= 0; i++) {
         sprite_project(o, cam, f->w, f->h, s[i].x, s[i].y, &box);
