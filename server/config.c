@@ -31,6 +31,7 @@ enum {
 static const double default_idle_timeout = 600.0;        /* seconds */
 static const double default_negotiation_timeout = 60.0;  /* seconds */
 static const double default_stall_timeout = 10.0;        /* seconds */
+static const double default_input_flood_timeout = 5.0;   /* seconds */
 static const double default_fov = 60.0;                  /* degrees */
 
 void config_default(struct config *c)
@@ -46,6 +47,7 @@ void config_default(struct config *c)
         .negotiation_timeout = default_negotiation_timeout,
         .stall_timeout = default_stall_timeout,
         .input_rate = DEFAULT_INPUT_RATE,
+        .input_flood_timeout = default_input_flood_timeout,
         .output_cap = DEFAULT_OUTPUT_CAP,
         .fov_deg = default_fov,
         .seed = 0,
@@ -65,16 +67,19 @@ static const char usage[] =
     "  --map FILE              map file (default: the built-in map)\n"
     "  --tick-hz N             simulation ticks per second, 1..1000 (30)\n"
     "  --max-clients N         players at once (1000)\n"
-    "  --max-per-ip N          connections at once from one address,\n"
-    "                          0 = no limit (32)\n"
+    "  --max-per-ip N          connections at once from one address (IPv6:\n"
+    "                          from one /64), 0 = no limit (32)\n"
     "  --idle-timeout S        remove a player after S seconds without a\n"
     "                          key, 0 = never (600)\n"
-    "  --negotiation-timeout S close a connection that sends nothing at all\n"
-    "                          within S seconds, 0 = never (60)\n"
+    "  --negotiation-timeout S close a connection that sends no key, window\n"
+    "                          size or terminal type within S seconds,\n"
+    "                          0 = never (60)\n"
     "  --stall-timeout S       drop a client whose output makes no progress\n"
     "                          for S seconds (10)\n"
-    "  --input-rate N          input bytes per second per client; excess is\n"
-    "                          dropped (4096)\n"
+    "  --input-rate N          input bytes per second per client; beyond it\n"
+    "                          reading pauses and TCP slows the sender (4096)\n"
+    "  --input-flood-timeout S close a client that stays over the input rate\n"
+    "                          for S seconds, 0 = never (5)\n"
     "  --output-cap N          bytes of output queued per client beyond one\n"
     "                          frame before it is dropped (65536)\n"
     "  --fov DEG               field of view, between 0 and 180 (60)\n"
@@ -121,7 +126,8 @@ int config_parse(struct config *c, int argc, char **argv)
 {
     enum {
         OPT_BIND = 256, OPT_PORT, OPT_MAP, OPT_TICK, OPT_MAX, OPT_PER_IP,
-        OPT_IDLE, OPT_NEGOTIATION, OPT_STALL, OPT_INPUT, OPT_OUTPUT, OPT_FOV,
+        OPT_IDLE, OPT_NEGOTIATION, OPT_STALL, OPT_INPUT, OPT_FLOOD,
+        OPT_OUTPUT, OPT_FOV,
         OPT_SEED, OPT_LOG, OPT_HELP, OPT_VERSION
     };
     static const struct option longopts[] = {
@@ -135,6 +141,7 @@ int config_parse(struct config *c, int argc, char **argv)
         {"negotiation-timeout", required_argument, 0, OPT_NEGOTIATION},
         {"stall-timeout", required_argument, 0, OPT_STALL},
         {"input-rate", required_argument, 0, OPT_INPUT},
+        {"input-flood-timeout", required_argument, 0, OPT_FLOOD},
         {"output-cap", required_argument, 0, OPT_OUTPUT},
         {"fov", required_argument, 0, OPT_FOV},
         {"seed", required_argument, 0, OPT_SEED},
@@ -195,6 +202,12 @@ int config_parse(struct config *c, int argc, char **argv)
             if (parse_long(optarg, 1, 1L << 30, &v) < 0)
                 return bad("--input-rate", optarg, "want bytes/s >= 1");
             c->input_rate = (int)v;
+            break;
+        case OPT_FLOOD:
+            if (parse_seconds(optarg, max_seconds,
+                              &c->input_flood_timeout) < 0)
+                return bad("--input-flood-timeout", optarg,
+                           "want seconds >= 0");
             break;
         case OPT_OUTPUT:
             if (parse_long(optarg, OUTPUT_CAP_MIN, 1L << 30, &v) < 0)

@@ -19,15 +19,22 @@ struct config {
     const char *map_path;      /* NULL = the built-in map */
     int tick_hz;               /* simulation ticks (and most frames) per second */
     int max_clients;           /* players at once; more get a polite line */
-    int max_per_ip;            /* connections at once from one address */
+    int max_per_ip;            /* connections at once from one address (an
+                                * IPv6 address counts by its /64); 0 = no
+                                * limit */
     double idle_timeout;       /* seconds without a key before a player is
                                 * removed; 0 = never */
-    double negotiation_timeout;/* seconds a client may take to send its first
-                                * byte of anything; 0 = never */
+    double negotiation_timeout;/* seconds a client may take to show it is a
+                                * terminal: a key, a window size (NAWS) or a
+                                * terminal type; 0 = never */
     double stall_timeout;      /* seconds output may stay stuck before the
                                 * client is dropped */
-    int input_rate;            /* input bytes per second per client; more is
-                                * dropped */
+    int input_rate;            /* input bytes per second per client: beyond
+                                * it reads pause (the rest waits in the
+                                * kernel, TCP slows the sender) */
+    double input_flood_timeout;/* seconds a client may stay over input_rate
+                                * (bytes still waiting while reads are
+                                * paused) before it is closed; 0 = never */
     int output_cap;            /* bytes of output queued per client at most
                                 * beyond one frame */
     double fov_deg;            /* players' field of view */

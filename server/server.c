@@ -17,6 +17,22 @@
  * --output-cap bytes of slack for telnet replies; nothing is allocated per
  * frame.  Models: Redis networking.c (output buffers, write watchers only
  * while needed, closing at a safe point), the design notes.
+ *
+ * Limits (docs/operations.md has the table): --max-clients and --max-per-ip
+ * refuse a connection with one polite line; running out of descriptors
+ * (EMFILE) does too, through a spare descriptor kept for the purpose, so a
+ * full process still answers instead of leaving connections in the backlog;
+ * --input-rate is a token bucket per client: once empty, reads pause and
+ * the bytes wait in the kernel, whose window then closes and slows the
+ * sender (nothing is lost, and excess keys beyond the world's small queue
+ * are dropped there); a client still over the rate after
+ * --input-flood-timeout seconds is closed.  --negotiation-timeout closes a
+ * connection that never shows it is a terminal (a key, NAWS or TTYPE),
+ * --idle-timeout a player without keys, --stall-timeout a client whose
+ * output makes no progress, --output-cap one that lets telnet replies pile
+ * up.  Window sizes are clamped (session.h).  Each limit logs a line when
+ * it triggers; refusals are logged at most REFUSE_LOG_MAX per second, with
+ * a count of the rest, so a connection flood cannot flood the log too.
  */
 #define _GNU_SOURCE /* accept4, SIOCOUTQ */
 #include "server.h"
@@ -49,7 +65,14 @@ enum {
                                  * a client to get its next frame */
     PEER_MAX = INET6_ADDRSTRLEN + 8,
     MESSAGE_MAX = 64,
-    LINE_MAX_BYTES = 256
+    LINE_MAX_BYTES = 256,
+    ACCEPT_BATCH = 64,          /* accepts per wakeup, so that a connection
+                                 * flood cannot starve the tick */
+    REFUSE_LOG_MAX = 10,        /* refusal lines logged per second */
+    IPKEY_MAX = 16,             /* bytes of an address kept for --max-per-ip */
+    IPV6_PREFIX_BYTES = 8,      /* IPv6 addresses count by their /64 */
+    FD_RESERVE = 16             /* descriptors the process needs besides its
+                                 * clients (stdio, listener, loop, spare) */
 };
 
 static const double negotiation_grace = 0.25; /* s to wait for NAWS before
@@ -60,6 +83,8 @@ static const double close_linger = 2.0;       /* s a closing client may take
                                                 * to drain its goodbye */
 static const double shutdown_linger = 0.5;    /* s to drain at shutdown */
 static const double message_seconds = 4.0;    /* "B joined" stays this long */
+static const double rate_log_every = 10.0;    /* s between "input-rate" lines
+                                                * for one client */
 
 struct server;
 
@@ -72,9 +97,13 @@ struct client {
     unsigned char *out;      /* pending output is out[off, len) */
     size_t off, len, cap;
     char peer[PEER_MAX];     /* "addr port" for logs */
-    char ip[INET6_ADDRSTRLEN];
+    unsigned char ipkey[IPKEY_MAX]; /* what --max-per-ip counts */
+    size_t ipkey_len;
     double connected, last_key, last_progress;
     double tokens, tokens_at; /* input rate limit: token bucket */
+    bool flooding;           /* reads paused with input still waiting */
+    double flood_since, rate_logged;
+    unsigned asked_w, asked_h; /* window size the client last asked for */
     bool reading;            /* read watcher active */
     bool frame_pending;      /* a frame is in out, not yet fully sent */
     bool blocked;            /* frames held back: the kernel queue is long */
@@ -96,6 +125,7 @@ struct server {
     struct render_opts ropts;
     struct sprite *sprites;  /* scratch for sessions' sprite pass */
     int lfd;
+    int spare_fd;            /* kept open to refuse politely at EMFILE */
     ev_io accept_w;
     ev_timer tick_w, retry_w, shutdown_w;
     ev_signal sigint_w, sigterm_w, sigusr1_w;
@@ -105,6 +135,9 @@ struct server {
     char message[MESSAGE_MAX];
     double message_until;
     unsigned message_seq, roster_seq;
+    double refuse_window;    /* start of the current second of refusals */
+    int refuse_logged;       /* refusal lines logged in it */
+    unsigned long refuse_quiet; /* refusals not logged in it */
 };
 
 /* --- small helpers ----------------------------------------------------------- */
@@ -279,6 +312,31 @@ static int size_output(struct client *c)
 
 /* --- input ------------------------------------------------------------------- */
 
+/* Log when the window size a client asks for is clamped to the frame
+ * limits (once per size asked). */
+static void note_size_asked(struct client *c)
+{
+    unsigned w = telnet_width(&c->s.tn), h = telnet_height(&c->s.tn);
+    if (w == c->asked_w && h == c->asked_h)
+        return;
+    c->asked_w = w;
+    c->asked_h = h;
+    if ((int)w != session_w(&c->s) || (int)h != session_h(&c->s))
+        log_msg(c->srv->log, LOG_INFO,
+                "size-clamped %s: asked %ux%u, sending %dx%d (limits "
+                "%dx%d..%dx%d)", c->peer, w, h, session_w(&c->s),
+                session_h(&c->s), SESSION_W_MIN, SESSION_H_MIN,
+                SESSION_W_MAX, SESSION_H_MAX);
+}
+
+/* Has the client shown it is a terminal: a key, a window size or a
+ * terminal type?  Until then --negotiation-timeout applies. */
+static bool arrived(const struct client *c)
+{
+    return c->s.keys_pressed > 0 || c->s.size_known ||
+           telnet_ttype(&c->s.tn)[0] != 0;
+}
+
 static void refill_tokens(struct client *c, double now)
 {
     double rate = c->srv->cfg->input_rate;
@@ -297,11 +355,20 @@ static void on_readable(struct ev_loop *loop, ev_io *w, int revents)
     refill_tokens(c, now);
     if (c->tokens < 1) {
         /* Over the input rate: leave the bytes in the kernel (TCP slows the
-         * sender down) and read again once the tick sees tokens. */
+         * sender down) and read again once the tick sees tokens.  If that
+         * goes on for --input-flood-timeout, housekeeping() closes c. */
         ev_io_stop(loop, &c->rio);
         c->reading = false;
-        log_msg(srv->log, LOG_DEBUG, "input-rate %s: pausing reads",
-                c->peer);
+        if (!c->flooding) {
+            c->flooding = true;
+            c->flood_since = now;
+            if (now - c->rate_logged >= rate_log_every) {
+                c->rate_logged = now;
+                log_msg(srv->log, LOG_WARN,
+                        "input-rate %s: over %d bytes/s, reads paused",
+                        c->peer, srv->cfg->input_rate);
+            }
+        }
         return;
     }
     unsigned char in[SESSION_READ_MAX];
@@ -319,6 +386,8 @@ static void on_readable(struct ev_loop *loop, ev_io *w, int revents)
     }
     c->bytes_in += (uint64_t)n;
     c->tokens -= (double)n;
+    if ((size_t)n < want)
+        c->flooding = false; /* the kernel had less than we could take */
 
     /* Replies go straight into the output buffer.  A client that floods us
      * with requests while never reading our answers runs out of room. */
@@ -349,6 +418,7 @@ static void on_readable(struct ev_loop *loop, ev_io *w, int revents)
             return;
         }
     }
+    note_size_asked(c);
     if (r & SESSION_QUIT) {
         client_finish(c, "quit", "Thanks for playing w3d. Goodbye!");
         return;
@@ -359,13 +429,34 @@ static void on_readable(struct ev_loop *loop, ev_io *w, int revents)
 
 /* --- accepting --------------------------------------------------------------- */
 
+/* Log the refusals held back in the second that ended, if any. */
+static void refuse_log_roll(struct server *srv, double now)
+{
+    if (now - srv->refuse_window < 1.0)
+        return;
+    if (srv->refuse_quiet > 0)
+        log_msg(srv->log, LOG_WARN,
+                "refuse: %lu more connections refused, not logged one by one",
+                srv->refuse_quiet);
+    srv->refuse_window = now;
+    srv->refuse_logged = 0;
+    srv->refuse_quiet = 0;
+}
+
 static void refuse(struct server *srv, int fd, const char *peer,
                    const char *why, const char *line)
 {
     ssize_t n = send(fd, line, strlen(line), MSG_NOSIGNAL | MSG_DONTWAIT);
     (void)n; /* best effort: the connection is closed either way */
     close(fd);
-    log_msg(srv->log, LOG_WARN, "refuse %s reason=\"%s\"", peer, why);
+    refuse_log_roll(srv, ev_now(srv->loop));
+    if (srv->refuse_logged < REFUSE_LOG_MAX) {
+        srv->refuse_logged++;
+        log_msg(srv->log, LOG_WARN, "refuse %s reason=\"%s\" clients=%d", peer,
+                why, srv->nclients);
+    } else {
+        srv->refuse_quiet++;
+    }
 }
 
 static void format_peer(const struct sockaddr_storage *sa, char *ip,
@@ -382,11 +473,36 @@ static void format_peer(const struct sockaddr_storage *sa, char *ip,
     snprintf(peer, peerlen, "%s %s", ip, port);
 }
 
-static int count_ip(const struct server *srv, const char *ip)
+/* What --max-per-ip counts: an IPv4 address (also one mapped into IPv6),
+ * or the /64 of an IPv6 address, since one IPv6 host usually has a whole
+ * /64 to pick addresses from. */
+static size_t ip_key(const struct sockaddr_storage *sa,
+                     unsigned char key[IPKEY_MAX])
+{
+    if (sa->ss_family == AF_INET) {
+        const struct sockaddr_in *v4 = (const struct sockaddr_in *)sa;
+        memcpy(key, &v4->sin_addr, 4);
+        return 4;
+    }
+    if (sa->ss_family == AF_INET6) {
+        const struct sockaddr_in6 *v6 = (const struct sockaddr_in6 *)sa;
+        if (IN6_IS_ADDR_V4MAPPED(&v6->sin6_addr)) {
+            memcpy(key, v6->sin6_addr.s6_addr + 12, 4);
+            return 4;
+        }
+        key[0] = 6; /* never equal to an IPv4 key: lengths differ */
+        memcpy(key + 1, v6->sin6_addr.s6_addr, IPV6_PREFIX_BYTES);
+        return 1 + IPV6_PREFIX_BYTES;
+    }
+    return 0;
+}
+
+static int count_ip(const struct server *srv, const unsigned char *key,
+                    size_t len)
 {
     int n = 0;
     for (const struct client *c = srv->clients; c; c = c->next)
-        n += strcmp(c->ip, ip) == 0;
+        n += c->ipkey_len == len && memcmp(c->ipkey, key, len) == 0;
     return n;
 }
 
@@ -395,13 +511,16 @@ static void add_client(struct server *srv, int fd,
 {
     const struct config *cfg = srv->cfg;
     char ip[INET6_ADDRSTRLEN], peer[PEER_MAX];
+    unsigned char key[IPKEY_MAX];
     format_peer(sa, ip, sizeof ip, peer, sizeof peer);
+    size_t keylen = ip_key(sa, key);
     if (srv->nclients >= cfg->max_clients) {
         refuse(srv, fd, peer, "server full",
                "w3d: the server is full right now, please try again later.\r\n");
         return;
     }
-    if (cfg->max_per_ip > 0 && count_ip(srv, ip) >= cfg->max_per_ip) {
+    if (cfg->max_per_ip > 0 && keylen > 0 &&
+        count_ip(srv, key, keylen) >= cfg->max_per_ip) {
         refuse(srv, fd, peer, "too many connections from this address",
                "w3d: too many connections from your address.\r\n");
         return;
@@ -432,11 +551,15 @@ static void add_client(struct server *srv, int fd,
     c->len = b.len;
     c->srv = srv;
     c->fd = fd;
-    snprintf(c->ip, sizeof c->ip, "%s", ip);
+    memcpy(c->ipkey, key, keylen);
+    c->ipkey_len = keylen;
     snprintf(c->peer, sizeof c->peer, "%s", peer);
     double now = ev_now(srv->loop);
     c->connected = c->last_key = c->last_progress = c->tokens_at = now;
     c->tokens = cfg->input_rate;
+    c->rate_logged = now - rate_log_every;
+    c->asked_w = TELNET_DEFAULT_WIDTH;
+    c->asked_h = TELNET_DEFAULT_HEIGHT;
     ev_io_init(&c->rio, on_readable, fd, EV_READ);
     ev_io_init(&c->wio, on_writable, fd, EV_WRITE);
     c->rio.data = c->wio.data = c;
@@ -458,11 +581,35 @@ static void add_client(struct server *srv, int fd,
     flush(c);
 }
 
+/* Out of descriptors: give the spare one up for a moment to accept the
+ * oldest waiting connection and refuse it politely, then take it back.
+ * Returns false if that was not possible. */
+static bool refuse_without_descriptors(struct server *srv, int err)
+{
+    if (srv->spare_fd < 0)
+        return false;
+    close(srv->spare_fd);
+    srv->spare_fd = -1;
+    struct sockaddr_storage sa;
+    socklen_t len = sizeof sa;
+    int fd = accept4(srv->lfd, (struct sockaddr *)&sa, &len,
+                     SOCK_NONBLOCK | SOCK_CLOEXEC);
+    if (fd >= 0) {
+        char ip[INET6_ADDRSTRLEN], peer[PEER_MAX], why[96];
+        format_peer(&sa, ip, sizeof ip, peer, sizeof peer);
+        snprintf(why, sizeof why, "out of descriptors (%s)", strerror(err));
+        refuse(srv, fd, peer, why,
+               "w3d: the server is full right now, please try again later.\r\n");
+    }
+    srv->spare_fd = open("/dev/null", O_RDONLY | O_CLOEXEC);
+    return fd >= 0;
+}
+
 static void on_accept(struct ev_loop *loop, ev_io *w, int revents)
 {
     (void)revents;
     struct server *srv = w->data;
-    for (;;) {
+    for (int i = 0; i < ACCEPT_BATCH; i++) {
         struct sockaddr_storage sa;
         socklen_t len = sizeof sa;
         int fd = accept4(srv->lfd, (struct sockaddr *)&sa, &len,
@@ -471,26 +618,34 @@ static void on_accept(struct ev_loop *loop, ev_io *w, int revents)
             add_client(srv, fd, &sa);
             continue;
         }
-        if (errno == EINTR || errno == ECONNABORTED)
+        int err = errno;
+        if (err == EINTR || err == ECONNABORTED)
             continue;
-        if (errno == EAGAIN || errno == EWOULDBLOCK)
+        if (err == EAGAIN || err == EWOULDBLOCK)
             return;
-        /* Out of descriptors or memory: stop accepting for a while rather
-         * than spin on a listener that stays readable. */
+        if ((err == EMFILE || err == ENFILE) &&
+            refuse_without_descriptors(srv, err))
+            continue;
+        /* Out of memory, or no spare descriptor: stop accepting for a
+         * while rather than spin on a listener that stays readable. */
         log_msg(srv->log, LOG_WARN,
                 "accept: %s; pausing new connections for %.1f s (clients=%d)",
-                strerror(errno), accept_retry, srv->nclients);
+                strerror(err), accept_retry, srv->nclients);
         ev_io_stop(loop, &srv->accept_w);
         ev_timer_set(&srv->retry_w, accept_retry, 0);
         ev_timer_start(loop, &srv->retry_w);
         return;
     }
+    /* More may be waiting: the watcher is level-triggered and comes back
+     * after this turn of the loop has run the tick and the clients. */
 }
 
 static void on_accept_retry(struct ev_loop *loop, ev_timer *w, int revents)
 {
     (void)revents;
     struct server *srv = w->data;
+    if (srv->spare_fd < 0)
+        srv->spare_fd = open("/dev/null", O_RDONLY | O_CLOEXEC);
     ev_io_start(loop, &srv->accept_w);
     on_accept(loop, &srv->accept_w, EV_READ);
 }
@@ -518,16 +673,29 @@ static bool housekeeping(struct client *c, double now)
         client_free(c, "output stalled");
         return false;
     }
-    if (cfg->negotiation_timeout > 0 && c->bytes_in == 0 &&
+    if (cfg->negotiation_timeout > 0 && !arrived(c) &&
         now - c->connected > cfg->negotiation_timeout) {
-        log_msg(c->srv->log, LOG_WARN, "negotiation-timeout %s", c->peer);
+        log_msg(c->srv->log, LOG_WARN,
+                "negotiation-timeout %s: no key, window size or terminal "
+                "type in %.1f s (%llu bytes received)", c->peer,
+                now - c->connected, (unsigned long long)c->bytes_in);
         snprintf(line, sizeof line,
-                 "w3d: nothing received for %.0f seconds. Goodbye.",
-                 cfg->negotiation_timeout);
+                 "w3d: no key or window size received for %.0f seconds. "
+                 "Goodbye.", cfg->negotiation_timeout);
         return client_finish(c, "negotiation timeout", line);
     }
+    if (cfg->input_flood_timeout > 0 && c->flooding &&
+        now - c->flood_since > cfg->input_flood_timeout) {
+        log_msg(c->srv->log, LOG_WARN,
+                "input-flood %s: over %d bytes/s for %.1f s (%llu bytes "
+                "read)", c->peer, cfg->input_rate, now - c->flood_since,
+                (unsigned long long)c->bytes_in);
+        return client_finish(c, "input flood",
+                             "w3d: too much input, closing. Goodbye.");
+    }
     if (cfg->idle_timeout > 0 && now - c->last_key > cfg->idle_timeout) {
-        log_msg(c->srv->log, LOG_INFO, "idle-timeout %s", c->peer);
+        log_msg(c->srv->log, LOG_INFO, "idle-timeout %s: no key for %.1f s",
+                c->peer, now - c->last_key);
         snprintf(line, sizeof line,
                  "w3d: no key for %.0f seconds, see you next time.",
                  cfg->idle_timeout);
@@ -558,6 +726,7 @@ static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
     struct server *srv = w->data;
     double now = ev_now(loop);
     world_step(&srv->world);
+    refuse_log_roll(srv, now);
     if (srv->message[0] && now > srv->message_until) {
         srv->message[0] = 0;
         srv->message_seq++;
@@ -730,23 +899,33 @@ static int open_listener(struct server *srv)
     return fd;
 }
 
-/* More descriptors for more players: raise the soft limit to the hard one. */
-static void raise_fd_limit(const struct log *log)
+/* More descriptors for more players: raise the soft limit to the hard one,
+ * and say so if even that leaves no room for --max-clients. */
+static void raise_fd_limit(const struct config *cfg, const struct log *log)
 {
     struct rlimit rl;
     if (getrlimit(RLIMIT_NOFILE, &rl) == 0 && rl.rlim_cur < rl.rlim_max) {
         rl.rlim_cur = rl.rlim_max;
         setrlimit(RLIMIT_NOFILE, &rl);
     }
-    if (getrlimit(RLIMIT_NOFILE, &rl) == 0)
-        log_msg(log, LOG_DEBUG, "descriptor limit %llu",
-                (unsigned long long)rl.rlim_cur);
+    if (getrlimit(RLIMIT_NOFILE, &rl) != 0)
+        return;
+    log_msg(log, LOG_DEBUG, "descriptor limit %llu",
+            (unsigned long long)rl.rlim_cur);
+    if (rl.rlim_cur != RLIM_INFINITY &&
+        rl.rlim_cur < (rlim_t)cfg->max_clients + FD_RESERVE)
+        log_msg(log, LOG_WARN,
+                "descriptor limit %llu leaves room for about %lld clients, "
+                "not --max-clients %d; more are refused (raise LimitNOFILE "
+                "or ulimit -n)", (unsigned long long)rl.rlim_cur,
+                (long long)rl.rlim_cur - FD_RESERVE, cfg->max_clients);
 }
 
 int server_run(const struct config *cfg, const struct map *m,
                const struct log *log)
 {
-    struct server srv = {.cfg = cfg, .log = log, .map = m, .lfd = -1};
+    struct server srv = {.cfg = cfg, .log = log, .map = m, .lfd = -1,
+                         .spare_fd = -1};
     struct world_config wc;
     world_config_default(&wc);
     wc.capacity = cfg->max_clients;
@@ -765,10 +944,20 @@ int server_run(const struct config *cfg, const struct map *m,
         return 1;
     }
     signal(SIGPIPE, SIG_IGN);
-    raise_fd_limit(log);
+    raise_fd_limit(cfg, log);
 
+    log_msg(log, LOG_INFO,
+            "limits max-clients=%d max-per-ip=%d input-rate=%d "
+            "input-flood-timeout=%g idle-timeout=%g negotiation-timeout=%g "
+            "stall-timeout=%g output-cap=%d size=%dx%d..%dx%d",
+            cfg->max_clients, cfg->max_per_ip, cfg->input_rate,
+            cfg->input_flood_timeout, cfg->idle_timeout,
+            cfg->negotiation_timeout, cfg->stall_timeout, cfg->output_cap,
+            SESSION_W_MIN, SESSION_H_MIN, SESSION_W_MAX, SESSION_H_MAX);
     srv.loop = ev_default_loop(EVFLAG_AUTO);
     if (!srv.loop || (srv.lfd = open_listener(&srv)) < 0) {
+        if (srv.loop)
+            ev_loop_destroy(srv.loop);
         world_free(&srv.world);
         free(srv.sprites);
         return 1;
@@ -778,6 +967,8 @@ int server_run(const struct config *cfg, const struct map *m,
             "max-clients=%d seed=%llu",
             cfg->map_path ? cfg->map_path : "built-in", m->w, m->h,
             cfg->tick_hz, cfg->max_clients, (unsigned long long)cfg->seed);
+    /* Held in reserve for refusing politely when descriptors run out. */
+    srv.spare_fd = open("/dev/null", O_RDONLY | O_CLOEXEC);
 
     ev_io_init(&srv.accept_w, on_accept, srv.lfd, EV_READ);
     ev_timer_init(&srv.tick_w, on_tick, 1.0 / cfg->tick_hz,
@@ -801,6 +992,8 @@ int server_run(const struct config *cfg, const struct map *m,
     while (srv.clients)
         client_free(srv.clients, "server shutdown");
     close(srv.lfd);
+    if (srv.spare_fd >= 0)
+        close(srv.spare_fd);
     world_free(&srv.world);
     free(srv.sprites);
     ev_loop_destroy(srv.loop);
