@@ -231,11 +231,14 @@ golden: $(RENDER)
 	  { echo "args: $$a"; $(RENDER) $$a; } > $$f.new && mv $$f.new $$f; done
 
 # --- running ------------------------------------------------------------------
+# Packages: `run` needs only the server's (compiler, libev); the tests,
+# fuzzers and benchmarks want the rest (tools/deps.sh lists both).
 deps:
-	@sh tools/deps.sh
+	@sh tools/deps.sh all
 
-run: deps
-	$(MAKE) --no-print-directory all
+run:
+	@sh tools/deps.sh run
+	$(MAKE) --no-print-directory $(SERVER)
 	$(SERVER) --port $(PORT)
 
 clean:

@@ -1,15 +1,26 @@
 #!/bin/sh
-# deps.sh - make sure the Debian packages w3d needs are installed.
+# deps.sh [run|all] - make sure the Debian packages w3d needs are installed.
+#
+#   run  what building and running the server needs (make run)
+#   all  that plus everything the tests, fuzzers and benchmarks use
+#        (make test, .ci/run); the default
 #
 # As root it installs what is missing with apt-get; otherwise it prints the
-# exact command to run and fails.  The list below is the one place that names
-# the project's packages (.ci/run and `make run` both come here).
+# exact command to run and fails.  The lists below are the one place that
+# names the project's packages.
 set -eu
-PACKAGES="build-essential pkg-config libev-dev libcriterion-dev libvterm-dev
-libgmp-dev inetutils-telnet tmux gnuplot-nox clang libclang-rt-14-dev valgrind"
+RUN="build-essential pkg-config libev-dev"
+TEST="libcriterion-dev libvterm-dev libgmp-dev inetutils-telnet tmux
+gnuplot-nox clang libclang-rt-14-dev valgrind"
+
+case "${1:-all}" in
+run) want="$RUN" ;;
+all) want="$RUN $TEST" ;;
+*) echo "usage: deps.sh [run|all]" >&2; exit 2 ;;
+esac
 
 missing=""
-for p in $PACKAGES; do
+for p in $want; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' ||
         missing="$missing $p"
 done
