@@ -134,7 +134,7 @@ test-san:
 # of `make check`) runs each at smoke size, a few seconds in all: it asserts
 # nothing about speed, but fails if a program or a libvterm check fails.
 LOAD_CLIENTS ?= 1 10 100 500 1000
-LOAD_TURN    ?= 100 1000
+LOAD_TURN    ?= 100 500 1000
 LOAD_SECONDS ?= 10
 BENCH_OUT    := $(BUILD)/bench
 LOAD_RUN      = $(LOADGEN) --server $(SERVER) --map maps/big.map \

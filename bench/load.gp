@@ -16,8 +16,9 @@ if (!exists("out")) out = 'docs/bench-load.png'
 set terminal pngcairo size 1500,480 font ',10'
 set output out
 set datafile separator ','
-mix(x) = strcol(1) eq 'mix' && (strcol(3) eq 'turn+walk' || (strcol(3) eq 'turn' && $2 < 2)) ? x : 1/0
-turn(x) = strcol(1) eq 'turn' && strcol(3) eq 'turn' ? x : 1/0
+# The rows of each series, filtered by awk so that the lines join up.
+mix = "< awk -F, '$1 == \"mix\" && ($3 == \"turn+walk\" || ($2 == 1 && $3 == \"turn\"))' ".csv
+turn = "< awk -F, '$1 == \"turn\" && $3 == \"turn\"' ".csv
 
 set multiplot layout 1,3 title "w3d-loadgen: one w3d-server thread, 80x24 clients on loopback, maps/big.map"
 set logscale x
@@ -27,23 +28,23 @@ set key bottom left box opaque
 
 set ylabel 'frames/s delivered per client'
 set yrange [0:35]
-plot csv every ::1 using (mix($2)):5 with linespoints pt 7 lc 1 title 'mix: playing clients p50', \
-     csv every ::1 using (mix($2)):6 with linespoints pt 6 lc 1 dt 2 title 'mix: p5', \
-     csv every ::1 using (turn($2)):5 with linespoints pt 5 lc 7 title 'all turning: p50', \
-     csv every ::1 using (turn($2)):6 with linespoints pt 4 lc 7 dt 2 title 'all turning: p5', \
+plot mix using 2:5 with linespoints pt 7 lc 1 title 'mix: playing clients p50', \
+     mix using 2:6 with linespoints pt 6 lc 1 dt 2 title 'mix: p5', \
+     turn using 2:5 with linespoints pt 5 lc 7 title 'all turning: p50', \
+     turn using 2:6 with linespoints pt 4 lc 7 dt 2 title 'all turning: p5', \
      25 with lines lc 'black' dt 3 title 'target 25'
 
 set ylabel 'input-to-frame latency, ms'
 set yrange [0:*]
 set key top left box opaque
-plot csv every ::1 using (mix($2)):8 with linespoints pt 7 lc 1 title 'mix: p50', \
-     csv every ::1 using (mix($2)):9 with linespoints pt 6 lc 1 dt 2 title 'mix: p99', \
-     csv every ::1 using (turn($2)):8 with linespoints pt 5 lc 7 title 'all turning: p50', \
-     csv every ::1 using (turn($2)):9 with linespoints pt 4 lc 7 dt 2 title 'all turning: p99', \
+plot mix using 2:8 with linespoints pt 7 lc 1 title 'mix: p50', \
+     mix using 2:9 with linespoints pt 6 lc 1 dt 2 title 'mix: p99', \
+     turn using 2:8 with linespoints pt 5 lc 7 title 'all turning: p50', \
+     turn using 2:9 with linespoints pt 4 lc 7 dt 2 title 'all turning: p99', \
      1000.0 * 2 / 30 with lines lc 'black' dt 3 title 'two ticks (66.7 ms)'
 
 set ylabel 'server CPU, % of one core'
 set yrange [0:110]
-plot csv every ::1 using (mix($2)):12 with linespoints pt 7 lc 1 title 'mix', \
-     csv every ::1 using (turn($2)):12 with linespoints pt 5 lc 7 title 'all turning'
+plot mix using 2:12 with linespoints pt 7 lc 1 title 'mix', \
+     turn using 2:12 with linespoints pt 5 lc 7 title 'all turning'
 unset multiplot
