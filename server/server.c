@@ -583,17 +583,20 @@ static void add_client(struct server *srv, int fd,
 
 /* Out of descriptors: give the spare one up for a moment to accept the
  * oldest waiting connection and refuse it politely, then take it back.
- * Returns false if that was not possible. */
-static bool refuse_without_descriptors(struct server *srv, int err)
+ * (Linux reports EMFILE before it looks for a waiting connection, so
+ * there may be none.)  Returns 1 if one was refused, 0 if none was
+ * waiting, -1 if this was not possible. */
+static int refuse_without_descriptors(struct server *srv, int err)
 {
     if (srv->spare_fd < 0)
-        return false;
+        return -1;
     close(srv->spare_fd);
     srv->spare_fd = -1;
     struct sockaddr_storage sa;
     socklen_t len = sizeof sa;
     int fd = accept4(srv->lfd, (struct sockaddr *)&sa, &len,
                      SOCK_NONBLOCK | SOCK_CLOEXEC);
+    int again = fd < 0 && (errno == EAGAIN || errno == EWOULDBLOCK);
     if (fd >= 0) {
         char ip[INET6_ADDRSTRLEN], peer[PEER_MAX], why[96];
         format_peer(&sa, ip, sizeof ip, peer, sizeof peer);
@@ -602,7 +605,7 @@ static bool refuse_without_descriptors(struct server *srv, int err)
                "w3d: the server is full right now, please try again later.\r\n");
     }
     srv->spare_fd = open("/dev/null", O_RDONLY | O_CLOEXEC);
-    return fd >= 0;
+    return fd >= 0 ? 1 : again ? 0 : -1;
 }
 
 static void on_accept(struct ev_loop *loop, ev_io *w, int revents)
@@ -623,9 +626,13 @@ static void on_accept(struct ev_loop *loop, ev_io *w, int revents)
             continue;
         if (err == EAGAIN || err == EWOULDBLOCK)
             return;
-        if ((err == EMFILE || err == ENFILE) &&
-            refuse_without_descriptors(srv, err))
-            continue;
+        if (err == EMFILE || err == ENFILE) {
+            int r = refuse_without_descriptors(srv, err);
+            if (r > 0)
+                continue;
+            if (r == 0)
+                return;
+        }
         /* Out of memory, or no spare descriptor: stop accepting for a
          * while rather than spin on a listener that stays readable. */
         log_msg(srv->log, LOG_WARN,

@@ -21,6 +21,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -74,6 +76,15 @@ bool tserver_wait_log(struct tserver *s, const char *needle, size_t from,
 
 int tserver_start(struct tserver *s, const char *const *extra)
 {
+    return tserver_start_opts(s, extra, NULL);
+}
+
+int tserver_start_opts(struct tserver *s, const char *const *extra,
+                       const struct tserver_opts *o)
+{
+    static const struct tserver_opts none;
+    if (!o)
+        o = &none;
     memset(s, 0, sizeof *s);
     s->log = calloc(TSERVER_LOG_MAX + 1, 1);
     int p[2];
@@ -82,28 +93,48 @@ int tserver_start(struct tserver *s, const char *const *extra)
     const char *dir = getenv("W3D_BUILD");
     char path[512];
     snprintf(path, sizeof path, "%s/w3d-server", dir ? dir : "build");
-    const char *argv[64] = {path, "--bind", "127.0.0.1", "--port", "0",
-                            "--seed", "1", "--log-level", "debug"};
-    int n = 9;
-    for (int i = 0; extra && extra[i] && n < 63; i++)
+    const char *argv[96];
+    int n = 0;
+    for (int i = 0; o->wrapper && o->wrapper[i] && n < 32; i++)
+        argv[n++] = o->wrapper[i];
+    const char *base[] = {path, "--bind", "127.0.0.1", "--port", "0",
+                          "--seed", "1", "--log-level", "debug"};
+    for (size_t i = 0; i < sizeof base / sizeof base[0]; i++)
+        argv[n++] = base[i];
+    for (int i = 0; extra && extra[i] && n < 95; i++)
         argv[n++] = extra[i];
     argv[n] = NULL;
     s->pid = fork();
     if (s->pid < 0)
         return -1;
     if (s->pid == 0) {
+        /* A test that dies (a failed assertion ends its process) takes its
+         * server with it rather than leave it running. */
+        prctl(PR_SET_PDEATHSIG, SIGKILL);
         dup2(p[1], STDERR_FILENO);
         int null = open("/dev/null", O_RDWR);
         dup2(null, STDIN_FILENO);
         dup2(null, STDOUT_FILENO);
-        execv(path, (char *const *)argv);
-        dprintf(p[1], "exec %s: %s\n", path, strerror(errno));
+        if (null > STDERR_FILENO)
+            close(null);
+        if (o->nofile > 0) {
+            struct rlimit rl = {(rlim_t)o->nofile, (rlim_t)o->nofile};
+            if (setrlimit(RLIMIT_NOFILE, &rl) < 0)
+                dprintf(p[1], "setrlimit: %s\n", strerror(errno));
+        }
+        if (o->wrapper && o->wrapper[0])
+            execvp(argv[0], (char *const *)argv);
+        else
+            execv(path, (char *const *)argv);
+        dprintf(p[1], "exec %s: %s\n", argv[0], strerror(errno));
         _exit(127);
     }
     close(p[1]);
     s->log_fd = p[0];
     fcntl(s->log_fd, F_SETFL, O_NONBLOCK);
-    if (!tserver_wait_log(s, "listening on", 0, 5000))
+    if (!tserver_wait_log(s, "listening on", 0,
+                          o->start_timeout_ms > 0 ? o->start_timeout_ms
+                                                  : 5000))
         return -1;
     const char *at = strstr(s->log, "listening on");
     const char *port = at ? strstr(at, " port ") : NULL;
@@ -462,4 +493,22 @@ void tclient_close(struct tclient *c)
     c->fd = -1;
     vt_free(c->vt);
     c->vt = NULL;
+}
+
+int tclient_socket(int port, int rcvbuf)
+{
+    int fd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    if (fd < 0)
+        return -1;
+    if (rcvbuf > 0)
+        setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
+    struct sockaddr_in sa = {.sin_family = AF_INET,
+                             .sin_port = htons((uint16_t)port)};
+    sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    if (connect(fd, (struct sockaddr *)&sa, sizeof sa) < 0) {
+        close(fd);
+        return -1;
+    }
+    fcntl(fd, F_SETFL, O_NONBLOCK);
+    return fd;
 }

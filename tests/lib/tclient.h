@@ -39,6 +39,20 @@ struct tserver {
  */
 int tserver_start(struct tserver *s, const char *const *extra);
 
+/* How tserver_start_opts() runs the server; zero means the default. */
+struct tserver_opts {
+    long nofile;                 /* RLIMIT_NOFILE (soft and hard) in the
+                                  * child, set before exec; 0: inherited */
+    const char *const *wrapper;  /* NULL-terminated command the server runs
+                                  * under, e.g. {"valgrind", "-q", NULL};
+                                  * the server's path and flags follow */
+    int start_timeout_ms;        /* wait for "listening" (default 5000) */
+};
+
+/* tserver_start() with options; o may be NULL. */
+int tserver_start_opts(struct tserver *s, const char *const *extra,
+                       const struct tserver_opts *o);
+
 /* Read what the server logged since last time (without waiting). */
 void tserver_read_log(struct tserver *s);
 
@@ -123,6 +137,13 @@ bool tclient_pose(const struct tclient *c, double *x, double *y,
                   double *heading);
 
 void tclient_close(struct tclient *c);
+
+/*
+ * A bare TCP socket connected to 127.0.0.1:port, non-blocking, for hostile
+ * clients that need no screen.  rcvbuf > 0 sets SO_RCVBUF first.  Returns
+ * the descriptor, or -1.
+ */
+int tclient_socket(int port, int rcvbuf);
 
 /* Milliseconds on a monotonic clock. */
 int64_t tclient_now_ms(void);

@@ -1,0 +1,829 @@
+/*
+ * test_hostile.c - w3d-server against hostile and broken clients.
+ *
+ * Every test follows one pattern.  A server starts (on a free port, with
+ * the limit under test set short by a flag); an ordinary player A joins and
+ * turns continuously while the test counts the frames it receives: first
+ * alone (the baseline), then while the hostile clients do their worst.  A
+ * must keep at least 70% of its baseline rate, the hostile clients must be
+ * dealt with as the limits say (and the log must say so), and afterwards the
+ * server's descriptors must be back to the count before the attack, its
+ * resident memory too (within a small slack; not under ASan, whose
+ * quarantine holds freed memory on purpose: LeakSanitizer checks for leaks
+ * at exit instead), and it must exit 0 on SIGTERM.
+ *
+ * The hostile clients are bare sockets driven between A's pumps, so that
+ * one thread of the test plays everyone and each run does the same things
+ * in the same order.  Everything is bounded in time.
+ */
+#include <criterion/criterion.h>
+#include <errno.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include "../lib/tclient.h"
+
+#define ROOM "tests/integration/maps/room.map"
+
+enum {
+    IAC = 255, DONT = 254, DO = 253, WONT = 252, WILL = 251, SB = 250,
+    SE = 240, OPT_NAWS = 31,
+    MEASURE_MS = 1500,     /* each measurement of A's frame rate */
+    RSS_SLACK_KIB = 4096,  /* RSS may stay this much above the baseline */
+    HOSTILE_MAX = 256
+};
+
+static struct tserver srv;
+
+/* --- the server and the ordinary player ------------------------------------- */
+
+static void start_opts(const char *const *flags, const struct tserver_opts *o)
+{
+    const char *argv[48] = {"--map", ROOM};
+    int n = 2;
+    for (int i = 0; flags && flags[i] && n < 47; i++)
+        argv[n++] = flags[i];
+    argv[n] = NULL;
+    cr_assert_eq(tserver_start_opts(&srv, argv, o), 0,
+                 "server did not start:\n%s", srv.log ? srv.log : "");
+}
+
+static void start(const char *const *flags)
+{
+    start_opts(flags, NULL);
+}
+
+static void stop_clean(void)
+{
+    cr_assert_eq(tserver_stop(&srv, SIGTERM, 5000), 0,
+                 "server did not exit cleanly (status above)");
+}
+
+static void join(struct tclient *a)
+{
+    cr_assert_eq(tclient_connect(a, srv.port, TCLIENT_TELNET, 80, 24, 0), 0);
+    cr_assert(tclient_wait_text(a, "Online=1", 5000), "A got no frame");
+}
+
+/* What one hostile step does; called between A's pumps, about every
+ * 33 ms, with the time (tclient_now_ms()). */
+typedef void step_fn(void *ctx, int64_t ms);
+
+/* Frames A receives over ms milliseconds while it turns (one key per
+ * 33 ms, a tick's worth), with step run between pumps. */
+static uint64_t frames_while(struct tclient *a, int ms, step_fn *step,
+                             void *ctx)
+{
+    uint64_t f0 = a->frames;
+    int64_t end = tclient_now_ms() + ms;
+    while (tclient_now_ms() < end) {
+        tclient_send_str(a, "d");
+        if (step)
+            step(ctx, tclient_now_ms());
+        tclient_pump(a, 33);
+    }
+    cr_assert_not(a->closed, "the server closed A");
+    return a->frames - f0;
+}
+
+/* A alone, then under attack: the rate must hold. */
+static void assert_rate_held(uint64_t alone, uint64_t attacked,
+                             const char *what)
+{
+    cr_assert_gt(alone, 10, "A's baseline is only %llu frames",
+                 (unsigned long long)alone);
+    cr_assert_geq(attacked * 10, alone * 7,
+                  "%s: A got %llu frames, %llu alone", what,
+                  (unsigned long long)attacked, (unsigned long long)alone);
+}
+
+/* The server's resources, before the attack and after it. */
+struct usage {
+    int fds;
+    long rss;
+};
+
+static struct usage usage_now(void)
+{
+    struct usage u = {tserver_fds(&srv), tserver_rss_kib(&srv)};
+    return u;
+}
+
+/* Wait (keeping A busy) until the descriptors are back to u0.fds, then
+ * compare the memory. */
+static void assert_recovered(struct tclient *a, struct usage u0)
+{
+    int64_t end = tclient_now_ms() + 8000;
+    int fds;
+    while ((fds = tserver_fds(&srv)) != u0.fds && tclient_now_ms() < end)
+        frames_while(a, 100, NULL, NULL);
+    cr_assert_eq(fds, u0.fds, "descriptors: %d before, %d after", u0.fds,
+                 fds);
+#ifndef __SANITIZE_ADDRESS__
+    long rss = tserver_rss_kib(&srv);
+    cr_assert_lt(rss - u0.rss, RSS_SLACK_KIB, "RSS grew from %ld to %ld KiB",
+                 u0.rss, rss);
+#endif
+}
+
+/* --- hostile sockets ------------------------------------------------------------ */
+
+struct hostile {
+    int fd[HOSTILE_MAX];
+    int n;
+    uint64_t sent, received;
+    uint64_t got[HOSTILE_MAX]; /* bytes received per connection */
+    int closed;         /* connections the server closed */
+    uint64_t rng;
+};
+
+static uint64_t rnd(struct hostile *h)
+{
+    h->rng ^= h->rng << 13;
+    h->rng ^= h->rng >> 7;
+    h->rng ^= h->rng << 17;
+    return h->rng;
+}
+
+static int hostile_open(struct hostile *h, int rcvbuf)
+{
+    cr_assert_lt(h->n, HOSTILE_MAX);
+    int fd = tclient_socket(srv.port, rcvbuf);
+    cr_assert_geq(fd, 0, "connect: %s", strerror(errno));
+    h->fd[h->n++] = fd;
+    return h->n - 1;
+}
+
+/* Read what is there; false (and the socket closed, fd -1) once the
+ * server has closed or reset it. */
+static bool hostile_drain(struct hostile *h, int i)
+{
+    if (h->fd[i] < 0)
+        return false;
+    for (;;) {
+        unsigned char buf[65536];
+        ssize_t n = recv(h->fd[i], buf, sizeof buf, 0);
+        if (n > 0) {
+            h->received += (uint64_t)n;
+            continue;
+        }
+        if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK))
+            return true;
+        if (n < 0 && errno == EINTR)
+            continue;
+        close(h->fd[i]);
+        h->fd[i] = -1;
+        h->closed++;
+        return false;
+    }
+}
+
+/* Send without blocking: whatever does not fit now is dropped.  Returns
+ * the bytes sent; false-y on a closed socket. */
+static size_t hostile_send(struct hostile *h, int i, const void *p, size_t n)
+{
+    if (h->fd[i] < 0)
+        return 0;
+    ssize_t k = send(h->fd[i], p, n, MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (k > 0) {
+        h->sent += (uint64_t)k;
+        return (size_t)k;
+    }
+    if (k < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
+        close(h->fd[i]);
+        h->fd[i] = -1;
+        h->closed++;
+    }
+    return 0;
+}
+
+static int hostile_open_count(const struct hostile *h)
+{
+    int n = 0;
+    for (int i = 0; i < h->n; i++)
+        n += h->fd[i] >= 0;
+    return n;
+}
+
+static void hostile_close_all(struct hostile *h)
+{
+    for (int i = 0; i < h->n; i++)
+        if (h->fd[i] >= 0)
+            close(h->fd[i]);
+    h->n = 0;
+}
+
+/* An RST instead of a FIN: SO_LINGER with a zero timeout, then close. */
+static void hostile_reset(struct hostile *h, int i)
+{
+    struct linger l = {1, 0};
+    setsockopt(h->fd[i], SOL_SOCKET, SO_LINGER, &l, sizeof l);
+    close(h->fd[i]);
+    h->fd[i] = -1;
+}
+
+static void naws_bytes(unsigned w, unsigned h, unsigned char *m, size_t *len)
+{
+    size_t n = 0;
+    m[n++] = IAC;
+    m[n++] = SB;
+    m[n++] = OPT_NAWS;
+    unsigned char v[4] = {(unsigned char)(w >> 8), (unsigned char)w,
+                          (unsigned char)(h >> 8), (unsigned char)h};
+    for (int k = 0; k < 4; k++) {
+        m[n++] = v[k];
+        if (v[k] == IAC)
+            m[n++] = IAC;
+    }
+    m[n++] = IAC;
+    m[n++] = SE;
+    *len = n;
+}
+
+/* Lines of the log after byte `from` that contain needle. */
+static int count_log(const char *needle, size_t from)
+{
+    int n = 0;
+    if (from > srv.log_len)
+        return 0;
+    for (const char *p = srv.log + from; (p = strstr(p, needle)); p++)
+        n++;
+    return n;
+}
+
+/* Wait (A turning) until the log holds `want` lines with needle after
+ * byte `from`. */
+static bool wait_log_count(struct tclient *a, const char *needle, size_t from,
+                           int want, int timeout_ms)
+{
+    int64_t end = tclient_now_ms() + timeout_ms;
+    for (;;) {
+        tserver_read_log(&srv);
+        if (count_log(needle, from) >= want)
+            return true;
+        if (tclient_now_ms() >= end)
+            return false;
+        frames_while(a, 100, NULL, NULL);
+    }
+}
+
+/* --- random bytes ------------------------------------------------------------- */
+
+static void random_step(void *ctx, int64_t ms)
+{
+    (void)ms;
+    struct hostile *h = ctx;
+    for (int i = 0; i < h->n; i++) {
+        if (h->fd[i] < 0) { /* it quit (a random 'q') or was closed */
+            h->fd[i] = tclient_socket(srv.port, 0);
+            if (h->fd[i] < 0)
+                continue;
+        }
+        unsigned char buf[512];
+        for (size_t k = 0; k < sizeof buf; k++)
+            buf[k] = (unsigned char)(rnd(h) >> 32);
+        hostile_send(h, i, buf, sizeof buf);
+        hostile_drain(h, i);
+    }
+}
+
+Test(hostile, random_bytes, .timeout = 60)
+{
+    static const char *const flags[] = {"--max-per-ip", "0", NULL};
+    start(flags);
+    struct tclient a;
+    join(&a);
+    struct usage u0 = usage_now();
+    uint64_t alone = frames_while(&a, MEASURE_MS, NULL, NULL);
+
+    struct hostile h = {.rng = 0x9E3779B97F4A7C15u};
+    for (int i = 0; i < 6; i++)
+        hostile_open(&h, 0);
+    uint64_t attacked = frames_while(&a, MEASURE_MS * 2, random_step, &h);
+    assert_rate_held(alone, attacked, "random bytes");
+    cr_assert_gt(h.sent, 6 * 10000, "only %llu random bytes sent",
+                 (unsigned long long)h.sent);
+    hostile_close_all(&h);
+    assert_recovered(&a, u0);
+    tclient_close(&a);
+    stop_clean();
+}
+
+/* --- subnegotiation without an end ------------------------------------------- */
+
+struct sb_ctx {
+    struct hostile h;
+    int64_t slow_next;
+};
+
+static void endless_sb_step(void *ctx, int64_t ms)
+{
+    struct sb_ctx *x = ctx;
+    static const unsigned char junk[2048] = {7}; /* no IAC: never an SE */
+    /* Connection 0 fast (2 KB per step, over the input rate), connection 1
+     * slowly (50 bytes per second, under it). */
+    hostile_send(&x->h, 0, junk, sizeof junk);
+    if (ms >= x->slow_next) {
+        hostile_send(&x->h, 1, junk, 5);
+        x->slow_next = ms + 100;
+    }
+    hostile_drain(&x->h, 0);
+    hostile_drain(&x->h, 1);
+}
+
+Test(hostile, endless_subnegotiation, .timeout = 60)
+{
+    static const char *const flags[] = {"--input-flood-timeout", "1",
+                                        "--negotiation-timeout", "1.5",
+                                        NULL};
+    start(flags);
+    struct tclient a;
+    join(&a);
+    struct usage u0 = usage_now();
+    uint64_t alone = frames_while(&a, MEASURE_MS, NULL, NULL);
+
+    size_t mark = srv.log_len;
+    struct sb_ctx x;
+    memset(&x, 0, sizeof x);
+    static const unsigned char start_sb[] = {IAC, SB, OPT_NAWS};
+    hostile_open(&x.h, 0);
+    hostile_open(&x.h, 0);
+    hostile_send(&x.h, 0, start_sb, sizeof start_sb);
+    hostile_send(&x.h, 1, start_sb, sizeof start_sb);
+    uint64_t attacked = frames_while(&a, MEASURE_MS * 2, endless_sb_step, &x);
+    assert_rate_held(alone, attacked, "endless subnegotiation");
+    /* The fast one is closed as a flood, the slow one for never
+     * negotiating (an unfinished NAWS is no window size). */
+    int64_t end = tclient_now_ms() + 5000;
+    while (hostile_open_count(&x.h) > 0 && tclient_now_ms() < end)
+        frames_while(&a, 100, endless_sb_step, &x);
+    cr_assert_eq(hostile_open_count(&x.h), 0, "an endless SB still open");
+    cr_assert(wait_log_count(&a, "reason=\"input flood\"", mark, 1, 3000));
+    cr_assert(wait_log_count(&a, "reason=\"negotiation timeout\"", mark, 1,
+                             3000));
+    cr_assert(strstr(srv.log + mark, "warn input-flood"));
+    cr_assert(strstr(srv.log + mark, "warn negotiation-timeout"));
+    hostile_close_all(&x.h);
+    assert_recovered(&a, u0);
+    tclient_close(&a);
+    stop_clean();
+}
+
+/* --- a flood of option requests ---------------------------------------------- */
+
+static void option_step(void *ctx, int64_t ms)
+{
+    (void)ms;
+    struct hostile *h = ctx;
+    unsigned char m[3 * 256];
+    size_t n = 0;
+    for (int k = 0; k < 256; k++) {
+        unsigned char opt = (unsigned char)rnd(h);
+        static const unsigned char verbs[] = {WILL, DO, WONT, DONT};
+        /* Toggle ECHO and SGA (each toggle changes a state, so each gets
+         * an answer), and ask for random options (refused once). */
+        if (k % 4 == 0)
+            opt = (unsigned char)(k % 8 ? 1 : 3);
+        m[n++] = IAC;
+        m[n++] = verbs[rnd(h) % 4];
+        m[n++] = opt;
+    }
+    for (int i = 0; i < h->n; i++) {
+        hostile_send(h, i, m, n);
+        if (i % 2 == 0) /* half of them read the answers, half never do */
+            hostile_drain(h, i);
+    }
+}
+
+Test(hostile, option_request_flood, .timeout = 60)
+{
+    static const char *const flags[] = {"--input-flood-timeout", "1", NULL};
+    start(flags);
+    struct tclient a;
+    join(&a);
+    struct usage u0 = usage_now();
+    uint64_t alone = frames_while(&a, MEASURE_MS, NULL, NULL);
+
+    size_t mark = srv.log_len;
+    struct hostile h = {.rng = 12345};
+    for (int i = 0; i < 4; i++)
+        hostile_open(&h, 0);
+    uint64_t attacked = frames_while(&a, MEASURE_MS * 2, option_step, &h);
+    assert_rate_held(alone, attacked, "option flood");
+    int64_t end = tclient_now_ms() + 5000;
+    while (hostile_open_count(&h) > 0 && tclient_now_ms() < end)
+        frames_while(&a, 100, option_step, &h);
+    cr_assert_eq(hostile_open_count(&h), 0, "an option flooder still open");
+    cr_assert(wait_log_count(&a, "disconnect ", mark, 4, 3000));
+    tserver_read_log(&srv);
+    int floods = count_log("reason=\"input flood\"", mark) +
+                 count_log("reason=\"output cap exceeded\"", mark);
+    cr_assert_eq(floods, 4, "want 4 flooders closed by a limit, got %d:\n%s",
+                 floods, srv.log + mark);
+    hostile_close_all(&h);
+    assert_recovered(&a, u0);
+    tclient_close(&a);
+    stop_clean();
+}
+
+/* --- NAWS of 0x0, 1x1 and 65535x65535 ----------------------------------------- */
+
+struct naws_ctx {
+    struct hostile h;
+};
+
+static void naws_step(void *ctx, int64_t ms)
+{
+    (void)ms;
+    struct naws_ctx *x = ctx;
+    for (int i = 0; i < x->h.n; i++) {
+        hostile_send(&x->h, i, "d", 1); /* keep their frames changing */
+        hostile_drain(&x->h, i);
+    }
+}
+
+Test(hostile, naws_extremes_are_clamped, .timeout = 60)
+{
+    start(NULL);
+    struct tclient a;
+    join(&a);
+    struct usage u0 = usage_now();
+    uint64_t alone = frames_while(&a, MEASURE_MS, NULL, NULL);
+
+    size_t mark = srv.log_len;
+    struct naws_ctx x;
+    memset(&x, 0, sizeof x);
+    static const unsigned sizes[][2] = {{0, 0}, {1, 1}, {65535, 65535},
+                                        {0, 65535}};
+    for (int i = 0; i < 4; i++) {
+        hostile_open(&x.h, 0);
+        unsigned char m[16];
+        size_t n;
+        naws_bytes(sizes[i][0], sizes[i][1], m, &n);
+        hostile_send(&x.h, i, m, n);
+    }
+    uint64_t attacked = frames_while(&a, MEASURE_MS * 2, naws_step, &x);
+    assert_rate_held(alone, attacked, "extreme window sizes");
+    cr_assert_eq(hostile_open_count(&x.h), 4, "a NAWS client was closed");
+    tserver_read_log(&srv);
+    const char *log = srv.log + mark;
+    cr_assert(strstr(log, "asked 1x1, sending 20x10"), "1x1:\n%s", log);
+    cr_assert(strstr(log, "asked 1000x1000, sending 400x200"), "65535:\n%s",
+              log);
+    cr_assert(strstr(log, "asked 80x1000, sending 80x200"), "0x65535:\n%s",
+              log);
+    cr_assert_eq(count_log("size-clamped", mark), 3, "0x0 is no size:\n%s",
+                 log);
+    /* Each got frames, and the 400x200 client its big ones. */
+    cr_assert_gt(x.h.received, 200 * 400, "the clamped clients got %llu "
+                 "bytes", (unsigned long long)x.h.received);
+    hostile_close_all(&x.h);
+    assert_recovered(&a, u0);
+    tclient_close(&a);
+    stop_clean();
+}
+
+/* --- slowloris ------------------------------------------------------------------ */
+
+struct slow_ctx {
+    struct hostile h;
+    int64_t next;
+};
+
+static void slow_step(void *ctx, int64_t ms)
+{
+    struct slow_ctx *x = ctx;
+    bool send_now = ms >= x->next;
+    if (send_now)
+        x->next = ms + 700; /* one byte every 0.7 s on each */
+    for (int i = 0; i < x->h.n; i++) {
+        if (send_now && i % 3 != 2) /* i % 3 == 2 send nothing at all */
+            hostile_send(&x->h, i, "x", 1); /* not a key */
+        hostile_drain(&x->h, i);
+    }
+}
+
+Test(hostile, slowloris_is_timed_out, .timeout = 60)
+{
+    static const char *const flags[] = {"--negotiation-timeout", "1.5",
+                                        "--idle-timeout", "3",
+                                        "--max-per-ip", "0", NULL};
+    start(flags);
+    struct tclient a;
+    join(&a);
+    struct usage u0 = usage_now();
+    uint64_t alone = frames_while(&a, MEASURE_MS, NULL, NULL);
+
+    size_t mark = srv.log_len;
+    struct slow_ctx x;
+    memset(&x, 0, sizeof x);
+    /* Three kinds, three of each: 'x' every 0.7 s with no negotiation;
+     * a NAWS once, then 'x' every 0.7 s (a terminal, but no key); and
+     * nothing at all. */
+    for (int i = 0; i < 9; i++) {
+        hostile_open(&x.h, 0);
+        if (i % 3 == 1) {
+            unsigned char m[16];
+            size_t n;
+            naws_bytes(80, 24, m, &n);
+            hostile_send(&x.h, i, m, n);
+        }
+    }
+    uint64_t attacked = frames_while(&a, MEASURE_MS * 2, slow_step, &x);
+    assert_rate_held(alone, attacked, "slowloris");
+    int64_t end = tclient_now_ms() + 8000;
+    while (hostile_open_count(&x.h) > 0 && tclient_now_ms() < end)
+        frames_while(&a, 100, slow_step, &x);
+    tserver_read_log(&srv);
+    cr_assert_eq(hostile_open_count(&x.h), 0, "%d slow clients still open:\n%s",
+                 hostile_open_count(&x.h), srv.log + mark);
+    cr_assert(wait_log_count(&a, "reason=\"negotiation timeout\"", mark, 6,
+                             3000), "negotiation timeouts:\n%s",
+              srv.log + mark);
+    cr_assert(wait_log_count(&a, "reason=\"idle timeout\"", mark, 3, 3000),
+              "idle timeouts:\n%s", srv.log + mark);
+    /* A kept pressing keys: it is still there. */
+    cr_assert_gt(frames_while(&a, 300, NULL, NULL), 0);
+    hostile_close_all(&x.h);
+    assert_recovered(&a, u0);
+    tclient_close(&a);
+    stop_clean();
+}
+
+/* --- a flood of keys at 1 MB/s -------------------------------------------------- */
+
+struct flood_ctx {
+    struct hostile h;
+    int64_t last_ms;
+};
+
+static void flood_step(void *ctx, int64_t ms)
+{
+    struct flood_ctx *x = ctx;
+    /* 1 MB/s: the bytes due since the last step (whatever the kernel
+     * does not take now is simply not sent). */
+    static char keys[65536];
+    if (!keys[0])
+        memset(keys, 'w', sizeof keys);
+    size_t due = x->last_ms ? (size_t)(ms - x->last_ms) * 1000 : 33000;
+    if (due > sizeof keys)
+        due = sizeof keys;
+    x->last_ms = ms;
+    hostile_send(&x->h, 0, keys, due);
+    hostile_drain(&x->h, 0);
+}
+
+/* The disconnect line's bytes_in and seconds for the first disconnect
+ * after mark. */
+static void disconnect_numbers(size_t mark, double *seconds,
+                               unsigned long long *bytes_in)
+{
+    const char *d = strstr(srv.log + mark, "disconnect ");
+    cr_assert_not_null(d, "no disconnect line");
+    const char *s = strstr(d, "seconds="), *b = strstr(d, "bytes_in=");
+    cr_assert(s && b);
+    *seconds = strtod(s + 8, NULL);
+    *bytes_in = strtoull(b + 9, NULL, 10);
+}
+
+Test(hostile, key_flood_is_rate_limited_then_closed, .timeout = 60)
+{
+    static const char *const flags[] = {"--input-rate", "4096",
+                                        "--input-flood-timeout", "2.5", NULL};
+    start(flags);
+    struct tclient a;
+    join(&a);
+    struct usage u0 = usage_now();
+    uint64_t alone = frames_while(&a, MEASURE_MS, NULL, NULL);
+
+    size_t mark = srv.log_len;
+    struct flood_ctx x;
+    memset(&x, 0, sizeof x);
+    hostile_open(&x.h, 0);
+    /* Measured while the flood is on and before the flood timeout. */
+    uint64_t attacked = frames_while(&a, 2000, flood_step, &x);
+    assert_rate_held(alone, attacked, "1 MB/s of keys");
+    cr_assert_eq(hostile_open_count(&x.h), 1, "closed too early");
+    int64_t end = tclient_now_ms() + 5000;
+    while (hostile_open_count(&x.h) > 0 && tclient_now_ms() < end)
+        frames_while(&a, 100, flood_step, &x);
+    cr_assert_eq(hostile_open_count(&x.h), 0, "the flooder is still open");
+    cr_assert(wait_log_count(&a, "reason=\"input flood\"", mark, 1, 3000));
+    cr_assert(strstr(srv.log + mark, "warn input-rate"));
+    cr_assert(strstr(srv.log + mark, "warn input-flood"));
+    /* The server read no more than the rate allows (plus the first
+     * second's burst), though megabytes were offered. */
+    double seconds;
+    unsigned long long in;
+    disconnect_numbers(mark, &seconds, &in);
+    cr_assert_leq(in, (unsigned long long)(4096 * (seconds + 1.5)),
+                  "read %llu bytes in %.1f s", in, seconds);
+    cr_assert_gt(x.h.sent, 4 * in, "only %llu bytes offered",
+                 (unsigned long long)x.h.sent);
+    hostile_close_all(&x.h);
+    assert_recovered(&a, u0);
+    tclient_close(&a);
+    stop_clean();
+}
+
+/* --- clients that never read ---------------------------------------------------- */
+
+static void never_read_step(void *ctx, int64_t ms)
+{
+    (void)ms;
+    struct hostile *h = ctx;
+    for (int i = 0; i < h->n; i++)
+        hostile_send(h, i, "d", 1); /* frames change, and pile up */
+}
+
+Test(hostile, clients_that_never_read_are_dropped, .timeout = 60)
+{
+    static const char *const flags[] = {"--stall-timeout", "1.5", NULL};
+    start(flags);
+    struct tclient a;
+    join(&a);
+    struct usage u0 = usage_now();
+    uint64_t alone = frames_while(&a, MEASURE_MS, NULL, NULL);
+
+    size_t mark = srv.log_len;
+    struct hostile h = {0};
+    for (int i = 0; i < 5; i++) {
+        int k = hostile_open(&h, 4096); /* a tiny receive buffer */
+        unsigned char m[16];
+        size_t n;
+        naws_bytes(300, 100, m, &n); /* and a big window */
+        hostile_send(&h, k, m, n);
+    }
+    uint64_t attacked = frames_while(&a, MEASURE_MS * 2, never_read_step, &h);
+    assert_rate_held(alone, attacked, "five clients that never read");
+    cr_assert(wait_log_count(&a, "reason=\"output stalled\"", mark, 5, 10000),
+              "stuck clients not dropped:\n%s", srv.log + mark);
+    hostile_close_all(&h);
+    assert_recovered(&a, u0);
+    tclient_close(&a);
+    stop_clean();
+}
+
+/* --- resets in the middle of frames --------------------------------------------- */
+
+struct reset_ctx {
+    struct hostile h;
+    int resets;
+};
+
+static void reset_step(void *ctx, int64_t ms)
+{
+    (void)ms;
+    struct reset_ctx *x = ctx;
+    struct hostile *h = &x->h;
+    /* Keep three big-window clients; each, once it has had some bytes of
+     * its frames, resets the connection while more are on their way. */
+    for (int i = 0; i < h->n; i++) {
+        if (h->fd[i] >= 0) {
+            hostile_send(h, i, "dd", 2);
+            unsigned char buf[1000];
+            ssize_t n = recv(h->fd[i], buf, sizeof buf, 0); /* a part only */
+            if (n > 0)
+                h->got[i] += (uint64_t)n;
+            if (n > 0 && h->got[i] > 3000) {
+                hostile_reset(h, i);
+                x->resets++;
+            }
+        } else {
+            h->got[i] = 0;
+            h->fd[i] = tclient_socket(srv.port, 2048);
+            if (h->fd[i] >= 0) {
+                unsigned char m[16];
+                size_t n;
+                naws_bytes(400, 200, m, &n);
+                hostile_send(h, i, m, n);
+            }
+        }
+    }
+}
+
+Test(hostile, resets_mid_frame, .timeout = 60)
+{
+    start(NULL);
+    struct tclient a;
+    join(&a);
+    struct usage u0 = usage_now();
+    uint64_t alone = frames_while(&a, MEASURE_MS, NULL, NULL);
+
+    size_t mark = srv.log_len;
+    struct reset_ctx x;
+    memset(&x, 0, sizeof x);
+    for (int i = 0; i < 3; i++)
+        x.h.fd[x.h.n++] = -1; /* reset_step opens them */
+    uint64_t attacked = frames_while(&a, MEASURE_MS * 2, reset_step, &x);
+    assert_rate_held(alone, attacked, "resets mid-frame");
+    cr_assert_geq(x.resets, 6, "only %d resets", x.resets);
+    hostile_close_all(&x.h);
+    cr_assert(wait_log_count(&a, "disconnect ", mark, x.resets, 5000));
+    tserver_read_log(&srv);
+    cr_assert(strstr(srv.log + mark, "reason=\"Connection reset by peer\""),
+              "no reset seen by the server:\n%s", srv.log + mark);
+    assert_recovered(&a, u0);
+    tclient_close(&a);
+    stop_clean();
+}
+
+/* --- out of descriptors --------------------------------------------------------- */
+
+Test(hostile, past_the_descriptor_limit_and_back, .timeout = 60)
+{
+    static const char *const flags[] = {"--max-per-ip", "0", NULL};
+    const struct tserver_opts o = {.nofile = 40};
+    start_opts(flags, &o);
+    tserver_read_log(&srv);
+    cr_assert(strstr(srv.log, "descriptor limit 40 leaves room"),
+              "no warning about the descriptor limit:\n%s", srv.log);
+    struct tclient a;
+    join(&a);
+    struct usage u0 = usage_now();
+    uint64_t alone = frames_while(&a, MEASURE_MS, NULL, NULL);
+
+    /* Connect until the server runs out of descriptors: from then on each
+     * new connection gets the "full" line and is closed. */
+    size_t mark = srv.log_len;
+    struct hostile h = {0};
+    bool answered[HOSTILE_MAX] = {0};
+    int refused = 0;
+    for (int i = 0; i < 60 && refused < 5; i++) {
+        hostile_open(&h, 0);
+        frames_while(&a, 40, NULL, NULL);
+        /* Each connection's first bytes: our telnet negotiation (a
+         * player) or the "full" line. */
+        for (int k = 0; k < h.n; k++) {
+            char buf[512];
+            ssize_t n = answered[k] ? 0 : recv(h.fd[k], buf, sizeof buf - 1,
+                                               0);
+            if (n > 0) {
+                answered[k] = true;
+                buf[n] = 0;
+                refused += strstr(buf, "server is full") != NULL;
+            }
+        }
+    }
+    tserver_read_log(&srv);
+    cr_assert_eq(refused, 5, "never refused (%d connections):\n%s", h.n,
+                 srv.log + mark);
+    tserver_read_log(&srv);
+    cr_assert(strstr(srv.log + mark, "reason=\"out of descriptors"),
+              "%s", srv.log + mark);
+    /* A plays on at the limit. */
+    uint64_t at_limit = frames_while(&a, MEASURE_MS, NULL, NULL);
+    assert_rate_held(alone, at_limit, "at the descriptor limit");
+    /* Free them: the server takes new players again. */
+    hostile_close_all(&h);
+    assert_recovered(&a, u0);
+    struct tclient b;
+    cr_assert_eq(tclient_connect(&b, srv.port, TCLIENT_TELNET, 80, 24, 0), 0);
+    cr_assert(tclient_wait_text(&b, "Online=2", 5000), "B was not let in");
+    tclient_close(&b);
+    tclient_close(&a);
+    stop_clean();
+}
+
+/* --- graceful shutdown under load ---------------------------------------------- */
+
+Test(hostile, sigterm_with_200_clients_restores_all, .timeout = 120)
+{
+    enum { N = 200 };
+    /* (The room has 140 floor cells; the arena has room for 200.) */
+    static const char *const flags[] = {"--max-per-ip", "0", "--map",
+                                        "maps/arena.map", NULL};
+    start(flags);
+    static struct tclient c[N];
+    for (int i = 0; i < N; i++)
+        cr_assert_eq(tclient_connect(&c[i], srv.port, TCLIENT_TELNET, 80, 24,
+                                     0), 0, "client %d", i);
+    for (int i = 0; i < N; i++)
+        cr_assert(tclient_wait_text(&c[i], "Online=", 10000), "client %d",
+                  i);
+    /* Everyone has read what was sent; keep a few of them moving so that
+     * frames are in flight when the signal comes. */
+    for (int i = 0; i < N; i++)
+        tclient_pump(&c[i], 1);
+    for (int i = 0; i < N; i += 10)
+        tclient_send_str(&c[i], "w");
+    int64_t t0 = tclient_now_ms();
+    kill(srv.pid, SIGTERM);
+    int status = tserver_stop(&srv, 0, 3000);
+    int64_t took = tclient_now_ms() - t0;
+    cr_assert_eq(status, 0, "exit status %d", status);
+    cr_assert_lt(took, 1500, "took %lld ms", (long long)took);
+    for (int i = 0; i < N; i++) {
+        cr_assert(tclient_wait_closed(&c[i], 2000), "client %d kept open", i);
+        cr_assert_not(vt_altscreen(c[i].vt), "client %d still on the "
+                      "alternate screen", i);
+        cr_assert(vt_cursor_visible(c[i].vt), "client %d: cursor hidden", i);
+        cr_assert(tclient_screen_has(&c[i], "shutting down"),
+                  "client %d: no goodbye", i);
+        tclient_close(&c[i]);
+    }
+}
