@@ -512,3 +512,17 @@ int tclient_socket(int port, int rcvbuf)
     fcntl(fd, F_SETFL, O_NONBLOCK);
     return fd;
 }
+
+/*
+ * LeakSanitizer, in a sanitizer build of a test program: Criterion 2.4.1's
+ * runner leaks a few small blocks now and then (upstream issues #501 and
+ * pull request #515), which would fail a test run that passed.  Only leaks
+ * whose stack is inside libcriterion are ignored, and only in the test
+ * programs: the server is a separate process that does not link this file,
+ * so a leak of the server still makes its exit status non-zero.
+ */
+const char *__lsan_default_suppressions(void);
+const char *__lsan_default_suppressions(void)
+{
+    return "leak:libcriterion.so\n";
+}
