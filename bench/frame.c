@@ -46,6 +46,7 @@ enum {
     NCROWD = 4,     /* the crowd table: */
     CROWD_VIEWERS_FULL = 50,
     CROWD_VIEWERS_SMOKE = 2,
+    CROWD_PASSES = 20, /* passes over the viewers per timed run */
     SPRITE_COLOURS = 7 /* as server/session.c */
 };
 
@@ -202,23 +203,26 @@ static int crowd_row(const struct map *big, int n, int viewers, int reps,
     long drawn = 0;
     for (int r = -1; r < reps; r++) {
         double t0 = bench_cpu();
-        for (int v = 0; v < viewers; v++) {
-            int k = make_sprites(&w, v, spr);
-            drawn += render_sprites(&o, &cam[v], cols + (size_t)v * 80, spr, k,
-                                    &f);
-        }
+        for (int p = 0; p < CROWD_PASSES; p++)
+            for (int v = 0; v < viewers; v++) {
+                int k = make_sprites(&w, v, spr);
+                drawn += render_sprites(&o, &cam[v], cols + (size_t)v * 80,
+                                        spr, k, &f);
+            }
         double t1 = bench_cpu();
-        for (int v = 0; v < viewers; v++)
-            render_hud(big, &hud[v], &w, v, &f);
+        for (int p = 0; p < CROWD_PASSES; p++)
+            for (int v = 0; v < viewers; v++)
+                render_hud(big, &hud[v], &w, v, &f);
         double t2 = bench_cpu();
         if (r >= 0) {
-            ts[r] = (t1 - t0) * 1e6 / viewers;
-            th[r] = (t2 - t1) * 1e6 / viewers;
+            ts[r] = (t1 - t0) * 1e6 / viewers / CROWD_PASSES;
+            th[r] = (t2 - t1) * 1e6 / viewers / CROWD_PASSES;
         }
     }
     double ms = bench_median(ts, reps), mh = bench_median(th, reps);
     printf("| %d | %.2f | %.1f | %.1f | %.1f |\n", n,
-           (double)drawn / (reps + 1) / viewers, ms, mh, ms + mh);
+           (double)drawn / (reps + 1) / viewers / CROWD_PASSES, ms, mh,
+           ms + mh);
     if (csv)
         fprintf(csv, "crowd,%d,80x24,%.3f,%.3f\n", n, ms, mh);
     free(cols), free(cam), free(hud), free(spr);
@@ -315,8 +319,8 @@ int bench_frame(const struct bench_args *args)
     } else {
         printf("\nOther players on the map, wherever they are: sprite and HUD "
                "stages at 80x24 on maps/big.map (256x256), microseconds per "
-               "frame, median of %d runs over %d viewers.\n\n",
-               reps, viewers);
+               "frame, median of %d runs of %d passes over %d viewers.\n\n",
+               reps, CROWD_PASSES, viewers);
         printf("| players | sprites drawn/frame | sprites | HUD | sprites + "
                "HUD |\n|---:|---:|---:|---:|---:|\n");
         for (int k = 0; k < NCROWD && status == 0; k++)

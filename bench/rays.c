@@ -35,7 +35,7 @@
  * 8 cells.
  *
  * Timing: CPU ns per ray over the camera rays, median of `reps` repetitions;
- * in each repetition the rays are cast in chunks of 960, every caster on
+ * in each repetition the rays are cast in chunks of 3840, every caster on
  * each chunk in turn, so that noise hits all of them alike.  The march at 0.001 takes up to 16000 samples a
  * ray: it is timed and scored on every SLOW_STRIDE-th ray only (the table
  * says how many rays each row used).
@@ -60,7 +60,7 @@ enum {
     AIMED_FULL = 2000,   /* rays aimed at corner gaps per map, about */
     AIMED_SMOKE = 60,
     REPS_FULL = 7,
-    CHUNK_RAYS = 8 * 120, /* rays timed in one go, see timed_rep() */
+    CHUNK_RAYS = 32 * 120, /* rays timed in one go, see timed_rep() */
     RANDOM_SIDE = 1024,  /* the random map */
     SLOW_STRIDE = 4,     /* the slowest march uses every 4th ray */
     AIM_RADIUS = 8       /* cameras this many cells from the aimed corner */
@@ -398,7 +398,9 @@ static double timed_range(const struct algo *a, const struct map *m,
 
 /* One timed repetition: the camera rays in chunks of CHUNK_RAYS, every
  * caster on each chunk in turn, so that a noisy stretch of time on a shared
- * machine falls on all casters alike.  Stores ns per ray in ns[a]. */
+ * machine falls on all casters alike.  (A chunk takes 100 us or more: the
+ * CPU-time clock costs about 1.5 us a read in this VM.)  Stores ns per ray
+ * in ns[a]. */
 static void timed_rep(const struct map *m, const struct rayset *s,
                       struct ray_hit *out[NALGO], double ns[NALGO])
 {
