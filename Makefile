@@ -45,7 +45,7 @@ PROGRAMS := $(LIBW3D) $(LIBNET) $(if $(wildcard tools/w3d-render.c),$(RENDER)) \
 
 .SECONDARY:
 .PHONY: all run deps golden test check test-unit test-integration test-e2e test-san \
-	bench test-bench fuzz test-fuzz clean
+	bench test-bench fuzz test-fuzz test-valgrind clean
 all: $(PROGRAMS)
 
 # --- the engine -------------------------------------------------------------
@@ -108,7 +108,7 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(TESTLIB_OBJ) $(LIBNET) $(LIBW3D)
 test: check test-san
 
 check: all $(if $(UNIT_SRC),test-unit) $(if $(INTEG_SRC),test-integration) test-e2e \
-	test-fuzz test-bench
+	test-fuzz test-bench $(if $(filter 1,$(SAN)),,test-valgrind)
 
 test-unit: $(UNIT_BINS) $(RENDER)
 	@for t in $(UNIT_BINS); do echo "unit: $$t"; \
@@ -222,6 +222,16 @@ test-fuzz: $(REPLAY_BINS)
 	@for t in $(FUZZ_NAMES); do echo "fuzz replay: $$t"; \
 	  $(BUILD)/replay/$$t -r $(FUZZ_REPLAY_RANDOM) tests/fuzz/corpus/$$t \
 	    tests/fuzz/regress/$$t || exit 1; done
+
+# --- valgrind ---------------------------------------------------------------
+# tests/valgrind/test_valgrind.c runs build/w3d-server under valgrind through
+# a short scenario; any memcheck error or leak fails it.  In the normal build
+# only (a sanitizer build cannot run under valgrind).
+VALGRIND_BINS := $(BUILD)/tests/valgrind/test_valgrind
+
+test-valgrind: $(VALGRIND_BINS) all
+	@for t in $(VALGRIND_BINS); do echo "valgrind: $$t"; \
+	  W3D_BUILD=$(BUILD) $$t || exit 1; done
 
 # Remake the golden frames of tests/golden/ from the flags on their first
 # line, after a change to what the renderer should draw (then look at them).
