@@ -60,28 +60,44 @@ static long cell_of(double v)
     return (long)f;
 }
 
-/* Screen position on the minimap r of a point (ox, oy) for a viewer at
- * (px, py); false when it falls outside the window. */
-static bool minimap_pos(const struct rect *r, double px, double py, double ox,
-                        double oy, int *sx, int *sy)
+void render_minimap_window(int fw, int fh, double px, double py,
+                           struct minimap_window *mw)
 {
-    if (r->w == 0)
+    render_minimap_rect(fw, fh, &mw->r);
+    mw->cx = cell_of(px);
+    mw->cy = cell_of(py);
+}
+
+bool render_minimap_at(const struct minimap_window *mw, double x, double y,
+                       int *sx, int *sy)
+{
+    const struct rect *r = &mw->r;
+    long dx = cell_of(x) - mw->cx, dy = cell_of(y) - mw->cy;
+    if (r->w == 0 || labs(dx) > r->w / 2 || labs(dy) > r->h / 2)
         return false;
-    long dx = cell_of(ox) - cell_of(px), dy = cell_of(oy) - cell_of(py);
-    if (labs(dx) > r->w / 2 || labs(dy) > r->h / 2)
-        return false;
-    *sx = r->x + r->w / 2 + (int)dx;
-    *sy = r->y + r->h / 2 + (int)dy;
+    if (sx && sy) {
+        *sx = r->x + r->w / 2 + (int)dx;
+        *sy = r->y + r->h / 2 + (int)dy;
+    }
     return true;
 }
 
 bool render_minimap_shows(int fw, int fh, double px, double py, double ox,
                           double oy)
 {
-    struct rect r;
+    struct minimap_window mw;
+    render_minimap_window(fw, fh, px, py, &mw);
+    return render_minimap_at(&mw, ox, oy, NULL, NULL);
+}
+
+/* A letter on the window, never over the viewer's own arrow (the middle). */
+static void mark(const struct minimap_window *mw, double x, double y,
+                 char letter, struct frame *f)
+{
     int sx, sy;
-    render_minimap_rect(fw, fh, &r);
-    return minimap_pos(&r, px, py, ox, oy, &sx, &sy);
+    if (render_minimap_at(mw, x, y, &sx, &sy) &&
+        (sx != mw->r.x + mw->r.w / 2 || sy != mw->r.y + mw->r.h / 2))
+        *frame_at(f, sx, sy) = (struct cell){letter, ATTR_BOLD};
 }
 
 /* The viewer's arrow: the nearest of the four axis directions
@@ -98,43 +114,36 @@ static void draw_minimap(const struct map *m, const struct hud *hud,
                          const struct world *world, int self,
                          struct frame *f)
 {
-    struct rect r;
-    render_minimap_rect(f->w, f->h, &r);
-    if (r.w == 0)
+    struct minimap_window mw;
+    render_minimap_window(f->w, f->h, hud->x, hud->y, &mw);
+    const struct rect *r = &mw.r;
+    if (r->w == 0)
         return;
-    long cx = cell_of(hud->x), cy = cell_of(hud->y);
-    for (int y = 0; y < r.h; y++)
-        for (int x = 0; x < r.w; x++) {
-            long mx = cx + x - r.w / 2, my = cy + y - r.h / 2;
+    for (int y = 0; y < r->h; y++)
+        for (int x = 0; x < r->w; x++) {
+            long mx = mw.cx + x - r->w / 2, my = mw.cy + y - r->h / 2;
             long ix = mx - m->x0, iy = my - m->y0;
             bool inside = ix >= 0 && iy >= 0 && ix < m->w && iy < m->h;
-            struct cell *c = frame_at(f, r.x + x, r.y + y);
+            struct cell *c = frame_at(f, r->x + x, r->y + y);
             c->ch = !inside ? ' ' : map_is_wall(m, mx, my) ? '#' : '.';
             c->attr = 0;
         }
-    int sx, sy;
-    if (minimap_pos(&r, hud->x, hud->y, hud->x, hud->y, &sx, &sy))
-        *frame_at(f, sx, sy) =
-            (struct cell){arrow(hud->heading_deg), ATTR_BOLD};
+    *frame_at(f, r->x + r->w / 2, r->y + r->h / 2) =
+        (struct cell){arrow(hud->heading_deg), ATTR_BOLD};
     if (world)
         for (int i = 0; i < world->cfg.capacity; i++) {
             const struct player *p = &world->players[i];
             if (p->active && i != self)
-                render_minimap_mark(hud, p->x, p->y, p->letter, f);
+                mark(&mw, p->x, p->y, p->letter, f);
         }
 }
 
 void render_minimap_mark(const struct hud *hud, double x, double y,
                          char letter, struct frame *f)
 {
-    struct rect r;
-    int sx, sy, vx, vy;
-    render_minimap_rect(f->w, f->h, &r);
-    /* Never over the viewer's own arrow. */
-    if (minimap_pos(&r, hud->x, hud->y, x, y, &sx, &sy) &&
-        minimap_pos(&r, hud->x, hud->y, hud->x, hud->y, &vx, &vy) &&
-        (sx != vx || sy != vy))
-        *frame_at(f, sx, sy) = (struct cell){letter, ATTR_BOLD};
+    struct minimap_window mw;
+    render_minimap_window(f->w, f->h, hud->x, hud->y, &mw);
+    mark(&mw, x, y, letter, f);
 }
 
 static void blank_row(struct frame *f, int y, unsigned char attr)

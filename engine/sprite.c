@@ -158,17 +158,25 @@ int render_sprites(const struct render_opts *o, const struct camera *cam,
                    const struct column *cols, struct sprite *s, int n,
                    struct frame *f)
 {
+    /* Cull first, moving the ones that survive to the front: with many
+     * players on the map most are out of view, and they must cost no more
+     * than the projection test. */
     struct sprite_box box;
+    int live = 0;
     for (int i = 0; i < n; i++) {
         s[i].drawn = false;
-        s[i].depth = sprite_project(o, cam, f->w, f->h, s[i].x, s[i].y, &box)
-                         ? box.depth
-                         : -1;
+        s[i].depth = -1;
+        if (sprite_project(o, cam, f->w, f->h, s[i].x, s[i].y, &box)) {
+            s[i].depth = box.depth;
+            struct sprite t = s[live];
+            s[live++] = s[i];
+            s[i] = t;
+        }
     }
-    if (n > 1) /* qsort wants a real array even for zero elements */
-        qsort(s, (size_t)n, sizeof *s, far_first);
+    if (live > 1) /* qsort wants a real array even for zero elements */
+        qsort(s, (size_t)live, sizeof *s, far_first);
     int drawn = 0;
-    for (int i = 0; i < n && s[i].depth >= 0; i++) {
+    for (int i = 0; i < live; i++) {
         sprite_project(o, cam, f->w, f->h, s[i].x, s[i].y, &box);
         s[i].drawn = draw_one(o, cols, &s[i], &box, f);
         drawn += s[i].drawn;

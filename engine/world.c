@@ -433,7 +433,7 @@ int world_join(struct world *w)
     p->y = y;
     p->heading = heading;
     p->joined = w->tick;
-    p->moved = w->tick;
+    p->moved = p->walked = w->tick;
     w->count++;
     return id;
 }
@@ -662,6 +662,8 @@ static void player_step(struct world *w, const struct index *ix, int id)
         if (vy != 0)
             y = slide(w, ix, id, 1, y, x, vy);
     }
+    if (x != p->x || y != p->y)
+        p->walked = w->tick;
     if (x != p->x || y != p->y || heading != p->heading)
         p->moved = w->tick;
     p->x = x;

@@ -159,14 +159,13 @@ static void mark_drawn(struct session *s, int slot)
 }
 
 /* Can the shown view show player q, at q's current place?  On the minimap
- * window, or as a sprite: the view's pose and walls are unchanged when this
- * is asked (else the frame is dirty anyway), so the shown frame's camera and
- * depth buffer answer exactly what a new render would draw. */
+ * window mw, or as a sprite: the view's pose and walls are unchanged when
+ * this is asked (else the frame is dirty anyway), so the shown frame's
+ * camera and depth buffer answer exactly what a new render would draw. */
 static bool shows(const struct session *s, const struct session_env *env,
-                  const struct player *me, const struct player *q)
+                  const struct minimap_window *mw, const struct player *q)
 {
-    return render_minimap_shows(s->next.w, s->next.h, me->x, me->y, q->x,
-                                q->y) ||
+    return render_minimap_at(mw, q->x, q->y, NULL, NULL) ||
            sprite_visible(env->ropts, &s->cam, s->cols, s->next.w, s->next.h,
                           q->x, q->y);
 }
@@ -182,6 +181,8 @@ bool session_dirty(const struct session *s, const struct session_env *env)
         env->message_seq != s->key.message_seq ||
         env->roster_seq != s->key.roster_seq)
         return true;
+    struct minimap_window mw;
+    render_minimap_window(s->next.w, s->next.h, me->x, me->y, &mw);
     for (int i = 0; i < w->cfg.capacity; i++) {
         const struct player *q = &w->players[i];
         if (i == s->player)
@@ -191,10 +192,11 @@ bool session_dirty(const struct session *s, const struct session_env *env)
                 return true; /* it left: its letter must go */
             continue;
         }
-        /* Unchanged since the shown frame was made: nothing to do. */
-        if (q->moved <= s->key.tick)
+        /* Not moved since the shown frame was made (turning does not
+         * count: a figure faces every viewer): nothing to do. */
+        if (q->walked <= s->key.tick)
             continue;
-        if (drawn(s, i) || shows(s, env, me, q))
+        if (drawn(s, i) || shows(s, env, &mw, q))
             return true;
     }
     return false;
@@ -239,11 +241,12 @@ int session_frame(struct session *s, const struct session_env *env,
     render_hud(env->map, &hud, w, s->player, &s->next);
     s->renders++;
 
+    struct minimap_window mw;
+    render_minimap_window(s->next.w, s->next.h, me->x, me->y, &mw);
     for (int i = 0; i < w->cfg.capacity; i++) {
         const struct player *q = &w->players[i];
         if (q->active && i != s->player &&
-            render_minimap_shows(s->next.w, s->next.h, me->x, me->y, q->x,
-                                 q->y))
+            render_minimap_at(&mw, q->x, q->y, NULL, NULL))
             mark_drawn(s, i);
     }
     s->key.x = me->x;

@@ -167,8 +167,23 @@ int render_sprites(const struct render_opts *o, const struct camera *cam,
 /* The minimap's place on a fw x fh frame (w or h 0 when it does not fit). */
 void render_minimap_rect(int fw, int fh, struct rect *r);
 
+/* The minimap of one viewer: where it sits and which map cells it shows. */
+struct minimap_window {
+    struct rect r;   /* on the frame (r.w == 0: no minimap) */
+    long cx, cy;     /* the viewer's cell, shown in the middle */
+};
+
+/* The minimap window of a viewer at (px, py) on a fw x fh frame. */
+void render_minimap_window(int fw, int fh, double px, double py,
+                           struct minimap_window *mw);
+
+/* Whether a point (x, y) falls on that window; if so and sx, sy are not
+ * NULL, the frame cell it is drawn at.  Cheap: two floors and compares. */
+bool render_minimap_at(const struct minimap_window *mw, double x, double y,
+                       int *sx, int *sy);
+
 /* Whether a point (ox, oy) shows on the minimap of a viewer at (px, py) on a
- * fw x fh frame. */
+ * fw x fh frame (the two calls above in one). */
 bool render_minimap_shows(int fw, int fh, double px, double py, double ox,
                           double oy);
 

@@ -65,6 +65,8 @@ struct player {
     unsigned char pending[CMD_COUNT]; /* queued presses per command */
     uint64_t joined;  /* tick at which the player joined */
     uint64_t moved;   /* last tick at which x, y or heading changed */
+    uint64_t walked;  /* last tick at which x or y changed (what others
+                       * can see of a player: it faces no one) */
 };
 
 struct world {

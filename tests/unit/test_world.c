@@ -474,6 +474,7 @@ Test(commands, queue_max_drops_and_one_press_per_tick)
     world_step(&w);
     cr_assert_eq(p->heading, 40);
     cr_assert_eq(p->moved, w.tick);
+    cr_assert_eq(p->walked, p->joined, "turning is not walking");
     cr_assert_eq(world_command(&w, id, CMD_TURN_RIGHT), 0);
     cr_assert_eq(world_command(&w, id, CMD_TURN_RIGHT), 0);
     cr_assert_eq(world_command(&w, id, CMD_TURN_RIGHT), -1);
@@ -484,6 +485,11 @@ Test(commands, queue_max_drops_and_one_press_per_tick)
     world_step(&w);
     cr_assert_eq(p->heading, 160);
     cr_assert_eq(p->moved, w.tick - 1);
+    cr_assert_eq(p->walked, p->joined);
+    cr_assert_eq(world_command(&w, id, CMD_FORWARD), 0);
+    world_step(&w);
+    cr_assert_eq(p->walked, w.tick, "a step is walking");
+    cr_assert_eq(p->moved, w.tick);
     /* bad ids and commands */
     cr_assert_eq(world_command(&w, -1, CMD_FORWARD), -1);
     cr_assert_eq(world_command(&w, 1, CMD_FORWARD), -1); /* inactive */
