@@ -130,12 +130,17 @@ static void draw_minimap(const struct map *m, const struct hud *hud,
         }
     *frame_at(f, r->x + r->w / 2, r->y + r->h / 2) =
         (struct cell){arrow(hud->heading_deg), ATTR_BOLD};
-    if (world)
-        for (int i = 0; i < world->cfg.capacity; i++) {
-            const struct player *p = &world->players[i];
-            if (p->active && i != self)
-                mark(&mw, p->x, p->y, p->letter, f);
-        }
+    if (!world)
+        return;
+    /* A cheap bound first: with many players most are far off the window,
+     * and they must cost no more than two comparisons. */
+    double reach_x = r->w / 2 + 1.0, reach_y = r->h / 2 + 1.0;
+    for (int i = 0; i < world->cfg.capacity; i++) {
+        const struct player *p = &world->players[i];
+        if (p->active && i != self && fabs(p->x - hud->x) <= reach_x &&
+            fabs(p->y - hud->y) <= reach_y)
+            mark(&mw, p->x, p->y, p->letter, f);
+    }
 }
 
 void render_minimap_mark(const struct hud *hud, double x, double y,

@@ -14,6 +14,7 @@
  */
 #include "session.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -148,6 +149,15 @@ int session_input(struct session *s, struct world *w, const unsigned char *in,
     return result;
 }
 
+/* How far from the viewer a sprite can possibly be seen: the view depth
+ * measured along the edge of the field of view, plus a figure's width.
+ * Anything farther (on either axis) needs no projection at all. */
+static double sprite_reach(const struct render_opts *o)
+{
+    double half = o->fov_deg * (3.14159265358979323846 / 360.0);
+    return o->max_depth / cos(half) + o->sprite_width;
+}
+
 static bool drawn(const struct session *s, int slot)
 {
     return s->drawn[slot / 8] & (1u << (slot % 8));
@@ -215,13 +225,15 @@ int session_frame(struct session *s, const struct session_env *env,
     camera_init(&s->cam, me->x, me->y, dx, dy, env->ropts->fov_deg);
     render_view(env->ropts, env->map, &s->cam, s->cols, &s->next);
 
-    /* Every other player as a sprite; the pass culls what the view cannot
-     * show before any per-cell work. */
+    /* Other players near enough to be seen become sprites; the pass culls
+     * the rest of what the view cannot show before any per-cell work. */
     memset(s->drawn, 0, (size_t)s->drawn_bytes);
+    double reach = sprite_reach(env->ropts);
     int n = 0;
     for (int i = 0; i < w->cfg.capacity; i++) {
         const struct player *q = &w->players[i];
-        if (q->active && i != s->player)
+        if (q->active && i != s->player && fabs(q->x - me->x) <= reach &&
+            fabs(q->y - me->y) <= reach)
             env->sprites[n++] = (struct sprite){
                 .x = q->x, .y = q->y, .letter = q->letter, .id = i,
                 .attr = (unsigned char)(ATTR_BOLD |
