@@ -7,7 +7,8 @@
 # CSV columns (from bench/loadgen.c): 1 label, 2 clients, 3 kind, 4 n,
 # 5 fps_p50, 6 fps_p5, 7 fps_min, 8 lat_p50_ms, 9 lat_p99_ms, 10 lat_samples,
 # 11 bytes_per_s_p50, 12 server_cpu_pct, 13 server_kib_per_client,
-# 14 loadgen_cpu_pct, 15 seconds.  Rows used: label "mix" with kind
+# 14 loadgen_cpu_pct, 15 seconds, 16 other_on_server_cpu_pct (what other
+# processes took of the server's CPU during the run).  Rows used: label "mix" with kind
 # "turn+walk" (or "turn" when a run has no walkers), label "turn" (every
 # client turning).
 if (!exists("csv")) csv = 'docs/bench-load.csv'
@@ -43,8 +44,10 @@ plot mix using 2:8 with linespoints pt 7 lc 1 title 'mix: p50', \
      turn using 2:9 with linespoints pt 4 lc 7 dt 2 title 'all turning: p99', \
      1000.0 * 2 / 30 with lines lc 'black' dt 3 title 'two ticks (66.7 ms)'
 
-set ylabel 'server CPU, % of one core'
+set ylabel 'CPU, % of the server\'s core'
 set yrange [0:110]
-plot mix using 2:12 with linespoints pt 7 lc 1 title 'mix', \
-     turn using 2:12 with linespoints pt 5 lc 7 title 'all turning'
+plot mix using 2:12 with linespoints pt 7 lc 1 title 'server, mix', \
+     turn using 2:12 with linespoints pt 5 lc 7 title 'server, all turning', \
+     mix using 2:16 with linespoints pt 6 lc 1 dt 2 title 'other processes, mix runs', \
+     turn using 2:16 with linespoints pt 4 lc 7 dt 2 title 'other processes, all-turning runs'
 unset multiplot

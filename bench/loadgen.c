@@ -134,6 +134,9 @@ struct run {
     long rss0_kib, rss1_kib;
     double cpu0, cpu1;     /* server utime + stime, seconds */
     double self0, self1;   /* our own */
+    bool cpu_ok;           /* the server's CPU, from /proc/stat: */
+    double busy0, busy1, steal0, steal1;
+    int server_cpu;        /* the CPU the server is pinned to, or -1 */
 };
 
 static double now_s(void)
@@ -207,6 +210,34 @@ static long proc_rss_kib(pid_t pid)
             break;
     fclose(f);
     return kib;
+}
+
+/* Busy and steal seconds of one CPU so far, from /proc/stat (busy: every
+ * state but idle and iowait; steal: time the hypervisor ran someone else).
+ * Returns false if the line is missing. */
+static bool cpu_busy_seconds(int cpu, double *busy, double *steal)
+{
+    FILE *f = fopen("/proc/stat", "r");
+    char line[512], want[16];
+    bool ok = false;
+    if (!f)
+        return false;
+    snprintf(want, sizeof want, "cpu%d ", cpu);
+    while (fgets(line, sizeof line, f)) {
+        unsigned long long v[8] = {0};
+        if (strncmp(line, want, strlen(want)) != 0)
+            continue;
+        if (sscanf(line + strlen(want), "%llu %llu %llu %llu %llu %llu %llu %llu",
+                   &v[0], &v[1], &v[2], &v[3], &v[4], &v[5], &v[6], &v[7]) == 8) {
+            double hz = (double)sysconf(_SC_CLK_TCK);
+            *busy = (double)(v[0] + v[1] + v[2] + v[5] + v[6] + v[7]) / hz;
+            *steal = (double)v[7] / hz;
+            ok = true;
+        }
+        break;
+    }
+    fclose(f);
+    return ok;
 }
 
 static double self_cpu_seconds(void)
@@ -594,6 +625,8 @@ static void on_phase(struct ev_loop *loop, ev_timer *w, int revents)
         r->cpu0 = r->pid > 0 ? proc_cpu_seconds(r->pid) : -1;
         r->rss1_kib = r->pid > 0 ? proc_rss_kib(r->pid) : -1;
         r->self0 = self_cpu_seconds();
+        r->cpu_ok = r->server_cpu >= 0 &&
+                    cpu_busy_seconds(r->server_cpu, &r->busy0, &r->steal0);
         ev_timer_set(w, r->seconds, 0);
         ev_timer_start(loop, w);
     } else {
@@ -601,6 +634,8 @@ static void on_phase(struct ev_loop *loop, ev_timer *w, int revents)
         r->t_measure1 = now_s();
         r->cpu1 = r->pid > 0 ? proc_cpu_seconds(r->pid) : -1;
         r->self1 = self_cpu_seconds();
+        r->cpu_ok = r->cpu_ok &&
+                    cpu_busy_seconds(r->server_cpu, &r->busy1, &r->steal1);
         r->phase = 3;
         ev_break(loop, EVBREAK_ALL);
     }
@@ -675,8 +710,21 @@ static void report(struct run *r, FILE *csv, const char *label)
     printf("server: CPU %.0f%% of one core; RSS %ld KiB before, %ld KiB with "
            "the clients: %.0f KiB per client\n",
            cpu * 100, r->rss0_kib, r->rss1_kib, per_kib);
-    printf("load generator: CPU %.0f%% of one core%s\n\n", self * 100,
+    printf("load generator: CPU %.0f%% of one core%s\n", self * 100,
            self > 0.9 ? " (SATURATED: the figures are a lower bound)" : "");
+    double other = -1;
+    if (r->cpu_ok && cpu >= 0) {
+        double busy = (r->busy1 - r->busy0) / secs;
+        double steal = (r->steal1 - r->steal0) / secs;
+        other = busy - cpu - steal;
+        if (other < 0)
+            other = 0;
+        printf("CPU %d (the server's): busy %.0f%%: the server %.0f%%, other "
+               "processes %.0f%%, stolen by the hypervisor %.0f%%\n",
+               r->server_cpu, busy * 100, cpu * 100, other * 100,
+               steal * 100);
+    }
+    printf("\n");
     printf("| clients | n | frames/s p50 | p5 | min | latency ms p50 | p99 | "
            "samples | KB/s p50 |\n");
     printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
@@ -693,10 +741,11 @@ static void report(struct run *r, FILE *csv, const char *label)
                row.lat_p99, row.samples, row.bps_p50 / 1e3);
         if (csv)
             fprintf(csv, "%s,%d,%s,%d,%.2f,%.2f,%.2f,%.2f,%.2f,%zu,%.0f,%.1f,"
-                         "%.1f,%.1f,%.2f\n",
+                         "%.1f,%.1f,%.2f,%.1f\n",
                     label, r->n, name, row.n, row.fps_p50, row.fps_p5,
                     row.fps_min, row.lat_p50, row.lat_p99, row.samples,
-                    row.bps_p50, cpu * 100, per_kib, self * 100, secs);
+                    row.bps_p50, cpu * 100, per_kib, self * 100, secs,
+                    other * 100);
     }
     fflush(stdout);
 }
@@ -811,13 +860,14 @@ int main(int argc, char **argv)
         return 1;
     }
     bool pinned = do_pin && pin(0, 0);
+    r.server_cpu = -1;
     bool started = r.pid == 0;
     if (started && (r.port = server_start(&r, server, map, do_pin)) < 0) {
         server_stop(&r);
         return 1;
     }
-    if (!started && do_pin)
-        pin(r.pid, 1);
+    if (started ? pinned : do_pin && pin(r.pid, 1))
+        r.server_cpu = 1;
     r.rss0_kib = proc_rss_kib(r.pid);
 
     r.c = calloc((size_t)r.n, sizeof *r.c);
@@ -861,7 +911,7 @@ int main(int argc, char **argv)
             fprintf(csv, "label,clients,kind,n,fps_p50,fps_p5,fps_min,"
                          "lat_p50_ms,lat_p99_ms,lat_samples,bytes_per_s_p50,"
                          "server_cpu_pct,server_kib_per_client,"
-                         "loadgen_cpu_pct,seconds\n");
+                         "loadgen_cpu_pct,seconds,other_on_server_cpu_pct\n");
     }
     report(&r, csv, label);
     if (csv)
