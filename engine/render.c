@@ -69,11 +69,18 @@ void camera_init(struct camera *c, double x, double y, double dir_x,
     c->plane_y = c->dir_x * t;
 }
 
-void render_wall_rows(const struct render_opts *o, int w, int h, double dist,
-                      int *top, int *bottom)
+/* Rows of one unit of wall height at distance 1 on a w-column screen:
+ * W / (2 tan(fov/2) aspect).  At distance z a wall covers this over z. */
+static double rows_at_one(const struct render_opts *o, int w)
+{
+    return w / (2.0 * half_fov_tan(o->fov_deg) * o->aspect);
+}
+
+static void wall_span(const struct render_opts *o, double rows1, int h,
+                      double dist, int *top, int *bottom)
 {
     double z = dist > o->min_dist ? dist : o->min_dist;
-    double rows = w / (2.0 * half_fov_tan(o->fov_deg) * z * o->aspect);
+    double rows = rows1 / z;
     double horizon = h / 2.0;
     /* Row r is wall when its centre r + 0.5 lies in
      * [horizon - rows/2, horizon + rows/2].  Clip in double before
@@ -84,9 +91,16 @@ void render_wall_rows(const struct render_opts *o, int w, int h, double dist,
     *bottom = b > h - 1 ? h - 1 : (int)b;
 }
 
+void render_wall_rows(const struct render_opts *o, int w, int h, double dist,
+                      int *top, int *bottom)
+{
+    wall_span(o, rows_at_one(o, w), h, dist, top, bottom);
+}
+
 void render_cast(const struct render_opts *o, const struct map *m,
                  const struct camera *cam, int w, int h, struct column *cols)
 {
+    double rows1 = rows_at_one(o, w);
     for (int c = 0; c < w; c++) {
         struct column *col = &cols[c];
         /* u = 2(c + 0.5)/W - 1, written so that the numerator is an exact
@@ -99,7 +113,7 @@ void render_cast(const struct render_opts *o, const struct map *m,
                  o->max_depth, o->march_step, &col->hit);
         if (col->hit.hit) {
             col->depth = col->hit.dist;
-            render_wall_rows(o, w, h, col->hit.dist, &col->top, &col->bottom);
+            wall_span(o, rows1, h, col->hit.dist, &col->top, &col->bottom);
         } else {
             col->depth = o->max_depth;
             col->top = h;

@@ -225,20 +225,30 @@ int session_frame(struct session *s, const struct session_env *env,
     camera_init(&s->cam, me->x, me->y, dx, dy, env->ropts->fov_deg);
     render_view(env->ropts, env->map, &s->cam, s->cols, &s->next);
 
-    /* Other players near enough to be seen become sprites; the pass culls
-     * the rest of what the view cannot show before any per-cell work. */
+    /* One pass over the players: those near enough to be seen become
+     * sprites (the sprite pass culls the rest of what the view cannot show
+     * before any per-cell work), and those on the minimap window are
+     * recorded as drawn.  A far player costs two comparisons. */
     memset(s->drawn, 0, (size_t)s->drawn_bytes);
+    struct minimap_window mw;
+    render_minimap_window(s->next.w, s->next.h, me->x, me->y, &mw);
     double reach = sprite_reach(env->ropts);
+    double reach_mx = mw.r.w / 2 + 1.0, reach_my = mw.r.h / 2 + 1.0;
+    if (reach < reach_mx || reach < reach_my)
+        reach = reach_mx > reach_my ? reach_mx : reach_my;
     int n = 0;
     for (int i = 0; i < w->cfg.capacity; i++) {
         const struct player *q = &w->players[i];
-        if (q->active && i != s->player && fabs(q->x - me->x) <= reach &&
-            fabs(q->y - me->y) <= reach)
-            env->sprites[n++] = (struct sprite){
-                .x = q->x, .y = q->y, .letter = q->letter, .id = i,
-                .attr = (unsigned char)(ATTR_BOLD |
-                                        ATTR_FG(1 + i % SPRITE_COLOURS)),
-            };
+        if (!q->active || i == s->player || fabs(q->x - me->x) > reach ||
+            fabs(q->y - me->y) > reach)
+            continue;
+        if (render_minimap_at(&mw, q->x, q->y, NULL, NULL))
+            mark_drawn(s, i);
+        env->sprites[n++] = (struct sprite){
+            .x = q->x, .y = q->y, .letter = q->letter, .id = i,
+            .attr = (unsigned char)(ATTR_BOLD |
+                                    ATTR_FG(1 + i % SPRITE_COLOURS)),
+        };
     }
     render_sprites(env->ropts, &s->cam, s->cols, env->sprites, n, &s->next);
     for (int i = 0; i < n; i++)
@@ -253,14 +263,7 @@ int session_frame(struct session *s, const struct session_env *env,
     render_hud(env->map, &hud, w, s->player, &s->next);
     s->renders++;
 
-    struct minimap_window mw;
-    render_minimap_window(s->next.w, s->next.h, me->x, me->y, &mw);
-    for (int i = 0; i < w->cfg.capacity; i++) {
-        const struct player *q = &w->players[i];
-        if (q->active && i != s->player &&
-            render_minimap_at(&mw, q->x, q->y, NULL, NULL))
-            mark_drawn(s, i);
-    }
+
     s->key.x = me->x;
     s->key.y = me->y;
     s->key.heading = me->heading;
