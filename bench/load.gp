@@ -44,7 +44,7 @@ plot mix using 2:8 with linespoints pt 7 lc 1 title 'mix: p50', \
      turn using 2:9 with linespoints pt 4 lc 7 dt 2 title 'all turning: p99', \
      1000.0 * 2 / 30 with lines lc 'black' dt 3 title 'two ticks (66.7 ms)'
 
-set ylabel 'CPU, % of the server\'s core'
+set ylabel "CPU, % of the server's core"
 set yrange [0:110]
 plot mix using 2:12 with linespoints pt 7 lc 1 title 'server, mix', \
      turn using 2:12 with linespoints pt 5 lc 7 title 'server, all turning', \
