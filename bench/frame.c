@@ -8,18 +8,19 @@
  *
  *   rays     render_cast(): one ray per column, plus its wall rows
  *   fill     render_fill(): ceiling, shaded walls with tile edges, floor
- *   sprites  render_sprites(): OTHERS other players placed 2-4 cells ahead
- *            of the camera, as billboards with per-column occlusion (the
- *            sprite list is built as server/session.c builds it)
+ *   sprites  the sprite list (built as server/session.c builds it: the
+ *            players within reach), then render_sprites(): OTHERS other
+ *            players placed 2-4 cells ahead of the camera, as billboards
+ *            with per-column occlusion
  *   HUD      render_hud(): stats line, minimap with the same players,
  *            message and help lines
  *
  * A second table shows what the other players on the map cost per frame,
  * wherever they are: the sprite and HUD stages at 80x24 on maps/big.map
  * (256x256) with 0, 10, 100 and 1000 players spread over it by world_join(),
- * each frame seen by one of them.  Both stages look at every player of the
- * world for every frame, which is what limits a server with many players
- * (docs/benchmarks.md, the load test).
+ * each frame seen by one of them: both stages still look at every player
+ * of the world for every frame (a far one costs a few comparisons), which
+ * is what limits a server with many players (docs/benchmarks.md).
  *
  * Times are microseconds per frame, the median of `reps` repetitions; in a
  * repetition every size and caster runs once, so noise hits all alike.
@@ -97,14 +98,27 @@ static void make_poses(const struct map *m, struct pose *p, int n,
     }
 }
 
-/* The sprite list of every active player but `self`, as session_frame()
- * builds it.  Returns the count. */
-static int make_sprites(const struct world *w, int self, struct sprite *s)
+/* How far a sprite can possibly be seen, as server/session.c bounds it:
+ * the view depth along the edge of the field of view, plus a figure's
+ * width. */
+static double sprite_reach(const struct render_opts *o)
 {
+    double half = o->fov_deg * (3.14159265358979323846 / 360.0);
+    return o->max_depth / cos(half) + o->sprite_width;
+}
+
+/* The sprite list, as session_frame() builds it: every active player but
+ * `self` within the reach of the viewer at (x, y) on both axes (a far one
+ * costs two comparisons).  Returns the count. */
+static int make_sprites(const struct render_opts *o, const struct world *w,
+                        int self, double x, double y, struct sprite *s)
+{
+    double reach = sprite_reach(o);
     int n = 0;
     for (int i = 0; i < w->cfg.capacity; i++) {
         const struct player *q = &w->players[i];
-        if (q->active && i != self)
+        if (q->active && i != self && fabs(q->x - x) <= reach &&
+            fabs(q->y - y) <= reach)
             s[n++] = (struct sprite){
                 .x = q->x, .y = q->y, .letter = q->letter, .id = i,
                 .attr = (unsigned char)(ATTR_BOLD |
@@ -145,7 +159,7 @@ static void run_job(struct job *j, const struct map *m, struct world *world,
     double t2 = bench_cpu();
     for (int i = 0; i < np; i++) {
         place_others(world, &p[i]);
-        int n = make_sprites(world, 0, spr);
+        int n = make_sprites(&j->o, world, 0, p[i].cam.x, p[i].cam.y, spr);
         render_sprites(&j->o, &p[i].cam, j->cols + (size_t)i * j->w, spr, n,
                        &j->f);
     }
@@ -205,7 +219,7 @@ static int crowd_row(const struct map *big, int n, int viewers, int reps,
         double t0 = bench_cpu();
         for (int p = 0; p < CROWD_PASSES; p++)
             for (int v = 0; v < viewers; v++) {
-                int k = make_sprites(&w, v, spr);
+                int k = make_sprites(&o, &w, v, cam[v].x, cam[v].y, spr);
                 drawn += render_sprites(&o, &cam[v], cols + (size_t)v * 80,
                                         spr, k, &f);
             }
