@@ -30,7 +30,8 @@
  * connection that never shows it is a terminal (a key, NAWS or TTYPE),
  * --idle-timeout a player without keys, --stall-timeout a client whose
  * output makes no progress, --output-cap one that lets telnet replies pile
- * up.  Window sizes are clamped (session.h).  Each limit logs a line when
+ * up.  Window sizes are clamped (session.h), and a client is resized at
+ * most once per tick (reads pause after a resize).  Each limit logs a line when
  * it triggers; refusals are logged at most REFUSE_LOG_MAX per second, with
  * a count of the rest, so a connection flood cannot flood the log too.
  */
@@ -417,6 +418,13 @@ static void on_readable(struct ev_loop *loop, ev_io *w, int revents)
             client_free(c, "out of memory");
             return;
         }
+        /* A resize reallocates the frames and the output buffer: at most
+         * one per tick, so that a client alternating sizes in small packets
+         * cannot make the server spend its time allocating.  The tick
+         * resumes reading; NAWS reports that arrive meanwhile wait in the
+         * kernel, and only the last size counts. */
+        ev_io_stop(loop, &c->rio);
+        c->reading = false;
     }
     note_size_asked(c);
     if (r & SESSION_QUIT) {

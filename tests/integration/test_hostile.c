@@ -22,6 +22,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -482,6 +484,58 @@ Test(hostile, naws_extremes_are_clamped, .timeout = 60)
     cr_assert_gt(x.h.received, 200 * 400, "the clamped clients got %llu "
                  "bytes", (unsigned long long)x.h.received);
     hostile_close_all(&x.h);
+    assert_recovered(&a, u0);
+    tclient_close(&a);
+    stop_clean();
+}
+
+/* --- a flood of resizes ----------------------------------------------------------- */
+
+static void resize_step(void *ctx, int64_t ms)
+{
+    (void)ms;
+    struct hostile *h = ctx;
+    /* Each step, every client sends ten window sizes alternating between
+     * 20x10 and 400x200, each report in its own segment (TCP_NODELAY). */
+    for (int i = 0; i < h->n; i++) {
+        for (int k = 0; k < 10; k++) {
+            unsigned char m[16];
+            size_t n;
+            naws_bytes(k % 2 ? 400 : 20, k % 2 ? 200 : 10, m, &n);
+            hostile_send(h, i, m, n);
+        }
+        hostile_drain(h, i);
+    }
+}
+
+Test(hostile, resize_flood_costs_one_resize_per_tick, .timeout = 60)
+{
+    start(NULL);
+    struct tclient a;
+    join(&a);
+    struct usage u0 = usage_now();
+    uint64_t alone = frames_while(&a, MEASURE_MS, NULL, NULL);
+
+    size_t mark = srv.log_len;
+    struct hostile h;
+    memset(&h, 0, sizeof h);
+    for (int i = 0; i < 4; i++) {
+        int k = hostile_open(&h, 0);
+        int one = 1;
+        setsockopt(h.fd[k], IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+    }
+    int64_t t0 = tclient_now_ms();
+    uint64_t attacked = frames_while(&a, MEASURE_MS * 2, resize_step, &h);
+    double seconds = (double)(tclient_now_ms() - t0) / 1000.0;
+    assert_rate_held(alone, attacked, "resize flood");
+    /* The server resized each of them at most once per tick (30 Hz),
+     * however many reports it was sent. */
+    tserver_read_log(&srv);
+    int resizes = count_log("debug resize ", mark);
+    cr_assert_leq(resizes, (int)(4 * 30 * (seconds + 0.5)),
+                  "%d resizes for 4 clients in %.1f s", resizes, seconds);
+    cr_assert_gt(resizes, 4, "no resizes at all");
+    hostile_close_all(&h);
     assert_recovered(&a, u0);
     tclient_close(&a);
     stop_clean();
