@@ -23,6 +23,7 @@ enum {
     TICK_HZ_MAX = 1000,
     DEFAULT_MAX_CLIENTS = 1000,
     DEFAULT_MAX_PER_IP = 32,
+    DEFAULT_CONNECT_RATE = 10,      /* per second and address, bursts of 40 */
     DEFAULT_INPUT_RATE = 4096,      /* bytes/s: a held key is ~100 */
     DEFAULT_OUTPUT_CAP = 64 * 1024, /* bytes beyond one frame */
     OUTPUT_CAP_MIN = 1024
@@ -43,6 +44,7 @@ void config_default(struct config *c)
         .tick_hz = DEFAULT_TICK_HZ,
         .max_clients = DEFAULT_MAX_CLIENTS,
         .max_per_ip = DEFAULT_MAX_PER_IP,
+        .connect_rate = DEFAULT_CONNECT_RATE,
         .idle_timeout = default_idle_timeout,
         .negotiation_timeout = default_negotiation_timeout,
         .stall_timeout = default_stall_timeout,
@@ -69,6 +71,8 @@ static const char usage[] =
     "  --max-clients N         players at once (1000)\n"
     "  --max-per-ip N          connections at once from one address (IPv6:\n"
     "                          from one /64), 0 = no limit (32)\n"
+    "  --connect-rate N        new connections per second from one address,\n"
+    "                          bursts of 4N, 0 = no limit (10)\n"
     "  --idle-timeout S        remove a player after S seconds without a\n"
     "                          key, 0 = never (600)\n"
     "  --negotiation-timeout S close a connection that sends no key, window\n"
@@ -126,6 +130,7 @@ int config_parse(struct config *c, int argc, char **argv)
 {
     enum {
         OPT_BIND = 256, OPT_PORT, OPT_MAP, OPT_TICK, OPT_MAX, OPT_PER_IP,
+        OPT_CONNECT_RATE,
         OPT_IDLE, OPT_NEGOTIATION, OPT_STALL, OPT_INPUT, OPT_FLOOD,
         OPT_OUTPUT, OPT_FOV,
         OPT_SEED, OPT_LOG, OPT_HELP, OPT_VERSION
@@ -137,6 +142,7 @@ int config_parse(struct config *c, int argc, char **argv)
         {"tick-hz", required_argument, 0, OPT_TICK},
         {"max-clients", required_argument, 0, OPT_MAX},
         {"max-per-ip", required_argument, 0, OPT_PER_IP},
+        {"connect-rate", required_argument, 0, OPT_CONNECT_RATE},
         {"idle-timeout", required_argument, 0, OPT_IDLE},
         {"negotiation-timeout", required_argument, 0, OPT_NEGOTIATION},
         {"stall-timeout", required_argument, 0, OPT_STALL},
@@ -182,6 +188,11 @@ int config_parse(struct config *c, int argc, char **argv)
             if (parse_long(optarg, 0, WORLD_CAPACITY_MAX, &v) < 0)
                 return bad("--max-per-ip", optarg, "want 0..65536");
             c->max_per_ip = (int)v;
+            break;
+        case OPT_CONNECT_RATE:
+            if (parse_long(optarg, 0, 1000000, &v) < 0)
+                return bad("--connect-rate", optarg, "want 0..1000000");
+            c->connect_rate = (int)v;
             break;
         case OPT_IDLE:
             if (parse_seconds(optarg, max_seconds, &c->idle_timeout) < 0)

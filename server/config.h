@@ -22,6 +22,8 @@ struct config {
     int max_per_ip;            /* connections at once from one address (an
                                 * IPv6 address counts by its /64); 0 = no
                                 * limit */
+    int connect_rate;          /* new connections per second from one
+                                * address, with bursts of 4x; 0 = no limit */
     double idle_timeout;       /* seconds without a key before a player is
                                 * removed; 0 = never */
     double negotiation_timeout;/* seconds a client may take to show it is a

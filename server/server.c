@@ -18,8 +18,8 @@
  * frame.  Models: Redis networking.c (output buffers, write watchers only
  * while needed, closing at a safe point), the design notes.
  *
- * Limits (docs/operations.md has the table): --max-clients and --max-per-ip
- * refuse a connection with one polite line; running out of descriptors
+ * Limits (docs/operations.md has the table): --max-clients, --max-per-ip
+ * and --connect-rate refuse a connection with one polite line; running out of descriptors
  * (EMFILE) does too, through a spare descriptor kept for the purpose, so a
  * full process still answers instead of leaving connections in the backlog;
  * --input-rate is a token bucket per client: once empty, reads pause and
@@ -72,6 +72,8 @@ enum {
     REFUSE_LOG_MAX = 10,        /* refusal lines logged per second */
     IPKEY_MAX = 16,             /* bytes of an address kept for --max-per-ip */
     IPV6_PREFIX_BYTES = 8,      /* IPv6 addresses count by their /64 */
+    CONNECT_SLOTS = 4096,       /* addresses whose connection rate is kept */
+    CONNECT_BURST = 4,          /* --connect-rate bucket: this many seconds */
     FD_RESERVE = 16             /* descriptors the process needs besides its
                                  * clients (stdio, listener, loop, spare) */
 };
@@ -88,6 +90,13 @@ static const double rate_log_every = 10.0;    /* s between "input-rate" lines
                                                 * for one client */
 
 struct server;
+
+/* One address's new-connection bucket (--connect-rate). */
+struct connect_slot {
+    unsigned char key[IPKEY_MAX];
+    size_t len;              /* 0: free */
+    double tokens, at;
+};
 
 struct client {
     struct server *srv;
@@ -136,6 +145,7 @@ struct server {
     char message[MESSAGE_MAX];
     double message_until;
     unsigned message_seq, roster_seq;
+    struct connect_slot *connects; /* CONNECT_SLOTS, by hash of the key */
     double refuse_window;    /* start of the current second of refusals */
     int refuse_logged;       /* refusal lines logged in it */
     unsigned long refuse_quiet; /* refusals not logged in it */
@@ -505,6 +515,20 @@ static size_t ip_key(const struct sockaddr_storage *sa,
     return 0;
 }
 
+/* 127.0.0.0/8 or ::1 (also as a mapped IPv4 address). */
+static bool is_loopback(const struct sockaddr_storage *sa)
+{
+    if (sa->ss_family == AF_INET)
+        return (ntohl(((const struct sockaddr_in *)sa)->sin_addr.s_addr) >>
+                24) == 127;
+    if (sa->ss_family == AF_INET6) {
+        const struct in6_addr *a = &((const struct sockaddr_in6 *)sa)->sin6_addr;
+        return IN6_IS_ADDR_LOOPBACK(a) ||
+               (IN6_IS_ADDR_V4MAPPED(a) && a->s6_addr[12] == 127);
+    }
+    return false;
+}
+
 static int count_ip(const struct server *srv, const unsigned char *key,
                     size_t len)
 {
@@ -512,6 +536,39 @@ static int count_ip(const struct server *srv, const unsigned char *key,
     for (const struct client *c = srv->clients; c; c = c->next)
         n += c->ipkey_len == len && memcmp(c->ipkey, key, len) == 0;
     return n;
+}
+
+/* May this address open another connection now (--connect-rate)?  One
+ * token bucket per address in a fixed table: an address that collides
+ * with another takes its slot over and starts with a full bucket, so the
+ * table fails open and never grows.  (Loopback is exempt, see add_client:
+ * local programs such as tests and load generators connect in bursts, and
+ * whoever is on the machine can load it anyway.) */
+static bool connect_allowed(struct server *srv, const unsigned char *key,
+                            size_t len)
+{
+    int rate = srv->cfg->connect_rate;
+    if (rate <= 0 || len == 0 || !srv->connects)
+        return true;
+    uint32_t h = 2166136261u; /* FNV-1a */
+    for (size_t i = 0; i < len; i++)
+        h = (h ^ key[i]) * 16777619u;
+    struct connect_slot *sl = &srv->connects[h % CONNECT_SLOTS];
+    double now = ev_now(srv->loop), cap = (double)rate * CONNECT_BURST;
+    if (sl->len != len || memcmp(sl->key, key, len) != 0) {
+        memcpy(sl->key, key, len);
+        sl->len = len;
+        sl->tokens = cap;
+        sl->at = now;
+    }
+    sl->tokens += (now - sl->at) * rate;
+    if (sl->tokens > cap)
+        sl->tokens = cap;
+    sl->at = now;
+    if (sl->tokens < 1)
+        return false;
+    sl->tokens -= 1;
+    return true;
 }
 
 static void add_client(struct server *srv, int fd,
@@ -525,6 +582,12 @@ static void add_client(struct server *srv, int fd,
     if (srv->nclients >= cfg->max_clients) {
         refuse(srv, fd, peer, "server full",
                "w3d: the server is full right now, please try again later.\r\n");
+        return;
+    }
+    if (!is_loopback(sa) && !connect_allowed(srv, key, keylen)) {
+        refuse(srv, fd, peer, "connecting too often from this address",
+               "w3d: too many new connections from your address, please "
+               "wait a moment.\r\n");
         return;
     }
     if (cfg->max_per_ip > 0 && keylen > 0 &&
@@ -953,19 +1016,24 @@ int server_run(const struct config *cfg, const struct map *m,
     render_opts_default(&srv.ropts);
     srv.ropts.fov_deg = cfg->fov_deg;
     srv.sprites = calloc((size_t)cfg->max_clients, sizeof *srv.sprites);
-    if (!srv.sprites) {
+    srv.connects = calloc(CONNECT_SLOTS, sizeof *srv.connects);
+    if (!srv.sprites || !srv.connects) {
         log_msg(log, LOG_ERROR, "out of memory");
         world_free(&srv.world);
+        free(srv.sprites);
+        free(srv.connects);
         return 1;
     }
     signal(SIGPIPE, SIG_IGN);
     raise_fd_limit(cfg, log);
 
     log_msg(log, LOG_INFO,
-            "limits max-clients=%d max-per-ip=%d input-rate=%d "
-            "input-flood-timeout=%g idle-timeout=%g negotiation-timeout=%g "
-            "stall-timeout=%g output-cap=%d size=%dx%d..%dx%d",
-            cfg->max_clients, cfg->max_per_ip, cfg->input_rate,
+            "limits max-clients=%d max-per-ip=%d connect-rate=%d "
+            "input-rate=%d input-flood-timeout=%g idle-timeout=%g "
+            "negotiation-timeout=%g stall-timeout=%g output-cap=%d "
+            "size=%dx%d..%dx%d",
+            cfg->max_clients, cfg->max_per_ip, cfg->connect_rate,
+            cfg->input_rate,
             cfg->input_flood_timeout, cfg->idle_timeout,
             cfg->negotiation_timeout, cfg->stall_timeout, cfg->output_cap,
             SESSION_W_MIN, SESSION_H_MIN, SESSION_W_MAX, SESSION_H_MAX);
@@ -975,6 +1043,7 @@ int server_run(const struct config *cfg, const struct map *m,
             ev_loop_destroy(srv.loop);
         world_free(&srv.world);
         free(srv.sprites);
+        free(srv.connects);
         return 1;
     }
     log_msg(log, LOG_INFO,
@@ -1011,6 +1080,7 @@ int server_run(const struct config *cfg, const struct map *m,
         close(srv.spare_fd);
     world_free(&srv.world);
     free(srv.sprites);
+    free(srv.connects);
     ev_loop_destroy(srv.loop);
     log_msg(log, LOG_INFO, "stopped");
     return 0;

@@ -22,8 +22,11 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <arpa/inet.h>
+#include <ifaddrs.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
+#include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -839,6 +842,99 @@ Test(hostile, past_the_descriptor_limit_and_back, .timeout = 60)
     cr_assert_eq(tclient_connect(&b, srv.port, TCLIENT_TELNET, 80, 24, 0), 0);
     cr_assert(tclient_wait_text(&b, "Online=2", 5000), "B was not let in");
     tclient_close(&b);
+    tclient_close(&a);
+    stop_clean();
+}
+
+/* --- connecting too often -------------------------------------------------------- */
+
+/* A non-loopback IPv4 address of this machine (--connect-rate exempts
+ * loopback), or false if it has none. */
+static bool local_address(char *ip, size_t n)
+{
+    struct ifaddrs *ifs, *i;
+    bool found = false;
+    if (getifaddrs(&ifs) < 0)
+        return false;
+    for (i = ifs; i && !found; i = i->ifa_next) {
+        if (!i->ifa_addr || i->ifa_addr->sa_family != AF_INET)
+            continue;
+        const struct sockaddr_in *sa = (const struct sockaddr_in *)i->ifa_addr;
+        if ((ntohl(sa->sin_addr.s_addr) >> 24) == 127)
+            continue;
+        found = inet_ntop(AF_INET, &sa->sin_addr, ip, (socklen_t)n) != NULL;
+    }
+    freeifaddrs(ifs);
+    return found;
+}
+
+/* Which of h's connections got the "too many new connections" line, and
+ * which our telnet negotiation (IAC first). */
+static void classify(struct hostile *h, int from, int *accepted,
+                     int *refused)
+{
+    *accepted = *refused = 0;
+    for (int i = from; i < h->n; i++) {
+        unsigned char buf[512];
+        ssize_t n = -1;
+        for (int tries = 0; tries < 50 && n < 0; tries++) {
+            n = recv(h->fd[i], buf, sizeof buf - 1, 0);
+            if (n < 0)
+                poll(NULL, 0, 10);
+        }
+        if (n > 0 && buf[0] == IAC)
+            (*accepted)++;
+        else if (n > 0 && (buf[n] = 0, strstr((char *)buf, "too many new")))
+            (*refused)++;
+    }
+}
+
+Test(hostile, connecting_too_often_is_refused, .timeout = 60)
+{
+    char ip[64];
+    if (!local_address(ip, sizeof ip))
+        cr_skip_test("no non-loopback IPv4 address to connect from");
+    static const char *const flags[] = {"--bind", "0.0.0.0", "--connect-rate",
+                                        "5", "--max-per-ip", "0", NULL};
+    start(flags);
+    struct tclient a; /* over loopback: exempt */
+    join(&a);
+    struct usage u0 = usage_now();
+    uint64_t alone = frames_while(&a, MEASURE_MS, NULL, NULL);
+
+    /* 30 at once from the other address: a burst of 4 x 5 gets in, the
+     * rest are refused. */
+    size_t mark = srv.log_len;
+    struct hostile h;
+    memset(&h, 0, sizeof h);
+    for (int i = 0; i < 30; i++) {
+        h.fd[h.n] = tclient_socket_addr(ip, srv.port, 0);
+        cr_assert_geq(h.fd[h.n], 0, "connect to %s: %s", ip, strerror(errno));
+        h.n++;
+    }
+    int64_t burst_at = tclient_now_ms();
+    int accepted, refused;
+    classify(&h, 0, &accepted, &refused);
+    cr_assert(accepted >= 20 && accepted <= 21 && refused == 30 - accepted,
+              "%d accepted, %d refused of 30", accepted, refused);
+    uint64_t attacked = frames_while(&a, MEASURE_MS, NULL, NULL);
+    assert_rate_held(alone, attacked, "a burst of connections");
+    /* Later, 5 more per second have come (at most 20). */
+    hostile_close_all(&h);
+    frames_while(&a, 500, NULL, NULL);
+    double later = (double)(tclient_now_ms() - burst_at) / 1000.0;
+    for (int i = 0; i < 25; i++)
+        h.fd[h.n++] = tclient_socket_addr(ip, srv.port, 0);
+    classify(&h, 0, &accepted, &refused);
+    int want = 5 * later > 20 ? 20 : (int)(5 * later);
+    cr_assert(accepted >= want - 1 && accepted <= want + 2,
+              "%d accepted %.1f s later, want about %d", accepted, later,
+              want);
+    tserver_read_log(&srv);
+    cr_assert(strstr(srv.log + mark,
+                     "reason=\"connecting too often from this address\""));
+    hostile_close_all(&h);
+    assert_recovered(&a, u0);
     tclient_close(&a);
     stop_clean();
 }

@@ -145,6 +145,9 @@ void tclient_close(struct tclient *c);
  */
 int tclient_socket(int port, int rcvbuf);
 
+/* The same to IPv4 address ip (dotted quad). */
+int tclient_socket_addr(const char *ip, int port, int rcvbuf);
+
 /* Milliseconds on a monotonic clock. */
 int64_t tclient_now_ms(void);
 
