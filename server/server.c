@@ -166,6 +166,15 @@ static size_t kernel_queued(const struct client *c)
     return (size_t)n;
 }
 
+/* Bytes the client sent that the kernel holds, not yet read by us. */
+static size_t kernel_unread(const struct client *c)
+{
+    int n = 0;
+    if (ioctl(c->fd, SIOCINQ, &n) < 0 || n < 0)
+        return 0;
+    return (size_t)n;
+}
+
 /* Frames per second actually sent to c over the last second. */
 static double delivered_fps(const struct client *c, double now)
 {
@@ -762,6 +771,8 @@ static bool housekeeping(struct client *c, double now)
                  "Goodbye.", cfg->negotiation_timeout);
         return client_finish(c, "negotiation timeout", line);
     }
+    if (c->flooding && kernel_unread(c) == 0)
+        c->flooding = false; /* it stopped: everything has been read */
     if (cfg->input_flood_timeout > 0 && c->flooding &&
         now - c->flood_since > cfg->input_flood_timeout) {
         log_msg(c->srv->log, LOG_WARN,

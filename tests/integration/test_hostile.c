@@ -687,6 +687,28 @@ Test(hostile, key_flood_is_rate_limited_then_closed, .timeout = 60)
     stop_clean();
 }
 
+Test(hostile, a_burst_is_not_a_flood, .timeout = 60)
+{
+    static const char *const flags[] = {"--input-rate", "4096",
+                                        "--input-flood-timeout", "1.5", NULL};
+    start(flags);
+    struct tclient a;
+    join(&a);
+    /* A paste of 6 KB: over the bucket, read within half a second. */
+    size_t mark = srv.log_len;
+    static char paste[6144];
+    memset(paste, 'x', sizeof paste);
+    cr_assert_eq(tclient_send(&a, paste, sizeof paste), 0);
+    frames_while(&a, 3000, NULL, NULL);
+    tserver_read_log(&srv);
+    cr_assert(strstr(srv.log + mark, "warn input-rate"),
+              "the burst did not reach the rate limit");
+    cr_assert_null(strstr(srv.log + mark, "disconnect"),
+                   "a burst was taken for a flood:\n%s", srv.log + mark);
+    tclient_close(&a);
+    stop_clean();
+}
+
 /* --- clients that never read ---------------------------------------------------- */
 
 static void never_read_step(void *ctx, int64_t ms)
