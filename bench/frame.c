@@ -8,10 +8,10 @@
  *
  *   rays     render_cast(): one ray per column, plus its wall rows
  *   fill     render_fill(): ceiling, shaded walls with tile edges, floor
- *   sprites  the sprite list (built as server/session.c builds it: the
- *            players within reach), then render_sprites(): OTHERS other
- *            players placed 2-4 cells ahead of the camera, as billboards
- *            with per-column occlusion
+ *   sprites  render_others() (the players within reach, as
+ *            render_player() and so the server find them), then
+ *            render_sprites(): OTHERS other players placed 2-4 cells ahead
+ *            of the camera, as billboards with per-column occlusion
  *   HUD      render_hud(): stats line, minimap with the same players,
  *            message and help lines
  *
@@ -47,8 +47,7 @@ enum {
     NCROWD = 4,     /* the crowd table: */
     CROWD_VIEWERS_FULL = 50,
     CROWD_VIEWERS_SMOKE = 2,
-    CROWD_PASSES = 20, /* passes over the viewers per timed run */
-    SPRITE_COLOURS = 7 /* as server/session.c */
+    CROWD_PASSES = 20  /* passes over the viewers per timed run */
 };
 
 static const int crowds[NCROWD] = {0, 10, 100, 1000};
@@ -98,36 +97,6 @@ static void make_poses(const struct map *m, struct pose *p, int n,
     }
 }
 
-/* How far a sprite can possibly be seen, as server/session.c bounds it:
- * the view depth along the edge of the field of view, plus a figure's
- * width. */
-static double sprite_reach(const struct render_opts *o)
-{
-    double half = o->fov_deg * (3.14159265358979323846 / 360.0);
-    return o->max_depth / cos(half) + o->sprite_width;
-}
-
-/* The sprite list, as session_frame() builds it: every active player but
- * `self` within the reach of the viewer at (x, y) on both axes (a far one
- * costs two comparisons).  Returns the count. */
-static int make_sprites(const struct render_opts *o, const struct world *w,
-                        int self, double x, double y, struct sprite *s)
-{
-    double reach = sprite_reach(o);
-    int n = 0;
-    for (int i = 0; i < w->cfg.capacity; i++) {
-        const struct player *q = &w->players[i];
-        if (q->active && i != self && fabs(q->x - x) <= reach &&
-            fabs(q->y - y) <= reach)
-            s[n++] = (struct sprite){
-                .x = q->x, .y = q->y, .letter = q->letter, .id = i,
-                .attr = (unsigned char)(ATTR_BOLD |
-                                        ATTR_FG(1 + i % SPRITE_COLOURS)),
-            };
-    }
-    return n;
-}
-
 struct job {
     int w, h;
     struct render_opts o;
@@ -149,7 +118,8 @@ static void place_others(struct world *world, const struct pose *p)
 static void run_job(struct job *j, const struct map *m, struct world *world,
                     const struct pose *p, int np, int rep)
 {
-    struct sprite spr[OTHERS];
+    struct sprite spr[POSES_FULL][OTHERS];
+    int nspr[POSES_FULL];
     double t0 = bench_cpu();
     for (int i = 0; i < np; i++)
         render_cast(&j->o, m, &p[i].cam, j->w, j->h, j->cols + (size_t)i * j->w);
@@ -159,15 +129,14 @@ static void run_job(struct job *j, const struct map *m, struct world *world,
     double t2 = bench_cpu();
     for (int i = 0; i < np; i++) {
         place_others(world, &p[i]);
-        int n = make_sprites(&j->o, world, 0, p[i].cam.x, p[i].cam.y, spr);
-        render_sprites(&j->o, &p[i].cam, j->cols + (size_t)i * j->w, spr, n,
-                       &j->f);
+        nspr[i] = render_others(&j->o, world, 0, j->w, j->h, p[i].cam.x,
+                                p[i].cam.y, spr[i]);
+        render_sprites(&j->o, &p[i].cam, j->cols + (size_t)i * j->w, spr[i],
+                       nspr[i], &j->f);
     }
     double t3 = bench_cpu();
-    for (int i = 0; i < np; i++) {
-        place_others(world, &p[i]);
-        render_hud(m, &p[i].hud, world, 0, &j->f);
-    }
+    for (int i = 0; i < np; i++)
+        render_hud(m, &p[i].hud, spr[i], nspr[i], &j->f);
     double t4 = bench_cpu();
     j->t[0][rep] = (t1 - t0) * 1e6 / np;
     j->t[1][rep] = (t2 - t1) * 1e6 / np;
@@ -196,9 +165,12 @@ static int crowd_row(const struct map *big, int n, int viewers, int reps,
     struct column *cols = malloc((size_t)viewers * 80 * sizeof *cols);
     struct camera *cam = malloc((size_t)viewers * sizeof *cam);
     struct hud *hud = malloc((size_t)viewers * sizeof *hud);
-    struct sprite *spr = malloc((size_t)(n + 1) * sizeof *spr);
-    if (!cols || !cam || !hud || !spr || frame_init(&f, 80, 24) != 0) {
-        free(cols), free(cam), free(hud), free(spr);
+    struct sprite *spr = malloc((size_t)viewers * (size_t)(n + 1) *
+                                sizeof *spr);
+    int *nspr = malloc((size_t)viewers * sizeof *nspr);
+    if (!cols || !cam || !hud || !spr || !nspr ||
+        frame_init(&f, 80, 24) != 0) {
+        free(cols), free(cam), free(hud), free(spr), free(nspr);
         world_free(&w);
         return -1;
     }
@@ -219,14 +191,17 @@ static int crowd_row(const struct map *big, int n, int viewers, int reps,
         double t0 = bench_cpu();
         for (int p = 0; p < CROWD_PASSES; p++)
             for (int v = 0; v < viewers; v++) {
-                int k = make_sprites(&o, &w, v, cam[v].x, cam[v].y, spr);
+                struct sprite *sv = spr + (size_t)v * (size_t)(n + 1);
+                nspr[v] = render_others(&o, &w, v, 80, 24, cam[v].x,
+                                        cam[v].y, sv);
                 drawn += render_sprites(&o, &cam[v], cols + (size_t)v * 80,
-                                        spr, k, &f);
+                                        sv, nspr[v], &f);
             }
         double t1 = bench_cpu();
         for (int p = 0; p < CROWD_PASSES; p++)
             for (int v = 0; v < viewers; v++)
-                render_hud(big, &hud[v], &w, v, &f);
+                render_hud(big, &hud[v], spr + (size_t)v * (size_t)(n + 1),
+                           nspr[v], &f);
         double t2 = bench_cpu();
         if (r >= 0) {
             ts[r] = (t1 - t0) * 1e6 / viewers / CROWD_PASSES;
@@ -239,7 +214,7 @@ static int crowd_row(const struct map *big, int n, int viewers, int reps,
            ms + mh);
     if (csv)
         fprintf(csv, "crowd,%d,80x24,%.3f,%.3f\n", n, ms, mh);
-    free(cols), free(cam), free(hud), free(spr);
+    free(cols), free(cam), free(hud), free(spr), free(nspr);
     frame_free(&f);
     world_free(&w);
     return 0;

@@ -55,7 +55,6 @@ enum {
     NENC = 3,
     QUARTER_TURN = 23,         /* turn presses for ~90 degrees (4 each) */
     CAPACITY = 4,              /* world slots */
-    SPRITE_COLOURS = 7         /* as server/session.c */
 };
 
 static const char *const enc_names[NENC] = {"diff", "full/cell",
@@ -177,36 +176,16 @@ static void script_tick(struct world *w, struct script *s, int tick)
         b_walk(w, s); /* B keeps walking in the last seconds */
 }
 
-/* A's frame, drawn as session_frame() draws it: the view, every other
- * player as a sprite, the HUD. */
+/* A's frame, drawn as session_frame() draws it (render_player), with the
+ * FPS figure fixed at the tick rate. */
 static void draw(const struct map *m, const struct world *w,
                  const struct render_opts *o, struct column *cols,
                  struct frame *f)
 {
-    const struct player *a = world_player(w, 0);
-    double dx, dy;
-    angle_dir(a->heading, &dx, &dy);
-    struct camera cam;
-    camera_init(&cam, a->x, a->y, dx, dy, o->fov_deg);
-    render_view(o, m, &cam, cols, f);
     struct sprite spr[CAPACITY];
-    int n = 0;
-    for (int i = 1; i < w->cfg.capacity; i++) {
-        const struct player *q = &w->players[i];
-        if (q->active)
-            spr[n++] = (struct sprite){
-                .x = q->x, .y = q->y, .letter = q->letter, .id = i,
-                .attr = (unsigned char)(ATTR_BOLD |
-                                        ATTR_FG(1 + i % SPRITE_COLOURS)),
-            };
-    }
-    render_sprites(o, &cam, cols, spr, n, f);
-    struct hud hud = {
-        .x = a->x, .y = a->y, .heading_deg = angle_degrees(a->heading),
-        .letter = a->letter, .fps = TICK_HZ, .online = w->count,
-        .message = NULL, .help = KEYS_HELP,
-    };
-    render_hud(m, &hud, w, 0, f);
+    struct camera cam;
+    struct hud hud = {.fps = TICK_HZ, .online = w->count, .help = KEYS_HELP};
+    render_player(o, m, w, 0, &hud, spr, &cam, cols, f);
 }
 
 /* Simulate scenario sc for n ticks into frames[0..n-1] and what changed on

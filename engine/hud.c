@@ -90,14 +90,16 @@ bool render_minimap_shows(int fw, int fh, double px, double py, double ox,
     return render_minimap_at(&mw, ox, oy, NULL, NULL);
 }
 
-/* A letter on the window, never over the viewer's own arrow (the middle). */
-static void mark(const struct minimap_window *mw, double x, double y,
-                 char letter, struct frame *f)
+/* A player's letter on the window, never over the viewer's own arrow (the
+ * middle). */
+static void mark(const struct minimap_window *mw, struct sprite *p,
+                 struct frame *f)
 {
     int sx, sy;
-    if (render_minimap_at(mw, x, y, &sx, &sy) &&
+    p->on_minimap = render_minimap_at(mw, p->x, p->y, &sx, &sy);
+    if (p->on_minimap &&
         (sx != mw->r.x + mw->r.w / 2 || sy != mw->r.y + mw->r.h / 2))
-        *frame_at(f, sx, sy) = (struct cell){letter, ATTR_BOLD};
+        *frame_at(f, sx, sy) = (struct cell){p->letter, ATTR_BOLD};
 }
 
 /* The viewer's arrow: the nearest of the four axis directions
@@ -111,8 +113,7 @@ static char arrow(double heading_deg)
 }
 
 static void draw_minimap(const struct map *m, const struct hud *hud,
-                         const struct world *world, int self,
-                         struct frame *f)
+                         struct sprite *others, int n, struct frame *f)
 {
     struct minimap_window mw;
     render_minimap_window(f->w, f->h, hud->x, hud->y, &mw);
@@ -130,25 +131,8 @@ static void draw_minimap(const struct map *m, const struct hud *hud,
         }
     *frame_at(f, r->x + r->w / 2, r->y + r->h / 2) =
         (struct cell){arrow(hud->heading_deg), ATTR_BOLD};
-    if (!world)
-        return;
-    /* A cheap bound first: with many players most are far off the window,
-     * and they must cost no more than two comparisons. */
-    double reach_x = r->w / 2 + 1.0, reach_y = r->h / 2 + 1.0;
-    for (int i = 0; i < world->cfg.capacity; i++) {
-        const struct player *p = &world->players[i];
-        if (p->active && i != self && fabs(p->x - hud->x) <= reach_x &&
-            fabs(p->y - hud->y) <= reach_y)
-            mark(&mw, p->x, p->y, p->letter, f);
-    }
-}
-
-void render_minimap_mark(const struct hud *hud, double x, double y,
-                         char letter, struct frame *f)
-{
-    struct minimap_window mw;
-    render_minimap_window(f->w, f->h, hud->x, hud->y, &mw);
-    mark(&mw, x, y, letter, f);
+    for (int i = 0; i < n; i++)
+        mark(&mw, &others[i], f);
 }
 
 static void blank_row(struct frame *f, int y, unsigned char attr)
@@ -181,10 +165,12 @@ static void draw_stats(const struct hud *hud, struct frame *f)
 }
 
 void render_hud(const struct map *m, const struct hud *hud,
-                const struct world *world, int self, struct frame *f)
+                struct sprite *others, int n, struct frame *f)
 {
+    for (int i = 0; i < n; i++)
+        others[i].on_minimap = false;
     draw_stats(hud, f);
-    draw_minimap(m, hud, world, self, f);
+    draw_minimap(m, hud, others, n, f);
     if (hud->help && f->h >= 3) {
         blank_row(f, f->h - 1, 0);
         centred(f, f->h - 1, hud->help, 0);

@@ -165,25 +165,32 @@ void render_fill(const struct render_opts *o, const struct column *cols,
     const struct palette *p = &o->pal;
     double horizon = f->h / 2.0;
     double tan_half = half_fov_tan(o->fov_deg);
+    /* What is not wall depends on the row only (ceiling above the horizon,
+     * the floor's shade below), and a wall's character on the column only:
+     * work both out once, then fill the frame row by row, in memory order. */
+    char backdrop[FRAME_SIDE_MAX], wall[FRAME_SIDE_MAX];
+    for (int y = 0; y < f->h; y++) {
+        double centre = y + 0.5;
+        /* floor brightness: 0 at the bottom edge, 1 at the horizon */
+        backdrop[y] = centre < horizon
+                          ? p->ceiling
+                          : shade(p->floor, p->floor_max,
+                                  1.0 - (centre - horizon) / horizon);
+    }
     for (int x = 0; x < f->w; x++) {
         const struct column *col = &cols[x];
-        char wall = p->ceiling;
-        if (col->hit.hit)
-            wall = is_edge(o, col, f->w, tan_half)
-                       ? p->edge
-                       : shade(p->wall, p->wall_max, col->hit.dist);
-        for (int y = 0; y < f->h; y++) {
-            struct cell *c = frame_at(f, x, y);
-            c->attr = 0;
-            double centre = y + 0.5;
-            if (y >= col->top && y <= col->bottom)
-                c->ch = wall;
-            else if (centre < horizon)
-                c->ch = p->ceiling;
-            else /* brightness: 0 at the bottom edge, 1 at the horizon */
-                c->ch = shade(p->floor, p->floor_max,
-                              1.0 - (centre - horizon) / horizon);
-        }
+        wall[x] = !col->hit.hit ? p->ceiling
+                  : is_edge(o, col, f->w, tan_half)
+                      ? p->edge
+                      : shade(p->wall, p->wall_max, col->hit.dist);
+    }
+    for (int y = 0; y < f->h; y++) {
+        struct cell *row = frame_at(f, 0, y);
+        for (int x = 0; x < f->w; x++)
+            row[x] = (struct cell){
+                y >= cols[x].top && y <= cols[x].bottom ? wall[x]
+                                                        : backdrop[y],
+                0};
     }
 }
 

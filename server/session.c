@@ -14,16 +14,12 @@
  */
 #include "session.h"
 
-#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "w3d/angle.h"
 
 static const struct cell blank = {' ', 0};
 
-/* Sprites take the colours 1..7 (red .. white) by slot. */
-enum { SPRITE_COLOURS = 7 };
 
 static int clamp(int v, int lo, int hi)
 {
@@ -149,15 +145,6 @@ int session_input(struct session *s, struct world *w, const unsigned char *in,
     return result;
 }
 
-/* How far from the viewer a sprite can possibly be seen: the view depth
- * measured along the edge of the field of view, plus a figure's width.
- * Anything farther (on either axis) needs no projection at all. */
-static double sprite_reach(const struct render_opts *o)
-{
-    double half = o->fov_deg * (3.14159265358979323846 / 360.0);
-    return o->max_depth / cos(half) + o->sprite_width;
-}
-
 static bool drawn(const struct session *s, int slot)
 {
     return s->drawn[slot / 8] & (1u << (slot % 8));
@@ -220,49 +207,17 @@ int session_frame(struct session *s, const struct session_env *env,
     if (!me || buf_room(out) < encode_max_bytes(s->next.w, s->next.h))
         return -1;
 
-    double dx, dy;
-    angle_dir(me->heading, &dx, &dy);
-    camera_init(&s->cam, me->x, me->y, dx, dy, env->ropts->fov_deg);
-    render_view(env->ropts, env->map, &s->cam, s->cols, &s->next);
-
-    /* One pass over the players: those near enough to be seen become
-     * sprites (the sprite pass culls the rest of what the view cannot show
-     * before any per-cell work), and those on the minimap window are
-     * recorded as drawn.  A far player costs two comparisons. */
-    memset(s->drawn, 0, (size_t)s->drawn_bytes);
-    struct minimap_window mw;
-    render_minimap_window(s->next.w, s->next.h, me->x, me->y, &mw);
-    double reach = sprite_reach(env->ropts);
-    double reach_mx = mw.r.w / 2 + 1.0, reach_my = mw.r.h / 2 + 1.0;
-    if (reach < reach_mx || reach < reach_my)
-        reach = reach_mx > reach_my ? reach_mx : reach_my;
-    int n = 0;
-    for (int i = 0; i < w->cfg.capacity; i++) {
-        const struct player *q = &w->players[i];
-        if (!q->active || i == s->player || fabs(q->x - me->x) > reach ||
-            fabs(q->y - me->y) > reach)
-            continue;
-        if (render_minimap_at(&mw, q->x, q->y, NULL, NULL))
-            mark_drawn(s, i);
-        env->sprites[n++] = (struct sprite){
-            .x = q->x, .y = q->y, .letter = q->letter, .id = i,
-            .attr = (unsigned char)(ATTR_BOLD |
-                                    ATTR_FG(1 + i % SPRITE_COLOURS)),
-        };
-    }
-    render_sprites(env->ropts, &s->cam, s->cols, env->sprites, n, &s->next);
-    for (int i = 0; i < n; i++)
-        if (env->sprites[i].drawn)
-            mark_drawn(s, env->sprites[i].id);
-
     struct hud hud = {
-        .x = me->x, .y = me->y, .heading_deg = angle_degrees(me->heading),
-        .letter = me->letter, .fps = fps, .online = w->count,
-        .message = env->message, .help = KEYS_HELP,
+        .fps = fps, .online = w->count, .message = env->message,
+        .help = KEYS_HELP,
     };
-    render_hud(env->map, &hud, w, s->player, &s->next);
+    int n = render_player(env->ropts, env->map, w, s->player, &hud,
+                          env->sprites, &s->cam, s->cols, &s->next);
+    memset(s->drawn, 0, (size_t)s->drawn_bytes);
+    for (int i = 0; i < n; i++)
+        if (env->sprites[i].drawn || env->sprites[i].on_minimap)
+            mark_drawn(s, env->sprites[i].id);
     s->renders++;
-
 
     s->key.x = me->x;
     s->key.y = me->y;

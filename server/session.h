@@ -51,7 +51,7 @@ struct session_env {
     const char *message;  /* the message line ("B joined"), or NULL */
     unsigned message_seq; /* changes whenever message does */
     unsigned roster_seq;  /* changes whenever a player joins or leaves */
-    struct sprite *sprites; /* scratch for the sprite pass: one per world
+    struct sprite *sprites; /* scratch for render_player(): one per world
                              * slot, shared by all sessions (one thread) */
 };
 

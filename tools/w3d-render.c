@@ -253,10 +253,7 @@ int main(int argc, char **argv)
     angle_dir_deg(heading, &dx, &dy);
     camera_init(&cam, x, y, dx, dy, o.fov_deg);
     render_view(&o, &m, &cam, cols, &f);
-    /* The sprite pass reorders its array; the minimap wants them as given. */
-    struct sprite sorted[PLAYERS_MAX];
-    memcpy(sorted, players, sizeof players);
-    render_sprites(&o, &cam, cols, sorted, nplayers, &f);
+    render_sprites(&o, &cam, cols, players, nplayers, &f);
 
     if (rays) {
         print_rays(cols, w);
@@ -267,10 +264,7 @@ int main(int argc, char **argv)
                 .x = x, .y = y, .heading_deg = deg < 0 ? deg + 360.0 : deg,
                 .fps = -1, .online = -1,
             };
-            render_hud(&m, &info, NULL, -1, &f);
-            for (int i = 0; i < nplayers; i++)
-                render_minimap_mark(&info, players[i].x, players[i].y,
-                                    players[i].letter, &f);
+            render_hud(&m, &info, players, nplayers, &f);
         }
         print_frame(&f);
     }

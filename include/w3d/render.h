@@ -101,6 +101,8 @@ struct sprite {
     double depth;         /* set by render_sprites(): perpendicular distance,
                            * or -1 when culled */
     bool drawn;           /* set by render_sprites(): some cell was drawn */
+    bool on_minimap;      /* set by render_hud(): its letter is on the
+                           * minimap */
 };
 
 /* Where a sprite lands on a w x h screen. */
@@ -187,19 +189,40 @@ bool render_minimap_at(const struct minimap_window *mw, double x, double y,
 bool render_minimap_shows(int fw, int fh, double px, double py, double ox,
                           double oy);
 
-/* Put `letter` on the minimap of f, drawn for the viewer of hud, where the
- * point (x, y) falls (nothing if outside the window or on the viewer). */
-void render_minimap_mark(const struct hud *hud, double x, double y,
-                         char letter, struct frame *f);
-
 /*
  * Draw the HUD over f: the stats line (top row), the minimap (below it, at
  * the left: map cells around the viewer, the viewer as an arrow for its
- * heading, other active players of `world` by letter; world may be NULL and
- * `self` is the viewer's slot or -1), and at the bottom the message and help
- * lines.  Everything is clipped to small frames.
+ * heading, the n players of others[] by letter, setting their on_minimap),
+ * and at the bottom the message and help lines.  Everything is clipped to
+ * small frames.  others may be NULL when n is 0.
  */
 void render_hud(const struct map *m, const struct hud *hud,
-                const struct world *world, int self, struct frame *f);
+                struct sprite *others, int n, struct frame *f);
+
+/*
+ * The players of world w, other than slot self, that a viewer at (x, y) on
+ * a fw x fh frame might see: near enough to be a sprite (the view depth
+ * along the edge of the field of view, plus a figure's width) or to be on
+ * its minimap window.  Writes them to out[] (room for w->count entries) as
+ * sprites: position, letter, colour by slot, id = slot.  Returns how many.
+ * A far player costs two comparisons.
+ */
+int render_others(const struct render_opts *o, const struct world *w,
+                  int self, int fw, int fh, double x, double y,
+                  struct sprite *out);
+
+/*
+ * Everything player `self` of w sees, into f: the 3D view from its pose
+ * (cam and cols receive its camera and depth buffer), the other players as
+ * sprites, then the HUD (hud gives fps, online, message and help; its pose
+ * and letter are filled in here).  others is scratch with room for
+ * w->count entries; on return its first n entries (n returned) are the
+ * players considered, each with drawn and on_minimap set.  Returns -1 if
+ * self is not an active player.
+ */
+int render_player(const struct render_opts *o, const struct map *m,
+                  const struct world *w, int self, struct hud *hud,
+                  struct sprite *others, struct camera *cam,
+                  struct column *cols, struct frame *f);
 
 #endif

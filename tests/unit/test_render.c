@@ -241,8 +241,9 @@ Test(render, symmetric_corridor_gives_a_mirror_view)
 
 enum { GUARD = 64 };
 
-/* Render view + HUD into a w x h frame whose cells sit between two guard
- * zones, then check the guards and that every cell is printable. */
+/* Render view, the world's other players as sprites and the HUD into a
+ * w x h frame whose cells sit between two guard zones, then check the guards
+ * and that every cell is printable. */
 static void guarded(const struct map *m, const struct world *world, int w,
                     int h, double x, double y, double deg)
 {
@@ -255,10 +256,21 @@ static void guarded(const struct map *m, const struct world *world, int w,
     struct render_opts o;
     render_opts_default(&o);
     view(&o, m, x, y, deg, &f, cols);
+    struct sprite others[16];
+    int k = 0;
+    if (world) {
+        cr_assert_lt(world->count, 16);
+        k = render_others(&o, world, 0, w, h, x, y, others);
+        struct camera cam;
+        double dx, dy;
+        angle_dir_deg(deg, &dx, &dy);
+        camera_init(&cam, x, y, dx, dy, o.fov_deg);
+        render_sprites(&o, &cam, cols, others, k, &f);
+    }
     struct hud hud = {.x = x, .y = y, .heading_deg = deg, .letter = 'A',
                       .fps = 30, .online = 3, .message = "B joined",
                       .help = "W/S move  A/D turn  Q quit"};
-    render_hud(m, &hud, world, 0, &f);
+    render_hud(m, &hud, others, k, &f);
     unsigned char *g = (unsigned char *)mem;
     for (size_t i = 0; i < GUARD * sizeof *mem; i++) {
         cr_assert_eq(g[i], 0xA5, "write before a %dx%d frame", w, h);
@@ -345,7 +357,13 @@ Test(render, hud_stats_minimap_and_lines)
     struct hud hud = {.x = 2.5, .y = 3.5, .heading_deg = 90, .letter = 'A',
                       .fps = 29.6, .online = 2, .message = "B joined",
                       .help = "Q quit"};
-    render_hud(&m, &hud, &world, a, &f);
+    struct sprite others[2];
+    struct render_opts o;
+    render_opts_default(&o);
+    int k = render_others(&o, &world, a, 80, 24, 2.5, 3.5, others);
+    cr_assert_eq(k, 1);
+    render_hud(&m, &hud, others, k, &f);
+    cr_assert(others[0].on_minimap);
     char buf[81];
     cr_assert(strstr(row_text(&f, 0, buf),
                      "Player A | X=2.50 Y=3.50 Heading=90.0 | FPS=30 | "

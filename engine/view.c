@@ -1,0 +1,73 @@
+/*
+ * view.c - everything one player sees: the 3D view from its pose, the other
+ * players near enough to be seen, and the HUD.
+ *
+ * This is the frame the server sends each client, in one function so that
+ * the server, the benchmarks and the tests all draw it the same way.  With a
+ * thousand players on a map, most are far from any one viewer; a cheap
+ * bound keeps each of those at two comparisons per frame, so the cost of a
+ * frame follows what the viewer can see, not how many play.
+ */
+#include <math.h>
+
+#include "w3d/angle.h"
+#include "w3d/render.h"
+
+/* Sprites take the colours 1..7 (red .. white) by slot. */
+enum { SPRITE_COLOURS = 7 };
+
+/* How far from the viewer, on either axis, another player can possibly be
+ * seen: as a sprite, the view depth along the edge of the field of view plus
+ * a figure's width; on the minimap, its half window plus one cell. */
+static double reach(const struct render_opts *o, int fw, int fh)
+{
+    double half = o->fov_deg * (3.14159265358979323846 / 360.0);
+    double r = o->max_depth / cos(half) + o->sprite_width;
+    struct rect mm;
+    render_minimap_rect(fw, fh, &mm);
+    double mx = mm.w / 2 + 1.0, my = mm.h / 2 + 1.0;
+    r = r > mx ? r : mx;
+    return r > my ? r : my;
+}
+
+int render_others(const struct render_opts *o, const struct world *w,
+                  int self, int fw, int fh, double x, double y,
+                  struct sprite *out)
+{
+    double r = reach(o, fw, fh);
+    int n = 0;
+    for (int i = 0; i < w->cfg.capacity; i++) {
+        const struct player *q = &w->players[i];
+        if (!q->active || i == self || fabs(q->x - x) > r ||
+            fabs(q->y - y) > r)
+            continue;
+        out[n++] = (struct sprite){
+            .x = q->x, .y = q->y, .letter = q->letter, .id = i,
+            .attr = (unsigned char)(ATTR_BOLD |
+                                    ATTR_FG(1 + i % SPRITE_COLOURS)),
+        };
+    }
+    return n;
+}
+
+int render_player(const struct render_opts *o, const struct map *m,
+                  const struct world *w, int self, struct hud *hud,
+                  struct sprite *others, struct camera *cam,
+                  struct column *cols, struct frame *f)
+{
+    const struct player *me = world_player(w, self);
+    if (!me)
+        return -1;
+    double dx, dy;
+    angle_dir(me->heading, &dx, &dy);
+    camera_init(cam, me->x, me->y, dx, dy, o->fov_deg);
+    render_view(o, m, cam, cols, f);
+    int n = render_others(o, w, self, f->w, f->h, me->x, me->y, others);
+    render_sprites(o, cam, cols, others, n, f);
+    hud->x = me->x;
+    hud->y = me->y;
+    hud->heading_deg = angle_degrees(me->heading);
+    hud->letter = me->letter;
+    render_hud(m, hud, others, n, f);
+    return n;
+}
