@@ -118,6 +118,9 @@ struct client {
     bool frame_pending;      /* a frame is in out, not yet fully sent */
     bool blocked;            /* frames held back: the kernel queue is long */
     size_t last_queued;      /* kernel queue when last looked at */
+    size_t queue_bound;      /* the kernel queue is at most this: what it
+                              * was when last looked at, plus every byte
+                              * sent since (it only grows by our sends) */
     bool closing;            /* goodbye queued: close once drained */
     double close_by;
     const char *close_reason;
@@ -279,6 +282,7 @@ static bool flush(struct client *c)
         if (n > 0) {
             c->off += (size_t)n;
             c->bytes_out += (uint64_t)n;
+            c->queue_bound += (size_t)n;
             c->last_progress = ev_now(srv->loop);
             continue;
         }
@@ -838,8 +842,12 @@ static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
             continue;
         /* The kernel still holds a lot for this client: it is reading
          * slowly, so skip this frame rather than queue behind it.  The
-         * queue shrinking counts as progress for the stall limit. */
-        size_t queued = kernel_queued(c);
+         * queue shrinking counts as progress for the stall limit.  Asking
+         * the kernel costs a system call, so ask only when what we sent
+         * since the last answer could have filled it. */
+        size_t queued = c->queue_bound;
+        if (queued > OUTQ_READY_MAX)
+            queued = c->queue_bound = kernel_queued(c);
         if (queued > OUTQ_READY_MAX) {
             if (!c->blocked || queued < c->last_queued)
                 c->last_progress = now;
