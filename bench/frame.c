@@ -105,13 +105,15 @@ struct job {
     double t[NSTAGE][BENCH_REPS_MAX];
 };
 
-/* Put the other players where pose p wants them. */
+/* Put the other players where pose p wants them (by hand: a pose need not
+ * be a place the world would allow), and tell the world's near grid. */
 static void place_others(struct world *world, const struct pose *p)
 {
     for (int k = 0; k < OTHERS; k++) {
         world->players[k + 1].x = p->others[k][0];
         world->players[k + 1].y = p->others[k][1];
     }
+    world_reindex(world);
 }
 
 /* One repetition of one job: each stage over all poses, timed. */

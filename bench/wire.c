@@ -95,9 +95,11 @@ struct script {
 
 static void place(struct world *w, int id, double x, double y, int heading)
 {
-    w->players[id].x = x;
-    w->players[id].y = y;
-    w->players[id].heading = heading;
+    if (world_place(w, id, x, y, heading) < 0) {
+        fprintf(stderr, "wire: cannot place player %d at %.2f,%.2f\n", id, x,
+                y);
+        exit(1);
+    }
 }
 
 static void b_join(struct world *w, struct script *s, double x, double y)

@@ -4,9 +4,9 @@
  *
  * This is the frame the server sends each client, in one function so that
  * the server, the benchmarks and the tests all draw it the same way.  With a
- * thousand players on a map, most are far from any one viewer; a cheap
- * bound keeps each of those at two comparisons per frame, so the cost of a
- * frame follows what the viewer can see, not how many play.
+ * thousand players on a map, most are far from any one viewer: the world's
+ * near grid (world_near_begin) hands over only those within reach, so the
+ * cost of a frame follows what the viewer can see, not how many play.
  */
 #include <math.h>
 
@@ -34,12 +34,12 @@ int render_others(const struct render_opts *o, const struct world *w,
                   int self, int fw, int fh, double x, double y,
                   struct sprite *out)
 {
-    double r = reach(o, fw, fh);
+    struct world_near it;
+    world_near_begin(w, x, y, reach(o, fw, fh), &it);
     int n = 0;
-    for (int i = 0; i < w->cfg.capacity; i++) {
+    for (int i; (i = world_near_next(&it)) >= 0;) {
         const struct player *q = &w->players[i];
-        if (!q->active || i == self || fabs(q->x - x) > r ||
-            fabs(q->y - y) > r)
+        if (i == self)
             continue;
         out[n++] = (struct sprite){
             .x = q->x, .y = q->y, .letter = q->letter, .id = i,

@@ -11,7 +11,7 @@
  * Memory.  world_init() makes ONE allocation, w->players, laid out as
  *
  *     struct player[capacity] | struct index | head[] | next[] | active[]
- *     | pools
+ *     | near_head[] | near_next[] | near_cell[] | pools
  *
  * The part after the player table is private to this file (the header has
  * no field for it, and keeping it in the same block means world_free()
@@ -22,6 +22,12 @@
  *     player by hand between ticks, as the tests do, cannot make it stale):
  *     the plane is cut into BUCKET_SIZE x BUCKET_SIZE squares hashed into
  *     `head` (a power of two of lists, linked through `next`);
+ *   - the "near" grid for world_near(): the map cut into NEAR_CELL-sized
+ *     squares, a list of players per square (near_head, linked through
+ *     near_next), each player's square remembered in near_cell so that
+ *     leaving never depends on where the player stands now.  Rebuilt at the
+ *     end of every tick; joins, leaves and world_place() keep it true in
+ *     between;
  *   - the spawn candidate pools: the cells of the map players may appear on
  *     ('S' cells, and all floor cells), or a uniform random sample of at
  *     most SPAWN_POOL_MAX of them on huge maps, so that world_join() never
@@ -52,7 +58,10 @@ enum {
     SPAWN_WORK = 1 << 18,    /* candidate x player pairs one join may
                               * score; more players => fewer candidates */
     SPAWN_HEADINGS = 8,      /* initial headings tried: every 45 degrees */
-    BUCKETS_MIN = 16         /* smallest bucket table */
+    BUCKETS_MIN = 16,        /* smallest bucket table */
+    NEAR_CELL = 8            /* side of a near-grid square, map units: a
+                              * view query (about 20 units each way) looks
+                              * at a few dozen squares */
 };
 /* A spawn candidate is "in sight" of a player when it lies within this
  * distance (map units) ... */
@@ -81,6 +90,11 @@ struct index {
     int *active;           /* capacity: the active slots, in order, as
                             * listed by world_join() for scoring */
     int nactive;
+    int *near_head;        /* near_w * near_h list heads, -1 = empty */
+    int *near_next;        /* capacity links, -1 = end */
+    int *near_cell;        /* capacity: the square a player is listed in,
+                            * -1 = not listed */
+    int near_w, near_h;    /* squares across and down */
     uint32_t *spawn_pool;  /* cell indices (y*w + x) of 'S' cells */
     int spawn_n;
     uint32_t *floor_pool;  /* cell indices of every non-wall cell */
@@ -194,10 +208,13 @@ int world_init(struct world *w, const struct map *m,
     int spawn_n = spawns < SPAWN_POOL_MAX ? (int)spawns : SPAWN_POOL_MAX;
     int floor_n = floors < SPAWN_POOL_MAX ? (int)floors : SPAWN_POOL_MAX;
     unsigned nb = buckets_for(c.capacity);
+    int near_w = (m->w + NEAR_CELL - 1) / NEAR_CELL;
+    int near_h = (m->h + NEAR_CELL - 1) / NEAR_CELL;
+    size_t near_n = (size_t)near_w * (size_t)near_h;
 
     size_t size = (size_t)c.capacity * sizeof(struct player) +
                   sizeof(struct index) + nb * sizeof(int) +
-                  2 * (size_t)c.capacity * sizeof(int) +
+                  5 * (size_t)c.capacity * sizeof(int) + near_n * sizeof(int) +
                   (size_t)(spawn_n + floor_n) * sizeof(uint32_t);
     struct player *players = calloc(1, size);
     if (!players)
@@ -217,7 +234,16 @@ int world_init(struct world *w, const struct map *m,
     ix->head = (int *)(void *)(ix + 1);
     ix->next = ix->head + nb;
     ix->active = ix->next + c.capacity;
-    ix->spawn_pool = (uint32_t *)(void *)(ix->active + c.capacity);
+    ix->near_head = ix->active + c.capacity;
+    ix->near_next = ix->near_head + near_n;
+    ix->near_cell = ix->near_next + c.capacity;
+    ix->near_w = near_w;
+    ix->near_h = near_h;
+    for (size_t i = 0; i < near_n; i++)
+        ix->near_head[i] = -1;
+    for (int i = 0; i < c.capacity; i++)
+        ix->near_cell[i] = -1;
+    ix->spawn_pool = (uint32_t *)(void *)(ix->near_cell + c.capacity);
     ix->spawn_n = spawn_n;
     ix->floor_pool = ix->spawn_pool + spawn_n;
     ix->floor_n = floor_n;
@@ -402,6 +428,136 @@ static int spawn_heading(struct world *w, double x, double y)
     return best;
 }
 
+/* --- the near grid -------------------------------------------------------------- */
+
+/* The near-grid square of a map coordinate (players are always on the map;
+ * clamped anyway, so a query box can use it too). */
+static int near_coord(double v, int origin, int n)
+{
+    double g = floor((v - origin) / NEAR_CELL);
+    return g < 0 ? 0 : g >= n ? n - 1 : (int)g;
+}
+
+static void near_insert(const struct world *w, struct index *ix, int id)
+{
+    const struct player *p = &w->players[id];
+    int cell = near_coord(p->y, w->map->y0, ix->near_h) * ix->near_w +
+               near_coord(p->x, w->map->x0, ix->near_w);
+    ix->near_cell[id] = cell;
+    ix->near_next[id] = ix->near_head[cell];
+    ix->near_head[cell] = id;
+}
+
+static void near_remove(struct index *ix, int id)
+{
+    int cell = ix->near_cell[id];
+    if (cell < 0)
+        return;
+    int *link = &ix->near_head[cell];
+    while (*link >= 0 && *link != id)
+        link = &ix->near_next[*link];
+    if (*link == id)
+        *link = ix->near_next[id];
+    ix->near_cell[id] = -1;
+}
+
+/* Relist every player at its current position: empty the squares players
+ * were listed in (not the whole grid: a 4096 x 4096 map has 262144), then
+ * list them again. */
+static void near_build(struct world *w, struct index *ix)
+{
+    for (int i = 0; i < w->cfg.capacity; i++)
+        if (ix->near_cell[i] >= 0) {
+            ix->near_head[ix->near_cell[i]] = -1;
+            ix->near_cell[i] = -1;
+        }
+    for (int i = 0; i < w->cfg.capacity; i++)
+        if (w->players[i].active)
+            near_insert(w, ix, i);
+}
+
+void world_reindex(struct world *w)
+{
+    if (w && w->players)
+        near_build(w, index_of(w));
+}
+
+void world_near_begin(const struct world *w, double x, double y, double r,
+                      struct world_near *it)
+{
+    const struct index *ix = index_of(w);
+    const struct map *m = w->map;
+    *it = (struct world_near){
+        .w = w, .x = x, .y = y, .r = r,
+        .gx0 = near_coord(x - r, m->x0, ix->near_w),
+        .gx1 = near_coord(x + r, m->x0, ix->near_w),
+        .gy0 = near_coord(y - r, m->y0, ix->near_h),
+        .gy1 = near_coord(y + r, m->y0, ix->near_h),
+        .next = -1,
+    };
+    it->gx = it->gx0 - 1; /* before the first square */
+    it->gy = it->gy0;
+    if (!(r >= 0) || !isfinite(x) || !isfinite(y))
+        it->gy = it->gy1 + 1; /* nothing */
+}
+
+int world_near_next(struct world_near *it)
+{
+    const struct index *ix = index_of(it->w);
+    for (;;) {
+        while (it->next >= 0) {
+            int id = it->next;
+            it->next = ix->near_next[id];
+            const struct player *p = &it->w->players[id];
+            if (fabs(p->x - it->x) <= it->r && fabs(p->y - it->y) <= it->r)
+                return id;
+        }
+        if (++it->gx > it->gx1) {
+            it->gx = it->gx0;
+            if (++it->gy > it->gy1)
+                return -1;
+        }
+        if (it->gy > it->gy1)
+            return -1;
+        it->next = ix->near_head[it->gy * ix->near_w + it->gx];
+    }
+}
+
+int world_place(struct world *w, int id, double x, double y, int heading)
+{
+    if (!world_player(w, id) || !isfinite(x) || !isfinite(y))
+        return -1;
+    const struct map *m = w->map;
+    double r = w->cfg.radius;
+    /* On the map, as every player always is (also keeps the casts below
+     * in range). */
+    if (x - r < m->x0 || y - r < m->y0 || x + r > m->x0 + m->w ||
+        y + r > m->y0 + m->h)
+        return -1;
+    /* The square [x-r, x+r] overlaps cell c only if x+r > c and x-r < c+1. */
+    for (long cy = (long)floor(y - r); cy < y + r; cy++)
+        for (long cx = (long)floor(x - r); cx < x + r; cx++)
+            if (map_is_wall(m, cx, cy))
+                return -1;
+    const double d = 2 * r;
+    for (int j = 0; j < w->cfg.capacity; j++) {
+        const struct player *q = &w->players[j];
+        if (j != id && q->active && fabs(q->x - x) < d && fabs(q->y - y) < d)
+            return -1;
+    }
+    struct index *ix = index_of(w);
+    struct player *p = &w->players[id];
+    near_remove(ix, id);
+    if (x != p->x || y != p->y)
+        p->walked = w->tick;
+    p->x = x;
+    p->y = y;
+    p->heading = angle_wrap(heading);
+    p->moved = w->tick;
+    near_insert(w, ix, id);
+    return 0;
+}
+
 int world_join(struct world *w)
 {
     if (!w || !w->players || w->count >= w->cfg.capacity)
@@ -435,6 +591,7 @@ int world_join(struct world *w)
     p->joined = w->tick;
     p->moved = p->walked = w->tick;
     w->count++;
+    near_insert(w, ix, id);
     return id;
 }
 
@@ -442,6 +599,7 @@ void world_leave(struct world *w, int id)
 {
     if (!world_player(w, id))
         return;
+    near_remove(index_of(w), id);
     memset(&w->players[id], 0, sizeof w->players[id]);
     w->count--;
 }
@@ -681,4 +839,5 @@ void world_step(struct world *w)
     for (int i = 0; i < w->cfg.capacity; i++)
         if (w->players[i].active)
             player_step(w, ix, i);
+    near_build(w, ix);
 }

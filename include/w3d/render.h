@@ -205,7 +205,7 @@ void render_hud(const struct map *m, const struct hud *hud,
  * along the edge of the field of view, plus a figure's width) or to be on
  * its minimap window.  Writes them to out[] (room for w->count entries) as
  * sprites: position, letter, colour by slot, id = slot.  Returns how many.
- * A far player costs two comparisons.
+ * Far players cost nothing: they come from the world's near grid.
  */
 int render_others(const struct render_opts *o, const struct world *w,
                   int self, int fw, int fh, double x, double y,

@@ -112,4 +112,41 @@ void world_step(struct world *w);
 /* The player in slot id, or NULL if out of range or inactive. */
 const struct player *world_player(const struct world *w, int id);
 
+/*
+ * Put player id at (x, y) facing `heading` (angle units), as if it had
+ * walked there: for tests, benchmarks and tools that set up a scene.
+ * Returns 0, or -1 (nothing changed) if id is not active or the place is
+ * off the map, overlaps a wall or overlaps another player.
+ */
+int world_place(struct world *w, int id, double x, double y, int heading);
+
+/* After setting players' x and y by hand (benchmarks that pose impossible
+ * scenes do): make world_near() see them where they now are.  world_step()
+ * does the same at the end of every tick. */
+void world_reindex(struct world *w);
+
+/*
+ * The players near a point, without looking at the others: an iterator
+ * over the active players whose centre lies within r on both axes of
+ * (x, y), from a grid of the map the world keeps (as of the last
+ * world_step(), world_join(), world_leave() or world_place()).  Any order.
+ *
+ *     struct world_near it;
+ *     world_near_begin(w, x, y, r, &it);
+ *     for (int id; (id = world_near_next(&it)) >= 0;)
+ *         ...
+ *
+ * The world must not change while an iterator is in use.
+ */
+struct world_near {           /* iterator state, private */
+    const struct world *w;
+    double x, y, r;
+    int gx0, gx1, gy0, gy1;   /* grid squares of the query box */
+    int gx, gy, next;         /* current square, next player in it */
+};
+void world_near_begin(const struct world *w, double x, double y, double r,
+                      struct world_near *it);
+/* The next player's slot, or -1 when there are no more. */
+int world_near_next(struct world_near *it);
+
 #endif

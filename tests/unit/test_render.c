@@ -348,10 +348,8 @@ Test(render, hud_stats_minimap_and_lines)
     cr_assert_eq(world_init(&world, &m, &cfg), 0);
     int a = world_join(&world), b = world_join(&world);
     cr_assert(a >= 0 && b >= 0);
-    world.players[a].x = 2.5;
-    world.players[a].y = 3.5;
-    world.players[b].x = 5.5;
-    world.players[b].y = 2.5;
+    cr_assert_eq(world_place(&world, a, 2.5, 3.5, 900), 0);
+    cr_assert_eq(world_place(&world, b, 5.5, 2.5, 0), 0);
     struct frame f;
     cr_assert_eq(frame_init(&f, 80, 24), 0);
     struct hud hud = {.x = 2.5, .y = 3.5, .heading_deg = 90, .letter = 'A',

@@ -1003,3 +1003,98 @@ Test(perf, step_with_1000_moving_players)
     world_free(&w);
     map_free(&m);
 }
+
+/* --- world_near and world_place -------------------------------------------------- */
+
+/* world_near's answer for one query against the brute-force one: the same
+ * set of slots, each once. */
+static void check_near(const struct world *w, double x, double y, double r)
+{
+    unsigned char seen[512] = {0};
+    cr_assert_leq(w->cfg.capacity, 512);
+    struct world_near it;
+    world_near_begin(w, x, y, r, &it);
+    int got = 0;
+    for (int id; (id = world_near_next(&it)) >= 0;) {
+        cr_assert(w->players[id].active, "inactive %d", id);
+        cr_assert_not(seen[id], "slot %d twice", id);
+        seen[id] = 1;
+        got++;
+    }
+    int want = 0;
+    for (int i = 0; i < w->cfg.capacity; i++) {
+        const struct player *p = &w->players[i];
+        bool in = p->active && fabs(p->x - x) <= r && fabs(p->y - y) <= r;
+        want += in;
+        cr_assert_eq(seen[i], in, "slot %d at %.3f,%.3f, query %.3f,%.3f r %g",
+                     i, p->x, p->y, x, y, r);
+    }
+    cr_assert_eq(got, want);
+}
+
+Test(near, matches_brute_force_through_steps_joins_leaves_and_places)
+{
+    struct map m = {0};
+    char *text = random_map_text(77, 90, 70);
+    parse(&m, text);
+    free(text);
+    struct world w;
+    init(&w, &m, 300, 5);
+    for (int i = 0; i < 300; i++)
+        world_join(&w);
+    unsigned char mode[300] = {0};
+    uint64_t s = 99;
+    for (long t = 0; t < 400; t++) {
+        random_commands(&w, &s, mode);
+        world_step(&w);
+        if (t % 7 == 0) { /* churn between ticks */
+            world_leave(&w, (int)(trng(&s) % 300));
+            world_join(&w);
+            int id = (int)(trng(&s) % 300);
+            const struct player *p = world_player(&w, id);
+            if (p)
+                world_place(&w, id, p->x + 0.01 * (double)(trng(&s) % 3),
+                            p->y, p->heading);
+        }
+        for (int q = 0; q < 5; q++) {
+            double x = (double)(trng(&s) % 1000) / 10.0 - 5;
+            double y = (double)(trng(&s) % 800) / 10.0 - 5;
+            double r = (double)(trng(&s) % 300) / 10.0;
+            check_near(&w, x, y, r);
+        }
+    }
+    check_near(&w, 45, 35, 1000); /* everyone */
+    check_near(&w, 45, 35, 0);
+    struct world_near it;
+    world_near_begin(&w, 45, 35, -1, &it);
+    cr_assert_eq(world_near_next(&it), -1, "negative radius: nobody");
+    world_near_begin(&w, NAN, 35, 10, &it);
+    cr_assert_eq(world_near_next(&it), -1, "NaN: nobody");
+    world_free(&w);
+    map_free(&m);
+}
+
+Test(near, place_checks_walls_players_and_the_map)
+{
+    struct map m = {0};
+    parse(&m, room5);
+    struct world w;
+    init(&w, &m, 2, 1);
+    int a = world_join(&w), b = world_join(&w);
+    cr_assert(a >= 0 && b >= 0);
+    cr_assert_eq(world_place(&w, a, 1.5, 1.5, 100), 0);
+    cr_assert_eq(world_player(&w, a)->heading, 100);
+    cr_assert_eq(world_player(&w, a)->walked, w.tick);
+    cr_assert_eq(world_place(&w, b, 1.8, 1.5, 0), -1, "overlaps a");
+    cr_assert_eq(world_place(&w, b, 1.91, 1.5, 0), 0, "just clear of a");
+    cr_assert_eq(world_place(&w, b, 0.9, 2.5, 0), -1, "inside a wall");
+    cr_assert_eq(world_place(&w, b, -3, 2.5, 0), -1, "off the map");
+    cr_assert_eq(world_place(&w, b, INFINITY, 2.5, 0), -1);
+    cr_assert_eq(world_place(&w, 7, 2.5, 2.5, 0), -1, "no such player");
+    cr_assert_eq(world_place(&w, b, 1.25, 3.75, 0), 0, "in a corner");
+    cr_assert_float_eq(world_player(&w, b)->x, 1.25, 0);
+    check_near(&w, 1, 1, 0.6);
+    check_near(&w, 1.25, 3.75, 0.01);
+    world_free(&w);
+    map_free(&m);
+}
