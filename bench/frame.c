@@ -18,9 +18,9 @@
  * A second table shows what the other players on the map cost per frame,
  * wherever they are: the sprite and HUD stages at 80x24 on maps/big.map
  * (256x256) with 0, 10, 100 and 1000 players spread over it by world_join(),
- * each frame seen by one of them: both stages still look at every player
- * of the world for every frame (a far one costs a few comparisons), which
- * is what limits a server with many players (docs/benchmarks.md).
+ * each frame seen by one of them.  render_others() takes the players near
+ * the viewer from the world's near grid, so the far ones should cost
+ * nothing: this table shows whether they do.
  *
  * Times are microseconds per frame, the median of `reps` repetitions; in a
  * repetition every size and caster runs once, so noise hits all alike.
