@@ -498,10 +498,16 @@ static void resize_step(void *ctx, int64_t ms)
 {
     (void)ms;
     struct hostile *h = ctx;
-    /* Each step, every client sends ten window sizes alternating between
-     * 20x10 and 400x200, each report in its own segment (TCP_NODELAY). */
+    /* Each step, every client sends ten or eleven window sizes alternating
+     * between 20x10 and 400x200, each report in its own segment
+     * (TCP_NODELAY).  The count alternates too, so that consecutive steps
+     * end on different sizes: however the server's reads group the
+     * reports (only the last of a read counts), every step asks for a
+     * real change. */
+    static int step;
+    int reports = 10 + step++ % 2;
     for (int i = 0; i < h->n; i++) {
-        for (int k = 0; k < 10; k++) {
+        for (int k = 0; k < reports; k++) {
             unsigned char m[16];
             size_t n;
             naws_bytes(k % 2 ? 400 : 20, k % 2 ? 200 : 10, m, &n);
