@@ -4,7 +4,7 @@
  * The flow of one session, as in the design notes:
  *
  *   bytes -> telnet_feed (replies, NAWS) -> keys_feed -> world_command
- *   world -> render_view + render_hud -> frame `next`
+ *   world -> render_player (view, sprites, HUD) -> frame `next`
  *         -> encode_diff(shown -> next) -> bytes;  then `next` is `shown`
  *
  * Frames are swapped, not copied.  session_dirty() is the "skip what the
@@ -17,9 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-
 static const struct cell blank = {' ', 0};
-
 
 static int clamp(int v, int lo, int hi)
 {
