@@ -435,7 +435,7 @@ static int spawn_heading(struct world *w, double x, double y)
 static int near_coord(double v, int origin, int n)
 {
     double g = floor((v - origin) / NEAR_CELL);
-    return g < 0 ? 0 : g >= n ? n - 1 : (int)g;
+    return !(g >= 0) ? 0 : g >= n ? n - 1 : (int)g; /* NaN: 0 */
 }
 
 static void near_insert(const struct world *w, struct index *ix, int id)
@@ -487,18 +487,17 @@ void world_near_begin(const struct world *w, double x, double y, double r,
 {
     const struct index *ix = index_of(w);
     const struct map *m = w->map;
-    *it = (struct world_near){
-        .w = w, .x = x, .y = y, .r = r,
-        .gx0 = near_coord(x - r, m->x0, ix->near_w),
-        .gx1 = near_coord(x + r, m->x0, ix->near_w),
-        .gy0 = near_coord(y - r, m->y0, ix->near_h),
-        .gy1 = near_coord(y + r, m->y0, ix->near_h),
-        .next = -1,
-    };
+    *it = (struct world_near){.w = w, .x = x, .y = y, .r = r, .next = -1};
+    if (!(r >= 0) || !isfinite(x) || !isfinite(y)) {
+        it->gy = it->gy1 + 1; /* past the last square: nothing */
+        return;
+    }
+    it->gx0 = near_coord(x - r, m->x0, ix->near_w);
+    it->gx1 = near_coord(x + r, m->x0, ix->near_w);
+    it->gy0 = near_coord(y - r, m->y0, ix->near_h);
+    it->gy1 = near_coord(y + r, m->y0, ix->near_h);
     it->gx = it->gx0 - 1; /* before the first square */
     it->gy = it->gy0;
-    if (!(r >= 0) || !isfinite(x) || !isfinite(y))
-        it->gy = it->gy1 + 1; /* nothing */
 }
 
 int world_near_next(struct world_near *it)
