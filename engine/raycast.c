@@ -188,14 +188,22 @@ static int first_line(double ax, double ay, double gx, double qx, double gy,
  * (relative u, or an absolute subnormal error below TINY_SLACK; an ma that
  * overflowed to inf correctly says "not beyond"), four roundings in all, so
  * a margin of 8u decides all but near-ties, which exact_sign() settles.  No
- * division per step.
+ * division per step: lim holds the two margins, worked out once per ray by
+ * depth_limits().
  */
-static bool beyond(double g, double q, double a, double ma, double md)
+static void depth_limits(double ma, double lim[2])
+{
+    lim[0] = ma * (1 - 8 * U_ROUND) - TINY_SLACK;
+    lim[1] = ma * (1 + 8 * U_ROUND) + TINY_SLACK;
+}
+
+static bool beyond(double g, double q, double a, const double lim[2],
+                   double md)
 {
     double h = g - q;
-    if (h > ma * (1 + 8 * U_ROUND) + TINY_SLACK)
+    if (h > lim[1])
         return true;
-    if (h < ma * (1 - 8 * U_ROUND) - TINY_SLACK)
+    if (h < lim[0])
         return false;
     const double u[3] = {g, -q, -md};
     const double v[3] = {1, 1, a};
@@ -343,7 +351,9 @@ int ray_cast_dda(const struct map *m, double px, double py, double rdx,
      * next line is x = 3 itself: gx - qx = 0, crossed at t = 0. */
     double qx = sx < 0 ? -px : px, gx = sx < 0 ? -(double)cx : cx + 1.0;
     double qy = sy < 0 ? -py : py, gy = sy < 0 ? -(double)cy : cy + 1.0;
-    double max_x = max_depth * ax, max_y = max_depth * ay; /* see beyond() */
+    double lim_x[2], lim_y[2]; /* see beyond() */
+    depth_limits(max_depth * ax, lim_x);
+    depth_limits(max_depth * ay, lim_y);
     int steps = 1;
 
     /* Every pass moves at least one cell in x or y, so the ray is outside
@@ -353,8 +363,8 @@ int ray_cast_dda(const struct map *m, double px, double py, double rdx,
         int line = sy == 0 ? 1 : sx == 0 ? -1
                                          : first_line(ax, ay, gx, qx, gy, qy);
         double g = line >= 0 ? gx : gy, q = line >= 0 ? qx : qy;
-        double a = line >= 0 ? ax : ay, ma = line >= 0 ? max_x : max_y;
-        if (beyond(g, q, a, ma, max_depth))
+        double a = line >= 0 ? ax : ay;
+        if (beyond(g, q, a, line >= 0 ? lim_x : lim_y, max_depth))
             break;
 
         long hx, hy;            /* the cell entered (or hit) */
