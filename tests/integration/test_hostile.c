@@ -135,6 +135,25 @@ static void assert_recovered(struct tclient *a, struct usage u0)
 #endif
 }
 
+/* Every attack scenario begins the same way: A joins, the server's
+ * resources are noted in *u0, and A's frames are counted with nobody
+ * attacking (the return value, for assert_rate_held). */
+static uint64_t join_and_measure(struct tclient *a, struct usage *u0)
+{
+    join(a);
+    *u0 = usage_now();
+    return frames_while(a, MEASURE_MS, NULL, NULL);
+}
+
+/* ... and ends the same way: the server back to u0, A leaves, the server
+ * exits cleanly. */
+static void leave_recovered(struct tclient *a, struct usage u0)
+{
+    assert_recovered(a, u0);
+    tclient_close(a);
+    stop_clean();
+}
+
 /* --- hostile sockets ------------------------------------------------------------ */
 
 struct hostile {
@@ -301,9 +320,8 @@ Test(hostile, random_bytes, .timeout = 60)
     static const char *const flags[] = {"--max-per-ip", "0", NULL};
     start(flags);
     struct tclient a;
-    join(&a);
-    struct usage u0 = usage_now();
-    uint64_t alone = frames_while(&a, MEASURE_MS, NULL, NULL);
+    struct usage u0;
+    uint64_t alone = join_and_measure(&a, &u0);
 
     struct hostile h = {.rng = 0x9E3779B97F4A7C15u};
     for (int i = 0; i < 6; i++)
@@ -313,9 +331,7 @@ Test(hostile, random_bytes, .timeout = 60)
     cr_assert_gt(h.sent, 6 * 10000, "only %llu random bytes sent",
                  (unsigned long long)h.sent);
     hostile_close_all(&h);
-    assert_recovered(&a, u0);
-    tclient_close(&a);
-    stop_clean();
+    leave_recovered(&a, u0);
 }
 
 /* --- subnegotiation without an end ------------------------------------------- */
@@ -347,9 +363,8 @@ Test(hostile, endless_subnegotiation, .timeout = 60)
                                         NULL};
     start(flags);
     struct tclient a;
-    join(&a);
-    struct usage u0 = usage_now();
-    uint64_t alone = frames_while(&a, MEASURE_MS, NULL, NULL);
+    struct usage u0;
+    uint64_t alone = join_and_measure(&a, &u0);
 
     size_t mark = srv.log_len;
     struct sb_ctx x;
@@ -373,9 +388,7 @@ Test(hostile, endless_subnegotiation, .timeout = 60)
     cr_assert(strstr(srv.log + mark, "warn input-flood"));
     cr_assert(strstr(srv.log + mark, "warn negotiation-timeout"));
     hostile_close_all(&x.h);
-    assert_recovered(&a, u0);
-    tclient_close(&a);
-    stop_clean();
+    leave_recovered(&a, u0);
 }
 
 /* --- a flood of option requests ---------------------------------------------- */
@@ -409,9 +422,8 @@ Test(hostile, option_request_flood, .timeout = 60)
     static const char *const flags[] = {"--input-flood-timeout", "1", NULL};
     start(flags);
     struct tclient a;
-    join(&a);
-    struct usage u0 = usage_now();
-    uint64_t alone = frames_while(&a, MEASURE_MS, NULL, NULL);
+    struct usage u0;
+    uint64_t alone = join_and_measure(&a, &u0);
 
     size_t mark = srv.log_len;
     struct hostile h = {.rng = 12345};
@@ -430,9 +442,7 @@ Test(hostile, option_request_flood, .timeout = 60)
     cr_assert_eq(floods, 4, "want 4 flooders closed by a limit, got %d:\n%s",
                  floods, srv.log + mark);
     hostile_close_all(&h);
-    assert_recovered(&a, u0);
-    tclient_close(&a);
-    stop_clean();
+    leave_recovered(&a, u0);
 }
 
 /* --- NAWS of 0x0, 1x1 and 65535x65535 ----------------------------------------- */
@@ -455,9 +465,8 @@ Test(hostile, naws_extremes_are_clamped, .timeout = 60)
 {
     start(NULL);
     struct tclient a;
-    join(&a);
-    struct usage u0 = usage_now();
-    uint64_t alone = frames_while(&a, MEASURE_MS, NULL, NULL);
+    struct usage u0;
+    uint64_t alone = join_and_measure(&a, &u0);
 
     size_t mark = srv.log_len;
     struct naws_ctx x;
@@ -487,9 +496,7 @@ Test(hostile, naws_extremes_are_clamped, .timeout = 60)
     cr_assert_gt(x.h.received, 200 * 400, "the clamped clients got %llu "
                  "bytes", (unsigned long long)x.h.received);
     hostile_close_all(&x.h);
-    assert_recovered(&a, u0);
-    tclient_close(&a);
-    stop_clean();
+    leave_recovered(&a, u0);
 }
 
 /* --- a flood of resizes ----------------------------------------------------------- */
@@ -521,9 +528,8 @@ Test(hostile, resize_flood_costs_one_resize_per_tick, .timeout = 60)
 {
     start(NULL);
     struct tclient a;
-    join(&a);
-    struct usage u0 = usage_now();
-    uint64_t alone = frames_while(&a, MEASURE_MS, NULL, NULL);
+    struct usage u0;
+    uint64_t alone = join_and_measure(&a, &u0);
 
     size_t mark = srv.log_len;
     struct hostile h;
@@ -545,9 +551,7 @@ Test(hostile, resize_flood_costs_one_resize_per_tick, .timeout = 60)
                   "%d resizes for 4 clients in %.1f s", resizes, seconds);
     cr_assert_gt(resizes, 4, "no resizes at all");
     hostile_close_all(&h);
-    assert_recovered(&a, u0);
-    tclient_close(&a);
-    stop_clean();
+    leave_recovered(&a, u0);
 }
 
 /* --- slowloris ------------------------------------------------------------------ */
@@ -577,9 +581,8 @@ Test(hostile, slowloris_is_timed_out, .timeout = 60)
                                         "--max-per-ip", "0", NULL};
     start(flags);
     struct tclient a;
-    join(&a);
-    struct usage u0 = usage_now();
-    uint64_t alone = frames_while(&a, MEASURE_MS, NULL, NULL);
+    struct usage u0;
+    uint64_t alone = join_and_measure(&a, &u0);
 
     size_t mark = srv.log_len;
     struct slow_ctx x;
@@ -612,9 +615,7 @@ Test(hostile, slowloris_is_timed_out, .timeout = 60)
     /* A kept pressing keys: it is still there. */
     cr_assert_gt(frames_while(&a, 300, NULL, NULL), 0);
     hostile_close_all(&x.h);
-    assert_recovered(&a, u0);
-    tclient_close(&a);
-    stop_clean();
+    leave_recovered(&a, u0);
 }
 
 /* --- a flood of keys at 1 MB/s -------------------------------------------------- */
@@ -659,9 +660,8 @@ Test(hostile, key_flood_is_rate_limited_then_closed, .timeout = 60)
                                         "--input-flood-timeout", "2.5", NULL};
     start(flags);
     struct tclient a;
-    join(&a);
-    struct usage u0 = usage_now();
-    uint64_t alone = frames_while(&a, MEASURE_MS, NULL, NULL);
+    struct usage u0;
+    uint64_t alone = join_and_measure(&a, &u0);
 
     size_t mark = srv.log_len;
     struct flood_ctx x;
@@ -688,9 +688,7 @@ Test(hostile, key_flood_is_rate_limited_then_closed, .timeout = 60)
     cr_assert_gt(x.h.sent, 4 * in, "only %llu bytes offered",
                  (unsigned long long)x.h.sent);
     hostile_close_all(&x.h);
-    assert_recovered(&a, u0);
-    tclient_close(&a);
-    stop_clean();
+    leave_recovered(&a, u0);
 }
 
 Test(hostile, a_burst_is_not_a_flood, .timeout = 60)
@@ -730,9 +728,8 @@ Test(hostile, clients_that_never_read_are_dropped, .timeout = 60)
     static const char *const flags[] = {"--stall-timeout", "1.5", NULL};
     start(flags);
     struct tclient a;
-    join(&a);
-    struct usage u0 = usage_now();
-    uint64_t alone = frames_while(&a, MEASURE_MS, NULL, NULL);
+    struct usage u0;
+    uint64_t alone = join_and_measure(&a, &u0);
 
     size_t mark = srv.log_len;
     struct hostile h = {0};
@@ -748,9 +745,7 @@ Test(hostile, clients_that_never_read_are_dropped, .timeout = 60)
     cr_assert(wait_log_count(&a, "reason=\"output stalled\"", mark, 5, 10000),
               "stuck clients not dropped:\n%s", srv.log + mark);
     hostile_close_all(&h);
-    assert_recovered(&a, u0);
-    tclient_close(&a);
-    stop_clean();
+    leave_recovered(&a, u0);
 }
 
 /* --- resets in the middle of frames --------------------------------------------- */
@@ -795,9 +790,8 @@ Test(hostile, resets_mid_frame, .timeout = 60)
 {
     start(NULL);
     struct tclient a;
-    join(&a);
-    struct usage u0 = usage_now();
-    uint64_t alone = frames_while(&a, MEASURE_MS, NULL, NULL);
+    struct usage u0;
+    uint64_t alone = join_and_measure(&a, &u0);
 
     size_t mark = srv.log_len;
     struct reset_ctx x;
@@ -812,9 +806,7 @@ Test(hostile, resets_mid_frame, .timeout = 60)
     tserver_read_log(&srv);
     cr_assert(strstr(srv.log + mark, "reason=\"Connection reset by peer\""),
               "no reset seen by the server:\n%s", srv.log + mark);
-    assert_recovered(&a, u0);
-    tclient_close(&a);
-    stop_clean();
+    leave_recovered(&a, u0);
 }
 
 /* --- out of descriptors --------------------------------------------------------- */
@@ -828,9 +820,8 @@ Test(hostile, past_the_descriptor_limit_and_back, .timeout = 60)
     cr_assert(strstr(srv.log, "descriptor limit 40 leaves room"),
               "no warning about the descriptor limit:\n%s", srv.log);
     struct tclient a;
-    join(&a);
-    struct usage u0 = usage_now();
-    uint64_t alone = frames_while(&a, MEASURE_MS, NULL, NULL);
+    struct usage u0;
+    uint64_t alone = join_and_measure(&a, &u0);
 
     /* Connect until the server runs out of descriptors: from then on each
      * new connection gets the "full" line and is closed. */
@@ -926,9 +917,8 @@ Test(hostile, connecting_too_often_is_refused, .timeout = 60)
                                         "5", "--max-per-ip", "0", NULL};
     start(flags);
     struct tclient a; /* over loopback: exempt */
-    join(&a);
-    struct usage u0 = usage_now();
-    uint64_t alone = frames_while(&a, MEASURE_MS, NULL, NULL);
+    struct usage u0;
+    uint64_t alone = join_and_measure(&a, &u0);
 
     /* 30 at once from the other address: a burst of 4 x 5 gets in, the
      * rest are refused. */
@@ -962,9 +952,7 @@ Test(hostile, connecting_too_often_is_refused, .timeout = 60)
     cr_assert(strstr(srv.log + mark,
                      "reason=\"connecting too often from this address\""));
     hostile_close_all(&h);
-    assert_recovered(&a, u0);
-    tclient_close(&a);
-    stop_clean();
+    leave_recovered(&a, u0);
 }
 
 /* --- graceful shutdown under load ---------------------------------------------- */
