@@ -528,16 +528,20 @@ static size_t ip_key(const struct sockaddr_storage *sa,
     return 0;
 }
 
-/* 127.0.0.0/8 or ::1 (also as a mapped IPv4 address). */
+/* 127.0.0.1 or ::1 (also 127.0.0.1 as a mapped IPv4 address): exactly the
+ * machine's own default loopback address, not all of 127.0.0.0/8, so that
+ * tests can connect from 127.0.0.2 and be treated like anyone else. */
 static bool is_loopback(const struct sockaddr_storage *sa)
 {
+    static const unsigned char v4[4] = {127, 0, 0, 1};
     if (sa->ss_family == AF_INET)
-        return (ntohl(((const struct sockaddr_in *)sa)->sin_addr.s_addr) >>
-                24) == 127;
+        return memcmp(&((const struct sockaddr_in *)sa)->sin_addr, v4,
+                      sizeof v4) == 0;
     if (sa->ss_family == AF_INET6) {
         const struct in6_addr *a = &((const struct sockaddr_in6 *)sa)->sin6_addr;
         return IN6_IS_ADDR_LOOPBACK(a) ||
-               (IN6_IS_ADDR_V4MAPPED(a) && a->s6_addr[12] == 127);
+               (IN6_IS_ADDR_V4MAPPED(a) &&
+                memcmp(a->s6_addr + 12, v4, sizeof v4) == 0);
     }
     return false;
 }
@@ -554,9 +558,9 @@ static int count_ip(const struct server *srv, const unsigned char *key,
 /* May this address open another connection now (--connect-rate)?  One
  * token bucket per address in a fixed table: an address that collides
  * with another takes its slot over and starts with a full bucket, so the
- * table fails open and never grows.  (Loopback is exempt, see add_client:
- * local programs such as tests and load generators connect in bursts, and
- * whoever is on the machine can load it anyway.) */
+ * table fails open and never grows.  (127.0.0.1 and ::1 are exempt, see
+ * add_client: local programs such as tests and load generators connect in
+ * bursts, and whoever is on the machine can load it anyway.) */
 static bool connect_allowed(struct server *srv, const unsigned char *key,
                             size_t len)
 {

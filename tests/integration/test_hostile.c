@@ -23,7 +23,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <arpa/inet.h>
-#include <ifaddrs.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <poll.h>
@@ -867,26 +866,6 @@ Test(hostile, past_the_descriptor_limit_and_back, .timeout = 60)
 
 /* --- connecting too often -------------------------------------------------------- */
 
-/* A non-loopback IPv4 address of this machine (--connect-rate exempts
- * loopback), or false if it has none. */
-static bool local_address(char *ip, size_t n)
-{
-    struct ifaddrs *ifs, *i;
-    bool found = false;
-    if (getifaddrs(&ifs) < 0)
-        return false;
-    for (i = ifs; i && !found; i = i->ifa_next) {
-        if (!i->ifa_addr || i->ifa_addr->sa_family != AF_INET)
-            continue;
-        const struct sockaddr_in *sa = (const struct sockaddr_in *)i->ifa_addr;
-        if ((ntohl(sa->sin_addr.s_addr) >> 24) == 127)
-            continue;
-        found = inet_ntop(AF_INET, &sa->sin_addr, ip, (socklen_t)n) != NULL;
-    }
-    freeifaddrs(ifs);
-    return found;
-}
-
 /* Which of h's connections got the "too many new connections" line, and
  * which our telnet negotiation (IAC first). */
 static void classify(struct hostile *h, int from, int *accepted,
@@ -910,24 +889,24 @@ static void classify(struct hostile *h, int from, int *accepted,
 
 Test(hostile, connecting_too_often_is_refused, .timeout = 60)
 {
-    char ip[64];
-    if (!local_address(ip, sizeof ip))
-        cr_skip_test("no non-loopback IPv4 address to connect from");
-    static const char *const flags[] = {"--bind", "0.0.0.0", "--connect-rate",
-                                        "5", "--max-per-ip", "0", NULL};
+    /* From 127.0.0.2: the server exempts only 127.0.0.1 and ::1. */
+    static const char *const src = "127.0.0.2";
+    static const char *const flags[] = {"--connect-rate", "5", "--max-per-ip",
+                                        "0", NULL};
     start(flags);
-    struct tclient a; /* over loopback: exempt */
+    struct tclient a; /* from 127.0.0.1: exempt */
     struct usage u0;
     uint64_t alone = join_and_measure(&a, &u0);
 
-    /* 30 at once from the other address: a burst of 4 x 5 gets in, the
+    /* 30 at once from 127.0.0.2: a burst of 4 x 5 gets in, the
      * rest are refused. */
     size_t mark = srv.log_len;
     struct hostile h;
     memset(&h, 0, sizeof h);
     for (int i = 0; i < 30; i++) {
-        h.fd[h.n] = tclient_socket_addr(ip, srv.port, 0);
-        cr_assert_geq(h.fd[h.n], 0, "connect to %s: %s", ip, strerror(errno));
+        h.fd[h.n] = tclient_socket_from(src, srv.port, 0);
+        cr_assert_geq(h.fd[h.n], 0, "connect from %s: %s", src,
+                      strerror(errno));
         h.n++;
     }
     int64_t burst_at = tclient_now_ms();
@@ -942,7 +921,7 @@ Test(hostile, connecting_too_often_is_refused, .timeout = 60)
     frames_while(&a, 500, NULL, NULL);
     double later = (double)(tclient_now_ms() - burst_at) / 1000.0;
     for (int i = 0; i < 25; i++)
-        h.fd[h.n++] = tclient_socket_addr(ip, srv.port, 0);
+        h.fd[h.n++] = tclient_socket_from(src, srv.port, 0);
     classify(&h, 0, &accepted, &refused);
     int want = 5 * later > 20 ? 20 : (int)(5 * later);
     cr_assert(accepted >= want - 1 && accepted <= want + 2,

@@ -497,21 +497,24 @@ void tclient_close(struct tclient *c)
 
 int tclient_socket(int port, int rcvbuf)
 {
-    return tclient_socket_addr("127.0.0.1", port, rcvbuf);
+    return tclient_socket_from(NULL, port, rcvbuf);
 }
 
-int tclient_socket_addr(const char *ip, int port, int rcvbuf)
+int tclient_socket_from(const char *src, int port, int rcvbuf)
 {
     struct sockaddr_in sa = {.sin_family = AF_INET,
-                             .sin_port = htons((uint16_t)port)};
-    if (inet_pton(AF_INET, ip, &sa.sin_addr) != 1)
+                             .sin_port = htons((uint16_t)port),
+                             .sin_addr.s_addr = htonl(INADDR_LOOPBACK)};
+    struct sockaddr_in from = {.sin_family = AF_INET};
+    if (src && inet_pton(AF_INET, src, &from.sin_addr) != 1)
         return -1;
     int fd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
     if (fd < 0)
         return -1;
     if (rcvbuf > 0)
         setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
-    if (connect(fd, (struct sockaddr *)&sa, sizeof sa) < 0) {
+    if ((src && bind(fd, (struct sockaddr *)&from, sizeof from) < 0) ||
+        connect(fd, (struct sockaddr *)&sa, sizeof sa) < 0) {
         close(fd);
         return -1;
     }

@@ -145,8 +145,9 @@ void tclient_close(struct tclient *c);
  */
 int tclient_socket(int port, int rcvbuf);
 
-/* The same to IPv4 address ip (dotted quad). */
-int tclient_socket_addr(const char *ip, int port, int rcvbuf);
+/* The same from source address src (dotted quad, another address of
+ * 127.0.0.0/8 such as 127.0.0.2; NULL: the kernel's choice). */
+int tclient_socket_from(const char *src, int port, int rcvbuf);
 
 /* Milliseconds on a monotonic clock. */
 int64_t tclient_now_ms(void);
