@@ -102,7 +102,11 @@ TESTLIB_OBJ := $(call obj,$(TESTLIB_SRC))
 
 $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(TESTLIB_OBJ) $(LIBNET) $(LIBW3D)
 	@mkdir -p $(@D)
-	$(CC) $(ALL_LDFLAGS) -o $@ $^ $(TEST_LIBS) -lm
+	$(CC) $(ALL_LDFLAGS) -o $@ $(filter %.o,$^) $(filter %.a,$^) $(TEST_LIBS) -lm
+
+# The session is pure too, but not part of libw3dnet.a (it allocates):
+# its unit test links it directly.
+$(BUILD)/tests/unit/test_session: $(call obj,server/session.c)
 
 # `make test` = the suite (check), then the suite again under sanitizers.
 test: check test-san

@@ -55,16 +55,8 @@ int session_open(struct session *s, struct world *w, struct buf *out)
     telnet_init(&s->tn);
     keys_init(&s->keys);
     encode_term_unknown(&s->term);
-    s->drawn_bytes = (w->cfg.capacity + 7) / 8;
-    s->drawn = calloc((size_t)s->drawn_bytes, 1);
-    if (!s->drawn ||
-        resize(s, TELNET_DEFAULT_WIDTH, TELNET_DEFAULT_HEIGHT) < 0) {
-        free(s->drawn);
-        free(s->cols);
-        frame_free(&s->shown);
-        frame_free(&s->next);
+    if (resize(s, TELNET_DEFAULT_WIDTH, TELNET_DEFAULT_HEIGHT) < 0)
         return -2;
-    }
     s->player = world_join(w);
     if (s->player < 0) {
         session_close(s, NULL);
@@ -143,14 +135,17 @@ int session_input(struct session *s, struct world *w, const unsigned char *in,
     return result;
 }
 
-static bool drawn(const struct session *s, int slot)
+/* Room in s->drawn for n players; 0, or -1 (out of memory, nothing lost). */
+static int reserve_drawn(struct session *s, int n)
 {
-    return s->drawn[slot / 8] & (1u << (slot % 8));
-}
-
-static void mark_drawn(struct session *s, int slot)
-{
-    s->drawn[slot / 8] |= (unsigned char)(1u << (slot % 8));
+    if (n <= s->drawn_cap)
+        return 0;
+    int *d = realloc(s->drawn, (size_t)n * sizeof *d);
+    if (!d)
+        return -1;
+    s->drawn = d;
+    s->drawn_cap = n;
+    return 0;
 }
 
 /* Can the shown view show player q, at q's current place?  On the minimap
@@ -171,27 +166,30 @@ bool session_dirty(const struct session *s, const struct session_env *env)
     const struct player *me = world_player(w, s->player);
     if (!s->rendered || s->need_clear || !me)
         return true;
+    /* (Players online changes only with the roster.) */
     if (me->x != s->key.x || me->y != s->key.y ||
-        me->heading != s->key.heading || w->count != s->key.online ||
+        me->heading != s->key.heading ||
         env->message_seq != s->key.message_seq ||
         env->roster_seq != s->key.roster_seq)
         return true;
+    /* Other players matter only if they moved since the shown frame was
+     * made (turning does not count: a figure faces every viewer).  One on
+     * the shown frame that left or moved needs a new frame. */
+    for (int k = 0; k < s->n_drawn; k++) {
+        const struct player *q = &w->players[s->drawn[k]];
+        if (!q->active || q->walked > s->key.tick)
+            return true;
+    }
+    /* So does one that moved to where the view can show it: it is among
+     * the players near enough to be drawn at all, those a render looks at,
+     * so that players far away cost nothing here either. */
+    int n = render_others(env->ropts, w, s->player, s->next.w, s->next.h,
+                          me->x, me->y, env->sprites);
     struct minimap_window mw;
     render_minimap_window(s->next.w, s->next.h, me->x, me->y, &mw);
-    for (int i = 0; i < w->cfg.capacity; i++) {
-        const struct player *q = &w->players[i];
-        if (i == s->player)
-            continue;
-        if (!q->active) {
-            if (drawn(s, i))
-                return true; /* it left: its letter must go */
-            continue;
-        }
-        /* Not moved since the shown frame was made (turning does not
-         * count: a figure faces every viewer): nothing to do. */
-        if (q->walked <= s->key.tick)
-            continue;
-        if (drawn(s, i) || shows(s, env, &mw, q))
+    for (int k = 0; k < n; k++) {
+        const struct player *q = &w->players[env->sprites[k].id];
+        if (q->walked > s->key.tick && shows(s, env, &mw, q))
             return true;
     }
     return false;
@@ -202,7 +200,8 @@ int session_frame(struct session *s, const struct session_env *env,
 {
     const struct world *w = env->world;
     const struct player *me = world_player(w, s->player);
-    if (!me || buf_room(out) < encode_max_bytes(s->next.w, s->next.h))
+    if (!me || buf_room(out) < encode_max_bytes(s->next.w, s->next.h) ||
+        reserve_drawn(s, w->count) < 0) /* at most count - 1 others */
         return -1;
 
     struct hud hud = {
@@ -211,22 +210,20 @@ int session_frame(struct session *s, const struct session_env *env,
     };
     int n = render_player(env->ropts, env->map, w, s->player, &hud,
                           env->sprites, &s->cam, s->cols, &s->next);
-    memset(s->drawn, 0, (size_t)s->drawn_bytes);
+    s->n_drawn = 0;
     for (int i = 0; i < n; i++)
         if (env->sprites[i].drawn || env->sprites[i].on_minimap)
-            mark_drawn(s, env->sprites[i].id);
+            s->drawn[s->n_drawn++] = env->sprites[i].id;
     s->renders++;
 
     s->key.x = me->x;
     s->key.y = me->y;
     s->key.heading = me->heading;
-    s->key.online = w->count;
     s->key.message_seq = env->message_seq;
     s->key.roster_seq = env->roster_seq;
     s->key.tick = w->tick;
     s->rendered = true;
 
-    size_t before = out->len;
     if (!s->entered || s->need_clear) {
         /* Room was checked above, so these cannot fail. */
         if (!s->entered)
@@ -241,8 +238,6 @@ int session_frame(struct session *s, const struct session_env *env,
     struct frame t = s->shown;
     s->shown = s->next;
     s->next = t;
-    if (out->len > before)
-        s->frames++;
     return 0;
 }
 

@@ -15,8 +15,9 @@
  * players the view can show (on the minimap window, or as a sprite in the 3D
  * view).  session_dirty() re-renders only when one of these changed.
  *
- * Memory: session_open() allocates the two frames, the column array and a
- * bitmap of the players drawn; session_close() frees them.  The caller owns
+ * Memory: session_open() allocates the two frames and the column array,
+ * session_frame() the list of the players drawn; session_close() frees
+ * them.  The caller owns
  * the struct session.
  */
 #ifndef W3D_SESSION_H
@@ -51,13 +52,14 @@ struct session_env {
     const char *message;  /* the message line ("B joined"), or NULL */
     unsigned message_seq; /* changes whenever message does */
     unsigned roster_seq;  /* changes whenever a player joins or leaves */
-    struct sprite *sprites; /* scratch for render_player(): one per world
-                             * slot, shared by all sessions (one thread) */
+    struct sprite *sprites; /* scratch for render_player() and
+                             * session_dirty(): one per world slot, shared
+                             * by all sessions (one thread) */
 };
 
 /* Result bits of session_input(). */
 enum {
-    SESSION_RESIZED = 1u << 0, /* the frame size changed: see session_size */
+    SESSION_RESIZED = 1u << 0, /* the frame size changed: see session_w() */
     SESSION_QUIT = 1u << 1,    /* the player pressed Q */
     SESSION_KEYS = 1u << 2     /* at least one key was pressed */
 };
@@ -70,8 +72,8 @@ struct session {
     struct frame shown;   /* what the client's screen shows */
     struct frame next;    /* where the next frame is drawn */
     struct column *cols;  /* next.w entries */
-    unsigned char *drawn; /* bit i: player slot i is on the shown frame */
-    int drawn_bytes;
+    int *drawn;           /* the player slots on the shown frame (as a */
+    int n_drawn, drawn_cap; /* sprite or on the minimap), n_drawn of them */
     bool size_known;      /* a window size arrived (NAWS) */
     bool need_clear;      /* the screen must be cleared and redrawn */
     bool entered;         /* the enter sequence went out */
@@ -80,12 +82,11 @@ struct session {
                            * depth buffer, it says what the view can show */
     struct {              /* what the shown frame was made from */
         double x, y;
-        int heading, online;
+        int heading;
         unsigned message_seq, roster_seq;
         uint64_t tick;    /* world tick it was made in */
     } key;
     uint64_t renders;     /* frames rendered */
-    uint64_t frames;      /* frames that produced bytes */
     uint64_t keys_pressed;
 };
 
