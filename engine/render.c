@@ -122,14 +122,6 @@ void render_cast(const struct render_opts *o, const struct map *m,
     }
 }
 
-static char shade(const char ramp[6], const double max[4], double v)
-{
-    int i = 0;
-    while (i < 4 && !(v < max[i]))
-        i++;
-    return ramp[i];
-}
-
 /*
  * Is this column's hit within half an edge width of a tile corner?
  *
@@ -174,15 +166,16 @@ void render_fill(const struct render_opts *o, const struct column *cols,
         /* floor brightness: 0 at the bottom edge, 1 at the horizon */
         backdrop[y] = centre < horizon
                           ? p->ceiling
-                          : shade(p->floor, p->floor_max,
-                                  1.0 - (centre - horizon) / horizon);
+                          : p->floor[palette_shade(
+                                p->floor_max,
+                                1.0 - (centre - horizon) / horizon)];
     }
     for (int x = 0; x < f->w; x++) {
         const struct column *col = &cols[x];
         wall[x] = !col->hit.hit ? p->ceiling
                   : is_edge(o, col, f->w, tan_half)
                       ? p->edge
-                      : shade(p->wall, p->wall_max, col->hit.dist);
+                      : p->wall[palette_shade(p->wall_max, col->hit.dist)];
     }
     for (int y = 0; y < f->h; y++) {
         struct cell *row = frame_at(f, 0, y);

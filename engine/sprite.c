@@ -89,14 +89,6 @@ static int part(double u, double v, bool tiny)
     return d > leg_gap && d < body_half ? 2 : 0;
 }
 
-static int shade_index(const struct render_opts *o, double depth)
-{
-    int i = 0;
-    while (i < 4 && !(depth < o->pal.wall_max[i]))
-        i++;
-    return i;
-}
-
 /* Far first, culled (-1) last; equal depths by id, so the order never
  * depends on the sort's internals. */
 static int far_first(const void *pa, const void *pb)
@@ -114,7 +106,7 @@ static bool draw_one(const struct render_opts *o, const struct column *cols,
                      const struct sprite *s, const struct sprite_box *b,
                      struct frame *f)
 {
-    int shade = shade_index(o, b->depth);
+    int shade = palette_shade(o->pal.wall_max, b->depth);
     char body = body_ramp[shade], head = head_ramp[shade];
     unsigned char attr = s ? s->attr : 0;
     bool tiny = b->x1 - b->x0 < 2;

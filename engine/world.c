@@ -22,8 +22,8 @@
  *     player by hand between ticks, as the tests do, cannot make it stale):
  *     the plane is cut into BUCKET_SIZE x BUCKET_SIZE squares hashed into
  *     `head` (a power of two of lists, linked through `next`);
- *   - the "near" grid for world_near(): the map cut into NEAR_CELL-sized
- *     squares, a list of players per square (near_head, linked through
+ *   - the "near" grid for world_near_begin()/_next(): the map cut into
+ *     NEAR_CELL-sized squares, a list of players per square (near_head, linked through
  *     near_next), each player's square remembered in near_cell so that
  *     leaving never depends on where the player stands now.  Rebuilt at the
  *     end of every tick; joins, leaves and world_place() keep it true in
@@ -214,7 +214,7 @@ int world_init(struct world *w, const struct map *m,
 
     size_t size = (size_t)c.capacity * sizeof(struct player) +
                   sizeof(struct index) + nb * sizeof(int) +
-                  5 * (size_t)c.capacity * sizeof(int) + near_n * sizeof(int) +
+                  4 * (size_t)c.capacity * sizeof(int) + near_n * sizeof(int) +
                   (size_t)(spawn_n + floor_n) * sizeof(uint32_t);
     struct player *players = calloc(1, size);
     if (!players)

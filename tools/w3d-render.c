@@ -214,7 +214,7 @@ int main(int argc, char **argv)
                 .x = number(a, "--player wants X,Y[,L]"),
                 .y = number(b, "--player wants X,Y[,L]"),
                 .letter = letter[0] ? letter[0]
-                                    : WORLD_LETTERS[1 + nplayers % 61],
+                                    : WORLD_LETTERS[1 + nplayers % (int)(sizeof WORLD_LETTERS - 2)],
                 .attr = ATTR_BOLD, .id = nplayers,
             };
             nplayers++;

@@ -6,7 +6,7 @@
  * east (column in a map line), y grows south (line number, first map line is
  * y = 0).  Everything outside the grid counts as wall.
  *
- * File format (see docs/raycasting.md and ../design notes):
+ * File format (see docs/maps.md and ../design notes):
  *
  *     ; comment lines start with ';' (also allowed after the header)
  *     24 16                 <- width height

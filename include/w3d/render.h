@@ -41,6 +41,17 @@ struct palette {
     char edge;           /* drawn on walls where a tile edge is */
 };
 
+/* The shade a value v takes on a ramp with upper bounds max[]: the first i
+ * with v < max[i], else 4 (beyond the last).  Walls and sprites by distance,
+ * the floor by brightness. */
+static inline int palette_shade(const double max[4], double v)
+{
+    int i = 0;
+    while (i < 4 && !(v < max[i]))
+        i++;
+    return i;
+}
+
 struct render_opts {
     double fov_deg;      /* horizontal field of view, (0, 180) (60) */
     double aspect;       /* character cell height / width (2.0) */
@@ -143,8 +154,9 @@ void render_view(const struct render_opts *o, const struct map *m,
 
 /*
  * Project a sprite at (x, y) for a w x h screen.  Returns false, cheaply
- * (two dot products), when it is behind the camera or nearer than
- * sprite_near, beyond max_depth, or outside the field of view; else fills *b.
+ * (two dot products first), when it is behind the camera or nearer than
+ * sprite_near, beyond max_depth, outside the field of view, or covers no
+ * cell centre; else fills *b (unspecified when false).
  */
 bool sprite_project(const struct render_opts *o, const struct camera *cam,
                     int w, int h, double x, double y, struct sprite_box *b);
