@@ -158,7 +158,6 @@ int config_parse(struct config *c, int argc, char **argv)
         {0, 0, 0, 0},
     };
     static const double max_seconds = 86400.0 * 365;
-    static const char *const levels[] = {"error", "warn", "info", "debug"};
     const char *flag;
     long v;
     int opt, idx;
@@ -246,9 +245,9 @@ int config_parse(struct config *c, int argc, char **argv)
         }
         case OPT_LOG: {
             size_t i = 0;
-            while (i < 4 && strcmp(optarg, levels[i]) != 0)
+            while (i < LOG_LEVELS && strcmp(optarg, log_level_names[i]) != 0)
                 i++;
-            if (i == 4)
+            if (i == LOG_LEVELS)
                 return bad("--log-level", optarg,
                            "want error, warn, info or debug");
             c->log_level = (enum log_level)i;

@@ -10,7 +10,10 @@
 
 #define W3D_VERSION "0.1.0"
 
-enum log_level { LOG_ERROR, LOG_WARN, LOG_INFO, LOG_DEBUG };
+enum log_level { LOG_ERROR, LOG_WARN, LOG_INFO, LOG_DEBUG, LOG_LEVELS };
+
+/* Their names, as --log-level takes them and log lines show them (log.c). */
+extern const char *const log_level_names[LOG_LEVELS];
 
 struct config {
     const char *bind;          /* address to listen on; NULL = all (IPv6 and

@@ -278,6 +278,11 @@ static inline int attr_of(const struct cell *c)
     return c->attr & ATTR_MASK;
 }
 
+static inline bool same_cell(const struct cell *a, const struct cell *b)
+{
+    return a->ch == b->ch && a->attr == b->attr;
+}
+
 /* The first column >= c where rows a and b differ, or w.  Compares four
  * cells (8 bytes) at a time: in a changed row of a typical frame most
  * cells are still equal, and a byte-by-byte scan with a branch per cell is
@@ -294,14 +299,9 @@ static int next_change(const struct cell *a, const struct cell *b, int c,
             break;
         c += STEP;
     }
-    while (c < w && a[c].ch == b[c].ch && a[c].attr == b[c].attr)
+    while (c < w && same_cell(&a[c], &b[c]))
         c++;
     return c;
-}
-
-static inline bool same_cell(const struct cell *a, const struct cell *b)
-{
-    return a->ch == b->ch && a->attr == b->attr;
 }
 
 /* Append the characters of n cells. */

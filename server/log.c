@@ -14,7 +14,8 @@
 
 enum { LOG_LINE_MAX = 1024 };
 
-static const char *const level_names[] = {"error", "warn", "info", "debug"};
+const char *const log_level_names[LOG_LEVELS] = {"error", "warn", "info",
+                                                 "debug"};
 
 void log_msg(const struct log *l, enum log_level level, const char *fmt, ...)
 {
@@ -27,7 +28,7 @@ void log_msg(const struct log *l, enum log_level level, const char *fmt, ...)
     gmtime_r(&ts.tv_sec, &tm);
     size_t n = strftime(line, sizeof line, "%Y-%m-%dT%H:%M:%S", &tm);
     n += (size_t)snprintf(line + n, sizeof line - n, ".%03ldZ %s ",
-                          ts.tv_nsec / 1000000L, level_names[level]);
+                          ts.tv_nsec / 1000000L, log_level_names[level]);
     va_list ap;
     va_start(ap, fmt);
     int k = vsnprintf(line + n, sizeof line - n - 1, fmt, ap);

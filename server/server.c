@@ -313,17 +313,23 @@ static void on_writable(struct ev_loop *loop, ev_io *w, int revents)
     flush(w->data);
 }
 
+/* Move the pending bytes to the start of the output buffer. */
+static void compact(struct client *c)
+{
+    if (c->off > 0) {
+        memmove(c->out, c->out + c->off, pending(c));
+        c->len -= c->off;
+        c->off = 0;
+    }
+}
+
 /* The output buffer holds the largest frame of the client's size plus the
  * configured slack; resized with the window, keeping what is pending. */
 static int size_output(struct client *c)
 {
     size_t want = encode_max_bytes(session_w(&c->s), session_h(&c->s)) +
                   (size_t)c->srv->cfg->output_cap;
-    if (c->off > 0) {
-        memmove(c->out, c->out + c->off, pending(c));
-        c->len -= c->off;
-        c->off = 0;
-    }
+    compact(c);
     if (want < c->len)
         want = c->len;
     unsigned char *p = realloc(c->out, want);
@@ -415,10 +421,7 @@ static void on_readable(struct ev_loop *loop, ev_io *w, int revents)
 
     /* Replies go straight into the output buffer.  A client that floods us
      * with requests while never reading our answers runs out of room. */
-    if (c->off > 0 && size_output(c) < 0) {
-        client_free(c, "out of memory");
-        return;
-    }
+    compact(c);
     if (c->cap - c->len < TELNET_REPLY_MAX((size_t)n)) {
         log_msg(srv->log, LOG_WARN, "output-cap %s: %zu bytes pending",
                 c->peer, pending(c));
@@ -588,6 +591,19 @@ static bool connect_allowed(struct server *srv, const unsigned char *key,
     return true;
 }
 
+/* What a connection that cannot be let in for lack of room is told. */
+static const char full_line[] =
+    "w3d: the server is full right now, please try again later.\r\n";
+
+/* The spare descriptor, held in reserve for refusing politely when
+ * descriptors run out (refuse_without_descriptors); taken again if it was
+ * given up. */
+static void take_spare(struct server *srv)
+{
+    if (srv->spare_fd < 0)
+        srv->spare_fd = open("/dev/null", O_RDONLY | O_CLOEXEC);
+}
+
 static void add_client(struct server *srv, int fd,
                        const struct sockaddr_storage *sa)
 {
@@ -597,8 +613,7 @@ static void add_client(struct server *srv, int fd,
     format_peer(sa, ip, sizeof ip, peer, sizeof peer);
     size_t keylen = ip_key(sa, key);
     if (srv->nclients >= cfg->max_clients) {
-        refuse(srv, fd, peer, "server full",
-               "w3d: the server is full right now, please try again later.\r\n");
+        refuse(srv, fd, peer, "server full", full_line);
         return;
     }
     if (!is_loopback(sa) && !connect_allowed(srv, key, keylen)) {
@@ -632,8 +647,9 @@ static void add_client(struct server *srv, int fd,
     if (r < 0) {
         free(c->out);
         free(c);
-        refuse(srv, fd, peer, r == -1 ? "no free place on the map" : "out of memory",
-               "w3d: the server is full right now, please try again later.\r\n");
+        refuse(srv, fd, peer,
+               r == -1 ? "no free place on the map" : "out of memory",
+               full_line);
         return;
     }
     c->len = b.len;
@@ -689,10 +705,9 @@ static int refuse_without_descriptors(struct server *srv, int err)
         char ip[INET6_ADDRSTRLEN], peer[PEER_MAX], why[96];
         format_peer(&sa, ip, sizeof ip, peer, sizeof peer);
         snprintf(why, sizeof why, "out of descriptors (%s)", strerror(err));
-        refuse(srv, fd, peer, why,
-               "w3d: the server is full right now, please try again later.\r\n");
+        refuse(srv, fd, peer, why, full_line);
     }
-    srv->spare_fd = open("/dev/null", O_RDONLY | O_CLOEXEC);
+    take_spare(srv);
     return fd >= 0 ? 1 : again ? 0 : -1;
 }
 
@@ -739,8 +754,7 @@ static void on_accept_retry(struct ev_loop *loop, ev_timer *w, int revents)
 {
     (void)revents;
     struct server *srv = w->data;
-    if (srv->spare_fd < 0)
-        srv->spare_fd = open("/dev/null", O_RDONLY | O_CLOEXEC);
+    take_spare(srv);
     ev_io_start(loop, &srv->accept_w);
     on_accept(loop, &srv->accept_w, EV_READ);
 }
@@ -956,34 +970,34 @@ static int open_listener(struct server *srv)
 {
     char port[8];
     snprintf(port, sizeof port, "%d", srv->cfg->port);
-    struct addrinfo hints = {
-        .ai_family = srv->cfg->bind ? AF_UNSPEC : AF_INET6,
-        .ai_socktype = SOCK_STREAM,
-        .ai_flags = AI_PASSIVE | AI_NUMERICSERV,
-    };
-    struct addrinfo *res;
-    int e = getaddrinfo(srv->cfg->bind, port, &hints, &res);
-    if (e != 0 && !srv->cfg->bind) { /* no IPv6 at all: IPv4 only */
-        hints.ai_family = AF_INET;
-        e = getaddrinfo(NULL, port, &hints, &res);
-    }
-    if (e != 0) {
-        log_msg(srv->log, LOG_ERROR, "listen: %s: %s",
-                srv->cfg->bind ? srv->cfg->bind : "*", gai_strerror(e));
-        return -1;
-    }
-    int fd = -1, err = 0;
-    for (struct addrinfo *ai = res; ai && fd < 0; ai = ai->ai_next)
-        if ((fd = try_listen(srv, ai)) < 0)
-            err = errno;
-    freeaddrinfo(res);
-    if (fd < 0 && !srv->cfg->bind) { /* IPv6 socket refused: try IPv4 */
-        hints.ai_family = AF_INET;
-        if (getaddrinfo(NULL, port, &hints, &res) == 0) {
-            fd = try_listen(srv, res);
-            err = errno;
-            freeaddrinfo(res);
+    /* --bind: that address.  Without: IPv6 on all interfaces (which takes
+     * IPv4 too), else IPv4 alone where IPv6 is missing or refused. */
+    const int families[] = {srv->cfg->bind ? AF_UNSPEC : AF_INET6, AF_INET};
+    int nfamilies = srv->cfg->bind ? 1 : 2;
+    int fd = -1, err = 0, gai = 0;
+    bool resolved = false;
+    for (int f = 0; f < nfamilies && fd < 0; f++) {
+        struct addrinfo hints = {
+            .ai_family = families[f],
+            .ai_socktype = SOCK_STREAM,
+            .ai_flags = AI_PASSIVE | AI_NUMERICSERV,
+        };
+        struct addrinfo *res;
+        int e = getaddrinfo(srv->cfg->bind, port, &hints, &res);
+        if (e != 0) {
+            gai = e;
+            continue;
         }
+        resolved = true;
+        for (struct addrinfo *ai = res; ai && fd < 0; ai = ai->ai_next)
+            if ((fd = try_listen(srv, ai)) < 0)
+                err = errno;
+        freeaddrinfo(res);
+    }
+    if (!resolved) {
+        log_msg(srv->log, LOG_ERROR, "listen: %s: %s",
+                srv->cfg->bind ? srv->cfg->bind : "*", gai_strerror(gai));
+        return -1;
     }
     if (fd < 0) {
         log_msg(srv->log, LOG_ERROR, "listen on port %d: %s", srv->cfg->port,
@@ -1022,6 +1036,20 @@ static void raise_fd_limit(const struct config *cfg, const struct log *log)
                 (long long)rl.rlim_cur - FD_RESERVE, cfg->max_clients);
 }
 
+/* What server_run() set up, as far as it got (no clients left). */
+static void server_free(struct server *srv)
+{
+    if (srv->lfd >= 0)
+        close(srv->lfd);
+    if (srv->spare_fd >= 0)
+        close(srv->spare_fd);
+    world_free(&srv->world);
+    free(srv->sprites);
+    free(srv->connects);
+    if (srv->loop)
+        ev_loop_destroy(srv->loop);
+}
+
 int server_run(const struct config *cfg, const struct map *m,
                const struct log *log)
 {
@@ -1042,9 +1070,7 @@ int server_run(const struct config *cfg, const struct map *m,
     srv.connects = calloc(CONNECT_SLOTS, sizeof *srv.connects);
     if (!srv.sprites || !srv.connects) {
         log_msg(log, LOG_ERROR, "out of memory");
-        world_free(&srv.world);
-        free(srv.sprites);
-        free(srv.connects);
+        server_free(&srv);
         return 1;
     }
     signal(SIGPIPE, SIG_IGN);
@@ -1062,11 +1088,7 @@ int server_run(const struct config *cfg, const struct map *m,
             SESSION_W_MIN, SESSION_H_MIN, SESSION_W_MAX, SESSION_H_MAX);
     srv.loop = ev_default_loop(EVFLAG_AUTO);
     if (!srv.loop || (srv.lfd = open_listener(&srv)) < 0) {
-        if (srv.loop)
-            ev_loop_destroy(srv.loop);
-        world_free(&srv.world);
-        free(srv.sprites);
-        free(srv.connects);
+        server_free(&srv);
         return 1;
     }
     log_msg(log, LOG_INFO,
@@ -1074,8 +1096,7 @@ int server_run(const struct config *cfg, const struct map *m,
             "max-clients=%d seed=%llu",
             cfg->map_path ? cfg->map_path : "built-in", m->w, m->h,
             cfg->tick_hz, cfg->max_clients, (unsigned long long)cfg->seed);
-    /* Held in reserve for refusing politely when descriptors run out. */
-    srv.spare_fd = open("/dev/null", O_RDONLY | O_CLOEXEC);
+    take_spare(&srv);
 
     ev_io_init(&srv.accept_w, on_accept, srv.lfd, EV_READ);
     ev_timer_init(&srv.tick_w, on_tick, 1.0 / cfg->tick_hz,
@@ -1098,13 +1119,7 @@ int server_run(const struct config *cfg, const struct map *m,
 
     while (srv.clients)
         client_free(srv.clients, "server shutdown");
-    close(srv.lfd);
-    if (srv.spare_fd >= 0)
-        close(srv.spare_fd);
-    world_free(&srv.world);
-    free(srv.sprites);
-    free(srv.connects);
-    ev_loop_destroy(srv.loop);
+    server_free(&srv);
     log_msg(log, LOG_INFO, "stopped");
     return 0;
 }

@@ -109,7 +109,8 @@ enum telnet_q {
  */
 #define TELNET_REPLY_MAX(n) ((n) + 2 + TELNET_TTYPE_SEND_LEN)
 
-/* Counters for logging and for limiting hostile clients; only ever grow. */
+/* Counters of what the parser refused or dropped, for tests and
+ * diagnostics; only ever grow. */
 struct telnet_stats {
     unsigned long refused;     /* DO/WILL requests for an option we refuse */
     unsigned long sb_oversize; /* subnegotiations longer than TELNET_SB_MAX */
