@@ -237,8 +237,8 @@ static void floor_point(const struct map *m, uint64_t *s, double *x,
     } while (map_is_wall(m, (long)floor(*x), (long)floor(*y)));
 }
 
-/* The VIEW_W column rays of `poses` random poses, exactly as render_cast()
- * makes them.  Poses are drawn on `pose_map` (origin 0) and moved by
+/* The VIEW_W column rays of `poses` random poses, as render_cast() makes
+ * them (camera_ray).  Poses are drawn on `pose_map` (origin 0) and moved by
  * `origin`, so shifted maps get the same views. */
 static void camera_rays(struct rayset *s, const struct map *pose_map,
                         int origin, int poses, uint64_t seed,
@@ -251,9 +251,9 @@ static void camera_rays(struct rayset *s, const struct map *pose_map,
         struct camera cam;
         camera_init(&cam, x + origin, y + origin, cos(h), sin(h), o->fov_deg);
         for (int c = 0; c < VIEW_W; c++) {
-            double u = (double)(2 * c + 1 - VIEW_W) / VIEW_W;
-            add_ray(s, cam.x, cam.y, cam.dir_x + u * cam.plane_x,
-                    cam.dir_y + u * cam.plane_y, o->max_depth);
+            double dx, dy;
+            camera_ray(&cam, c, VIEW_W, &dx, &dy);
+            add_ray(s, cam.x, cam.y, dx, dy, o->max_depth);
         }
     }
     s->n_cam = s->n;
@@ -273,11 +273,8 @@ static void aimed_rays(struct rayset *s, const struct map *m, long want,
      * diagonal pair of walls. */
     long ngap = 0;
     for (long Y = m->y0 + 1; Y < (long)m->y0 + m->h; Y++)
-        for (long X = m->x0 + 1; X < (long)m->x0 + m->w; X++) {
-            bool a = map_is_wall(m, X - 1, Y - 1), b = map_is_wall(m, X, Y - 1);
-            bool c = map_is_wall(m, X - 1, Y), d = map_is_wall(m, X, Y);
-            ngap += (a && d && !b && !c) || (b && c && !a && !d);
-        }
+        for (long X = m->x0 + 1; X < (long)m->x0 + m->w; X++)
+            ngap += ref_gap_corner(m, X, Y);
     if (ngap == 0)
         return;
     long per = (want + ngap * 5 - 1) / (ngap * 5); /* cameras per corner */
@@ -285,9 +282,7 @@ static void aimed_rays(struct rayset *s, const struct map *m, long want,
     long k = 0;
     for (long Y = m->y0 + 1; Y < (long)m->y0 + m->h; Y++)
         for (long X = m->x0 + 1; X < (long)m->x0 + m->w; X++) {
-            bool a = map_is_wall(m, X - 1, Y - 1), b = map_is_wall(m, X, Y - 1);
-            bool c = map_is_wall(m, X - 1, Y), d = map_is_wall(m, X, Y);
-            if (!((a && d && !b && !c) || (b && c && !a && !d)))
+            if (!ref_gap_corner(m, X, Y))
                 continue;
             if (k++ % every != 0)
                 continue;
@@ -339,36 +334,12 @@ static void aimed_rays(struct rayset *s, const struct map *m, long want,
  * Casting.
  */
 
-static void cast_one(const struct algo *a, const struct map *m,
-                     const struct rayset *s, long i, struct ray_hit *h)
-{
-    switch (a->kind) {
-    case K_MARCH:
-        ray_cast_march(m, s->px[i], s->py[i], s->dx[i], s->dy[i], s->md[i],
-                       a->step, h);
-        break;
-    case K_BISECT:
-        ray_cast_bisect(m, s->px[i], s->py[i], s->dx[i], s->dy[i], s->md[i],
-                        a->step, bisect_tol, h);
-        break;
-    case K_FLOAT:
-        ray_cast_dda_float(m, s->px[i], s->py[i], s->dx[i], s->dy[i],
-                           s->md[i], h);
-        break;
-    case K_DDA:
-        ray_cast_dda(m, s->px[i], s->py[i], s->dx[i], s->dy[i], s->md[i], h);
-        break;
-    }
-}
-
-/* Cast the camera rays i in [lo, hi) with i % stride == 0 into out[] and
- * return the CPU seconds taken.  One loop per kind, so the dispatch is not
- * timed. */
+/* Cast the rays i in [lo, hi) with i % st == 0 into out[] and return the
+ * CPU seconds taken.  One loop per kind, so the dispatch is not timed. */
 static double timed_range(const struct algo *a, const struct map *m,
-                          const struct rayset *s, long lo, long hi,
+                          const struct rayset *s, long lo, long hi, long st,
                           struct ray_hit *out)
 {
-    long st = a->stride;
     long i0 = (lo + st - 1) / st * st;
     double t0 = bench_cpu();
     switch (a->kind) {
@@ -408,7 +379,8 @@ static void timed_rep(const struct map *m, const struct rayset *s,
     for (long lo = 0; lo < s->n_cam; lo += CHUNK_RAYS) {
         long hi = lo + CHUNK_RAYS < s->n_cam ? lo + CHUNK_RAYS : s->n_cam;
         for (int a = 0; a < NALGO; a++)
-            sum[a] += timed_range(&algos[a], m, s, lo, hi, out[a]);
+            sum[a] += timed_range(&algos[a], m, s, lo, hi, algos[a].stride,
+                                  out[a]);
     }
     for (int a = 0; a < NALGO; a++) {
         long st = algos[a].stride;
@@ -468,10 +440,9 @@ static int run_map(const struct map *m, struct rayset *s, int reps,
         for (int a = 0; a < NALGO; a++)
             sc[a].ns[r] = ns[a];
     }
-    /* Aimed rays, untimed. */
+    /* Aimed rays, every one, untimed. */
     for (int a = 0; a < NALGO; a++)
-        for (long i = s->n_cam; i < s->n; i++)
-            cast_one(&algos[a], m, s, i, &out[a][i]);
+        timed_range(&algos[a], m, s, s->n_cam, s->n, 1, out[a]);
 
     /* Scores: errors against the exact t of the true hit. */
     for (long i = 0; i < s->n; i++) {

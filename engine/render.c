@@ -97,18 +97,24 @@ void render_wall_rows(const struct render_opts *o, int w, int h, double dist,
     wall_span(o, rows_at_one(o, w), h, dist, top, bottom);
 }
 
+void camera_ray(const struct camera *c, int col, int w, double *dx,
+                double *dy)
+{
+    /* u = 2(col + 0.5)/w - 1, written so that the numerator is an exact
+     * integer: columns col and w-1-col get exactly opposite offsets and a
+     * symmetric scene renders exactly symmetric. */
+    double u = (double)(2 * col + 1 - w) / w;
+    *dx = c->dir_x + u * c->plane_x;
+    *dy = c->dir_y + u * c->plane_y;
+}
+
 void render_cast(const struct render_opts *o, const struct map *m,
                  const struct camera *cam, int w, int h, struct column *cols)
 {
     double rows1 = rows_at_one(o, w);
     for (int c = 0; c < w; c++) {
         struct column *col = &cols[c];
-        /* u = 2(c + 0.5)/W - 1, written so that the numerator is an exact
-         * integer: columns c and W-1-c get exactly opposite offsets and a
-         * symmetric scene renders exactly symmetric. */
-        double u = (double)(2 * c + 1 - w) / w;
-        col->ray_dx = cam->dir_x + u * cam->plane_x;
-        col->ray_dy = cam->dir_y + u * cam->plane_y;
+        camera_ray(cam, c, w, &col->ray_dx, &col->ray_dy);
         ray_cast(o->algo, m, cam->x, cam->y, col->ray_dx, col->ray_dy,
                  o->max_depth, o->march_step, &col->hit);
         if (col->hit.hit) {

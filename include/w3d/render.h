@@ -133,6 +133,11 @@ void render_opts_default(struct render_opts *o);
 void camera_init(struct camera *c, double x, double y, double dir_x,
                  double dir_y, double fov_deg);
 
+/* The ray of column col (0..w-1) of a w-column screen: dir + u * plane with
+ * u the column centre's offset in [-1, 1]. */
+void camera_ray(const struct camera *c, int col, int w, double *dx,
+                double *dy);
+
 /* Wall rows top..bottom (inclusive, clipped to 0..h-1; top > bottom if none)
  * for a wall at perpendicular distance dist on a w x h screen. */
 void render_wall_rows(const struct render_opts *o, int w, int h, double dist,

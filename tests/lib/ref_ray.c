@@ -240,3 +240,10 @@ int ref_ray_cast(struct ref_ray *r, const struct map *m, double px, double py,
     }
     return -2;
 }
+
+bool ref_gap_corner(const struct map *m, long X, long Y)
+{
+    bool a = map_is_wall(m, X - 1, Y - 1), b = map_is_wall(m, X, Y - 1);
+    bool c = map_is_wall(m, X - 1, Y), d = map_is_wall(m, X, Y);
+    return (a && d && !b && !c) || (b && c && !a && !d);
+}

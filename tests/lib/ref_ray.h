@@ -18,6 +18,7 @@
 #define W3D_TEST_REF_RAY_H
 
 #include <gmp.h>
+#include <stdbool.h>
 
 #include "w3d/map.h"
 #include "w3d/raycast.h"
@@ -50,6 +51,12 @@ int ref_ray_cast(struct ref_ray *r, const struct map *m, double px, double py,
  * offset|, computed exactly and then rounded. */
 void ref_ray_errors(struct ref_ray *r, double dist, double offset,
                     double *dist_err, double *offset_err);
+
+/* Whether the grid corner (X, Y), between cells X-1, X and Y-1, Y, is a
+ * corner gap: exactly two walls there, meeting diagonally, so that a ray
+ * through the corner touches both and must not pass between them.  (The
+ * tests and the benchmark aim rays at these.) */
+bool ref_gap_corner(const struct map *m, long X, long Y);
 
 /* Exact comparison of the crossing times (l1 - p1)/r1 and (l2 - p2)/r2
  * (r1, r2 nonzero): negative, zero or positive like strcmp. */

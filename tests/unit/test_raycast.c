@@ -512,14 +512,11 @@ static int gap_corners(const struct map *m, long (*out)[2], int max)
 {
     int n = 0;
     for (long Y = m->y0 + 1; Y < (long)m->y0 + m->h; Y++)
-        for (long X = m->x0 + 1; X < (long)m->x0 + m->w; X++) {
-            bool a = wall_at(m, X - 1, Y - 1), b = wall_at(m, X, Y - 1);
-            bool cc = wall_at(m, X - 1, Y), d = wall_at(m, X, Y);
-            if (((a && d && !b && !cc) || (b && cc && !a && !d)) && n < max) {
+        for (long X = m->x0 + 1; X < (long)m->x0 + m->w; X++)
+            if (ref_gap_corner(m, X, Y) && n < max) {
                 out[n][0] = X;
                 out[n++][1] = Y;
             }
-        }
     return n;
 }
 
