@@ -86,7 +86,7 @@ $(BENCH): $(call obj,$(BENCH_SRC)) $(BUILD)/obj/tests/lib/ref_ray.o \
 	  $(BUILD)/obj/tests/lib/vt.o $(LIBNET) $(LIBW3D)
 	$(CC) $(ALL_LDFLAGS) -o $@ $^ $(shell pkg-config --libs vterm 2>/dev/null || echo -lvterm) -lgmp -lm
 
-$(LOADGEN): $(call obj,bench/loadgen.c)
+$(LOADGEN): $(call obj,bench/loadgen.c bench/common.c)
 	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lev -lm
 
 $(BUILD)/obj/%.o: %.c

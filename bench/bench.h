@@ -1,5 +1,5 @@
 /*
- * bench.h - what the parts of w3d-bench share: a clock, a seeded generator,
+ * bench.h - what the parts of w3d-bench (and w3d-loadgen) share: a clock, a seeded generator,
  * medians, the machine description, and the argument conventions.
  *
  * w3d-bench is a set of measuring programs, not tests: each part prints
@@ -9,8 +9,8 @@
  * repetition so that a noisy neighbour on a shared machine slows every side
  * alike, and quotes medians of those repetitions.
  *
- * Memory: nothing here allocates except bench_median(), which sorts a copy
- * on the stack (n <= BENCH_REPS_MAX).
+ * Memory: nothing here allocates; bench_median() sorts a copy on the stack
+ * (n <= BENCH_REPS_MAX).
  */
 #ifndef W3D_BENCH_H
 #define W3D_BENCH_H
@@ -46,6 +46,12 @@ double bench_unit(uint64_t *s);
 
 /* Median of v[0..n-1] (n in 1..BENCH_REPS_MAX; v is not changed). */
 double bench_median(const double *v, int n);
+
+/* The same for any n, sorting v in place (0 for n < 1). */
+double bench_median_sorting(double *v, int n);
+
+/* Sort v[0..n-1] ascending. */
+void bench_sort(double *v, size_t n);
 
 /* Print the machine (CPU model, cores, kernel, compiler, flags) as a few
  * "- key: value" lines, for the top of every report. */

@@ -43,16 +43,27 @@ static int cmp_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
+void bench_sort(double *v, size_t n)
+{
+    qsort(v, n, sizeof *v, cmp_double);
+}
+
+double bench_median_sorting(double *v, int n)
+{
+    if (n < 1)
+        return 0;
+    bench_sort(v, (size_t)n);
+    return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
+}
+
 double bench_median(const double *v, int n)
 {
     double c[BENCH_REPS_MAX];
-    if (n < 1)
-        return 0;
     if (n > BENCH_REPS_MAX)
         n = BENCH_REPS_MAX;
-    memcpy(c, v, (size_t)n * sizeof *c);
-    qsort(c, (size_t)n, sizeof *c, cmp_double);
-    return n % 2 ? c[n / 2] : (c[n / 2 - 1] + c[n / 2]) / 2;
+    if (n > 0)
+        memcpy(c, v, (size_t)n * sizeof *c);
+    return bench_median_sorting(c, n);
 }
 
 /* The value of the first "key<spaces>: value" line of /proc/cpuinfo. */

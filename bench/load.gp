@@ -8,9 +8,9 @@
 # 5 fps_p50, 6 fps_p5, 7 fps_min, 8 lat_p50_ms, 9 lat_p99_ms, 10 lat_samples,
 # 11 bytes_per_s_p50, 12 server_cpu_pct, 13 server_kib_per_client,
 # 14 loadgen_cpu_pct, 15 seconds, 16 other_on_server_cpu_pct (what other
-# processes took of the server's CPU during the run).  Rows used: label "mix" with kind
-# "turn+walk" (or "turn" when a run has no walkers), label "turn" (every
-# client turning).
+# processes took of the server's CPU during the run).  Rows used: label
+# "mix" with kind "turn+walk" (the playing clients), label "turn" with kind
+# "turn" (every client turning).
 if (!exists("csv")) csv = 'docs/bench-load.csv'
 if (!exists("out")) out = 'docs/bench-load.png'
 
@@ -18,7 +18,7 @@ set terminal pngcairo size 1500,480 font ',10'
 set output out
 set datafile separator ','
 # The rows of each series, filtered by awk so that the lines join up.
-mix = "< awk -F, '$1 == \"mix\" && ($3 == \"turn+walk\" || ($2 == 1 && $3 == \"turn\"))' ".csv
+mix = "< awk -F, '$1 == \"mix\" && $3 == \"turn+walk\"' ".csv
 turn = "< awk -F, '$1 == \"turn\" && $3 == \"turn\"' ".csv
 
 set multiplot layout 1,3 title "w3d-loadgen: one w3d-server thread, 80x24 clients on loopback, maps/big.map"

@@ -62,6 +62,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "bench.h"
+
 enum {
     CLIENTS_MAX = 10000,
     READ_CHUNK = 65536,
@@ -139,13 +141,6 @@ struct run {
     int server_cpu;        /* the CPU the server is pinned to, or -1 */
 };
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
-
 static void lat_add(struct lat *l, double v)
 {
     if (l->n == l->cap) {
@@ -159,18 +154,12 @@ static void lat_add(struct lat *l, double v)
     l->v[l->n++] = v;
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 /* The p-quantile (0..1) of v[0..n-1], sorted in place; 0 for n == 0. */
 static double quantile(double *v, size_t n, double p)
 {
     if (n == 0)
         return 0;
-    qsort(v, n, sizeof *v, cmp_double);
+    bench_sort(v, n);
     return v[(size_t)(p * (double)(n - 1) + 0.5)];
 }
 
@@ -300,8 +289,8 @@ static int server_start(struct run *r, const char *path, const char *map,
     }
     r->pid = pid;
     int port = -1;
-    double deadline = now_s() + start_timeout;
-    while (port < 0 && now_s() < deadline) {
+    double deadline = bench_now() + start_timeout;
+    while (port < 0 && bench_now() < deadline) {
         char buf[4096];
         ssize_t n = pread(logfd, buf, sizeof buf - 1, 0);
         if (n > 0) {
@@ -336,9 +325,9 @@ static int server_stop(struct run *r)
     if (r->pid <= 0)
         return -1;
     kill(r->pid, SIGTERM);
-    double deadline = now_s() + stop_timeout;
+    double deadline = bench_now() + stop_timeout;
     int st;
-    while (now_s() < deadline) {
+    while (bench_now() < deadline) {
         if (waitpid(r->pid, &st, WNOHANG) == r->pid)
             return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
         usleep(20000);
@@ -423,7 +412,7 @@ static void feed(struct run *r, struct client *c, const unsigned char *p,
 {
     unsigned char out[256];
     int no = 0;
-    double t = now_s();
+    double t = bench_now();
     if (r->measuring)
         c->bytes += n;
     for (size_t i = 0; i < n; i++) {
@@ -543,7 +532,7 @@ static void on_key(struct ev_loop *loop, ev_timer *w, int revents)
         c->keys++;
         if (r->measuring && !c->waiting) {
             c->waiting = true;
-            c->key_at = now_s();
+            c->key_at = bench_now();
         }
     }
 }
@@ -607,7 +596,7 @@ static void on_phase(struct ev_loop *loop, ev_timer *w, int revents)
 {
     (void)revents;
     struct run *r = w->data;
-    double t = now_s();
+    double t = bench_now();
     if (r->phase == 0) {
         /* connecting: go on once everyone has a frame, or at the timeout */
         if (r->got_first + r->closed < r->n &&
@@ -621,7 +610,7 @@ static void on_phase(struct ev_loop *loop, ev_timer *w, int revents)
     } else if (r->phase == 1) {
         r->phase = 2;
         r->measuring = true;
-        r->t_measure0 = now_s();
+        r->t_measure0 = bench_now();
         r->cpu0 = r->pid > 0 ? proc_cpu_seconds(r->pid) : -1;
         r->rss1_kib = r->pid > 0 ? proc_rss_kib(r->pid) : -1;
         r->self0 = self_cpu_seconds();
@@ -631,7 +620,7 @@ static void on_phase(struct ev_loop *loop, ev_timer *w, int revents)
         ev_timer_start(loop, w);
     } else {
         r->measuring = false;
-        r->t_measure1 = now_s();
+        r->t_measure1 = bench_now();
         r->cpu1 = r->pid > 0 ? proc_cpu_seconds(r->pid) : -1;
         r->self1 = self_cpu_seconds();
         r->cpu_ok = r->cpu_ok &&
@@ -734,11 +723,13 @@ static void report(struct run *r, FILE *csv, const char *label)
         if (row.n == 0)
             continue;
         const char *name = kind < 0 ? "turn+walk" : kind_names[kind];
-        if (kind < 0 && (counts[TURN] == 0 || counts[WALK] == 0))
-            continue; /* the same as the one kind's row */
-        printf("| %s | %d | %.1f | %.1f | %.1f | %.1f | %.1f | %zu | %.1f |\n",
-               name, row.n, row.fps_p50, row.fps_p5, row.fps_min, row.lat_p50,
-               row.lat_p99, row.samples, row.bps_p50 / 1e3);
+        /* (In the table, "turn+walk" only when it is not the same as the
+         * one kind's row; the CSV always has it, for the plot.) */
+        if (kind >= 0 || (counts[TURN] > 0 && counts[WALK] > 0))
+            printf("| %s | %d | %.1f | %.1f | %.1f | %.1f | %.1f | %zu | "
+                   "%.1f |\n",
+                   name, row.n, row.fps_p50, row.fps_p5, row.fps_min,
+                   row.lat_p50, row.lat_p99, row.samples, row.bps_p50 / 1e3);
         if (csv)
             fprintf(csv, "%s,%d,%s,%d,%.2f,%.2f,%.2f,%.2f,%.2f,%zu,%.0f,%.1f,"
                          "%.1f,%.1f,%.2f,%.1f\n",
@@ -883,7 +874,7 @@ int main(int argc, char **argv)
            (int)r.pid, r.port, started ? " (started here)" : "",
            pinned ? "on CPU 0, server on CPU 1" : "not pinned");
     int counts[NKIND] = {0};
-    r.t_connect0 = now_s();
+    r.t_connect0 = bench_now();
     int status = 0;
     for (int i = 0; i < r.n; i++) {
         struct client *c = &r.c[i];

@@ -27,8 +27,7 @@
  * in its field of view); B walking out of sight (in the south-west room,
  * behind A and off its minimap); and a mixed minute of all of these.
  *
- * Players are placed by writing their x, y and heading in the world's
- * player table (world.h has no call to place a player), on free cells.
+ * Players are placed on free cells with world_place().
  */
 #include <math.h>
 #include <stdio.h>
@@ -90,7 +89,7 @@ struct script {
     int strafe_dir;    /* +1 right, -1 left */
     int b_dir;         /* B: +1 forward, -1 back */
     int b;             /* B's slot, or -1 */
-    double last_x, last_y, b_last_x, b_last_y;
+    double last_x, last_y, b_last_y;
 };
 
 static void place(struct world *w, int id, double x, double y, int heading)
@@ -108,7 +107,6 @@ static void b_join(struct world *w, struct script *s, double x, double y)
     if (s->b >= 0)
         place(w, s->b, x, y, ANGLE_QUARTER); /* facing south */
     s->b_dir = 1;
-    s->b_last_x = x;
     s->b_last_y = -1;
 }
 
@@ -313,24 +311,15 @@ static double time_pass(int e, const struct frame *frames, int n,
     return (bench_cpu() - t0) * 1e6 / n;
 }
 
-static int cmp_long(const void *a, const void *b)
-{
-    long x = *(const long *)a, y = *(const long *)b;
-    return (x > y) - (x < y);
-}
-
 /* Median of bytes[i] over the frames i >= 1 with ch[i] == kind; -1 if none. */
 static double median_of(const long *bytes, const enum change *ch, int n,
-                        enum change kind, long *tmp)
+                        enum change kind, double *tmp)
 {
     int k = 0;
     for (int i = 1; i < n; i++)
         if (ch[i] == kind)
-            tmp[k++] = bytes[i];
-    if (k == 0)
-        return -1;
-    qsort(tmp, (size_t)k, sizeof *tmp, cmp_long);
-    return k % 2 ? (double)tmp[k / 2] : (tmp[k / 2 - 1] + tmp[k / 2]) / 2.0;
+            tmp[k++] = (double)bytes[i];
+    return k == 0 ? -1 : bench_median_sorting(tmp, k);
 }
 
 int bench_wire(const struct bench_args *args)
@@ -346,7 +335,7 @@ int bench_wire(const struct bench_args *args)
     }
     struct frame *frames = calloc((size_t)n, sizeof *frames);
     enum change *ch = calloc((size_t)n, sizeof *ch);
-    long *tmp = calloc((size_t)n, sizeof *tmp);
+    double *tmp = calloc((size_t)n, sizeof *tmp);
     size_t cap = encode_max_bytes(VIEW_W, VIEW_H);
     unsigned char *mem = malloc(cap);
     struct frame blank;
