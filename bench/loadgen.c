@@ -4,8 +4,8 @@
  *
  *     w3d-loadgen [--server PATH [--map FILE] | --pid PID --port N]
  *                 [--clients N] [--seconds S] [--mix T,W,I,S] [--size WxH]
- *                 [--key-hz HZ] [--slow-rate BYTES] [--csv FILE]
- *                 [--label TEXT] [--no-pin]
+ *                 [--key-hz HZ] [--slow-rate BYTES] [--connect-timeout S]
+ *                 [--csv FILE] [--label TEXT] [--no-pin]
  *
  * It starts the server itself as a child (on 127.0.0.1, a free port,
  * --max-per-ip 0, its log in a temporary file), or measures one already

@@ -42,7 +42,7 @@ wait_for 'Player A \| X=' || fail "no stats line"
 wait_for 'Online=1' || fail "no players-online field"
 screen | grep -q 'Q quit' || fail "no help line"
 screen | grep -Eq '[#Xx]{3}' || fail "no walls in the 3D view"
-[ "$(screen | wc -l)" -ge 30 ] || fail "frame is not 30 rows"
+screen | tail -n 1 | grep -q 'Q quit' || fail "frame does not fill the 30 rows"
 
 before=$(stats)
 tmux -L "$sock" send-keys -t e2e w w w

@@ -910,7 +910,11 @@ Test(telnet, millions_of_random_bytes)
         cr_assert_eq(telnet_feed(&t, in, n, &data, &reply, &ev), 0);
         cr_assert_leq(data.len, n);
         cr_assert_leq(reply.len, TELNET_REPLY_MAX(n));
-        cr_assert_eq(ev & ~(unsigned)(TELNET_EV_RESIZE | TELNET_EV_TTYPE), 0);
+        cr_assert_eq(ev & ~(unsigned)(TELNET_EV_RESIZE | TELNET_EV_TTYPE |
+                                      TELNET_EV_NAWS),
+                     0);
+        cr_assert(!(ev & TELNET_EV_RESIZE) || (ev & TELNET_EV_NAWS),
+                  "a resize without a window size");
         for (i = 0; i + 1 < reply.len; i++)
             sends += reply.data[i] == IAC && reply.data[i + 1] == SB;
         if (++calls % 64 == 0)

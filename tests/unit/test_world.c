@@ -321,20 +321,24 @@ Test(collision, sliding_along_a_wall)
     double dx, dy;
     angle_dir(p->heading, &dx, &dy);
     double vx = dx * 0.15, vy = dy * 0.15;
-    double x = p->x;
+    double x = p->x, y = p->y;
     for (int t = 0; t < 40; t++) {
         world_command(&w, id, CMD_FORWARD);
         world_step(&w);
         check_world(&w, "slide", t);
         x += vx;
         cr_assert_eq(p->x, x, "tick %d: x %.17g, expected %.17g", t, p->x, x);
-        if (t >= 12)
+        /* y: exactly the first full steps, then stopped at the wall */
+        if (t < 12) {
+            y += vy;
+            cr_assert_eq(p->y, y, "tick %d: y %.17g, expected %.17g", t,
+                         p->y, y);
+        } else {
             cr_assert(touching_above(p->y, 0.2, 1.0), "y %.17g", p->y);
+        }
     }
     /* 40 steps of 0.15 * cos 45 = 4.2426 east */
     cr_assert_float_eq(p->x, 3.5 + 40 * 0.15 * sqrt(0.5), 1e-9);
-    /* y: exactly the first full steps, then stopped at the wall */
-    cr_assert(vy < 0);
     /* on to the east wall: then it is stuck in the corner */
     for (int t = 0; t < 40; t++) {
         world_command(&w, id, CMD_FORWARD);
