@@ -1,6 +1,7 @@
 /*
- * bench.h - what the parts of w3d-bench (and w3d-loadgen) share: a clock, a seeded generator,
- * medians, the machine description, and the argument conventions.
+ * bench.h - what the parts of w3d-bench (and w3d-loadgen) share: a clock, a
+ * seeded generator, medians, the machine description, and the argument
+ * conventions.
  *
  * w3d-bench is a set of measuring programs, not tests: each part prints
  * tables (Markdown, so that docs/benchmarks.md can quote them as they are)

@@ -23,9 +23,10 @@
  *     the plane is cut into BUCKET_SIZE x BUCKET_SIZE squares hashed into
  *     `head` (a power of two of lists, linked through `next`);
  *   - the "near" grid for world_near_begin()/_next(): the map cut into
- *     NEAR_CELL-sized squares, a list of players per square (near_head, linked through
- *     near_next), each player's square remembered in near_cell so that
- *     leaving never depends on where the player stands now.  Rebuilt at the
+ *     NEAR_CELL-sized squares, a list of players per square (near_head,
+ *     linked through near_next), each player's square remembered in
+ *     near_cell so that leaving never depends on where the player stands
+ *     now.  Rebuilt at the
  *     end of every tick; joins, leaves and world_place() keep it true in
  *     between;
  *   - the spawn candidate pools: the cells of the map players may appear on

@@ -124,6 +124,13 @@ static void print_frame(const struct frame *f)
     free(line);
 }
 
+/* The letter of the n-th other player: B, C, ... as the world gives them
+ * (A is the viewer). */
+static char other_letter(int n)
+{
+    return WORLD_LETTERS[1 + n % (int)(sizeof WORLD_LETTERS - 2)];
+}
+
 int main(int argc, char **argv)
 {
     static const struct option longopts[] = {
@@ -213,8 +220,7 @@ int main(int argc, char **argv)
             *sp = (struct sprite){
                 .x = number(a, "--player wants X,Y[,L]"),
                 .y = number(b, "--player wants X,Y[,L]"),
-                .letter = letter[0] ? letter[0]
-                                    : WORLD_LETTERS[1 + nplayers % (int)(sizeof WORLD_LETTERS - 2)],
+                .letter = letter[0] ? letter[0] : other_letter(nplayers),
                 .attr = ATTR_BOLD, .id = nplayers,
             };
             nplayers++;

@@ -121,8 +121,8 @@ const struct player *world_player(const struct world *w, int id);
 int world_place(struct world *w, int id, double x, double y, int heading);
 
 /* After setting players' x and y by hand (benchmarks that pose impossible
- * scenes do): make world_near_begin() see them where they now are.  world_step()
- * does the same at the end of every tick. */
+ * scenes do): make world_near_begin() see them where they now are.
+ * world_step() does the same at the end of every tick. */
 void world_reindex(struct world *w);
 
 /*

@@ -160,7 +160,6 @@ struct hostile {
     int n;
     uint64_t sent, received;
     uint64_t got[HOSTILE_MAX]; /* bytes received per connection */
-    int closed;         /* connections the server closed */
     uint64_t rng;
 };
 
@@ -200,7 +199,6 @@ static bool hostile_drain(struct hostile *h, int i)
             continue;
         close(h->fd[i]);
         h->fd[i] = -1;
-        h->closed++;
         return false;
     }
 }
@@ -219,7 +217,6 @@ static size_t hostile_send(struct hostile *h, int i, const void *p, size_t n)
     if (k < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
         close(h->fd[i]);
         h->fd[i] = -1;
-        h->closed++;
     }
     return 0;
 }
@@ -230,6 +227,17 @@ static int hostile_open_count(const struct hostile *h)
     for (int i = 0; i < h->n; i++)
         n += h->fd[i] >= 0;
     return n;
+}
+
+/* Keep A playing, with step between its pumps, until every connection of
+ * h is closed or ms have passed; returns how many are still open. */
+static int play_until_closed(struct tclient *a, struct hostile *h, int ms,
+                             step_fn *step, void *ctx)
+{
+    int64_t end = tclient_now_ms() + ms;
+    while (hostile_open_count(h) > 0 && tclient_now_ms() < end)
+        frames_while(a, 100, step, ctx);
+    return hostile_open_count(h);
 }
 
 static void hostile_close_all(struct hostile *h)
@@ -267,17 +275,6 @@ static void naws_bytes(unsigned w, unsigned h, unsigned char *m, size_t *len)
     *len = n;
 }
 
-/* Lines of the log after byte `from` that contain needle. */
-static int count_log(const char *needle, size_t from)
-{
-    int n = 0;
-    if (from > srv.log_len)
-        return 0;
-    for (const char *p = srv.log + from; (p = strstr(p, needle)); p++)
-        n++;
-    return n;
-}
-
 /* Wait (A turning) until the log holds `want` lines with needle after
  * byte `from`. */
 static bool wait_log_count(struct tclient *a, const char *needle, size_t from,
@@ -286,7 +283,7 @@ static bool wait_log_count(struct tclient *a, const char *needle, size_t from,
     int64_t end = tclient_now_ms() + timeout_ms;
     for (;;) {
         tserver_read_log(&srv);
-        if (count_log(needle, from) >= want)
+        if (tserver_count_log(&srv, needle, from) >= want)
             return true;
         if (tclient_now_ms() >= end)
             return false;
@@ -377,10 +374,8 @@ Test(hostile, endless_subnegotiation, .timeout = 60)
     assert_rate_held(alone, attacked, "endless subnegotiation");
     /* The fast one is closed as a flood, the slow one for never
      * negotiating (an unfinished NAWS is no window size). */
-    int64_t end = tclient_now_ms() + 5000;
-    while (hostile_open_count(&x.h) > 0 && tclient_now_ms() < end)
-        frames_while(&a, 100, endless_sb_step, &x);
-    cr_assert_eq(hostile_open_count(&x.h), 0, "an endless SB still open");
+    cr_assert_eq(play_until_closed(&a, &x.h, 5000, endless_sb_step, &x), 0,
+                 "an endless SB still open");
     cr_assert(wait_log_count(&a, "reason=\"input flood\"", mark, 1, 3000));
     cr_assert(wait_log_count(&a, "reason=\"negotiation timeout\"", mark, 1,
                              3000));
@@ -430,14 +425,13 @@ Test(hostile, option_request_flood, .timeout = 60)
         hostile_open(&h, 0);
     uint64_t attacked = frames_while(&a, MEASURE_MS * 2, option_step, &h);
     assert_rate_held(alone, attacked, "option flood");
-    int64_t end = tclient_now_ms() + 5000;
-    while (hostile_open_count(&h) > 0 && tclient_now_ms() < end)
-        frames_while(&a, 100, option_step, &h);
-    cr_assert_eq(hostile_open_count(&h), 0, "an option flooder still open");
+    cr_assert_eq(play_until_closed(&a, &h, 5000, option_step, &h), 0,
+                 "an option flooder still open");
     cr_assert(wait_log_count(&a, "disconnect ", mark, 4, 3000));
     tserver_read_log(&srv);
-    int floods = count_log("reason=\"input flood\"", mark) +
-                 count_log("reason=\"output cap exceeded\"", mark);
+    int floods =
+        tserver_count_log(&srv, "reason=\"input flood\"", mark) +
+        tserver_count_log(&srv, "reason=\"output cap exceeded\"", mark);
     cr_assert_eq(floods, 4, "want 4 flooders closed by a limit, got %d:\n%s",
                  floods, srv.log + mark);
     hostile_close_all(&h);
@@ -489,8 +483,8 @@ Test(hostile, naws_extremes_are_clamped, .timeout = 60)
               log);
     cr_assert(strstr(log, "asked 80x1000, sending 80x200"), "0x65535:\n%s",
               log);
-    cr_assert_eq(count_log("size-clamped", mark), 3, "0x0 is no size:\n%s",
-                 log);
+    cr_assert_eq(tserver_count_log(&srv, "size-clamped", mark), 3,
+                 "0x0 is no size:\n%s", log);
     /* Each got frames, and the 400x200 client its big ones. */
     cr_assert_gt(x.h.received, 200 * 400, "the clamped clients got %llu "
                  "bytes", (unsigned long long)x.h.received);
@@ -545,7 +539,7 @@ Test(hostile, resize_flood_costs_one_resize_per_tick, .timeout = 60)
     /* The server resized each of them at most once per tick (30 Hz),
      * however many reports it was sent. */
     tserver_read_log(&srv);
-    int resizes = count_log("debug resize ", mark);
+    int resizes = tserver_count_log(&srv, "debug resize ", mark);
     cr_assert_leq(resizes, (int)(4 * 30 * (seconds + 0.5)),
                   "%d resizes for 4 clients in %.1f s", resizes, seconds);
     cr_assert_gt(resizes, 4, "no resizes at all");
@@ -600,12 +594,10 @@ Test(hostile, slowloris_is_timed_out, .timeout = 60)
     }
     uint64_t attacked = frames_while(&a, MEASURE_MS * 2, slow_step, &x);
     assert_rate_held(alone, attacked, "slowloris");
-    int64_t end = tclient_now_ms() + 8000;
-    while (hostile_open_count(&x.h) > 0 && tclient_now_ms() < end)
-        frames_while(&a, 100, slow_step, &x);
+    int open = play_until_closed(&a, &x.h, 8000, slow_step, &x);
     tserver_read_log(&srv);
-    cr_assert_eq(hostile_open_count(&x.h), 0, "%d slow clients still open:\n%s",
-                 hostile_open_count(&x.h), srv.log + mark);
+    cr_assert_eq(open, 0, "%d slow clients still open:\n%s", open,
+                 srv.log + mark);
     cr_assert(wait_log_count(&a, "reason=\"negotiation timeout\"", mark, 6,
                              3000), "negotiation timeouts:\n%s",
               srv.log + mark);
@@ -670,10 +662,8 @@ Test(hostile, key_flood_is_rate_limited_then_closed, .timeout = 60)
     uint64_t attacked = frames_while(&a, 2000, flood_step, &x);
     assert_rate_held(alone, attacked, "1 MB/s of keys");
     cr_assert_eq(hostile_open_count(&x.h), 1, "closed too early");
-    int64_t end = tclient_now_ms() + 5000;
-    while (hostile_open_count(&x.h) > 0 && tclient_now_ms() < end)
-        frames_while(&a, 100, flood_step, &x);
-    cr_assert_eq(hostile_open_count(&x.h), 0, "the flooder is still open");
+    cr_assert_eq(play_until_closed(&a, &x.h, 5000, flood_step, &x), 0,
+                 "the flooder is still open");
     cr_assert(wait_log_count(&a, "reason=\"input flood\"", mark, 1, 3000));
     cr_assert(strstr(srv.log + mark, "warn input-rate"));
     cr_assert(strstr(srv.log + mark, "warn input-flood"));

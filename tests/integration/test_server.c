@@ -48,14 +48,6 @@ static void join(struct tclient *c, enum tclient_mode mode, int w, int h,
               "no frame with '%s' arrived", online);
 }
 
-static int count(const char *hay, const char *needle)
-{
-    int n = 0;
-    for (const char *p = hay; (p = strstr(p, needle)); p++)
-        n++;
-    return n;
-}
-
 /* The minimap window's characters, as one string. */
 static void minimap(const struct tclient *c, char *out)
 {
@@ -305,11 +297,12 @@ Test(server, a_client_that_never_reads_harms_no_one_and_is_dropped,
 static bool wait_disconnects(int n)
 {
     int64_t end = tclient_now_ms() + 10000;
-    while (count(srv.log, "disconnect ") < n && tclient_now_ms() < end) {
+    while (tserver_count_log(&srv, "disconnect ", 0) < n &&
+           tclient_now_ms() < end) {
         poll(NULL, 0, 20);
         tserver_read_log(&srv);
     }
-    return count(srv.log, "disconnect ") == n;
+    return tserver_count_log(&srv, "disconnect ", 0) == n;
 }
 
 Test(server, connect_disconnect_cycles_leak_nothing, .timeout = 120)
@@ -335,7 +328,7 @@ Test(server, connect_disconnect_cycles_leak_nothing, .timeout = 120)
         tclient_close(&c);
     }
     cr_assert(wait_disconnects(210), "%d disconnects logged",
-              count(srv.log, "disconnect "));
+              tserver_count_log(&srv, "disconnect ", 0));
     int fds = tserver_fds(&srv);
     cr_assert_eq(fds, fds0, "descriptors: %d, were %d", fds, fds0);
 #ifndef __SANITIZE_ADDRESS__

@@ -39,7 +39,6 @@ void ref_ray_init(struct ref_ray *r)
 {
     mpq_inits(r->a, r->b, r->c, r->d, r->t, r->off, NULL);
     r->exact_cmps = 0;
-    r->casts = 0;
 }
 
 void ref_ray_free(struct ref_ray *r)
@@ -160,7 +159,6 @@ int ref_ray_cast(struct ref_ray *r, const struct map *m, double px, double py,
                  double rdx, double rdy, double max_depth,
                  struct ray_hit *out)
 {
-    r->casts++;
     *out = (struct ray_hit){0};
     if (!m || !isfinite(px) || !isfinite(py) || !isfinite(rdx) ||
         !isfinite(rdy) || !isfinite(max_depth) || !(max_depth > 0) ||

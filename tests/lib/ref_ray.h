@@ -27,7 +27,6 @@ struct ref_ray {
     mpq_t a, b, c, d;  /* scratch rationals */
     mpq_t t, off;      /* exact t and offset of the last hit */
     long exact_cmps;   /* comparisons that needed GMP (for the summary) */
-    long casts;        /* rays cast */
 };
 
 void ref_ray_init(struct ref_ray *r);

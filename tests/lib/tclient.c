@@ -58,6 +58,17 @@ void tserver_read_log(struct tserver *s)
     }
 }
 
+int tserver_count_log(const struct tserver *s, const char *needle,
+                      size_t from)
+{
+    int n = 0;
+    if (from > s->log_len)
+        return 0;
+    for (const char *p = s->log + from; (p = strstr(p, needle)); p++)
+        n++;
+    return n;
+}
+
 bool tserver_wait_log(struct tserver *s, const char *needle, size_t from,
                       int timeout_ms)
 {

@@ -56,6 +56,10 @@ int tserver_start_opts(struct tserver *s, const char *const *extra,
 /* Read what the server logged since last time (without waiting). */
 void tserver_read_log(struct tserver *s);
 
+/* How many times needle occurs in the log read so far, from offset from. */
+int tserver_count_log(const struct tserver *s, const char *needle,
+                      size_t from);
+
 /* Wait until the log contains `needle` (after byte `from`); true if it
  * does within timeout_ms. */
 bool tserver_wait_log(struct tserver *s, const char *needle, size_t from,
