@@ -28,9 +28,10 @@
  *   7    known state, encode_clear, then diff blank -> next.
  *
  * In every mode: output bytes <= encode_max_bytes(w, h); equal frames
- * encode to nothing; and, for the last call, a buffer with `room` bytes
- * free succeeds exactly when room >= the bytes it needs, and on failure
- * leaves out->len and *t as they were.
+ * encode to nothing; and, when the input asks for it (a bit of data[3]),
+ * the last call gets a buffer with `room` bytes free, which succeeds
+ * exactly when room >= the bytes it needs and on failure leaves out->len
+ * and *t as they were.
  */
 #include <stdbool.h>
 #include <string.h>

@@ -37,7 +37,8 @@ static int view_column(const struct tclient *c, char letter)
     return -1;
 }
 
-/* A's renders as of now, from a fresh "stats" dump of the server. */
+/* The renders of the player with this letter as of now, from a fresh
+ * "stats" dump of the server. */
 static long renders_of(char letter)
 {
     size_t mark = srv.log_len;

@@ -151,7 +151,8 @@ Test(render, camera_against_a_wall_is_finite_and_clamped)
     struct frame f;
     struct column cols[80];
     cr_assert_eq(frame_init(&f, 80, 24), 0);
-    /* 1e-12 from the face x = 4, and exactly on it. */
+    /* 1e-12 and one ulp from the face x = 4 looking east, and exactly on
+     * the face x = 1 looking west. */
     double xs[] = {4.0 - 1e-12, nextafter(4.0, 0), 1.0};
     double hs[] = {0, 0, 180};
     for (int i = 0; i < 3; i++) {
