@@ -3,6 +3,7 @@
  * parts of w3d-bench share (see bench.h).
  */
 #include "bench.h"
+#include "../tests/lib/rng.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -26,10 +27,7 @@ double bench_cpu(void)
 
 uint64_t bench_rng(uint64_t *s)
 {
-    uint64_t z = (*s += 0x9e3779b97f4a7c15u);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9u;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebu;
-    return z ^ (z >> 31);
+    return rng_splitmix64(s);
 }
 
 double bench_unit(uint64_t *s)

@@ -27,6 +27,7 @@
 #include <unistd.h>
 
 #include "fuzz.h"
+#include "../lib/rng.h"
 
 enum { RANDOM_MAX_LEN = 4096 };
 
@@ -142,10 +143,7 @@ static uint64_t rng = 1, seed = 1;
 
 static uint64_t next_random(void)
 {
-    rng ^= rng << 13;
-    rng ^= rng >> 7;
-    rng ^= rng << 17;
-    return rng;
+    return rng_xorshift64(&rng);
 }
 
 int main(int argc, char **argv)

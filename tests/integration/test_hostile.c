@@ -30,6 +30,7 @@
 #include <unistd.h>
 
 #include "../lib/tclient.h"
+#include "../lib/rng.h"
 
 #define ROOM "tests/integration/maps/room.map"
 
@@ -165,10 +166,7 @@ struct hostile {
 
 static uint64_t rnd(struct hostile *h)
 {
-    h->rng ^= h->rng << 13;
-    h->rng ^= h->rng >> 7;
-    h->rng ^= h->rng << 17;
-    return h->rng;
+    return rng_xorshift64(&h->rng);
 }
 
 static int hostile_open(struct hostile *h, int rcvbuf)

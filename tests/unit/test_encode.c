@@ -23,6 +23,7 @@
 
 #include "encode.h"
 #include "../lib/vt.h" /* the Makefile has no -Itests/lib */
+#include "../lib/rng.h"
 #include "w3d/frame.h"
 
 static const double PI = 3.14159265358979323846;
@@ -35,10 +36,7 @@ struct rng {
 
 static uint64_t rnd(struct rng *r)
 {
-    r->s ^= r->s << 13;
-    r->s ^= r->s >> 7;
-    r->s ^= r->s << 17;
-    return r->s;
+    return rng_xorshift64(&r->s);
 }
 
 static int rnd_below(struct rng *r, int n)

@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "../lib/rng.h"
 #include "keys.h"
 
 #define MAXA 256
@@ -329,14 +330,6 @@ Test(keys, resuming_after_full_loses_nothing)
 
 /* ---- random bytes ---------------------------------------------------------- */
 
-static uint64_t rng_next(uint64_t *s)
-{
-    *s ^= *s >> 12;
-    *s ^= *s << 25;
-    *s ^= *s >> 27;
-    return *s * 2685821657736338717ULL;
-}
-
 Test(keys, millions_of_random_bytes)
 {
     enum { TOTAL = 4 << 20, CHUNK = 128 };
@@ -349,11 +342,11 @@ Test(keys, millions_of_random_bytes)
 
     keys_init(&k);
     while (done < TOTAL) {
-        size_t n = 1 + rng_next(&seed) % CHUNK, i, used;
-        size_t cap = rng_next(&seed) % (CHUNK + 1), got;
+        size_t n = 1 + rng_xorshift64star(&seed) % CHUNK, i, used;
+        size_t cap = rng_xorshift64star(&seed) % (CHUNK + 1), got;
 
         for (i = 0; i < n; i++) {
-            uint64_t v = rng_next(&seed);
+            uint64_t v = rng_xorshift64star(&seed);
             in[i] = (v & 1) ? (unsigned char)(v >> 8)
                             : vocab[(v >> 8) % (sizeof vocab - 1)];
         }

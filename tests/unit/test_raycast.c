@@ -28,29 +28,22 @@
 #include <time.h>
 
 #include "../lib/ref_ray.h"
+#include "../lib/rng.h"
 #include "w3d/map.h"
 #include "w3d/raycast.h"
 
 /* --- a small seeded generator --------------------------------------------- */
 
-static uint64_t rng_next(uint64_t *s)
-{
-    uint64_t z = (*s += 0x9e3779b97f4a7c15u);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9u;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebu;
-    return z ^ (z >> 31);
-}
-
 /* Uniform in [0, 1), 53 random bits. */
 static double rng_unit(uint64_t *s)
 {
-    return (double)(rng_next(s) >> 11) * 0x1p-53;
+    return (double)(rng_splitmix64(s) >> 11) * 0x1p-53;
 }
 
 /* Uniform integer in lo..hi. */
 static long rng_range(uint64_t *s, long lo, long hi)
 {
-    return lo + (long)(rng_next(s) % (uint64_t)(hi - lo + 1));
+    return lo + (long)(rng_splitmix64(s) % (uint64_t)(hi - lo + 1));
 }
 
 /* --- maps built by hand (no parser involved) ------------------------------ */
@@ -255,7 +248,7 @@ static void random_camera(uint64_t *s, const struct map *m, double *px,
             break;
     }
     double fx = rng_unit(s), fy = rng_unit(s);
-    switch (rng_next(s) % 16) {
+    switch (rng_splitmix64(s) % 16) {
     case 0: fx = 0; break;
     case 1: fy = 0; break;
     case 2: fx = fy = 0; break;
@@ -275,7 +268,7 @@ static void random_dir(uint64_t *s, double px, double py, double *rdx,
                        double *rdy)
 {
     double a = rng_unit(s) * 6.283185307179586;
-    switch (rng_next(s) % 8) {
+    switch (rng_splitmix64(s) % 8) {
     case 0:
     case 1:
     case 2:
@@ -311,7 +304,7 @@ static void random_dir(uint64_t *s, double px, double py, double *rdx,
 static double random_depth(uint64_t *s, double rdx, double rdy, double far)
 {
     double len = hypot(rdx, rdy), L;
-    uint64_t k = rng_next(s) % 10;
+    uint64_t k = rng_splitmix64(s) % 10;
     if (k < 2)
         L = 0.01 + 3 * rng_unit(s);
     else if (k < 8)
@@ -491,7 +484,7 @@ Test(raycast, cameras_on_grid_lines_and_corners)
         for (int i = 0; i < 60000; i++) {
             double px = (double)rng_range(&s, m.x0, (long)m.x0 + m.w);
             double py = (double)rng_range(&s, m.y0, (long)m.y0 + m.h);
-            uint64_t kind = rng_next(&s) % 3;
+            uint64_t kind = rng_splitmix64(&s) % 3;
             if (kind == 1)
                 px += rng_unit(&s);
             else if (kind == 2)
@@ -747,11 +740,11 @@ Test(raycast, orientation_beyond_long_double)
     for (int i = 0; i < 400; i++) {
         double px = ldexp(rng_unit(&s), -(int)rng_range(&s, 0, 1080));
         double py = ldexp(rng_unit(&s), -(int)rng_range(&s, 0, 60));
-        px = rng_next(&s) & 1 ? px : -px;
-        py = rng_next(&s) & 1 ? py : -py;
+        px = rng_splitmix64(&s) & 1 ? px : -px;
+        py = rng_splitmix64(&s) & 1 ? py : -py;
         long X = rng_range(&s, 300, 1800), Y = rng_range(&s, 300, 1800);
-        X = rng_next(&s) & 1 ? X : -X;
-        Y = rng_next(&s) & 1 ? Y : -Y;
+        X = rng_splitmix64(&s) & 1 ? X : -X;
+        Y = rng_splitmix64(&s) & 1 ? Y : -Y;
         hair_ray(&c, &h, &m, px, py, X, Y, 12);
     }
     map_done(&m);

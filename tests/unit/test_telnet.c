@@ -12,6 +12,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "../lib/rng.h"
 #include "keys.h"
 #include "telnet.h"
 
@@ -844,15 +845,6 @@ Test(telnet, full_buffers_drop_whole_messages_and_count)
 
 /* ---- random input ------------------------------------------------------- */
 
-static uint64_t rng_next(uint64_t *s)
-{
-    /* xorshift64*: deterministic, seeded per test */
-    *s ^= *s >> 12;
-    *s ^= *s << 25;
-    *s ^= *s >> 27;
-    return *s * 2685821657736338717ULL;
-}
-
 /* Random bytes, half of them drawn from the protocol's own vocabulary so
  * that the parser visits every state often. */
 static unsigned char rng_byte(uint64_t *s)
@@ -860,7 +852,7 @@ static unsigned char rng_byte(uint64_t *s)
     static const unsigned char vocab[] = {
         IAC, IAC, IAC, SB, SE, WILL, WONT, DO, DONT, NAWS, TTYPE, ECHO, SGA,
         LINEMODE, IS, SEND, 0, '\r', '\n', 'A', TELNET_IP, TELNET_NOP};
-    uint64_t v = rng_next(s);
+    uint64_t v = rng_xorshift64star(s);
 
     if (v & 1)
         return (unsigned char)(v >> 8);
@@ -900,7 +892,7 @@ Test(telnet, millions_of_random_bytes)
         cr_assert_eq(telnet_start(&t, &b), 0);
     }
     while (done < TOTAL) {
-        size_t n = 1 + rng_next(&seed) % CHUNK, i;
+        size_t n = 1 + rng_xorshift64star(&seed) % CHUNK, i;
         struct buf data = buf_over(dm, sizeof dm);
         struct buf reply = buf_over(rm, sizeof rm);
         unsigned ev;
@@ -920,7 +912,7 @@ Test(telnet, millions_of_random_bytes)
         if (++calls % 64 == 0)
             check_sane(&t);
         /* a fresh connection now and then, so early states recur */
-        if (rng_next(&seed) % 4096 == 0) {
+        if (rng_xorshift64star(&seed) % 4096 == 0) {
             cr_assert_leq(sends, 1, "TTYPE SEND more than once");
             sends = 0;
             telnet_init(&t);
@@ -952,7 +944,7 @@ Test(telnet, random_stream_split_anywhere_decodes_the_same)
         telnet_init(&b);
         cr_assert_eq(telnet_feed(&a, in, LEN, &da, &ra, NULL), 0);
         while (pos < LEN) {
-            size_t n = rng_next(&seed) % 9; /* 0..8, zero-length calls too */
+            size_t n = rng_xorshift64star(&seed) % 9; /* 0..8, zero-length calls too */
             if (n > LEN - pos)
                 n = LEN - pos;
             cr_assert_eq(telnet_feed(&b, in + pos, n, &db, &rb, NULL), 0);
@@ -978,7 +970,7 @@ Test(telnet, random_bytes_into_tiny_buffers)
 
     telnet_init(&t);
     while (done < TOTAL) {
-        size_t n = 1 + rng_next(&seed) % CHUNK, i;
+        size_t n = 1 + rng_xorshift64star(&seed) % CHUNK, i;
         struct buf data = buf_over(dm, sizeof dm);
         struct buf reply = buf_over(rm, sizeof rm);
 

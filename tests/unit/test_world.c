@@ -12,20 +12,12 @@
 #include <string.h>
 #include <time.h>
 
+#include "../lib/rng.h"
 #include "w3d/angle.h"
 #include "w3d/map.h"
 #include "w3d/world.h"
 
 /* --- helpers ------------------------------------------------------------------ */
-
-/* The tests' own generator (splitmix64), independent of the world's. */
-static uint64_t trng(uint64_t *s)
-{
-    uint64_t z = (*s += 0x9E3779B97F4A7C15u);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9u;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBu;
-    return z ^ (z >> 31);
-}
 
 static void parse(struct map *m, const char *text)
 {
@@ -61,7 +53,7 @@ static char *random_map_text(uint64_t seed, int w, int h)
     for (int y = 0; y < h; y++) {
         for (int x = 0; x < w; x++) {
             char c = '.';
-            uint64_t r = trng(&s) % 100;
+            uint64_t r = rng_splitmix64(&s) % 100;
             if (x == 0 || y == 0 || x == w - 1 || y == h - 1 || r < 25)
                 c = '#';
             else if (r > 96)
@@ -125,9 +117,9 @@ static void random_commands(struct world *w, uint64_t *s, unsigned char *mode)
     for (int i = 0; i < w->cfg.capacity; i++) {
         if (!w->players[i].active)
             continue;
-        if (trng(s) % 40 == 0)
-            mode[i] = (unsigned char)(trng(s) % 8);
-        uint64_t r = trng(s);
+        if (rng_splitmix64(s) % 40 == 0)
+            mode[i] = (unsigned char)(rng_splitmix64(s) % 8);
+        uint64_t r = rng_splitmix64(s);
         switch (mode[i]) {
         case 0: world_command(w, i, CMD_FORWARD); break;
         case 1:
@@ -178,7 +170,7 @@ static void random_walk(const struct map *m, int n, long ticks, uint64_t seed,
         for (int i = 0; i < n; i++)
             moves += w.players[i].active && w.players[i].moved == w.tick;
         if (t % 97 == 0) {
-            world_leave(&w, (int)(trng(&s) % (uint64_t)n));
+            world_leave(&w, (int)(rng_splitmix64(&s) % (uint64_t)n));
             world_join(&w);
             check_world(&w, what, t);
         }
@@ -536,7 +528,7 @@ static void scripted_run(struct world *w, const struct map *m, uint64_t seed,
         random_commands(w, &s, mode);
         world_step(w);
         if (t % 50 == 0) {
-            world_leave(w, (int)(trng(&s) % 40));
+            world_leave(w, (int)(rng_splitmix64(&s) % 40));
             world_join(w);
         }
     }
@@ -981,7 +973,7 @@ Test(perf, step_with_1000_moving_players)
     for (int t = 0; t < ticks; t++) {
         for (int i = 0; i < 1000; i++) {
             world_command(&w, i, CMD_FORWARD);
-            if (trng(&s) % 4 == 0)
+            if (rng_splitmix64(&s) % 4 == 0)
                 world_command(&w, i, CMD_TURN_LEFT);
         }
         struct timespec a, b;
@@ -1052,18 +1044,18 @@ Test(near, matches_brute_force_through_steps_joins_leaves_and_places)
         random_commands(&w, &s, mode);
         world_step(&w);
         if (t % 7 == 0) { /* churn between ticks */
-            world_leave(&w, (int)(trng(&s) % 300));
+            world_leave(&w, (int)(rng_splitmix64(&s) % 300));
             world_join(&w);
-            int id = (int)(trng(&s) % 300);
+            int id = (int)(rng_splitmix64(&s) % 300);
             const struct player *p = world_player(&w, id);
             if (p)
-                world_place(&w, id, p->x + 0.01 * (double)(trng(&s) % 3),
+                world_place(&w, id, p->x + 0.01 * (double)(rng_splitmix64(&s) % 3),
                             p->y, p->heading);
         }
         for (int q = 0; q < 5; q++) {
-            double x = (double)(trng(&s) % 1000) / 10.0 - 5;
-            double y = (double)(trng(&s) % 800) / 10.0 - 5;
-            double r = (double)(trng(&s) % 300) / 10.0;
+            double x = (double)(rng_splitmix64(&s) % 1000) / 10.0 - 5;
+            double y = (double)(rng_splitmix64(&s) % 800) / 10.0 - 5;
+            double r = (double)(rng_splitmix64(&s) % 300) / 10.0;
             check_near(&w, x, y, r);
         }
     }
