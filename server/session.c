@@ -135,16 +135,19 @@ int session_input(struct session *s, struct world *w, const unsigned char *in,
     return result;
 }
 
-/* Room in s->drawn for n players; 0, or -1 (out of memory, nothing lost). */
+/* Room in s->drawn for n players (grown by doubling: it holds only the
+ * players near enough to be drawn); 0, or -1 (out of memory, nothing
+ * lost). */
 static int reserve_drawn(struct session *s, int n)
 {
     if (n <= s->drawn_cap)
         return 0;
-    int *d = realloc(s->drawn, (size_t)n * sizeof *d);
+    int cap = 2 * s->drawn_cap > n ? 2 * s->drawn_cap : n < 8 ? 8 : n;
+    int *d = realloc(s->drawn, (size_t)cap * sizeof *d);
     if (!d)
         return -1;
     s->drawn = d;
-    s->drawn_cap = n;
+    s->drawn_cap = cap;
     return 0;
 }
 
@@ -200,8 +203,7 @@ int session_frame(struct session *s, const struct session_env *env,
 {
     const struct world *w = env->world;
     const struct player *me = world_player(w, s->player);
-    if (!me || buf_room(out) < encode_max_bytes(s->next.w, s->next.h) ||
-        reserve_drawn(s, w->count) < 0) /* at most count - 1 others */
+    if (!me || buf_room(out) < encode_max_bytes(s->next.w, s->next.h))
         return -1;
 
     struct hud hud = {
@@ -210,8 +212,11 @@ int session_frame(struct session *s, const struct session_env *env,
     };
     int n = render_player(env->ropts, env->map, w, s->player, &hud,
                           env->sprites, &s->cam, s->cols, &s->next);
+    /* Out of memory for the list, the frame is simply made again next
+     * time (rendered stays false). */
+    bool listed = reserve_drawn(s, n) == 0;
     s->n_drawn = 0;
-    for (int i = 0; i < n; i++)
+    for (int i = 0; listed && i < n; i++)
         if (env->sprites[i].drawn || env->sprites[i].on_minimap)
             s->drawn[s->n_drawn++] = env->sprites[i].id;
     s->renders++;
@@ -222,7 +227,7 @@ int session_frame(struct session *s, const struct session_env *env,
     s->key.message_seq = env->message_seq;
     s->key.roster_seq = env->roster_seq;
     s->key.tick = w->tick;
-    s->rendered = true;
+    s->rendered = listed;
 
     if (!s->entered || s->need_clear) {
         /* Room was checked above, so these cannot fail. */

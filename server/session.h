@@ -77,7 +77,8 @@ struct session {
     bool size_known;      /* a window size arrived (NAWS) */
     bool need_clear;      /* the screen must be cleared and redrawn */
     bool entered;         /* the enter sequence went out */
-    bool rendered;        /* `key` and `cam` describe the shown frame */
+    bool rendered;        /* `key`, `cam` and `drawn` describe the shown
+                           * frame */
     struct camera cam;    /* the shown frame's camera; with `cols`, its
                            * depth buffer, it says what the view can show */
     struct {              /* what the shown frame was made from */
