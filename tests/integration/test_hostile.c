@@ -255,24 +255,6 @@ static void hostile_reset(struct hostile *h, int i)
     h->fd[i] = -1;
 }
 
-static void naws_bytes(unsigned w, unsigned h, unsigned char *m, size_t *len)
-{
-    size_t n = 0;
-    m[n++] = IAC;
-    m[n++] = SB;
-    m[n++] = OPT_NAWS;
-    unsigned char v[4] = {(unsigned char)(w >> 8), (unsigned char)w,
-                          (unsigned char)(h >> 8), (unsigned char)h};
-    for (int k = 0; k < 4; k++) {
-        m[n++] = v[k];
-        if (v[k] == IAC)
-            m[n++] = IAC;
-    }
-    m[n++] = IAC;
-    m[n++] = SE;
-    *len = n;
-}
-
 /* Wait (A turning) until the log holds `want` lines with needle after
  * byte `from`. */
 static bool wait_log_count(struct tclient *a, const char *needle, size_t from,
@@ -466,9 +448,8 @@ Test(hostile, naws_extremes_are_clamped, .timeout = 60)
                                         {0, 65535}};
     for (int i = 0; i < 4; i++) {
         hostile_open(&x.h, 0);
-        unsigned char m[16];
-        size_t n;
-        naws_bytes(sizes[i][0], sizes[i][1], m, &n);
+        unsigned char m[TCLIENT_NAWS_MAX];
+        size_t n = tclient_naws_bytes(sizes[i][0], sizes[i][1], m);
         hostile_send(&x.h, i, m, n);
     }
     uint64_t attacked = frames_while(&a, MEASURE_MS * 2, naws_step, &x);
@@ -506,9 +487,8 @@ static void resize_step(void *ctx, int64_t ms)
     int reports = 10 + step++ % 2;
     for (int i = 0; i < h->n; i++) {
         for (int k = 0; k < reports; k++) {
-            unsigned char m[16];
-            size_t n;
-            naws_bytes(k % 2 ? 400 : 20, k % 2 ? 200 : 10, m, &n);
+            unsigned char m[TCLIENT_NAWS_MAX];
+            size_t n = tclient_naws_bytes(k % 2 ? 400 : 20, k % 2 ? 200 : 10, m);
             hostile_send(h, i, m, n);
         }
         hostile_drain(h, i);
@@ -584,9 +564,8 @@ Test(hostile, slowloris_is_timed_out, .timeout = 60)
     for (int i = 0; i < 9; i++) {
         hostile_open(&x.h, 0);
         if (i % 3 == 1) {
-            unsigned char m[16];
-            size_t n;
-            naws_bytes(80, 24, m, &n);
+            unsigned char m[TCLIENT_NAWS_MAX];
+            size_t n = tclient_naws_bytes(80, 24, m);
             hostile_send(&x.h, i, m, n);
         }
     }
@@ -722,9 +701,8 @@ Test(hostile, clients_that_never_read_are_dropped, .timeout = 60)
     struct hostile h = {0};
     for (int i = 0; i < 5; i++) {
         int k = hostile_open(&h, 4096); /* a tiny receive buffer */
-        unsigned char m[16];
-        size_t n;
-        naws_bytes(300, 100, m, &n); /* and a big window */
+        unsigned char m[TCLIENT_NAWS_MAX];
+        size_t n = tclient_naws_bytes(300, 100, m); /* and a big window */
         hostile_send(&h, k, m, n);
     }
     uint64_t attacked = frames_while(&a, MEASURE_MS * 2, never_read_step, &h);
@@ -764,9 +742,8 @@ static void reset_step(void *ctx, int64_t ms)
             h->got[i] = 0;
             h->fd[i] = tclient_socket(srv.port, 2048);
             if (h->fd[i] >= 0) {
-                unsigned char m[16];
-                size_t n;
-                naws_bytes(400, 200, m, &n);
+                unsigned char m[TCLIENT_NAWS_MAX];
+                size_t n = tclient_naws_bytes(400, 200, m);
                 hostile_send(h, i, m, n);
             }
         }

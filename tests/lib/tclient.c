@@ -263,27 +263,30 @@ int tclient_send_str(struct tclient *c, const char *s)
     return tclient_send(c, s, strlen(s));
 }
 
-/* IAC SB NAWS w h IAC SE, doubling any 0xFF byte of the size. */
-static int send_naws(struct tclient *c)
+size_t tclient_naws_bytes(unsigned w, unsigned h,
+                          unsigned char m[TCLIENT_NAWS_MAX])
 {
-    unsigned char m[16];
     size_t n = 0;
     m[n++] = IAC;
     m[n++] = SB;
     m[n++] = OPT_NAWS;
-    unsigned v[2] = {(unsigned)c->w, (unsigned)c->h};
-    for (int i = 0; i < 2; i++) {
-        unsigned char b[2] = {(unsigned char)(v[i] >> 8),
-                              (unsigned char)(v[i] & 0xff)};
-        for (int k = 0; k < 2; k++) {
-            m[n++] = b[k];
-            if (b[k] == IAC)
-                m[n++] = IAC;
-        }
+    const unsigned char v[4] = {(unsigned char)(w >> 8), (unsigned char)w,
+                                (unsigned char)(h >> 8), (unsigned char)h};
+    for (int k = 0; k < 4; k++) {
+        m[n++] = v[k];
+        if (v[k] == IAC)
+            m[n++] = IAC;
     }
     m[n++] = IAC;
     m[n++] = SE;
-    return tclient_send(c, m, n);
+    return n;
+}
+
+static int send_naws(struct tclient *c)
+{
+    unsigned char m[TCLIENT_NAWS_MAX];
+    return tclient_send(c, m,
+                        tclient_naws_bytes((unsigned)c->w, (unsigned)c->h, m));
 }
 
 int tclient_resize(struct tclient *c, int w, int h)

@@ -142,6 +142,12 @@ bool tclient_pose(const struct tclient *c, double *x, double *y,
 
 void tclient_close(struct tclient *c);
 
+/* IAC SB NAWS w h IAC SE into m, doubling any 0xFF byte of the size (the
+ * two 16-bit values); returns its length. */
+enum { TCLIENT_NAWS_MAX = 13 };
+size_t tclient_naws_bytes(unsigned w, unsigned h,
+                          unsigned char m[TCLIENT_NAWS_MAX]);
+
 /*
  * A bare TCP socket connected to 127.0.0.1:port, non-blocking, for hostile
  * clients that need no screen.  rcvbuf > 0 sets SO_RCVBUF first.  Returns
