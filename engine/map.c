@@ -5,7 +5,8 @@
  *
  *     ; comment lines (a ';' in column 1) may appear anywhere
  *     W H                  <- the header: two decimal integers, 3..4096
- *     ####                 <- exactly H rows of exactly W of '#', '.', 'S'
+ *     ####                 <- exactly H rows of exactly W of '#', '1'..'9',
+ *                             '.', 'S'
  *
  * Blank lines are allowed before the header and after the last row (they
  * are treated like comments there); inside the grid an empty line is a row
@@ -186,14 +187,18 @@ static int parse_row(const char *name, const char *text,
     for (size_t x = 0; x < upto; x++) {
         switch (row[x]) {
         case '#': cells[x] = MAP_WALL; break;
+        case '1': case '2': case '3': case '4': case '5':
+        case '6': case '7': case '8': case '9':
+            cells[x] = (unsigned char)(MAP_WALL + (row[x] - '1'));
+            break;
         case '.': cells[x] = MAP_FLOOR; (*floors)++; break;
         case 'S': cells[x] = MAP_SPAWN; (*floors)++; (*spawns)++; break;
         default: {
             char shown[8];
             show_byte((unsigned char)row[x], shown);
             report(err, errlen, name, ln->no, x + 1,
-                   "unknown character %s (a map row has only '#' wall, "
-                   "'.' floor and 'S' spawn)", shown);
+                   "unknown character %s (a map row has only '#' or "
+                   "'1'..'9' wall, '.' floor and 'S' spawn)", shown);
             return -1;
         }
         }

@@ -162,7 +162,7 @@ static void pool_fill(const struct map *m, bool spawn_only, uint32_t *pool,
     size_t n = (size_t)m->w * (size_t)m->h;
     for (size_t i = 0; i < n; i++) {
         unsigned char c = m->cells[i];
-        if (spawn_only ? c != MAP_SPAWN : c == MAP_WALL)
+        if (spawn_only ? c != MAP_SPAWN : map_cell_is_wall(c))
             continue;
         if (seen < (uint64_t)cap) {
             pool[seen] = (uint32_t)i;
@@ -202,7 +202,7 @@ int world_init(struct world *w, const struct map *m,
     size_t ncells = (size_t)m->w * (size_t)m->h;
     for (size_t i = 0; i < ncells; i++) {
         spawns += m->cells[i] == MAP_SPAWN;
-        floors += m->cells[i] != MAP_WALL;
+        floors += !map_cell_is_wall(m->cells[i]);
     }
     if (floors == 0)
         return -1;

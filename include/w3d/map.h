@@ -12,6 +12,7 @@
  *     24 16                 <- width height
  *     ########################
  *     #S.....#...............#   '#' wall, '.' floor, 'S' spawn point (floor)
+ *     #......2222.............#   '1'..'9' walls of materials 1..9 ('#' is 1)
  *
  * Memory: a struct map owns its `cells` array; map_free() releases it.  The
  * caller owns the struct itself.  All functions here are pure except
@@ -30,8 +31,24 @@ enum {
     MAP_ERR_MAX = 512    /* a good size for an error message buffer */
 };
 
-/* What a cell holds.  MAP_SPAWN is a floor cell where players may appear. */
-enum map_cell { MAP_FLOOR = 0, MAP_WALL = 1, MAP_SPAWN = 2 };
+/* What a cell holds.  Walls have a material 1..MAP_MATERIALS (the digit
+ * that wrote them; '#' is material 1): the cell value is the material, so
+ * MAP_WALL is a wall of material 1 and MAP_WALL_LAST one of material 9.
+ * MAP_SPAWN is a floor cell where players may appear. */
+enum map_cell {
+    MAP_FLOOR = 0,
+    MAP_WALL = 1,      /* material 1: '#' or '1' */
+    MAP_WALL_LAST = 9, /* material 9: '9' */
+    MAP_SPAWN = 10
+};
+
+enum { MAP_MATERIALS = MAP_WALL_LAST - MAP_WALL + 1 };
+
+/* True when a cell value is a wall (of any material). */
+static inline bool map_cell_is_wall(unsigned char c)
+{
+    return c >= MAP_WALL && c <= MAP_WALL_LAST;
+}
 
 struct map {
     int w, h;             /* size in cells */
@@ -84,7 +101,15 @@ static inline enum map_cell map_get(const struct map *m, long cx, long cy)
 /* True when (cx, cy) is a wall or outside the grid. */
 static inline bool map_is_wall(const struct map *m, long cx, long cy)
 {
-    return map_get(m, cx, cy) == MAP_WALL;
+    return map_cell_is_wall((unsigned char)map_get(m, cx, cy));
+}
+
+/* The material (1..MAP_MATERIALS) of the wall at (cx, cy); 1 outside the
+ * grid, 0 for a cell that is not a wall. */
+static inline int map_material(const struct map *m, long cx, long cy)
+{
+    unsigned char c = (unsigned char)map_get(m, cx, cy);
+    return map_cell_is_wall(c) ? c - MAP_WALL + 1 : 0;
 }
 
 #endif

@@ -74,7 +74,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         for (size_t i = 0; i < (size_t)m.w * (size_t)m.h; i++) {
             CHECK(m.cells[i] <= MAP_SPAWN, "cell %zu is %u", i, m.cells[i]);
             spawns += m.cells[i] == MAP_SPAWN;
-            floors += m.cells[i] != MAP_WALL;
+            floors += !map_cell_is_wall(m.cells[i]);
         }
         CHECK(spawns == m.spawn_count, "spawns %d vs %d", spawns,
               m.spawn_count);

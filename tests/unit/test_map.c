@@ -80,7 +80,7 @@ Test(maps, every_map_in_maps_dir_loads)
         int floors = 0, spawns = 0;
         for (int i = 0; i < m.w * m.h; i++) {
             cr_assert_leq(m.cells[i], MAP_SPAWN);
-            floors += m.cells[i] != MAP_WALL;
+            floors += !map_cell_is_wall(m.cells[i]);
             spawns += m.cells[i] == MAP_SPAWN;
         }
         cr_assert_eq(floors, m.floor_count, "%s", path);
@@ -164,6 +164,29 @@ Test(parse, cells_counts_and_layout)
     cr_assert_eq(m.cells[1 * 4 + 2], MAP_SPAWN);
     map_free(&m);
     map_free(&m); /* safe on a zeroed map */
+}
+
+Test(parse, wall_materials)
+{
+    /* '#' is material 1, the digits their own; '0' is not a wall */
+    const char t[] = "5 3\n#1234\n9.S.5\n#####\n";
+    struct map m;
+    expect_ok(t, sizeof t - 1, &m);
+    cr_assert_eq(map_material(&m, 0, 0), 1);
+    cr_assert_eq(map_material(&m, 1, 0), 1);
+    cr_assert_eq(map_material(&m, 2, 0), 2);
+    cr_assert_eq(map_material(&m, 4, 0), 4);
+    cr_assert_eq(map_material(&m, 0, 1), 9);
+    cr_assert_eq(map_material(&m, 4, 1), 5);
+    cr_assert_eq(map_material(&m, 1, 1), 0);
+    cr_assert_eq(map_material(&m, 2, 1), 0);
+    cr_assert_eq(map_material(&m, -1, 0), 1); /* outside: material 1 */
+    cr_assert(map_is_wall(&m, 0, 1) && map_is_wall(&m, 3, 0));
+    cr_assert_eq(m.floor_count, 3);
+    map_free(&m);
+    EXPECT_ERROR("3 3\n###\n#0#\n###\n",
+                 "t:3:2: unknown character '0' (a map row has only '#' "
+                 "or '1'..'9' wall, '.' floor and 'S' spawn)");
 }
 
 Test(parse, crlf_line_ends)
@@ -350,27 +373,27 @@ Test(errors, unknown_character)
 {
     EXPECT_ERROR("3 3\n###\n#x#\n###\n",
                  "t:3:2: unknown character 'x' (a map row has only '#' "
-                 "wall, '.' floor and 'S' spawn)");
+                 "or '1'..'9' wall, '.' floor and 'S' spawn)");
     EXPECT_ERROR("3 3\n###\n#\t#\n###\n",
                  "t:3:2: unknown character '\\x09' (a map row has only '#' "
-                 "wall, '.' floor and 'S' spawn)");
+                 "or '1'..'9' wall, '.' floor and 'S' spawn)");
     EXPECT_ERROR("3 3\n###\n#s#\n###\n",
                  "t:3:2: unknown character 's' (a map row has only '#' "
-                 "wall, '.' floor and 'S' spawn)");
+                 "or '1'..'9' wall, '.' floor and 'S' spawn)");
     EXPECT_ERROR("3 3\n###\n#\xc3\xa9\n###\n",
                  "t:3:2: unknown character '\\xC3' (a map row has only '#' "
-                 "wall, '.' floor and 'S' spawn)");
+                 "or '1'..'9' wall, '.' floor and 'S' spawn)");
     /* a bare CR is not a line end */
     EXPECT_ERROR("3 3\n###\n#\r#\n###\n",
                  "t:3:2: unknown character '\\x0D' (a map row has only '#' "
-                 "wall, '.' floor and 'S' spawn)");
+                 "or '1'..'9' wall, '.' floor and 'S' spawn)");
     /* so a file with old Mac line ends is one line: a bad header */
     EXPECT_ERROR("3 3\r###\r#.#\r###\r",
                  "t:1:4: bad header: unexpected '\\x0D' after 'WIDTH HEIGHT'");
     /* a space is a character too */
     EXPECT_ERROR("3 3\n###\n# #\n###\n",
                  "t:3:2: unknown character ' ' (a map row has only '#' "
-                 "wall, '.' floor and 'S' spawn)");
+                 "or '1'..'9' wall, '.' floor and 'S' spawn)");
 }
 
 Test(errors, no_floor_cell)
@@ -387,7 +410,7 @@ Test(errors, first_error_in_file_order)
     /* within a row, an unknown character before the row's end */
     EXPECT_ERROR("4 3\n####\n#?...\n####\n",
                  "t:3:2: unknown character '?' (a map row has only '#' "
-                 "wall, '.' floor and 'S' spawn)");
+                 "or '1'..'9' wall, '.' floor and 'S' spawn)");
 }
 
 Test(errors, message_is_truncated_safely)

@@ -75,7 +75,7 @@ static void count_floor(struct map *m)
 {
     m->floor_count = 0;
     for (size_t i = 0; i < (size_t)m->w * (size_t)m->h; i++)
-        m->floor_count += m->cells[i] != MAP_WALL;
+        m->floor_count += !map_cell_is_wall(m->cells[i]);
 }
 
 /* Rooms with doors, a checkerboard patch and isolated pairs of walls that
