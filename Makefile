@@ -75,7 +75,7 @@ $(LIBNET): $(call obj,$(NET_SRC))
 	$(AR) rcs $@ $^
 
 # --- programs ---------------------------------------------------------------
-$(RENDER): $(call obj,tools/w3d-render.c) $(LIBW3D)
+$(RENDER): $(call obj,tools/w3d-render.c) $(LIBNET) $(LIBW3D)
 	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lm
 
 $(SERVER): $(call obj,$(SERVER_SRC)) $(LIBNET) $(LIBW3D)

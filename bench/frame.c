@@ -99,6 +99,7 @@ static void make_poses(const struct map *m, struct pose *p, int n,
 
 struct job {
     int w, h;
+    struct style st;
     struct render_opts o;
     struct frame f;
     struct column *cols; /* npose * w */
@@ -127,18 +128,18 @@ static void run_job(struct job *j, const struct map *m, struct world *world,
         render_cast(&j->o, m, &p[i].cam, j->w, j->h, j->cols + (size_t)i * j->w);
     double t1 = bench_cpu();
     for (int i = 0; i < np; i++)
-        render_fill(&j->o, j->cols + (size_t)i * j->w, &j->f);
+        render_fill(&j->o, &j->st, j->cols + (size_t)i * j->w, &j->f);
     double t2 = bench_cpu();
     for (int i = 0; i < np; i++) {
         place_others(world, &p[i]);
         nspr[i] = render_others(&j->o, world, 0, j->w, j->h, p[i].cam.x,
                                 p[i].cam.y, spr[i]);
-        render_sprites(&j->o, &p[i].cam, j->cols + (size_t)i * j->w, spr[i],
-                       nspr[i], &j->f);
+        render_sprites(&j->o, &j->st, &p[i].cam, j->cols + (size_t)i * j->w,
+                       spr[i], nspr[i], &j->f);
     }
     double t3 = bench_cpu();
     for (int i = 0; i < np; i++)
-        render_hud(m, &p[i].hud, spr[i], nspr[i], &j->f);
+        render_hud(&j->o, &j->st, m, &p[i].hud, spr[i], nspr[i], &j->f);
     double t4 = bench_cpu();
     j->t[0][rep] = (t1 - t0) * 1e6 / np;
     j->t[1][rep] = (t2 - t1) * 1e6 / np;
@@ -163,6 +164,7 @@ static int crowd_row(const struct map *big, int n, int viewers, int reps,
         viewers = n + 1;
     struct render_opts o;
     render_opts_default(&o);
+    const struct style st = {LOOK_SEED, false, false};
     struct frame f;
     struct column *cols = malloc((size_t)viewers * 80 * sizeof *cols);
     struct camera *cam = malloc((size_t)viewers * sizeof *cam);
@@ -196,14 +198,15 @@ static int crowd_row(const struct map *big, int n, int viewers, int reps,
                 struct sprite *sv = spr + (size_t)v * (size_t)(n + 1);
                 nspr[v] = render_others(&o, &w, v, 80, 24, cam[v].x,
                                         cam[v].y, sv);
-                drawn += render_sprites(&o, &cam[v], cols + (size_t)v * 80,
-                                        sv, nspr[v], &f);
+                drawn += render_sprites(&o, &st, &cam[v],
+                                        cols + (size_t)v * 80, sv, nspr[v],
+                                        &f);
             }
         double t1 = bench_cpu();
         for (int p = 0; p < CROWD_PASSES; p++)
             for (int v = 0; v < viewers; v++)
-                render_hud(big, &hud[v], spr + (size_t)v * (size_t)(n + 1),
-                           nspr[v], &f);
+                render_hud(&o, &st, big, &hud[v],
+                           spr + (size_t)v * (size_t)(n + 1), nspr[v], &f);
         double t2 = bench_cpu();
         if (r >= 0) {
             ts[r] = (t1 - t0) * 1e6 / viewers / CROWD_PASSES;
@@ -253,6 +256,7 @@ int bench_frame(const struct bench_args *args)
             j->w = sizes[s][0];
             j->h = sizes[s][1];
             render_opts_default(&j->o);
+            j->st = (struct style){LOOK_SEED, false, false};
             j->o.algo = c == 0 ? RAY_DDA : RAY_MARCH;
             j->o.march_step = 0.1;
             j->cols = malloc((size_t)np * (size_t)j->w * sizeof *j->cols);

@@ -9,7 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const struct cell blank = {' ', 0};
+static const struct cell blank = {' ', COLOR_DEFAULT, COLOR_DEFAULT};
 
 static bool size_ok(int w, int h)
 {
@@ -62,8 +62,8 @@ void frame_copy(struct frame *dst, const struct frame *src)
            (size_t)src->w * (size_t)src->h * sizeof *src->cells);
 }
 
-int frame_text(struct frame *f, int x, int y, const char *s,
-               unsigned char attr)
+int frame_text(struct frame *f, int x, int y, const char *s, unsigned attr,
+               uint32_t fg, uint32_t bg)
 {
     if (y < 0 || y >= f->h)
         return 0;
@@ -74,10 +74,116 @@ int frame_text(struct frame *f, int x, int y, const char *s,
         if (x >= f->w)
             break;
         unsigned char ch = (unsigned char)*s;
-        struct cell *c = frame_at(f, x, y);
-        c->ch = (ch >= 0x20 && ch < 0x7f) ? (char)ch : '?';
-        c->attr = attr;
+        *frame_at(f, x, y) =
+            cell_make((ch >= 0x20 && ch < 0x7f) ? ch : '?', attr, fg, bg);
         n++;
     }
     return n;
+}
+
+/* --- colours ------------------------------------------------------------ */
+
+/* xterm's default palette: the 16 ANSI colours, then a 6x6x6 cube with
+ * these levels per channel, then 24 greys 8, 18, ..., 238. */
+static const unsigned char ansi16_rgb[16][3] = {
+    {0, 0, 0},       {205, 0, 0},     {0, 205, 0},     {205, 205, 0},
+    {0, 0, 238},     {205, 0, 205},   {0, 205, 205},   {229, 229, 229},
+    {127, 127, 127}, {255, 0, 0},     {0, 255, 0},     {255, 255, 0},
+    {92, 92, 255},   {255, 0, 255},   {0, 255, 255},   {255, 255, 255}};
+static const unsigned char cube_level[6] = {0, 95, 135, 175, 215, 255};
+enum { CUBE_FIRST = 16, GREY_FIRST = 232, GREY_BASE = 8, GREY_STEP = 10 };
+
+/* The nearest of 0..15 for every palette entry, by the distance of
+ * rgb_dist() over the RGB values above (tests/unit/test_frame.c checks it
+ * against a search). */
+static const unsigned char to16[256] = {
+     0,  1,  2,  3,  4,  5,  6,  7,  8,  9, 10, 11, 12, 13, 14, 15,
+     0,  0,  4,  4,  4,  4,  0,  0,  8, 12, 12, 12,  2,  2,  6,  6,
+     6,  6,  2,  2,  6,  6,  6,  6,  2,  2,  6,  6,  6,  6, 10, 10,
+     6,  6, 14, 14,  0,  0,  5,  4,  4,  4,  8,  8,  8,  8, 12, 12,
+     8,  8,  8,  8, 12, 12,  2,  8,  8,  8,  8, 12,  2,  8,  8,  6,
+     6,  6, 10, 10,  6,  6, 14, 14,  1,  1,  5,  5,  5,  5,  8,  8,
+     8,  8, 12, 12,  8,  8,  8,  8,  8, 12,  3,  8,  8,  8,  8, 12,
+     3,  3,  8,  7,  7,  7,  3,  3,  7,  7,  7,  7,  1,  1,  5,  5,
+     5,  5,  1,  8,  8,  8, 12, 12,  3,  8,  8,  8,  8, 12,  3,  8,
+     8,  8,  7,  7,  3,  3,  7,  7,  7,  7,  3,  3,  7,  7,  7,  7,
+     1,  1,  5,  5,  5, 13,  1,  8,  8,  8,  5, 13,  3,  8,  8,  8,
+     7,  7,  3,  3,  7,  7,  7,  7,  3,  3,  7,  7,  7,  7, 11, 11,
+     7,  7,  7,  7,  9,  9,  5,  5, 13, 13,  9,  9,  8,  5, 13, 13,
+     3,  3,  8,  7,  7,  7,  3,  3,  7,  7,  7,  7, 11, 11,  7,  7,
+     7,  7, 11, 11,  7,  7, 15, 15,  0,  0,  0,  0,  0,  0,  8,  8,
+     8,  8,  8,  8,  8,  8,  8,  8,  8,  7,  7,  7,  7,  7,  7,  7};
+
+uint32_t color_xterm_rgb(int i)
+{
+    i &= 0xff;
+    if (i < CUBE_FIRST)
+        return COLOR_RGB(ansi16_rgb[i][0], ansi16_rgb[i][1],
+                         ansi16_rgb[i][2]);
+    if (i < GREY_FIRST) {
+        int k = i - CUBE_FIRST;
+        return COLOR_RGB(cube_level[k / 36], cube_level[k / 6 % 6],
+                         cube_level[k % 6]);
+    }
+    int g = GREY_BASE + GREY_STEP * (i - GREY_FIRST);
+    return COLOR_RGB(g, g, g);
+}
+
+/* Distance between two colours, weighted roughly as the eye weighs the
+ * channels (green most, blue least). */
+static long rgb_dist(int r1, int g1, int b1, int r2, int g2, int b2)
+{
+    long dr = r1 - r2, dg = g1 - g2, db = b1 - b2;
+    return 3 * dr * dr + 4 * dg * dg + 2 * db * db;
+}
+
+/* The cube level (0..5) nearest to a channel value. */
+static int cube_index(int v)
+{
+    if (v < 48)
+        return 0;
+    if (v < 115)
+        return 1;
+    return (v - 35) / 40;
+}
+
+int color_nearest_256(int r, int g, int b)
+{
+    /* The nearest cube colour (channel by channel), and the nearest grey
+     * to the mean: whichever of the two is nearer. */
+    int ir = cube_index(r), ig = cube_index(g), ib = cube_index(b);
+    int cube = CUBE_FIRST + 36 * ir + 6 * ig + ib;
+    int mean = (r + g + b) / 3;
+    int k = mean < GREY_BASE ? 0 : (mean - GREY_BASE + GREY_STEP / 2) / GREY_STEP;
+    if (k > 23)
+        k = 23;
+    int grey = GREY_BASE + GREY_STEP * k;
+    long dc = rgb_dist(r, g, b, cube_level[ir], cube_level[ig], cube_level[ib]);
+    long dg = rgb_dist(r, g, b, grey, grey, grey);
+    return dg < dc ? GREY_FIRST + k : cube;
+}
+
+int color_index_to_16(int i)
+{
+    return to16[i & 0xff];
+}
+
+uint32_t color_reduce(uint32_t c, enum color_depth depth)
+{
+    int kind = color_kind(c);
+    if (kind == COLOR_KIND_RGB) {
+        if (depth == COLOR_DEPTH_RGB)
+            return c;
+        c = COLOR_INDEX(color_nearest_256(color_r(c), color_g(c), color_b(c)));
+    } else if (kind != COLOR_KIND_INDEX) {
+        return COLOR_DEFAULT;
+    }
+    int i = color_index(c);
+    if (depth >= COLOR_DEPTH_256)
+        return c;
+    if (i >= CUBE_FIRST)
+        i = to16[i];
+    if (depth == COLOR_DEPTH_8 && i >= 8)
+        i -= 8;
+    return COLOR_INDEX(i);
 }

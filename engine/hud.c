@@ -90,16 +90,29 @@ bool render_minimap_shows(int fw, int fh, double px, double py, double ox,
     return render_minimap_at(&mw, ox, oy, NULL, NULL);
 }
 
+/* The colour a player's letter has on the minimap in look lc (the seed's:
+ * none, as it always was). */
+static uint32_t letter_colour(const struct style *st,
+                              const struct look_colors *lc, int colour)
+{
+    return st->look == LOOK_SEED
+               ? COLOR_DEFAULT
+               : lc->player_solid[colour % LOOK_PLAYER_COLOURS];
+}
+
 /* A player's letter on the window, never over the viewer's own arrow (the
  * middle). */
-static void mark(const struct minimap_window *mw, struct sprite *p,
+static void mark(const struct style *st, const struct look_colors *lc,
+                 const struct minimap_window *mw, struct sprite *p,
                  struct frame *f)
 {
     int sx, sy;
     p->on_minimap = render_minimap_at(mw, p->x, p->y, &sx, &sy);
     if (p->on_minimap &&
         (sx != mw->r.x + mw->r.w / 2 || sy != mw->r.y + mw->r.h / 2))
-        *frame_at(f, sx, sy) = (struct cell){p->letter, ATTR_BOLD};
+        *frame_at(f, sx, sy) =
+            cell_make((unsigned char)p->letter, ATTR_BOLD,
+                      letter_colour(st, lc, p->colour), lc->hud.map_bg);
 }
 
 /* The viewer's arrow: the nearest of the four axis directions
@@ -112,9 +125,11 @@ static char arrow(double heading_deg)
     return arrows[(i % 4 + 4) % 4];
 }
 
-static void draw_minimap(const struct map *m, const struct hud *hud,
+static void draw_minimap(const struct style *st, const struct look_colors *lc,
+                         const struct map *m, const struct hud *hud,
                          struct sprite *others, int n, struct frame *f)
 {
+    const struct look_hud *hc = &lc->hud;
     struct minimap_window mw;
     render_minimap_window(f->w, f->h, hud->x, hud->y, &mw);
     const struct rect *r = &mw.r;
@@ -125,29 +140,40 @@ static void draw_minimap(const struct map *m, const struct hud *hud,
             long mx = mw.cx + x - r->w / 2, my = mw.cy + y - r->h / 2;
             long ix = mx - m->x0, iy = my - m->y0;
             bool inside = ix >= 0 && iy >= 0 && ix < m->w && iy < m->h;
-            struct cell *c = frame_at(f, r->x + x, r->y + y);
-            c->ch = !inside ? ' ' : map_is_wall(m, mx, my) ? '#' : '.';
-            c->attr = 0;
+            bool wall = inside && map_is_wall(m, mx, my);
+            *frame_at(f, r->x + x, r->y + y) =
+                cell_make(!inside ? ' ' : wall ? '#' : '.', 0,
+                          wall ? hc->map_wall : hc->map_floor, hc->map_bg);
         }
-    *frame_at(f, r->x + r->w / 2, r->y + r->h / 2) =
-        (struct cell){arrow(hud->heading_deg), ATTR_BOLD};
+    *frame_at(f, r->x + r->w / 2, r->y + r->h / 2) = cell_make(
+        (unsigned char)arrow(hud->heading_deg), ATTR_BOLD,
+        st->look == LOOK_SEED ? COLOR_DEFAULT : hc->me, hc->map_bg);
     for (int i = 0; i < n; i++)
-        mark(&mw, &others[i], f);
+        mark(st, lc, &mw, &others[i], f);
 }
 
-static void blank_row(struct frame *f, int y, unsigned char attr)
+static void blank_row(struct frame *f, int y, unsigned attr, uint32_t fg,
+                      uint32_t bg)
 {
     for (int x = 0; x < f->w; x++)
-        *frame_at(f, x, y) = (struct cell){' ', attr};
+        *frame_at(f, x, y) = cell_make(' ', attr, fg, bg);
 }
 
-static void centred(struct frame *f, int y, const char *s, unsigned char attr)
+static void centred(struct frame *f, int y, const char *s, unsigned attr,
+                    uint32_t fg, uint32_t bg)
 {
     int n = (int)strlen(s);
-    frame_text(f, n < f->w ? (f->w - n) / 2 : 0, y, s, attr);
+    frame_text(f, n < f->w ? (f->w - n) / 2 : 0, y, s, attr, fg, bg);
 }
 
-static void draw_stats(const struct hud *hud, struct frame *f)
+/* Attributes the seed's HUD used where the colour looks use colours. */
+static unsigned seed_only(const struct style *st, unsigned attr)
+{
+    return st->look == LOOK_SEED ? attr : 0;
+}
+
+static void draw_stats(const struct style *st, const struct look_hud *hc,
+                       const struct hud *hud, struct frame *f)
 {
     char s[STATS_MAX];
     int n = 0;
@@ -160,24 +186,29 @@ static void draw_stats(const struct hud *hud, struct frame *f)
         n += snprintf(s + n, sizeof s - (size_t)n, " | FPS=%.0f", hud->fps);
     if (hud->online >= 0 && n < (int)sizeof s)
         snprintf(s + n, sizeof s - (size_t)n, " | Online=%d", hud->online);
-    blank_row(f, 0, ATTR_REVERSE);
-    frame_text(f, 1, 0, s, ATTR_REVERSE);
+    unsigned attr = seed_only(st, ATTR_REVERSE);
+    blank_row(f, 0, attr, hc->stats_fg, hc->stats_bg);
+    frame_text(f, 1, 0, s, attr, hc->stats_fg, hc->stats_bg);
 }
 
-void render_hud(const struct map *m, const struct hud *hud,
+void render_hud(const struct render_opts *o, const struct style *st,
+                const struct map *m, const struct hud *hud,
                 struct sprite *others, int n, struct frame *f)
 {
+    const struct look_colors *lc = &o->looks.c[st->look];
+    const struct look_hud *hc = &lc->hud;
     for (int i = 0; i < n; i++)
         others[i].on_minimap = false;
-    draw_stats(hud, f);
-    draw_minimap(m, hud, others, n, f);
+    draw_stats(st, hc, hud, f);
+    draw_minimap(st, lc, m, hud, others, n, f);
     if (hud->help && f->h >= 3) {
-        blank_row(f, f->h - 1, 0);
-        centred(f, f->h - 1, hud->help, 0);
+        blank_row(f, f->h - 1, 0, hc->help_fg, hc->help_bg);
+        centred(f, f->h - 1, hud->help, 0, hc->help_fg, hc->help_bg);
     }
     if (hud->message && hud->message[0] && f->h >= 4) {
         char s[STATS_MAX];
         snprintf(s, sizeof s, " %s ", hud->message);
-        centred(f, f->h - 2, s, ATTR_BOLD | ATTR_REVERSE);
+        centred(f, f->h - 2, s, ATTR_BOLD | seed_only(st, ATTR_REVERSE),
+                hc->msg_fg, hc->msg_bg);
     }
 }

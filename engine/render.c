@@ -8,6 +8,10 @@
  *
  *  - Shading is the seed's: the wall character depends on the perpendicular
  *    distance, the floor character on how far below the horizon a row is.
+ *    The colour looks add a colour per surface, face and distance band
+ *    (look.c has the tables); the half-block looks draw two pixels per
+ *    cell, textured, and shade floor and ceiling by the distance each
+ *    pixel row of them lies at.
  *
  *  - Tile edges.  The seed found edges by computing, with acos, the angle
  *    between the ray and the vectors to the hit cell's corners.  We know the
@@ -19,6 +23,8 @@
 #include "w3d/render.h"
 
 #include <math.h>
+
+#include "pixels.h"
 
 void render_opts_default(struct render_opts *o)
 {
@@ -42,6 +48,7 @@ void render_opts_default(struct render_opts *o)
         .sprite_height = 0.9,
         .sprite_near = 0.1,
     };
+    look_build(&o->looks);
 }
 
 static double half_fov_tan(double fov_deg)
@@ -117,7 +124,10 @@ void render_cast(const struct render_opts *o, const struct map *m,
         camera_ray(cam, c, w, &col->ray_dx, &col->ray_dy);
         ray_cast(o->algo, m, cam->x, cam->y, col->ray_dx, col->ray_dy,
                  o->max_depth, o->march_step, &col->hit);
+        col->surface = 0;
         if (col->hit.hit) {
+            int mat = map_material(m, col->hit.cell_x, col->hit.cell_y);
+            col->surface = mat > 0 ? mat - 1 : 0;
             col->depth = col->hit.dist;
             wall_span(o, rows1, h, col->hit.dist, &col->top, &col->bottom);
         } else {
@@ -157,46 +167,148 @@ static bool is_edge(const struct render_opts *o, const struct column *col,
     return h->offset < eps || h->offset > 1.0 - eps;
 }
 
-void render_fill(const struct render_opts *o, const struct column *cols,
-                 struct frame *f)
+/* The seed's and the ASCII colour looks: one character per cell. */
+static void fill_ascii(const struct render_opts *o, const struct style *st,
+                       const struct column *cols, struct frame *f)
 {
     const struct palette *p = &o->pal;
+    const struct look_colors *lc = &o->looks.c[st->look];
     double horizon = f->h / 2.0;
     double tan_half = half_fov_tan(o->fov_deg);
+    double rows1 = rows_at_one(o, f->w);
     /* What is not wall depends on the row only (ceiling above the horizon,
-     * the floor's shade below), and a wall's character on the column only:
+     * the floor's shade below), and a wall's cell on the column only:
      * work both out once, then fill the frame row by row, in memory order. */
-    char backdrop[FRAME_SIDE_MAX], wall[FRAME_SIDE_MAX];
+    struct cell backdrop[FRAME_SIDE_MAX], wall[FRAME_SIDE_MAX];
     for (int y = 0; y < f->h; y++) {
         double centre = y + 0.5;
-        /* floor brightness: 0 at the bottom edge, 1 at the horizon */
-        backdrop[y] = centre < horizon
-                          ? p->ceiling
-                          : p->floor[palette_shade(
-                                p->floor_max,
-                                1.0 - (centre - horizon) / horizon)];
+        if (centre < horizon) {
+            backdrop[y] = cell_ascii(p->ceiling, 0);
+            continue;
+        }
+        /* floor brightness: 0 at the bottom edge, 1 at the horizon; the
+         * colour by the distance the row's floor lies at */
+        int shade = palette_shade(p->floor_max,
+                                  1.0 - (centre - horizon) / horizon);
+        double z = rows1 / (2.0 * (centre - horizon));
+        backdrop[y] = cell_make((unsigned char)p->floor[shade], 0,
+                                lc->floor[look_band(z)], COLOR_DEFAULT);
     }
     for (int x = 0; x < f->w; x++) {
         const struct column *col = &cols[x];
-        wall[x] = !col->hit.hit ? p->ceiling
-                  : is_edge(o, col, f->w, tan_half)
-                      ? p->edge
-                      : p->wall[palette_shade(p->wall_max, col->hit.dist)];
+        const struct ray_hit *h = &col->hit;
+        if (!h->hit) {
+            wall[x] = cell_ascii(p->ceiling, 0);
+            continue;
+        }
+        uint32_t fg = lc->flat[col->surface][h->side][look_band(h->dist)];
+        wall[x] = is_edge(o, col, f->w, tan_half)
+                      ? cell_ascii(p->edge, 0)
+                      : cell_make((unsigned char)p->wall[palette_shade(
+                                      p->wall_max, h->dist)],
+                                  0, fg, COLOR_DEFAULT);
     }
     for (int y = 0; y < f->h; y++) {
         struct cell *row = frame_at(f, 0, y);
         for (int x = 0; x < f->w; x++)
-            row[x] = (struct cell){
-                y >= cols[x].top && y <= cols[x].bottom ? wall[x]
-                                                        : backdrop[y],
-                0};
+            row[x] = y >= cols[x].top && y <= cols[x].bottom ? wall[x]
+                                                             : backdrop[y];
     }
 }
 
-void render_view(const struct render_opts *o, const struct map *m,
-                 const struct camera *cam, struct column *cols,
-                 struct frame *f)
+/* Fixed-point texture rows: 16 fraction bits. */
+enum { TEX_FRAC = 16 };
+
+/* The half-block looks: two pixels per cell, textured walls. */
+static void fill_halfblock(const struct render_opts *o,
+                           const struct style *st, const struct column *cols,
+                           struct frame *f)
+{
+    const struct look_colors *lc = &o->looks.c[st->look];
+    const int hp = 2 * f->h;             /* pixel rows */
+    const double horizon = hp / 2.0;
+    const double rows1 = 2.0 * rows_at_one(o, f->w); /* in pixel rows */
+    const double tan_half = half_fov_tan(o->fov_deg);
+    /* The backdrop of each pixel row: the ceiling above the horizon, the
+     * floor below, each in the band of the distance that row of it lies
+     * at (a row dy pixels from the horizon shows the floor at distance
+     * rows1 / (2 dy), by the projection of render.h). */
+    uint32_t backdrop[2 * FRAME_SIDE_MAX];
+    for (int p = 0; p < hp; p++) {
+        double dy = p + 0.5 - horizon;
+        int band = look_band(rows1 / (2.0 * fabs(dy)));
+        backdrop[p] = dy < 0 ? lc->ceiling[band] : lc->floor[band];
+    }
+    for (int x = 0; x < f->w; x++) {
+        const struct column *col = &cols[x];
+        const struct ray_hit *h = &col->hit;
+        int top = hp, bottom = -1;  /* wall pixel rows, inclusive */
+        const uint32_t *tone = NULL; /* tone colours of this column */
+        uint32_t flat = 0;
+        const char *texcol = NULL;
+        uint32_t v = 0, dv = 0;      /* texture row, fixed point */
+        bool textured = false;
+        if (h->hit) {
+            wall_span(o, rows1, hp, h->dist, &top, &bottom);
+            int surface = col->surface;
+            int band = look_band(h->dist);
+            tone = lc->wall[surface][h->side][band];
+            flat = lc->flat[surface][h->side][band];
+            textured = st->textures;
+            if (!textured && is_edge(o, col, f->w, tan_half))
+                flat = tone[0];
+            if (textured) {
+                /* The wall's exact top and height in pixel rows, and the
+                 * texture row of each pixel centre below it. */
+                double z = h->dist > o->min_dist ? h->dist : o->min_dist;
+                double span = rows1 / z;
+                double top_exact = horizon - span / 2.0;
+                double step = LOOK_TEX / span;
+                double v0 = (top + 0.5 - top_exact) * step;
+                v = (uint32_t)(v0 * (1 << TEX_FRAC));
+                dv = (uint32_t)(step * (1 << TEX_FRAC));
+                int tx = look_tex_column(h->offset, h->side == SIDE_X,
+                                         h->side == SIDE_X ? col->ray_dx
+                                                           : col->ray_dy);
+                texcol = &look_texture(surface)[tx];
+            }
+        }
+        for (int y = 0; y < f->h; y++) {
+            uint32_t px[2];
+            bool back[2];
+            for (int k = 0; k < 2; k++) {
+                int p = 2 * y + k;
+                back[k] = p < top || p > bottom;
+                if (back[k]) {
+                    px[k] = backdrop[p];
+                } else if (textured) {
+                    int ty = (int)(v >> TEX_FRAC);
+                    if (ty > LOOK_TEX - 1)
+                        ty = LOOK_TEX - 1;
+                    px[k] = tone[texcol[ty * LOOK_TEX] - '0'];
+                    v += dv;
+                } else {
+                    px[k] = flat;
+                }
+            }
+            *frame_at(f, x, y) = pixel_pair(px[0], px[1], back[0] && !back[1]);
+        }
+    }
+}
+
+void render_fill(const struct render_opts *o, const struct style *st,
+                 const struct column *cols, struct frame *f)
+{
+    if (style_halfblock(st))
+        fill_halfblock(o, st, cols, f);
+    else
+        fill_ascii(o, st, cols, f);
+}
+
+void render_view(const struct render_opts *o, const struct style *st,
+                 const struct map *m, const struct camera *cam,
+                 struct column *cols, struct frame *f)
 {
     render_cast(o, m, cam, f->w, f->h, cols);
-    render_fill(o, cols, f);
+    render_fill(o, st, cols, f);
 }

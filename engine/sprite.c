@@ -23,11 +23,19 @@
  * far one.  The figure's shape and characters change with size and
  * distance, so a player 2 units away (a tall figure with a head, arms, legs
  * and its letter) is easy to tell from one 10 units away (a few dim cells).
+ *
+ * In the half-block looks the figure is drawn pixel by pixel (two per
+ * cell, see pixels.h) in the player's colour, shaded by distance band, the
+ * head lighter than the body; its letter sits on a cell of the chest, dark
+ * on the player's colour.  The box is then projected onto 2H pixel rows
+ * (rows of half a cell), and "covers a cell" below means "covers a pixel".
  */
 #include "w3d/render.h"
 
 #include <math.h>
 #include <stdlib.h>
+
+#include "pixels.h"
 
 /* Characters by distance, nearest first, at the wall ramp's distances. */
 static const char body_ramp[] = "@%*+:";
@@ -42,8 +50,11 @@ static const double body_bottom = 0.62, body_half = 0.42;
 static const double leg_gap = 0.1; /* half the gap between the legs */
 static const double chest_v = 0.4;
 
-bool sprite_project(const struct render_opts *o, const struct camera *cam,
-                    int w, int h, double x, double y, struct sprite_box *b)
+/* Project for a screen of w columns and h rows of 1/vscale cell each
+ * (vscale 1: cells, 2: half-block pixels). */
+static bool project(const struct render_opts *o, const struct camera *cam,
+                    int w, int h, int vscale, double x, double y,
+                    struct sprite_box *b)
 {
     double rx = x - cam->x, ry = y - cam->y;
     double depth = rx * cam->dir_x + ry * cam->dir_y;
@@ -59,7 +70,7 @@ bool sprite_project(const struct render_opts *o, const struct camera *cam,
     if (b->right <= 0 || b->left >= w)
         return false;
     double z = depth > o->min_dist ? depth : o->min_dist;
-    double rows = w / (2.0 * tan_half * z * o->aspect);
+    double rows = vscale * w / (2.0 * tan_half * z * o->aspect);
     b->bottom = h / 2.0 + rows / 2;
     b->top = b->bottom - o->sprite_height * rows;
     b->depth = depth;
@@ -71,6 +82,12 @@ bool sprite_project(const struct render_opts *o, const struct camera *cam,
     b->y0 = y0 < 0 ? 0 : y0 > h ? h : (int)y0;
     b->y1 = y1 > h - 1 ? h - 1 : y1 < -1 ? -1 : (int)y1;
     return b->x0 <= b->x1 && b->y0 <= b->y1;
+}
+
+bool sprite_project(const struct render_opts *o, const struct camera *cam,
+                    int w, int h, double x, double y, struct sprite_box *b)
+{
+    return project(o, cam, w, h, 1, x, y, b);
 }
 
 /* Which part of the figure a point of the box is: 0 none, 1 head, 2 body. */
@@ -99,16 +116,49 @@ static int far_first(const void *pa, const void *pb)
     return (a->id > b->id) - (a->id < b->id);
 }
 
-/* Draw sprite s (projected as b) into f, or with f NULL only find out
- * whether any cell would be drawn: one loop serves both, so "visible" and
- * "drawn" can never disagree. */
-static bool draw_one(const struct render_opts *o, const struct column *cols,
-                     const struct sprite *s, const struct sprite_box *b,
-                     struct frame *f)
+/* Rows of the box per cell row: 2 in the half-block looks. */
+static int vscale_of(const struct style *st)
 {
+    return style_halfblock(st) ? 2 : 1;
+}
+
+/* The cell a figure's part is drawn with in the one-character looks. */
+static struct cell ascii_cell(const struct look_colors *lc,
+                              const struct style *st, const struct sprite *s,
+                              int p, double depth, int shade)
+{
+    if (st->look == LOOK_SEED)
+        return cell_make((unsigned char)(p == 1 ? head_ramp : body_ramp)[shade],
+                         ATTR_BOLD, COLOR_INDEX(1 + s->colour % 7),
+                         COLOR_DEFAULT);
+    uint32_t fg = lc->player[s->colour % LOOK_PLAYER_COLOURS]
+                            [look_band(depth)][p == 1 ? LOOK_PART_HEAD
+                                                      : LOOK_PART_BODY];
+    return cell_make((unsigned char)(p == 1 ? head_ramp : body_ramp)[shade],
+                     ATTR_BOLD, fg, COLOR_DEFAULT);
+}
+
+/* The letter on a figure's chest. */
+static struct cell letter_cell(const struct look_colors *lc,
+                               const struct style *st, const struct sprite *s)
+{
+    if (st->look == LOOK_SEED)
+        return cell_make((unsigned char)s->letter, ATTR_BOLD | ATTR_REVERSE,
+                         COLOR_INDEX(1 + s->colour % 7), COLOR_DEFAULT);
+    return cell_make((unsigned char)s->letter, ATTR_BOLD, lc->letter_fg,
+                     lc->player_solid[s->colour % LOOK_PLAYER_COLOURS]);
+}
+
+/* Draw sprite s (projected as b, in rows of 1/vscale cell) into f, or with
+ * f NULL only find out whether any cell would be drawn: one loop serves
+ * both, so "visible" and "drawn" can never disagree. */
+static bool draw_one(const struct render_opts *o, const struct style *st,
+                     const struct column *cols, const struct sprite *s,
+                     const struct sprite_box *b, struct frame *f)
+{
+    const struct look_colors *lc = &o->looks.c[st->look];
+    const int vs = vscale_of(st);
     int shade = palette_shade(o->pal.wall_max, b->depth);
-    char body = body_ramp[shade], head = head_ramp[shade];
-    unsigned char attr = s ? s->attr : 0;
     bool tiny = b->x1 - b->x0 < 2;
     bool drawn = false;
     double width = b->right - b->left, height = b->bottom - b->top;
@@ -122,43 +172,54 @@ static bool draw_one(const struct render_opts *o, const struct column *cols,
                 continue;
             if (!f)
                 return true;
-            *frame_at(f, x, y) = (struct cell){p == 1 ? head : body, attr};
             drawn = true;
+            if (vs == 1) {
+                *frame_at(f, x, y) = ascii_cell(lc, st, s, p, b->depth, shade);
+                continue;
+            }
+            uint32_t px[2];
+            struct cell *c = frame_at(f, x, y / 2);
+            pixel_split(c, &px[0], &px[1]);
+            px[y % 2] = lc->player[s->colour % LOOK_PLAYER_COLOURS]
+                                  [look_band(b->depth)]
+                                  [p == 1 ? LOOK_PART_HEAD : LOOK_PART_BODY];
+            *c = pixel_pair(px[0], px[1], false);
         }
     }
     /* The letter on the chest, for figures big enough to carry it. */
     int lx = (int)floor((b->left + b->right) / 2);
-    int ly = (int)floor(b->top + chest_v * height);
+    int ly = (int)floor(b->top + chest_v * height) / vs;
     if (drawn && b->x1 - b->x0 + 1 >= LETTER_MIN_W &&
-        b->y1 - b->y0 + 1 >= LETTER_MIN_H && lx >= 0 && lx < f->w &&
+        (b->y1 - b->y0 + 1) / vs >= LETTER_MIN_H && lx >= 0 && lx < f->w &&
         ly >= 0 && ly < f->h && cols[lx].depth > b->depth)
-        *frame_at(f, lx, ly) =
-            (struct cell){s->letter, (unsigned char)(s->attr | ATTR_REVERSE)};
+        *frame_at(f, lx, ly) = letter_cell(lc, st, s);
     return drawn;
 }
 
-bool sprite_visible(const struct render_opts *o, const struct camera *cam,
-                    const struct column *cols, int w, int h, double x,
-                    double y)
+bool sprite_visible(const struct render_opts *o, const struct style *st,
+                    const struct camera *cam, const struct column *cols,
+                    int w, int h, double x, double y)
 {
     struct sprite_box b;
-    return sprite_project(o, cam, w, h, x, y, &b) &&
-           draw_one(o, cols, NULL, &b, NULL);
+    int vs = vscale_of(st);
+    return project(o, cam, w, h * vs, vs, x, y, &b) &&
+           draw_one(o, st, cols, NULL, &b, NULL);
 }
 
-int render_sprites(const struct render_opts *o, const struct camera *cam,
-                   const struct column *cols, struct sprite *s, int n,
-                   struct frame *f)
+int render_sprites(const struct render_opts *o, const struct style *st,
+                   const struct camera *cam, const struct column *cols,
+                   struct sprite *s, int n, struct frame *f)
 {
     /* Cull first, moving the ones that survive to the front: with many
      * players on the map most are out of view, and they must cost no more
      * than the projection test. */
     struct sprite_box box;
+    const int vs = vscale_of(st), h = f->h * vs;
     int live = 0;
     for (int i = 0; i < n; i++) {
         s[i].drawn = false;
         s[i].depth = -1;
-        if (sprite_project(o, cam, f->w, f->h, s[i].x, s[i].y, &box)) {
+        if (project(o, cam, f->w, h, vs, s[i].x, s[i].y, &box)) {
             s[i].depth = box.depth;
             struct sprite t = s[live];
             s[live++] = s[i];
@@ -169,8 +230,8 @@ int render_sprites(const struct render_opts *o, const struct camera *cam,
         qsort(s, (size_t)live, sizeof *s, far_first);
     int drawn = 0;
     for (int i = 0; i < live; i++) {
-        sprite_project(o, cam, f->w, f->h, s[i].x, s[i].y, &box);
-        s[i].drawn = draw_one(o, cols, &s[i], &box, f);
+        project(o, cam, f->w, h, vs, s[i].x, s[i].y, &box);
+        s[i].drawn = draw_one(o, st, cols, &s[i], &box, f);
         drawn += s[i].drawn;
     }
     return drawn;

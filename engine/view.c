@@ -13,9 +13,6 @@
 #include "w3d/angle.h"
 #include "w3d/render.h"
 
-/* Sprites take the colours 1..7 (red .. white) by slot. */
-enum { SPRITE_COLOURS = 7 };
-
 /* How far from the viewer, on either axis, another player can possibly be
  * seen: as a sprite, the view depth along the edge of the field of view plus
  * a figure's width; on the minimap, its half window plus one cell. */
@@ -42,17 +39,15 @@ int render_others(const struct render_opts *o, const struct world *w,
         if (i == self)
             continue;
         out[n++] = (struct sprite){
-            .x = q->x, .y = q->y, .letter = q->letter, .id = i,
-            .attr = (unsigned char)(ATTR_BOLD |
-                                    ATTR_FG(1 + i % SPRITE_COLOURS)),
+            .x = q->x, .y = q->y, .letter = q->letter, .id = i, .colour = i,
         };
     }
     return n;
 }
 
-int render_player(const struct render_opts *o, const struct map *m,
-                  const struct world *w, int self, struct hud *hud,
-                  struct sprite *others, struct camera *cam,
+int render_player(const struct render_opts *o, const struct style *st,
+                  const struct map *m, const struct world *w, int self,
+                  struct hud *hud, struct sprite *others, struct camera *cam,
                   struct column *cols, struct frame *f)
 {
     const struct player *me = world_player(w, self);
@@ -61,13 +56,14 @@ int render_player(const struct render_opts *o, const struct map *m,
     double dx, dy;
     angle_dir(me->heading, &dx, &dy);
     camera_init(cam, me->x, me->y, dx, dy, o->fov_deg);
-    render_view(o, m, cam, cols, f);
+    render_view(o, st, m, cam, cols, f);
     int n = render_others(o, w, self, f->w, f->h, me->x, me->y, others);
-    render_sprites(o, cam, cols, others, n, f);
+    render_sprites(o, st, cam, cols, others, n, f);
     hud->x = me->x;
     hud->y = me->y;
     hud->heading_deg = angle_degrees(me->heading);
     hud->letter = me->letter;
-    render_hud(m, hud, others, n, f);
+    hud->colour = self;
+    render_hud(o, st, m, hud, others, n, f);
     return n;
 }

@@ -21,11 +21,11 @@
  *    moves below, costed in bytes (n = count, d(n) = its decimal digits):
  *
  *        already there                      0
- *        re-print the g unchanged cells     g    (same row, forwards, all g
- *          in between                             cells in the current
- *                                                 attribute, or all in the
- *                                                 target cell's attribute:
- *                                                 then SGR goes first)
+ *        re-print the g unchanged cells     their glyphs' bytes (same row,
+ *          in between                             forwards, all g cells in
+ *                                                 the current pen, or all in
+ *                                                 the target cell's: then
+ *                                                 SGR goes first)
  *        CUF  ESC[nC  (ESC[C for n = 1)     3 + d(n), 3 for n = 1
  *        CUB  ESC[nD                        same
  *        BS, k times                        k    (backwards, k <= 3)
@@ -49,21 +49,30 @@
  *    one byte on row 1 only, and some simple parsers mishandle empty
  *    leading parameters, so CUP always writes its row.
  *
- *  - SGR is sent only when the attribute changes, in the shorter of two
- *    forms: incremental (ESC[1m, ESC[1;32m: only what is switched on, and a
- *    new colour) when nothing has to be switched off, else a reset that
- *    rebuilds the target (ESC[0;4;33m, or ESC[m for plain).  The
- *    incremental form's parameters are a subset of the reset form's, so it
- *    is never longer.  The "off" codes 22/24/27/39 are not used: they save
- *    a byte or two, and the VT100 set is only 0, 1, 4, 5, 7, which simple
- *    emulations stop at.
+ *  - SGR is sent only when the pen (attributes, foreground, background)
+ *    changes, and then only the part that changed, in the shorter of two
+ *    forms: incremental (ESC[1m, ESC[38;5;95m, ESC[48;2;12;12;18m: what is
+ *    switched on, and each colour that changed) when no attribute has to be
+ *    switched off, else a reset that rebuilds the target (ESC[0;4;33m, or
+ *    ESC[m for plain).  The attribute "off" codes 22/24/27 are not used:
+ *    they save a byte or two, and the VT100 set is only 0, 1, 4, 5, 7,
+ *    which simple emulations stop at; nor is 39 (default foreground) for a
+ *    seed-look client (COLOR_DEPTH_8), for the same reason.  Colour
+ *    clients get 39 and 49 (ECMA-48) when a colour goes back to default.
+ *    A space without underline or reverse shows no foreground: it is
+ *    printed with whatever foreground the pen has (half-block frames are
+ *    mostly such spaces, on their background colours).
  *
- *  - Cost bound: a changed cell costs at most 1 (character) + 13 (the
- *    longest SGR, ESC[0;1;4;7;37m) plus its move.  The first move into a row
- *    is at most a CUP; every later move in that row is forwards from a known
- *    cursor, at most a CUF over g skipped cells, which is at most 3 bytes
- *    per skipped cell.  So a row costs at most CUP + 14 w, which gives
- *    encode_max_bytes().
+ *  - Glyphs: UTF-8 for clients that take it (a whitelist of one-column
+ *    code points: Latin-1, arrows, box drawing, block elements, geometric
+ *    shapes), else ASCII; everything else is '?'.
+ *
+ *  - Cost bound: a changed cell costs at most 3 (its glyph) + 44 (the
+ *    longest SGR, ESC[0;1;4;7;38;2;255;255;255;48;2;255;255;255m) plus its
+ *    move.  The first move into a row is at most a CUP; every later move in
+ *    that row is forwards from a known cursor, at most a CUF over g skipped
+ *    cells, which is at most 3 bytes per skipped cell.  So a row costs at
+ *    most CUP + 47 w, which gives encode_max_bytes().
  *
  * The greedy choice per changed cell is not a global optimum (a move could
  * be cheaper by re-printing cells of other attributes with SGRs between,
@@ -95,16 +104,18 @@ static const char LEAVE[] = ESC "[0m" ESC "[?25h" ESC "[?1049l";
 
 enum {
     SYNC_BYTES = 2 * (sizeof SYNC_ON - 1), /* the wrapper, both halves */
-    SGR_MAX = 13,   /* ESC[0;1;4;7;37m */
-    CELL_MAX = SGR_MAX + 1,
-    SEQ_MAX = 16,   /* room for the longest single sequence built below */
-    ATTR_FLAGS = ATTR_BOLD | ATTR_UNDERLINE | ATTR_REVERSE
+    SGR_MAX = 44,   /* ESC[0;1;4;7;38;2;255;255;255;48;2;255;255;255m */
+    GLYPH_MAX = 3,  /* UTF-8 bytes of the widest glyph sent (the BMP) */
+    CELL_MAX = SGR_MAX + GLYPH_MAX,
+    SEQ_MAX = 48,   /* room for the longest single sequence built below */
+    REPLACEMENT = '?'
 };
 
-_Static_assert(sizeof(struct cell) == 2, "next_change() compares cells as bytes");
+_Static_assert(sizeof(struct cell) == 12, "cells compare as 12 bytes");
 _Static_assert(sizeof ENTER - 1 <= ENCODE_SESSION_MAX, "enter fits");
 _Static_assert(sizeof CLEAR - 1 <= ENCODE_SESSION_MAX, "clear fits");
 _Static_assert(sizeof LEAVE - 1 <= ENCODE_SESSION_MAX, "leave fits");
+_Static_assert(SGR_MAX < SEQ_MAX, "an SGR fits a sequence buffer");
 
 /* --- bounded writer ---------------------------------------------------- */
 
@@ -217,111 +228,255 @@ static int cup_build(char *s, int r, int c)
     return k;
 }
 
-/* The SGR that takes the terminal from attribute `from` (TERM_UNKNOWN
- * allowed) to `to`, written at s; returns its length, 0 if from == to. */
-static int sgr_build(int from, int to, char *s)
+/* --- glyphs --------------------------------------------------------------- */
+
+/* Code points every terminal that takes UTF-8 shows in one column: the
+ * printable Latin-1 supplement (without the soft hyphen), arrows, box
+ * drawing, block elements, geometric shapes. */
+static bool one_column(uint32_t c)
 {
-    if (from == to)
-        return 0;
-    int fg_to = to & ATTR_FG_MASK;
-    bool reset = from < 0 || (from & ~to & ATTR_FLAGS) ||
-                 ((from & ATTR_FG_MASK) && !fg_to);
-    int k = 0, on;
-    bool fg, first;
-    s[k++] = '\x1b';
-    s[k++] = '[';
-    if (reset) {
-        if (to == 0) {
-            s[k++] = 'm'; /* ESC[m == ESC[0m */
-            return k;
-        }
-        s[k++] = '0';
-        on = to & ATTR_FLAGS;
-        fg = fg_to != 0;
-        first = false;
-    } else {
-        on = to & ~from & ATTR_FLAGS;
-        fg = fg_to != (from & ATTR_FG_MASK);
-        first = true;
+    return (c >= 0xa0 && c <= 0xff && c != 0xad) ||
+           (c >= 0x2190 && c <= 0x21ff) || (c >= 0x2500 && c <= 0x25ff);
+}
+
+/* The code point that is sent for glyph c to a terminal with caps. */
+static inline uint32_t sendable(const struct encode_caps *caps, uint32_t c)
+{
+    if (c >= 0x20 && c < 0x7f)
+        return c;
+    return caps->utf8 && one_column(c) ? c : REPLACEMENT;
+}
+
+/* UTF-8 bytes of a sendable code point. */
+static inline int glyph_len(uint32_t c)
+{
+    return c < 0x80 ? 1 : c < 0x800 ? 2 : 3;
+}
+
+static inline void wr_glyph(struct wr *w, uint32_t c)
+{
+    if (c < 0x80) {
+        wr_byte(w, (char)c);
+        return;
     }
+    char s[3];
+    int n = 0;
+    if (c < 0x800) {
+        s[n++] = (char)(0xc0 | c >> 6);
+    } else {
+        s[n++] = (char)(0xe0 | c >> 12);
+        s[n++] = (char)(0x80 | (c >> 6 & 0x3f));
+    }
+    s[n++] = (char)(0x80 | (c & 0x3f));
+    wr_put(w, s, (size_t)n);
+}
+
+/* --- pens ------------------------------------------------------------------ */
+
+/* What a cell needs the terminal's SGR state to be. */
+struct pen {
+    int attr;          /* ATTR_* */
+    uint32_t fg, bg;   /* as the terminal shows them (reduced) */
+};
+
+static inline bool pen_known(const struct term *t)
+{
+    return t->attr >= 0;
+}
+
+static inline bool pen_equal(const struct term *t, struct pen p)
+{
+    return t->attr == p.attr && t->fg == p.fg && t->bg == p.bg;
+}
+
+/* The pen that prints cell c as it should look, as near to the terminal's
+ * current pen as possible: a space without underline or reverse shows no
+ * foreground (and no boldness), so it keeps the current ones. */
+static inline struct pen pen_of(const struct term *t, const struct cell *c,
+                                uint32_t glyph)
+{
+    struct pen p = {(int)cell_attr(c), color_reduce(c->fg, t->caps.depth),
+                    color_reduce(c->bg, t->caps.depth)};
+    if (glyph == ' ' && !(p.attr & (ATTR_UNDERLINE | ATTR_REVERSE)) &&
+        pen_known(t)) {
+        p.fg = t->fg;
+        p.attr = (p.attr & ~ATTR_BOLD) | (t->attr & ATTR_BOLD);
+    }
+    return p;
+}
+
+/* Append the SGR parameter of colour c (as fg, or bg) at s. */
+static int colour_param(char *s, uint32_t c, bool bg)
+{
+    int k = 0;
+    switch (color_kind(c)) {
+    case COLOR_KIND_INDEX: {
+        int i = color_index(c);
+        if (i < 8) {
+            s[k++] = bg ? '4' : '3';
+            s[k++] = (char)('0' + i);
+        } else if (i < 16) {
+            if (bg) {
+                s[k++] = '1';
+                s[k++] = '0';
+            } else {
+                s[k++] = '9';
+            }
+            s[k++] = (char)('0' + i - 8);
+        } else {
+            s[k++] = bg ? '4' : '3';
+            s[k++] = '8';
+            s[k++] = ';';
+            s[k++] = '5';
+            s[k++] = ';';
+            k += dec(s + k, i);
+        }
+        break;
+    }
+    case COLOR_KIND_RGB:
+        s[k++] = bg ? '4' : '3';
+        s[k++] = '8';
+        s[k++] = ';';
+        s[k++] = '2';
+        s[k++] = ';';
+        k += dec(s + k, color_r(c));
+        s[k++] = ';';
+        k += dec(s + k, color_g(c));
+        s[k++] = ';';
+        k += dec(s + k, color_b(c));
+        break;
+    default: /* back to the terminal's own colour */
+        s[k++] = bg ? '4' : '3';
+        s[k++] = '9';
+        break;
+    }
+    return k;
+}
+
+/* The flags of attr, each as a parameter: ";1;4;7" style, `first` says
+ * whether a separator is still missing.  Returns the length. */
+static int flag_params(char *s, int on, bool *first)
+{
     static const struct {
         int bit;
         char code;
     } flag[] = {{ATTR_BOLD, '1'}, {ATTR_UNDERLINE, '4'}, {ATTR_REVERSE, '7'}};
+    int k = 0;
     for (size_t i = 0; i < sizeof flag / sizeof flag[0]; i++) {
         if (on & flag[i].bit) {
-            if (!first)
+            if (!*first)
                 s[k++] = ';';
             s[k++] = flag[i].code;
-            first = false;
+            *first = false;
         }
     }
-    if (fg) {
-        if (!first)
-            s[k++] = ';';
-        s[k++] = '3';
-        s[k++] = (char)('0' + (fg_to >> ATTR_FG_SHIFT));
+    return k;
+}
+
+/* The reset form of SGR for pen p: ESC[0;flags;fg;bgm, or ESC[m. */
+static int sgr_reset(struct pen p, char *s)
+{
+    int k = 0;
+    s[k++] = '\x1b';
+    s[k++] = '[';
+    if (p.attr == 0 && p.fg == COLOR_DEFAULT && p.bg == COLOR_DEFAULT) {
+        s[k++] = 'm'; /* ESC[m == ESC[0m */
+        return k;
+    }
+    s[k++] = '0';
+    bool first = false;
+    k += flag_params(s + k, p.attr, &first);
+    if (p.fg != COLOR_DEFAULT) {
+        s[k++] = ';';
+        k += colour_param(s + k, p.fg, false);
+    }
+    if (p.bg != COLOR_DEFAULT) {
+        s[k++] = ';';
+        k += colour_param(s + k, p.bg, true);
     }
     s[k++] = 'm';
     return k;
 }
 
+/* The SGR that takes terminal t to pen p, written at s; its length, 0 if
+ * the pen is already right. */
+static int sgr_build(const struct term *t, struct pen p, char *s)
+{
+    if (pen_equal(t, p))
+        return 0;
+    /* Incremental, when nothing has to be switched off (and, for a seed
+     * client, no colour goes back to default: no 39/49 there). */
+    bool incremental = pen_known(t) && !(t->attr & ~p.attr);
+    if (incremental && t->caps.depth == COLOR_DEPTH_8 &&
+        ((t->fg != p.fg && p.fg == COLOR_DEFAULT) ||
+         (t->bg != p.bg && p.bg == COLOR_DEFAULT)))
+        incremental = false;
+    if (!incremental)
+        return sgr_reset(p, s);
+    int k = 0;
+    bool first = true;
+    s[k++] = '\x1b';
+    s[k++] = '[';
+    k += flag_params(s + k, p.attr & ~t->attr, &first);
+    if (p.fg != t->fg) {
+        if (!first)
+            s[k++] = ';';
+        k += colour_param(s + k, p.fg, false);
+        first = false;
+    }
+    if (p.bg != t->bg) {
+        if (!first)
+            s[k++] = ';';
+        k += colour_param(s + k, p.bg, true);
+    }
+    s[k++] = 'm';
+    /* The reset form may still be shorter (many colours back to default). */
+    char r[SEQ_MAX];
+    int n = sgr_reset(p, r);
+    if (n < k) {
+        memcpy(s, r, (size_t)n);
+        return n;
+    }
+    return k;
+}
+
+static inline void set_pen(struct term *t, struct pen p)
+{
+    t->attr = p.attr;
+    t->fg = p.fg;
+    t->bg = p.bg;
+}
+
 /* --- cells ---------------------------------------------------------------- */
 
-static inline char printable(char c)
-{
-    return (c >= 0x20 && c < 0x7f) ? c : '?';
-}
-
-static inline int attr_of(const struct cell *c)
-{
-    return c->attr & ATTR_MASK;
-}
-
-static inline bool same_cell(const struct cell *a, const struct cell *b)
-{
-    return a->ch == b->ch && a->attr == b->attr;
-}
-
-/* The first column >= c where rows a and b differ, or w.  Compares four
- * cells (8 bytes) at a time: in a changed row of a typical frame most
- * cells are still equal, and a byte-by-byte scan with a branch per cell is
- * where the time went. */
+/* The first column >= c where rows a and b differ, or w.  Compares two
+ * cells (24 bytes) at a time with memcmp: in a changed row of a typical
+ * frame most cells are still equal. */
 static int next_change(const struct cell *a, const struct cell *b, int c,
                        int w)
 {
-    enum { STEP = sizeof(uint64_t) / sizeof(struct cell) };
-    while (c + STEP <= w) {
-        uint64_t x, y;
-        memcpy(&x, a + c, sizeof x);
-        memcpy(&y, b + c, sizeof y);
-        if (x != y)
-            break;
+    enum { STEP = 4 };
+    while (c + STEP <= w &&
+           memcmp(a + c, b + c, STEP * sizeof *a) == 0)
         c += STEP;
-    }
-    while (c < w && same_cell(&a[c], &b[c]))
+    while (c < w && cell_equal(&a[c], &b[c]))
         c++;
     return c;
 }
 
-/* Append the characters of n cells. */
-static void wr_chars(struct wr *w, const struct cell *c, int n)
+/* Do cells [from, to) of row all print right with the terminal's pen?  If
+ * so, *bytes is what their glyphs cost. */
+static bool run_prints(const struct term *t, const struct cell *row,
+                       int from, int to, int *bytes)
 {
-    if (w->end - w->p < n) {
-        w->full = true;
-        return;
-    }
-    for (int i = 0; i < n; i++)
-        w->p[i] = (unsigned char)printable(c[i].ch);
-    w->p += n;
-}
-
-/* Do cells [from, to) of row all have attribute a? */
-static bool run_has(const struct cell *row, int from, int to, int a)
-{
-    for (int i = from; i < to; i++)
-        if (attr_of(&row[i]) != a)
+    int n = 0;
+    for (int i = from; i < to; i++) {
+        uint32_t g = sendable(&t->caps, cell_ch(&row[i]));
+        if (!pen_equal(t, pen_of(t, &row[i], g)))
             return false;
+        n += glyph_len(g);
+    }
+    *bytes = n;
     return true;
 }
 
@@ -339,8 +494,8 @@ struct hmove {
     int16_t n;         /* CUF/CUB count, or cells re-printed before target */
     uint8_t kind;      /* enum hkind */
     bool cr;           /* a CR first (then n counts from column 0) */
-    bool sgr_first;    /* the re-printed cells have the target's attribute,
-                        * so SGR goes before them */
+    bool sgr_first;    /* the re-printed cells have the target's pen, so
+                        * SGR goes before them */
 };
 
 enum vkind { V_NONE, V_CUU, V_CUD, V_CRLF, V_CUP };
@@ -360,32 +515,37 @@ static struct hmove hmove_of(int cost, int kind, int n)
     return m;
 }
 
-/* Forwards from column `from` to `to` > from on this row; a = current
- * attribute (may be unknown), ta = the target cell's. */
-static struct hmove plan_forward(const struct cell *row, int from, int to,
-                                 int a, int ta)
+/* Forwards from column `from` to `to` > from on this row; t holds the
+ * current pen (maybe unknown), target the pen of the target cell. */
+static struct hmove plan_forward(const struct term *t, const struct cell *row,
+                                 int from, int to, struct pen target)
 {
-    int g = to - from;
+    int g = to - from, bytes;
     struct hmove m = hmove_of(count_cost(g), H_CUF, g);
-    if (g < m.cost) {
-        if (a >= 0 && run_has(row, from, to, a)) {
-            m = hmove_of(g, H_REPRINT, g);
-        } else if (ta != a && run_has(row, from, to, ta)) {
-            m = hmove_of(g, H_REPRINT, g);
-            m.sgr_first = true;
+    if (g < m.cost) { /* re-printing costs at least a byte a cell */
+        if (pen_known(t) && run_prints(t, row, from, to, &bytes)) {
+            if (bytes < m.cost)
+                m = hmove_of(bytes, H_REPRINT, g);
+        } else if (!pen_equal(t, target)) {
+            struct term as = *t;
+            set_pen(&as, target);
+            if (run_prints(&as, row, from, to, &bytes) && bytes < m.cost) {
+                m = hmove_of(bytes, H_REPRINT, g);
+                m.sgr_first = true;
+            }
         }
     }
     return m;
 }
 
 /* Any horizontal move on this row from a known column. */
-static struct hmove plan_horiz(const struct cell *row, int from, int to,
-                               int a, int ta)
+static struct hmove plan_horiz(const struct term *t, const struct cell *row,
+                               int from, int to, struct pen target)
 {
     if (to == from)
         return hmove_of(0, H_NONE, 0);
     if (to > from)
-        return plan_forward(row, from, to, a, ta);
+        return plan_forward(t, row, from, to, target);
     struct hmove cr = hmove_of(1, H_NONE, 0); /* CR: cheaper than any CUB */
     cr.cr = true;
     if (to == 0)
@@ -393,7 +553,7 @@ static struct hmove plan_horiz(const struct cell *row, int from, int to,
     int k = from - to;
     struct hmove back = k < count_cost(k) ? hmove_of(k, H_BS, k)
                                           : hmove_of(count_cost(k), H_CUB, k);
-    struct hmove fwd = plan_forward(row, 0, to, a, ta);
+    struct hmove fwd = plan_forward(t, row, 0, to, target);
     if (1 + fwd.cost < back.cost) {
         fwd.cost = (int16_t)(fwd.cost + 1);
         fwd.cr = true;
@@ -411,36 +571,36 @@ static struct plan plan_of(int vkind, int vn, int vcost, struct hmove h)
 
 /* The cheapest way from the cursor in *t to cell (r, c). */
 static struct plan plan_move(const struct term *t, const struct cell *row,
-                             int r, int c, int ta)
+                             int r, int c, struct pen target)
 {
     struct plan best = plan_of(V_CUP, 0, cup_cost(r, c),
                                hmove_of(0, H_NONE, 0));
     if (t->row < 0)
         return best;
-    int a = t->attr;
     struct plan p;
     if (r == t->row) {
-        p = plan_of(V_NONE, 0, 0, plan_horiz(row, t->col, c, a, ta));
+        p = plan_of(V_NONE, 0, 0, plan_horiz(t, row, t->col, c, target));
     } else if (r > t->row) {
         int k = r - t->row;
         p = plan_of(V_CUD, k, count_cost(k),
-                    plan_horiz(row, t->col, c, a, ta));
+                    plan_horiz(t, row, t->col, c, target));
         if (2 * k < p.cost) {
             struct plan q = plan_of(V_CRLF, k, 2 * k,
-                                    plan_horiz(row, 0, c, a, ta));
+                                    plan_horiz(t, row, 0, c, target));
             if (q.cost < p.cost)
                 p = q;
         }
     } else {
         int k = t->row - r;
         p = plan_of(V_CUU, k, count_cost(k),
-                    plan_horiz(row, t->col, c, a, ta));
+                    plan_horiz(t, row, t->col, c, target));
     }
     return p.cost < best.cost ? p : best;
 }
 
-static void emit_move(struct wr *w, struct plan p, const struct cell *row,
-                      int r, int c, const char *sgr, int sgrn)
+static void emit_move(struct wr *w, const struct term *t, struct plan p,
+                      const struct cell *row, int r, int c, const char *sgr,
+                      int sgrn)
 {
     char s[SEQ_MAX];
     switch (p.vkind) {
@@ -477,7 +637,7 @@ static void emit_move(struct wr *w, struct plan p, const struct cell *row,
         break;
     case H_REPRINT:
         for (int i = c - p.h.n; i < c; i++)
-            wr_byte(w, printable(row[i].ch));
+            wr_glyph(w, sendable(&t->caps, cell_ch(&row[i])));
         break;
     default:
         break;
@@ -486,28 +646,36 @@ static void emit_move(struct wr *w, struct plan p, const struct cell *row,
         wr_put(w, sgr, (size_t)sgrn);
 }
 
-/* Move to cell (r, c) of a row `width` wide, set its attribute, print it,
- * and track where that leaves the terminal. */
-static void emit_cell(struct wr *w, struct term *t, const struct cell *row,
-                      int r, int c, int width)
+/* After writing column c of a row `width` wide: a write in the last column
+ * leaves the cursor in the pending-wrap state, position unknown. */
+static inline void advance(struct term *t, int r, int c, int width)
 {
-    int a = attr_of(&row[c]);
-    char sgr[SEQ_MAX];
-    int sgrn = sgr_build(t->attr, a, sgr);
-    if (t->row != r || t->col != c) {
-        emit_move(w, plan_move(t, row, r, c, a), row, r, c, sgr, sgrn);
-    } else if (sgrn) {
-        wr_put(w, sgr, (size_t)sgrn);
-    }
-    wr_byte(w, printable(row[c].ch));
-    t->attr = a;
-    if (c == width - 1) { /* pending wrap: position unknown */
+    if (c == width - 1) {
         t->row = TERM_UNKNOWN;
         t->col = TERM_UNKNOWN;
     } else {
         t->row = r;
         t->col = c + 1;
     }
+}
+
+/* Move to cell (r, c) of a row `width` wide, set its pen, print it, and
+ * track where that leaves the terminal. */
+static void emit_cell(struct wr *w, struct term *t, const struct cell *row,
+                      int r, int c, int width)
+{
+    uint32_t g = sendable(&t->caps, cell_ch(&row[c]));
+    struct pen p = pen_of(t, &row[c], g);
+    char sgr[SEQ_MAX];
+    int sgrn = sgr_build(t, p, sgr);
+    if (t->row != r || t->col != c) {
+        emit_move(w, t, plan_move(t, row, r, c, p), row, r, c, sgr, sgrn);
+    } else if (sgrn) {
+        wr_put(w, sgr, (size_t)sgrn);
+    }
+    wr_glyph(w, g);
+    set_pen(t, p);
+    advance(t, r, c, width);
 }
 
 /* Forget what cannot be right for a w x h screen. */
@@ -528,11 +696,18 @@ static bool size_ok(int w, int h)
 
 /* --- public ------------------------------------------------------------------ */
 
+void encode_term_init(struct term *t, struct encode_caps caps)
+{
+    t->caps = caps;
+    encode_term_unknown(t);
+}
+
 void encode_term_unknown(struct term *t)
 {
     t->row = TERM_UNKNOWN;
     t->col = TERM_UNKNOWN;
     t->attr = TERM_UNKNOWN;
+    t->fg = t->bg = COLOR_DEFAULT;
 }
 
 size_t encode_max_bytes(int w, int h)
@@ -545,31 +720,32 @@ size_t encode_max_bytes(int w, int h)
 }
 
 /* Append a session sequence; afterwards the cursor is at cell (pos, pos)
- * (0: home, or TERM_UNKNOWN) and the attribute is attr. */
+ * (0: home, or TERM_UNKNOWN) and the pen is plain. */
 static int put_session(struct term *t, struct buf *out, const char *s,
-                       size_t n, int pos, int attr)
+                       size_t n, int pos)
 {
     if (buf_put(out, s, n) < 0)
         return -1;
     t->row = pos;
     t->col = pos;
-    t->attr = attr;
+    t->attr = 0;
+    t->fg = t->bg = COLOR_DEFAULT;
     return 0;
 }
 
 int encode_enter(struct term *t, struct buf *out)
 {
-    return put_session(t, out, ENTER, sizeof ENTER - 1, 0, 0);
+    return put_session(t, out, ENTER, sizeof ENTER - 1, 0);
 }
 
 int encode_clear(struct term *t, struct buf *out)
 {
-    return put_session(t, out, CLEAR, sizeof CLEAR - 1, 0, 0);
+    return put_session(t, out, CLEAR, sizeof CLEAR - 1, 0);
 }
 
 int encode_leave(struct term *t, struct buf *out)
 {
-    return put_session(t, out, LEAVE, sizeof LEAVE - 1, TERM_UNKNOWN, 0);
+    return put_session(t, out, LEAVE, sizeof LEAVE - 1, TERM_UNKNOWN);
 }
 
 int encode_diff(struct term *t, const struct frame *prev,
@@ -594,14 +770,17 @@ int encode_diff(struct term *t, const struct frame *prev,
         while (c < w) {
             emit_cell(&wr, t, nr, r, c, w);
             /* The common case, in a tight loop: the run goes on with
-             * changed cells of the same attribute, short of the last
-             * column, so the cursor and the pen are already right. */
+             * changed cells that print with the same pen, short of the
+             * last column, so the cursor and the pen are already right. */
             int e = ++c;
-            while (e < w - 1 && !same_cell(&pr[e], &nr[e]) &&
-                   attr_of(&nr[e]) == t->attr)
+            while (e < w - 1 && !cell_equal(&pr[e], &nr[e])) {
+                uint32_t g = sendable(&t->caps, cell_ch(&nr[e]));
+                if (!pen_equal(t, pen_of(t, &nr[e], g)))
+                    break;
+                wr_glyph(&wr, g);
                 e++;
+            }
             if (e > c) {
-                wr_chars(&wr, nr + c, e - c);
                 t->col = e;
                 c = e;
             }
@@ -626,17 +805,16 @@ int encode_full(struct term *t, const struct frame *next, bool sgr_every_cell,
          * position is unknown, so each starts with a CUP. */
         wr_put(&wr, s, (size_t)cup_build(s, r, 0));
         const struct cell *row = next->cells + (size_t)r * (size_t)w;
-        for (int c = 0; c < w;) {
-            int a = attr_of(&row[c]);
-            int n = sgr_build(sgr_every_cell ? TERM_UNKNOWN : t->attr, a, s);
+        for (int c = 0; c < w; c++) {
+            uint32_t g = sendable(&t->caps, cell_ch(&row[c]));
+            if (sgr_every_cell)
+                t->attr = TERM_UNKNOWN;
+            struct pen p = pen_of(t, &row[c], g);
+            int n = sgr_build(t, p, s);
             if (n)
                 wr_put(&wr, s, (size_t)n);
-            t->attr = a;
-            int e = c + 1; /* the run of cells with this attribute */
-            while (!sgr_every_cell && e < w && attr_of(&row[e]) == a)
-                e++;
-            wr_chars(&wr, row + c, e - c);
-            c = e;
+            set_pen(t, p);
+            wr_glyph(&wr, g);
         }
     }
     t->row = TERM_UNKNOWN;

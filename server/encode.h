@@ -11,13 +11,20 @@
  * row y = `row`); the wire uses 1-based rows and columns, which only the
  * encoder ever sees.
  *
+ * What a terminal can show is in `struct encode_caps` (kept in the term):
+ * its colour depth, and whether it takes UTF-8.  Every cell is sent as that
+ * terminal can show it: colours beyond its depth become the nearest it has
+ * (frame.h's color_reduce()), and a glyph it cannot show becomes '?'.  A
+ * client without UTF-8 never gets a byte above 0x7e.
+ *
  * Pure: no I/O, no allocation, no globals but constant tables.  Every
  * function appends to a caller-owned `struct buf` (server/buf.h) and is
  * all-or-nothing: it returns 0, or -1 when `out` lacks room, and then
  * out->len and *t are exactly as before (nothing half-written).  Frames are
- * only read; the caller owns them.  A cell character outside 0x20..0x7e (a
- * broken frame) is sent as '?', so no control byte and no 0xFF ever leaves
- * the encoder; attribute bits 6..7 are ignored.
+ * only read; the caller owns them.  A glyph outside the printable set (a
+ * broken frame: controls, C1, surrogates, code points of two columns or of
+ * none) is sent as '?', so no control byte and no 0xFF ever leaves the
+ * encoder.
  */
 #ifndef W3D_ENCODE_H
 #define W3D_ENCODE_H
@@ -34,15 +41,29 @@ enum {
     ENCODE_SESSION_MAX = 32
 };
 
-/* What the encoder knows of one client's terminal. */
-struct term {
-    int row, col; /* cursor cell (0-based), both TERM_UNKNOWN if unknown */
-    int attr;     /* current SGR as ATTR_* bits, or TERM_UNKNOWN */
+/* What a terminal can show. */
+struct encode_caps {
+    enum color_depth depth; /* colours (frame.h); COLOR_DEPTH_8 is the
+                             * seed's: SGR 30..37 and nothing else */
+    bool utf8;              /* takes UTF-8 (else ASCII only) */
 };
 
-/* Forget everything: the next output positions the cursor absolutely and
- * sets SGR with a reset.  Use for a new client (before encode_enter) and
- * after anything else wrote to the terminal. */
+/* What the encoder knows of one client's terminal. */
+struct term {
+    int row, col;       /* cursor cell (0-based), both TERM_UNKNOWN if
+                         * unknown */
+    int attr;           /* current SGR attributes as ATTR_* bits, or
+                         * TERM_UNKNOWN: then fg and bg are unknown too */
+    uint32_t fg, bg;    /* current SGR colours, as sent (COLOR_*) */
+    struct encode_caps caps;
+};
+
+/* A new client's terminal: nothing known, shows caps. */
+void encode_term_init(struct term *t, struct encode_caps caps);
+
+/* Forget the cursor and the pen (caps stay): the next output positions the
+ * cursor absolutely and sets SGR with a reset.  Use after anything else
+ * wrote to the terminal. */
 void encode_term_unknown(struct term *t);
 
 /* A true upper bound of the bytes of one encode_diff() or encode_full() of
@@ -79,10 +100,10 @@ int encode_diff(struct term *t, const struct frame *prev,
                 const struct frame *next, struct buf *out);
 
 /* Draw every cell of `next` from the home position, inside synchronized
- * output, whatever the screen showed.  SGR is sent only when the attribute
- * changes, or, if sgr_every_cell, as a complete SGR (reset + attributes)
- * before every cell - the naive encoding, kept for the benchmark that
- * compares with the seed.  Returns 0 or -1 (no room; *t unchanged). */
+ * output, whatever the screen showed.  SGR is sent only when the pen
+ * changes, or, if sgr_every_cell, as a complete SGR (reset + attributes +
+ * colours) before every cell - the naive encoding, kept for the benchmark
+ * that compares with the seed.  Returns 0 or -1 (no room; *t unchanged). */
 int encode_full(struct term *t, const struct frame *next, bool sgr_every_cell,
                 struct buf *out);
 

@@ -17,7 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const struct cell blank = {' ', 0};
+static const struct cell blank = {' ', COLOR_DEFAULT, COLOR_DEFAULT};
 
 static int clamp(int v, int lo, int hi)
 {
@@ -54,7 +54,8 @@ int session_open(struct session *s, struct world *w, struct buf *out)
     memset(s, 0, sizeof *s);
     telnet_init(&s->tn);
     keys_init(&s->keys);
-    encode_term_unknown(&s->term);
+    encode_term_init(&s->term, (struct encode_caps){COLOR_DEPTH_8, false});
+    s->style = (struct style){LOOK_SEED, false, true};
     if (resize(s, TELNET_DEFAULT_WIDTH, TELNET_DEFAULT_HEIGHT) < 0)
         return -2;
     s->player = world_join(w);
@@ -159,8 +160,8 @@ static bool shows(const struct session *s, const struct session_env *env,
                   const struct minimap_window *mw, const struct player *q)
 {
     return render_minimap_at(mw, q->x, q->y, NULL, NULL) ||
-           sprite_visible(env->ropts, &s->cam, s->cols, s->next.w, s->next.h,
-                          q->x, q->y);
+           sprite_visible(env->ropts, &s->style, &s->cam, s->cols, s->next.w,
+                          s->next.h, q->x, q->y);
 }
 
 bool session_dirty(const struct session *s, const struct session_env *env)
@@ -210,8 +211,8 @@ int session_frame(struct session *s, const struct session_env *env,
         .fps = fps, .online = w->count, .message = env->message,
         .help = KEYS_HELP,
     };
-    int n = render_player(env->ropts, env->map, w, s->player, &hud,
-                          env->sprites, &s->cam, s->cols, &s->next);
+    int n = render_player(env->ropts, &s->style, env->map, w, s->player,
+                          &hud, env->sprites, &s->cam, s->cols, &s->next);
     /* Out of memory for the list, the frame is simply made again next
      * time (rendered stays false). */
     bool listed = reserve_drawn(s, n) == 0;

@@ -68,6 +68,7 @@ struct session {
     struct telnet tn;
     struct keys keys;
     struct term term;
+    struct style style;   /* the look its frames are drawn in */
     int player;           /* world slot */
     struct frame shown;   /* what the client's screen shows */
     struct frame next;    /* where the next frame is drawn */

@@ -12,8 +12,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "buf.h"
+#include "encode.h"
 #include "w3d/angle.h"
 #include "w3d/frame.h"
+#include "w3d/look.h"
 #include "w3d/map.h"
 #include "w3d/render.h"
 #include "w3d/world.h"
@@ -29,10 +32,12 @@ static const char usage[] =
     "usage: w3d-render [--map FILE] --pos X,Y --heading DEG [--size WxH]\n"
     "                  [--fov DEG] [--aspect A] [--depth D]\n"
     "                  [--algo dda|march] [--step S] [--player X,Y[,L]]...\n"
-    "                  [--no-hud] [--rays]\n"
+    "                  [--look NAME] [--no-textures] [--ascii]\n"
+    "                  [--no-hud] [--rays | --ansi | --cells]\n"
     "\n"
     "Render one frame of a w3d map, seen from X,Y facing DEG, to stdout as\n"
-    "plain text (one line per row).\n"
+    "plain text (one line per row, UTF-8 where the look draws more than\n"
+    "ASCII), or as terminal bytes (--ansi).\n"
     "\n"
     "  --map FILE     map file (default: the built-in map)\n"
     "  --pos X,Y      eye position in map coordinates (x east, y south);\n"
@@ -47,7 +52,17 @@ static const char usage[] =
     "  --step S       march step, map units (0.1)\n"
     "  --player X,Y[,L]  another player at X,Y, drawn as a sprite and on the\n"
     "                 minimap with letter L (default B, C, ...); repeatable\n"
+    "  --look NAME    seed (default), ansi16, 256 or truecolor\n"
+    "  --no-textures  flat-shaded walls in the textured looks\n"
+    "  --ascii        as for a terminal without UTF-8: no half blocks\n"
     "  --no-hud       no stats line or minimap\n"
+    "  --ansi         print the frame as the terminal bytes a client of the\n"
+    "                 look gets (colours, UTF-8), from the home position;\n"
+    "                 view it with cat in a terminal of that kind\n"
+    "  --cells        print the glyph rows, a blank line, then a key row per\n"
+    "                 frame row naming each cell's colours and attributes by\n"
+    "                 a character, and the legend of those characters (the\n"
+    "                 golden frames of the colour looks are made this way)\n"
     "  --rays         instead of the frame, print one tab-separated line per\n"
     "                 column after a header line:\n"
     "                   col ray_dx ray_dy cell_x cell_y side perp_dist\n"
@@ -108,20 +123,98 @@ static void print_rays(const struct column *cols, int w)
     }
 }
 
+/* A code point as UTF-8 to stdout. */
+static void put_utf8(uint32_t c)
+{
+    if (c < 0x80) {
+        putchar((int)c);
+    } else if (c < 0x800) {
+        putchar((int)(0xc0 | c >> 6));
+        putchar((int)(0x80 | (c & 0x3f)));
+    } else {
+        putchar((int)(0xe0 | c >> 12));
+        putchar((int)(0x80 | (c >> 6 & 0x3f)));
+        putchar((int)(0x80 | (c & 0x3f)));
+    }
+}
+
 static void print_frame(const struct frame *f)
 {
-    char *line = malloc((size_t)f->w + 2);
-    if (!line) {
-        perror("w3d-render");
-        exit(1);
-    }
     for (int y = 0; y < f->h; y++) {
         for (int x = 0; x < f->w; x++)
-            line[x] = f->cells[(size_t)y * (size_t)f->w + (size_t)x].ch;
-        line[f->w] = '\n';
-        fwrite(line, 1, (size_t)f->w + 1, stdout);
+            put_utf8(cell_ch(frame_at((struct frame *)f, x, y)));
+        putchar('\n');
     }
-    free(line);
+}
+
+/* A colour as text for the legend of --cells. */
+static void print_colour(uint32_t c)
+{
+    if (color_kind(c) == COLOR_KIND_INDEX)
+        printf("%d", color_index(c));
+    else if (color_kind(c) == COLOR_KIND_RGB)
+        printf("#%02x%02x%02x", color_r(c), color_g(c), color_b(c));
+    else
+        printf("-");
+}
+
+/* --cells: glyphs, then the pens (attributes and colours) by key. */
+static void print_cells(const struct frame *f)
+{
+    static const char keys[] = "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRS"
+                               "TUVWXYZ0123456789!$%&*+-/<=>?@^_~";
+    enum { KEYS = sizeof keys - 1 };
+    struct cell pens[KEYS];
+    int npens = 0;
+    print_frame(f);
+    putchar('\n');
+    for (int y = 0; y < f->h; y++) {
+        for (int x = 0; x < f->w; x++) {
+            struct cell c = *frame_at((struct frame *)f, x, y);
+            c.ch &= ~(uint32_t)CELL_CH_MASK; /* the pen only */
+            int k = 0;
+            while (k < npens && !cell_equal(&pens[k], &c))
+                k++;
+            if (k == npens && npens < KEYS)
+                pens[npens++] = c;
+            putchar(k < KEYS ? keys[k] : '#');
+        }
+        putchar('\n');
+    }
+    putchar('\n');
+    for (int k = 0; k < npens; k++) {
+        unsigned a = cell_attr(&pens[k]);
+        printf("%c fg=", keys[k]);
+        print_colour(pens[k].fg);
+        printf(" bg=");
+        print_colour(pens[k].bg);
+        printf("%s%s%s\n", a & ATTR_BOLD ? " bold" : "",
+               a & ATTR_UNDERLINE ? " underline" : "",
+               a & ATTR_REVERSE ? " reverse" : "");
+    }
+}
+
+/* --ansi: the bytes a client of this style gets for the whole frame. */
+static int print_ansi(const struct frame *f, const struct style *st)
+{
+    static const enum color_depth depth[LOOK_COUNT] = {
+        COLOR_DEPTH_8, COLOR_DEPTH_16, COLOR_DEPTH_256, COLOR_DEPTH_RGB};
+    struct term t;
+    encode_term_init(&t, (struct encode_caps){depth[st->look], st->utf8});
+    size_t cap = encode_max_bytes(f->w, f->h);
+    unsigned char *mem = malloc(cap);
+    if (!mem)
+        return -1;
+    struct buf b = buf_over(mem, cap);
+    /* A plain pen first: the encoder then knows what the terminal has. */
+    buf_str(&b, "\x1b[m");
+    t.attr = 0;
+    t.fg = t.bg = COLOR_DEFAULT;
+    encode_full(&t, f, false, &b);
+    buf_str(&b, "\x1b[m\r\n");
+    fwrite(b.data, 1, b.len, stdout);
+    free(mem);
+    return 0;
 }
 
 /* The letter of the n-th other player: B, C, ... as the world gives them
@@ -146,6 +239,11 @@ int main(int argc, char **argv)
         {"player", required_argument, 0, 'P'},
         {"no-hud", no_argument, 0, 'n'},
         {"rays", no_argument, 0, 'r'},
+        {"look", required_argument, 0, 'L'},
+        {"no-textures", no_argument, 0, 'T'},
+        {"ascii", no_argument, 0, 'U'},
+        {"ansi", no_argument, 0, 'E'},
+        {"cells", no_argument, 0, 'C'},
         {"help", no_argument, 0, 'h'},
         {0, 0, 0, 0},
     };
@@ -154,7 +252,8 @@ int main(int argc, char **argv)
     const char *map_path = NULL;
     double x = NAN, y = NAN, heading = NAN;
     int w = DEFAULT_W, h = DEFAULT_H;
-    int hud = 1, rays = 0, opt;
+    int hud = 1, rays = 0, ansi = 0, cells = 0, opt;
+    struct style st = {LOOK_SEED, true, true};
     char a[64], b[64], *end;
     struct sprite players[PLAYERS_MAX];
     int nplayers = 0;
@@ -221,13 +320,21 @@ int main(int argc, char **argv)
                 .x = number(a, "--player wants X,Y[,L]"),
                 .y = number(b, "--player wants X,Y[,L]"),
                 .letter = letter[0] ? letter[0] : other_letter(nplayers),
-                .attr = ATTR_BOLD, .id = nplayers,
+                .colour = nplayers + 1, .id = nplayers,
             };
             nplayers++;
             break;
         }
         case 'n': hud = 0; break;
         case 'r': rays = 1; break;
+        case 'L':
+            if (!look_from_name(optarg, &st.look))
+                die_usage("--look wants seed, ansi16, 256 or truecolor", optarg);
+            break;
+        case 'T': st.textures = false; break;
+        case 'U': st.utf8 = false; break;
+        case 'E': ansi = 1; break;
+        case 'C': cells = 1; break;
         case 'h': fputs(usage, stdout); return 0;
         default: fputs("(try --help)\n", stderr); return EXIT_USAGE;
         }
@@ -258,8 +365,8 @@ int main(int argc, char **argv)
     double dx, dy;
     angle_dir_deg(heading, &dx, &dy);
     camera_init(&cam, x, y, dx, dy, o.fov_deg);
-    render_view(&o, &m, &cam, cols, &f);
-    render_sprites(&o, &cam, cols, players, nplayers, &f);
+    render_view(&o, &st, &m, &cam, cols, &f);
+    render_sprites(&o, &st, &cam, cols, players, nplayers, &f);
 
     if (rays) {
         print_rays(cols, w);
@@ -270,9 +377,18 @@ int main(int argc, char **argv)
                 .x = x, .y = y, .heading_deg = deg < 0 ? deg + 360.0 : deg,
                 .fps = -1, .online = -1,
             };
-            render_hud(&m, &info, players, nplayers, &f);
+            render_hud(&o, &st, &m, &info, players, nplayers, &f);
         }
-        print_frame(&f);
+        if (ansi) {
+            if (print_ansi(&f, &st) < 0) {
+                perror("w3d-render");
+                return 1;
+            }
+        } else if (cells) {
+            print_cells(&f);
+        } else {
+            print_frame(&f);
+        }
     }
     frame_free(&f);
     free(cols);

@@ -16,6 +16,15 @@
  * a wall gets a finite wall height (then clipped to the frame).  Row r is wall
  * when its centre r + 0.5 lies within the projected span.
  *
+ * Looks (look.h): every drawing function takes a `struct style`, the look
+ * one client gets.  The seed look and the ASCII colour looks draw one
+ * character per cell exactly as above; the half-block looks draw two
+ * pixels per cell (the upper and lower half of a character cell), so the
+ * view is projected onto 2H pixel rows, each pixel as wide as it is tall
+ * (the cell aspect still makes a cube a cube), and a cell shows its two
+ * pixels as a space on the background colour (equal halves) or an upper or
+ * lower half block in the foreground colour over the background.
+ *
  * Memory: everything is caller-owned: the frame, and the per-column array
  * (`struct column`, one per frame column) that doubles as the depth buffer
  * for sprites.  Nothing allocates.  All functions are pure.
@@ -26,6 +35,7 @@
 #include <stdbool.h>
 
 #include "w3d/frame.h"
+#include "w3d/look.h"
 #include "w3d/map.h"
 #include "w3d/raycast.h"
 #include "w3d/world.h"
@@ -66,6 +76,7 @@ struct render_opts {
     double sprite_width; /* a player's billboard, map units (0.5) */
     double sprite_height;/* ... standing on the floor; walls are 1 (0.9) */
     double sprite_near;  /* sprites nearer than this are not drawn (0.1) */
+    struct looks looks;  /* every look's colours (look_build()) */
 };
 
 struct camera {
@@ -82,6 +93,9 @@ struct column {
                             * farther than this is hidden in this column */
     int top, bottom;       /* wall rows, inclusive, clipped to the frame;
                             * top > bottom when no wall is drawn */
+    int surface;           /* what was hit, for its colour and texture: a
+                            * look surface (look.h: material - 1, or a
+                            * door or jamb); 0 without a hit */
 };
 
 /* Where the minimap sits on the frame and how much it shows. */
@@ -93,6 +107,7 @@ struct hud {
     double x, y;         /* own position, for the stats line and minimap */
     double heading_deg;  /* own heading, degrees [0, 360) */
     char letter;         /* own letter, or 0 */
+    int colour;          /* own colour number (slot), for the letter */
     double fps;          /* frames per second delivered, as the caller
                           * measured it; negative hides the field */
     int online;          /* players online; negative hides the field */
@@ -107,7 +122,10 @@ struct hud {
 struct sprite {
     double x, y;          /* centre on the map */
     char letter;          /* shown on the figure when it is big enough */
-    unsigned char attr;   /* ATTR_* of the figure (colour, bold) */
+    int colour;           /* the player's colour number (its slot): the
+                           * seed look draws it bold in SGR 31 + colour % 7,
+                           * the others in their player colour
+                           * colour % LOOK_PLAYER_COLOURS */
     int id;               /* the caller's tag (a player slot) */
     double depth;         /* set by render_sprites(): perpendicular distance,
                            * or -1 when culled */
@@ -125,7 +143,7 @@ struct sprite_box {
     int x0, x1, y0, y1;   /* cells covered, clipped to the screen */
 };
 
-/* Fill *o with the defaults listed above. */
+/* Fill *o with the defaults listed above (and build the looks' tables). */
 void render_opts_default(struct render_opts *o);
 
 /* Set up a camera at (x, y) looking along (dir_x, dir_y) (normalised here)
@@ -147,15 +165,16 @@ void render_wall_rows(const struct render_opts *o, int w, int h, double dist,
 void render_cast(const struct render_opts *o, const struct map *m,
                  const struct camera *cam, int w, int h, struct column *cols);
 
-/* Draw ceiling, walls (shaded, with tile edges) and floor from cols into f
- * (cols has f->w entries, from render_cast() at f's size). */
-void render_fill(const struct render_opts *o, const struct column *cols,
-                 struct frame *f);
+/* Draw ceiling, walls (shaded, with tile edges or textures) and floor from
+ * cols into f in style st (cols has f->w entries, from render_cast() at
+ * f's size). */
+void render_fill(const struct render_opts *o, const struct style *st,
+                 const struct column *cols, struct frame *f);
 
 /* render_cast() then render_fill(): the 3D view without HUD or sprites. */
-void render_view(const struct render_opts *o, const struct map *m,
-                 const struct camera *cam, struct column *cols,
-                 struct frame *f);
+void render_view(const struct render_opts *o, const struct style *st,
+                 const struct map *m, const struct camera *cam,
+                 struct column *cols, struct frame *f);
 
 /*
  * Project a sprite at (x, y) for a w x h screen.  Returns false, cheaply
@@ -166,11 +185,12 @@ void render_view(const struct render_opts *o, const struct map *m,
 bool sprite_project(const struct render_opts *o, const struct camera *cam,
                     int w, int h, double x, double y, struct sprite_box *b);
 
-/* Whether a sprite at (x, y) would show at least one cell, given the depth
- * buffer cols of a view rendered from cam at w x h. */
-bool sprite_visible(const struct render_opts *o, const struct camera *cam,
-                    const struct column *cols, int w, int h, double x,
-                    double y);
+/* Whether a sprite at (x, y) would show at least one cell (a pixel, in a
+ * half-block style), given the depth buffer cols of a view rendered from
+ * cam at w x h cells in style st. */
+bool sprite_visible(const struct render_opts *o, const struct style *st,
+                    const struct camera *cam, const struct column *cols,
+                    int w, int h, double x, double y);
 
 /*
  * Draw the n sprites s[] into f (rendered from cam, cols its depth buffer):
@@ -179,9 +199,9 @@ bool sprite_visible(const struct render_opts *o, const struct camera *cam,
  * first, culled last) and sets each one's depth and drawn.  Returns how many
  * were drawn.
  */
-int render_sprites(const struct render_opts *o, const struct camera *cam,
-                   const struct column *cols, struct sprite *s, int n,
-                   struct frame *f);
+int render_sprites(const struct render_opts *o, const struct style *st,
+                   const struct camera *cam, const struct column *cols,
+                   struct sprite *s, int n, struct frame *f);
 
 /* The minimap's place on a fw x fh frame (w or h 0 when it does not fit). */
 void render_minimap_rect(int fw, int fh, struct rect *r);
@@ -213,7 +233,8 @@ bool render_minimap_shows(int fw, int fh, double px, double py, double ox,
  * and at the bottom the message and help lines.  Everything is clipped to
  * small frames.  others may be NULL when n is 0.
  */
-void render_hud(const struct map *m, const struct hud *hud,
+void render_hud(const struct render_opts *o, const struct style *st,
+                const struct map *m, const struct hud *hud,
                 struct sprite *others, int n, struct frame *f);
 
 /*
@@ -221,7 +242,7 @@ void render_hud(const struct map *m, const struct hud *hud,
  * a fw x fh frame might see: near enough to be a sprite (the view depth
  * along the edge of the field of view, plus a figure's width) or to be on
  * its minimap window.  Writes them to out[] (room for w->count entries) as
- * sprites: position, letter, colour by slot, id = slot.  Returns how many.
+ * sprites: position, letter, colour = id = slot.  Returns how many.
  * Far players cost nothing: they come from the world's near grid.
  */
 int render_others(const struct render_opts *o, const struct world *w,
@@ -229,7 +250,7 @@ int render_others(const struct render_opts *o, const struct world *w,
                   struct sprite *out);
 
 /*
- * Everything player `self` of w sees, into f: the 3D view from its pose
+ * Everything player `self` of w sees, into f, in style st: the 3D view from its pose
  * (cam and cols receive its camera and depth buffer), the other players as
  * sprites, then the HUD (hud gives fps, online, message and help; its pose
  * and letter are filled in here).  others is scratch with room for
@@ -237,9 +258,9 @@ int render_others(const struct render_opts *o, const struct world *w,
  * players considered, each with drawn and on_minimap set.  Returns -1 if
  * self is not an active player.
  */
-int render_player(const struct render_opts *o, const struct map *m,
-                  const struct world *w, int self, struct hud *hud,
-                  struct sprite *others, struct camera *cam,
+int render_player(const struct render_opts *o, const struct style *st,
+                  const struct map *m, const struct world *w, int self,
+                  struct hud *hud, struct sprite *others, struct camera *cam,
                   struct column *cols, struct frame *f);
 
 #endif

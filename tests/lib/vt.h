@@ -8,15 +8,16 @@
  * cursor position, current SGR pen.  Used by unit tests (the encoder) and
  * integration tests (a whole session over a socket).
  *
- * Reading cells:
- *  - ch: the cell's character if it is printable ASCII, ' ' for an empty
- *    cell, '?' for anything else (non-ASCII, combining characters).
- *  - attr: ATTR_BOLD, ATTR_UNDERLINE (any underline style), ATTR_REVERSE,
- *    and ATTR_FG(n) for indexed colours 1..7 (SGR 31..37); the default
- *    foreground is colour 0.  What a frame cannot hold is reported in the
- *    bits a frame never uses, so such a cell never equals a frame cell:
- *    VT_ATTR_ALIEN_COLOUR (fg index 0 or >= 8, RGB, or a non-default
- *    background) and VT_ATTR_ALIEN_STYLE (italic, blink, strike, font...).
+ * Reading cells (as struct cell, frame.h):
+ *  - the glyph: the cell's code point if it is one column wide and
+ *    printable (ASCII or the BMP), ' ' for an empty cell, '?' for anything
+ *    else (controls, combining characters, wide characters).
+ *  - attributes: ATTR_BOLD, ATTR_UNDERLINE (any underline style),
+ *    ATTR_REVERSE; what a frame cannot hold (italic, blink, strike,
+ *    font...) sets VT_ATTR_ALIEN_STYLE in the cell's attribute byte, so
+ *    such a cell never equals a frame cell.
+ *  - colours: exactly as the frame holds them (COLOR_DEFAULT, the palette
+ *    index of SGR 30..37, 90..97 and 38;5;n, or RGB).
  *
  * Memory: vt_new() allocates everything (the libvterm instance included);
  * vt_free() releases it.  Every other function only reads or writes the
@@ -67,14 +68,24 @@ struct cell vt_cell(const struct vt *vt, int x, int y);
  * sizes differ (f untouched). */
 int vt_to_frame(const struct vt *vt, struct frame *f);
 
-/* Does the screen show exactly f (size, characters, attributes)?  If not
- * and msg is not NULL, writes a NUL-terminated description of the first
- * difference (row-major) into msg (at most msglen bytes, truncated). */
+/* Does a screen cell show what cell `want` should?  Equal, or both spaces
+ * with the same background and neither underline nor reverse: such a
+ * space shows no foreground and no boldness, so those may differ (the
+ * encoder leaves them as the pen has them). */
+bool vt_cell_shows(const struct cell *screen, const struct cell *want);
+
+/* A cell as text for messages ("U+2580 attr 0x00 fg 12 bg #203040"). */
+void vt_describe(const struct cell *c, char *s, size_t n);
+
+/* Does the screen show f (size, and vt_cell_shows() for every cell)?  If
+ * not and msg is not NULL, writes a NUL-terminated description of the
+ * first difference (row-major) into msg (at most msglen bytes,
+ * truncated). */
 bool vt_equals(const struct vt *vt, const struct frame *f, char *msg,
                size_t msglen);
 
-/* Row y as text: vt_width characters (as vt_cell().ch, trailing blanks
- * kept) and a NUL, truncated to fit n bytes.  Returns the characters
+/* Row y as ASCII text: vt_width characters (as vt_cell()'s glyph, '?'
+ * beyond ASCII, trailing blanks kept) and a NUL, truncated to fit n bytes.  Returns the characters
  * written, or 0 for a row out of range (then s is "" if n > 0). */
 size_t vt_row_text(const struct vt *vt, int y, char *s, size_t n);
 
@@ -83,7 +94,13 @@ bool vt_altscreen(const struct vt *vt);      /* ?1049h / ?47h active */
 bool vt_cursor_visible(const struct vt *vt); /* ?25h (default) vs ?25l */
 void vt_cursor(const struct vt *vt, int *x, int *y); /* 0-based column/row */
 
-/* The SGR pen new characters would get, as vt_cell() reports attributes. */
+/* The SGR pen new characters would get: its attribute bits as vt_cell()
+ * reports them, plus VT_ATTR_ALIEN_COLOUR when its foreground or
+ * background is not the default. */
 unsigned vt_pen_attr(const struct vt *vt);
+
+/* The pen as a cell: its attribute bits (as vt_cell() reports them) and
+ * its colours, glyph ' '. */
+struct cell vt_pen(const struct vt *vt);
 
 #endif

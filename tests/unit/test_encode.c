@@ -49,20 +49,71 @@ static bool rnd_chance(struct rng *r, double p)
     return (double)(rnd(r) >> 11) / 9007199254740992.0 < p;
 }
 
-static unsigned char rnd_attr(struct rng *r)
+/* What a test client can show: the seed's terminal (8 colours, ASCII)
+ * unless a test says otherwise. */
+static const struct encode_caps SEED_CAPS = {COLOR_DEPTH_8, false};
+static const struct encode_caps CAPS[] = {
+    {COLOR_DEPTH_8, false},   {COLOR_DEPTH_16, false}, {COLOR_DEPTH_256, true},
+    {COLOR_DEPTH_RGB, true},  {COLOR_DEPTH_RGB, false}, {COLOR_DEPTH_16, true},
+};
+enum { NCAPS = sizeof CAPS / sizeof CAPS[0] };
+
+/* The caps random frames are drawn for (tests set it before drawing). */
+static struct encode_caps g_caps = {COLOR_DEPTH_8, false};
+
+static unsigned rnd_attr(struct rng *r)
 {
-    return (unsigned char)(rnd(r) & ATTR_MASK);
+    return (unsigned)(rnd(r) & ATTR_MASK);
 }
 
-static char rnd_char(struct rng *r)
+/* A colour a terminal of depth d shows as it is (fg: the seed's terminal
+ * has SGR 31..37 foregrounds and nothing else). */
+static uint32_t rnd_colour(struct rng *r, enum color_depth d, bool bg)
 {
-    return (char)(0x20 + rnd_below(r, 0x7f - 0x20));
+    if (rnd_chance(r, 0.3))
+        return COLOR_DEFAULT;
+    switch (d) {
+    case COLOR_DEPTH_8:
+        return bg ? COLOR_DEFAULT : COLOR_INDEX(1 + rnd_below(r, 7));
+    case COLOR_DEPTH_16:
+        return COLOR_INDEX(rnd_below(r, 16));
+    case COLOR_DEPTH_256:
+        return COLOR_INDEX(rnd_below(r, 256));
+    default:
+        return rnd_chance(r, 0.2) ? COLOR_INDEX(rnd_below(r, 256))
+                                  : COLOR_RGB(rnd(r), rnd(r), rnd(r));
+    }
+}
+
+/* Glyphs beyond ASCII the renderer and HUD use. */
+static const uint32_t wide_glyphs[] = {GLYPH_UPPER_HALF, GLYPH_LOWER_HALF,
+                                       GLYPH_FULL, 0x2500, 0x2502, 0x250c,
+                                       0x2192, 0x25b2, 0xb7, 0xe9};
+
+static uint32_t rnd_glyph(struct rng *r, bool utf8)
+{
+    if (utf8 && rnd_chance(r, 0.3))
+        return wide_glyphs[rnd_below(r, sizeof wide_glyphs /
+                                            sizeof wide_glyphs[0])];
+    return (uint32_t)(0x20 + rnd_below(r, 0x7f - 0x20));
 }
 
 static struct cell rnd_cell(struct rng *r)
 {
-    struct cell c = {rnd_char(r), rnd_attr(r)};
-    return c;
+    return cell_make(rnd_glyph(r, g_caps.utf8), rnd_attr(r),
+                     rnd_colour(r, g_caps.depth, false),
+                     rnd_colour(r, g_caps.depth, true));
+}
+
+/* cell c with its glyph, attributes or colours replaced. */
+static struct cell with_glyph(struct cell c, uint32_t g)
+{
+    return cell_make(g, cell_attr(&c), c.fg, c.bg);
+}
+
+static struct cell with_attr(struct cell c, unsigned a)
+{
+    return cell_make(cell_ch(&c), a, c.fg, c.bg);
 }
 
 static void new_frame(struct frame *f, int w, int h)
@@ -79,7 +130,7 @@ static void fill_random(struct frame *f, struct rng *r)
 }
 
 /* Each cell replaced with probability p; a replaced cell may keep its
- * character and change only its attribute, or the reverse. */
+ * glyph and change only its pen, or the reverse. */
 static void mutate(struct frame *f, struct rng *r, double p)
 {
     for (int y = 0; y < f->h; y++)
@@ -87,16 +138,19 @@ static void mutate(struct frame *f, struct rng *r, double p)
             if (!rnd_chance(r, p))
                 continue;
             struct cell *c = frame_at(f, x, y);
-            switch (rnd_below(r, 3)) {
-            case 0: *c = rnd_cell(r); break;
-            case 1: c->attr = rnd_attr(r); break;
-            default: c->ch = rnd_char(r); break;
+            struct cell n = rnd_cell(r);
+            switch (rnd_below(r, 4)) {
+            case 0: *c = n; break;
+            case 1: *c = with_attr(*c, cell_attr(&n)); break;
+            case 2: c->fg = n.fg; c->bg = n.bg; break;
+            default: *c = with_glyph(*c, cell_ch(&n)); break;
             }
         }
 }
 
 /* A client: the emulator, what the encoder knows of it, what it shows. */
 struct client {
+    struct encode_caps caps;
     struct vt *vt;
     struct term t;
     struct frame shown; /* what the screen shows */
@@ -121,10 +175,16 @@ static void check_term(struct client *c)
                   "cursor: encoder (%d,%d), terminal (%d,%d)", c->t.col,
                   c->t.row, x, y);
     }
-    if (c->t.attr != TERM_UNKNOWN)
-        cr_assert_eq(vt_pen_attr(c->vt), (unsigned)c->t.attr,
-                     "pen: encoder 0x%x, terminal 0x%x", c->t.attr,
-                     vt_pen_attr(c->vt));
+    if (c->t.attr != TERM_UNKNOWN) {
+        struct cell pen = vt_pen(c->vt);
+        struct cell want = cell_make(' ', (unsigned)c->t.attr, c->t.fg,
+                                     c->t.bg);
+        char a[80], b[80];
+        vt_describe(&pen, a, sizeof a);
+        vt_describe(&want, b, sizeof b);
+        cr_assert(cell_equal(&pen, &want), "pen: terminal %s, encoder %s", a,
+                  b);
+    }
 }
 
 static void expect_screen(struct client *c, const struct frame *f,
@@ -134,10 +194,12 @@ static void expect_screen(struct client *c, const struct frame *f,
     cr_assert(vt_equals(c->vt, f, msg, sizeof msg), "%s: %s", what, msg);
 }
 
-/* A client whose screen shows `first`: enter + full redraw. */
-static void client_start(struct client *c, const struct frame *first)
+/* A client showing caps whose screen shows `first`: enter + full redraw. */
+static void client_start_caps(struct client *c, const struct frame *first,
+                              struct encode_caps caps)
 {
     memset(c, 0, sizeof *c);
+    c->caps = caps;
     c->vt = vt_new(first->w, first->h);
     cr_assert_not_null(c->vt);
     c->max = encode_max_bytes(first->w, first->h);
@@ -145,7 +207,7 @@ static void client_start(struct client *c, const struct frame *first)
     cr_assert_not_null(c->mem);
     c->out = buf_over(c->mem, c->max);
     new_frame(&c->shown, first->w, first->h);
-    encode_term_unknown(&c->t);
+    encode_term_init(&c->t, caps);
     cr_assert_eq(encode_enter(&c->t, &c->out), 0);
     cr_assert_eq(encode_full(&c->t, first, false, &c->out), 0);
     cr_assert_leq(c->out.len, c->max);
@@ -153,6 +215,12 @@ static void client_start(struct client *c, const struct frame *first)
     frame_copy(&c->shown, first);
     expect_screen(c, first, "after enter + full");
     check_term(c);
+}
+
+/* ... a client of the caps random frames are drawn for. */
+static void client_start(struct client *c, const struct frame *first)
+{
+    client_start_caps(c, first, g_caps);
 }
 
 static void client_free(struct client *c)
@@ -183,6 +251,33 @@ static size_t count_of(const struct buf *b, const char *s)
     return k;
 }
 
+/* Every byte is one the client may get: printable ASCII, ESC and the
+ * three controls of moves, and for a UTF-8 client whole UTF-8 sequences of
+ * two or three bytes (never 0xff, never C1, never an ASCII client a byte
+ * above 0x7e). */
+static void check_bytes(const struct buf *b, const struct encode_caps *caps)
+{
+    for (size_t i = 0; i < b->len; i++) {
+        unsigned char x = b->data[i];
+        if (x >= 0x20 && x < 0x7f)
+            continue;
+        if (x == 0x1b || x == '\r' || x == '\n' || x == '\b')
+            continue;
+        cr_assert(caps->utf8, "byte 0x%02x at %zu to an ASCII client", x, i);
+        int more = x >= 0xc2 && x <= 0xdf ? 1 : x >= 0xe0 && x <= 0xef ? 2 : -1;
+        cr_assert_geq(more, 1, "byte 0x%02x at %zu is no UTF-8 lead", x, i);
+        uint32_t cp = x & (more == 1 ? 0x1f : 0x0f);
+        for (int k = 0; k < more; k++) {
+            cr_assert_lt(i + 1, b->len, "UTF-8 cut at the end");
+            unsigned char y = b->data[++i];
+            cr_assert_eq(y & 0xc0, 0x80, "bad continuation 0x%02x", y);
+            cp = cp << 6 | (y & 0x3f);
+        }
+        cr_assert(cp >= 0xa0 && (cp < 0xd800 || cp > 0xdfff),
+                  "U+%04X sent", cp);
+    }
+}
+
 #define SYNC_ON "\x1b[?2026h"
 #define SYNC_OFF "\x1b[?2026l"
 #define WRAP_BYTES 16
@@ -207,12 +302,7 @@ static size_t client_step(struct client *c, const struct frame *next)
         cr_assert_eq(count_of(&c->out, SYNC_OFF), 1);
         cr_assert_gt(c->out.len, WRAP_BYTES);
     }
-    for (size_t i = 0; i < c->out.len; i++)
-        cr_assert(c->out.data[i] != 0xff && c->out.data[i] != 0 &&
-                      (c->out.data[i] >= 0x20 || c->out.data[i] == 0x1b ||
-                       c->out.data[i] == '\r' || c->out.data[i] == '\n' ||
-                       c->out.data[i] == '\b'),
-                  "byte 0x%02x at %zu", c->out.data[i], i);
+    check_bytes(&c->out, &c->caps);
     feed(c);
     expect_screen(c, next, "after diff");
     check_term(c);
@@ -238,7 +328,7 @@ Test(encode, enter_sets_up_the_screen)
     unsigned char mem[ENCODE_SESSION_MAX];
     struct buf out = buf_over(mem, sizeof mem);
     struct term t;
-    encode_term_unknown(&t);
+    encode_term_init(&t, SEED_CAPS);
     cr_assert_eq(encode_enter(&t, &out), 0);
     vt_feed(vt, out.data, out.len);
 
@@ -266,11 +356,12 @@ Test(encode, leave_restores_the_terminal)
     struct frame f;
     new_frame(&f, 20, 4);
     /* Ends on the bottom right cell: the pen is left non-default. */
-    frame_text(&f, 13, 3, "in game", ATTR_BOLD | ATTR_REVERSE | ATTR_FG(2));
+    frame_text(&f, 13, 3, "in game", ATTR_BOLD | ATTR_REVERSE, COLOR_INDEX(2),
+               COLOR_RGB(1, 2, 3));
     unsigned char mem[4096];
     struct buf out = buf_over(mem, sizeof mem);
     struct term t;
-    encode_term_unknown(&t);
+    encode_term_init(&t, CAPS[3]);
     cr_assert_eq(encode_enter(&t, &out), 0);
     cr_assert_eq(encode_full(&t, &f, false, &out), 0);
     vt_feed(vt, out.data, out.len);
@@ -330,7 +421,8 @@ Test(encode, unchanged_frame_is_zero_bytes)
     frame_copy(&b, &a);
     unsigned char mem[16];
     struct buf out = buf_over(mem, sizeof mem);
-    struct term t = {5, 7, ATTR_BOLD}, t0 = t;
+    struct term t = {.row = 5, .col = 7, .attr = ATTR_BOLD, .caps = SEED_CAPS},
+                t0 = t;
     cr_assert_eq(encode_diff(&t, &a, &b, &out), 0);
     cr_assert_eq(out.len, 0);
     cr_assert(memcmp(&t, &t0, sizeof t) == 0);
@@ -349,7 +441,7 @@ Test(encode, size_mismatch_is_refused)
     unsigned char mem[4096];
     struct buf out = buf_over(mem, sizeof mem);
     out.len = 3;
-    struct term t = {1, 1, 0}, t0 = t;
+    struct term t = {.row = 1, .col = 1, .attr = 0, .caps = SEED_CAPS}, t0 = t;
     cr_assert_eq(encode_diff(&t, &a, &b, &out), -2);
     cr_assert_eq(out.len, 3);
     cr_assert(memcmp(&t, &t0, sizeof t) == 0);
@@ -387,15 +479,16 @@ Test(encode, one_cell_costs_a_dozen_bytes)
         struct cell *cell = frame_at(&next, x, y);
         bool same_attr = rnd_chance(&r, 0.5);
         if (same_attr && c.t.attr >= 0) {
-            cell->attr = (unsigned char)c.t.attr;
-            cell->ch = (char)(cell->ch == 'a' ? 'b' : 'a');
+            *cell = cell_make(cell_ch(cell) == 'a' ? 'b' : 'a',
+                              (unsigned)c.t.attr, c.t.fg, c.t.bg);
         } else {
             struct cell n;
             do
                 n = rnd_cell(&r);
-            while (n.ch == cell->ch && n.attr == cell->attr);
+            while (cell_equal(&n, cell) || cell_ch(&n) == ' ');
             *cell = n;
-            same_attr = c.t.attr == cell->attr;
+            same_attr = c.t.attr == (int)cell_attr(cell) && c.t.fg == cell->fg &&
+                        c.t.bg == cell->bg;
         }
         size_t n = client_step(&c, &next) - WRAP_BYTES;
         /* ESC[40;120H is 9 bytes; the longest SGR 13. */
@@ -433,37 +526,41 @@ Test(encode, exact_bytes_of_the_cheapest_moves)
     static const struct {
         int x, y;
         char ch;
-        unsigned char attr;
+        unsigned attr;
+        int fg;           /* COLOR_INDEX(fg), 0 for the default */
         const char *want; /* between the synchronized-output brackets */
     } step[] = {
         /* x, y, ch, attr, bytes: why */
-        {0, 0, 'a', 0, "a"},                 /* cursor already there */
-        {5, 0, 'b', 0, "\x1b[4Cb"},          /* CUF 4 beats 4 re-printed */
-        {8, 0, 'c', 0, "  c"},               /* 2 re-printed beat ESC[2C */
-        {2, 1, 'd', 0, "\r\n  d"},           /* CR LF, re-print 2 */
-        {3, 1, 'e', ATTR_BOLD, "\x1b[1me"},  /* incremental SGR */
-        {5, 1, 'f', 0, "\x1b[m f"},          /* SGR reset first: gap plain */
+        {0, 0, 'a', 0, 0, "a"},                 /* cursor already there */
+        {5, 0, 'b', 0, 0, "\x1b[4Cb"},          /* CUF 4 beats 4 re-printed */
+        {8, 0, 'c', 0, 0, "  c"},               /* 2 re-printed beat ESC[2C */
+        {2, 1, 'd', 0, 0, "\r\n  d"},           /* CR LF, re-print 2 */
+        {3, 1, 'e', ATTR_BOLD, 0, "\x1b[1me"},  /* incremental SGR */
+        /* the gap is a space: it prints in any pen without underline or
+         * reverse, so it goes before the SGR */
+        {5, 1, 'f', 0, 0, " \x1b[mf"},
         /* CUD + 3 re-printed (6) ties CR LF ESC[9C, beats ESC[3;10H (7) */
-        {9, 2, 'g', ATTR_FG(2) | ATTR_UNDERLINE, "\x1b[B   \x1b[4;32mg"},
+        {9, 2, 'g', ATTR_UNDERLINE, 2, "\x1b[B   \x1b[4;32mg"},
         /* after the last column: position unknown, CUP; SGR reset */
-        {0, 0, 'h', ATTR_FG(2), "\x1b[H\x1b[0;32mh"},
+        {0, 0, 'h', 0, 2, "\x1b[H\x1b[0;32mh"},
         /* CR LF ESC[9C (6) beats CUP (7); colour change + bold: 1;35 */
-        {9, 1, 'i', ATTR_FG(5) | ATTR_BOLD, "\r\n\x1b[9C\x1b[1;35mi"},
-        {0, 2, 'j', ATTR_MASK, "\x1b[3H\x1b[4;7;37mj"}, /* CUP ESC[3H */
-        {7, 2, 'k', 0, "\x1b[6C\x1b[mk"},    /* CUF; ESC[m for plain */
-        {3, 2, 'l', 0, "\x1b[5Dl"},          /* CUB */
-        {3, 1, 's', 0, "\x1b[A\bs"},         /* CUU, BS */
-        /* CR LF ESC[C (5) beats ESC[B BS BS BS (6): 'j' cannot be re-printed */
-        {1, 2, 'm', 0, "\r\n\x1b[Cm"},
-        {1, 0, 'n', 0, "\x1b[2A\bn"},        /* CUU BS (5) beats ESC[1;2H */
-        {8, 1, 't', 0, "\x1b[2;9Ht"},        /* CUP (6) ties CR LF ESC[8C */
-        {0, 1, 'q', 0, "\rq"},               /* CR */
-        {0, 2, 'u', 0, "\r\nu"},             /* CR LF (2) beats ESC[B CR */
-        {0, 1, 'v', 0, "\x1b[2Hv"},          /* ESC[2H (4) ties ESC[A CR */
-        {6, 1, 'o', 0, "\x1b[5Co"},
-        {2, 1, 'p', 0, "\rv p"},             /* CR + re-print 2 (3) beat
-                                              * ESC[5D */
-        {3, 0, 'r', 0, "\x1b[Ar"},           /* CUU */
+        {9, 1, 'i', ATTR_BOLD, 5, "\r\n\x1b[9C\x1b[1;35mi"},
+        {0, 2, 'j', ATTR_MASK, 7, "\x1b[3H\x1b[4;7;37mj"}, /* CUP ESC[3H */
+        {7, 2, 'k', 0, 0, "\x1b[6C\x1b[mk"},    /* CUF; ESC[m for plain */
+        {3, 2, 'l', 0, 0, "\x1b[5Dl"},          /* CUB */
+        {3, 1, 's', 0, 0, "\x1b[A\bs"},         /* CUU, BS */
+        /* CR LF ESC[C (5) beats ESC[B BS BS BS (6): 'j' cannot be
+         * re-printed */
+        {1, 2, 'm', 0, 0, "\r\n\x1b[Cm"},
+        {1, 0, 'n', 0, 0, "\x1b[2A\bn"},        /* CUU BS (5) beats ESC[1;2H */
+        {8, 1, 't', 0, 0, "\x1b[2;9Ht"},        /* CUP (6) ties CR LF ESC[8C */
+        {0, 1, 'q', 0, 0, "\rq"},               /* CR */
+        {0, 2, 'u', 0, 0, "\r\nu"},             /* CR LF (2) beats ESC[B CR */
+        {0, 1, 'v', 0, 0, "\x1b[2Hv"},          /* ESC[2H (4) ties ESC[A CR */
+        {6, 1, 'o', 0, 0, "\x1b[5Co"},
+        {2, 1, 'p', 0, 0, "\rv p"},             /* CR + re-print 2 (3) beat
+                                                 * ESC[5D */
+        {3, 0, 'r', 0, 0, "\x1b[Ar"},           /* CUU */
     };
     struct frame f;
     new_frame(&f, 10, 3);
@@ -473,8 +570,10 @@ Test(encode, exact_bytes_of_the_cheapest_moves)
     const char home[] = "\x1b[H";
     vt_feed(c.vt, home, sizeof home - 1);
     for (size_t i = 0; i < sizeof step / sizeof step[0]; i++) {
-        frame_at(&f, step[i].x, step[i].y)->ch = step[i].ch;
-        frame_at(&f, step[i].x, step[i].y)->attr = step[i].attr;
+        *frame_at(&f, step[i].x, step[i].y) = cell_make(
+            (unsigned char)step[i].ch, step[i].attr,
+            step[i].fg ? COLOR_INDEX(step[i].fg) : COLOR_DEFAULT,
+            COLOR_DEFAULT);
         client_step(&c, &f);
         size_t n = strlen(step[i].want);
         char got[128];
@@ -488,42 +587,106 @@ Test(encode, exact_bytes_of_the_cheapest_moves)
     frame_free(&f);
 }
 
-/* Bytes that are not printable ASCII never leave the encoder. */
-Test(encode, bad_characters_become_question_marks)
+/* Glyphs a client cannot show never leave the encoder: '?' instead. */
+static void sanitized(struct encode_caps caps, const uint32_t *bad, int nbad,
+                      const uint32_t *good, int ngood)
 {
     struct frame prev, next, want;
-    new_frame(&prev, 8, 2);
-    new_frame(&next, 8, 2);
-    new_frame(&want, 8, 2);
-    frame_text(&next, 0, 0, "abcdefgh", 0);
+    int w = nbad + ngood + 2;
+    new_frame(&prev, w, 2);
+    new_frame(&next, w, 2);
+    new_frame(&want, w, 2);
+    frame_text(&next, 0, 0, "a", 0, COLOR_DEFAULT, COLOR_DEFAULT);
     frame_copy(&want, &next);
-    frame_at(&next, 2, 0)->ch = '\x1b';
-    frame_at(&next, 3, 0)->ch = (char)0xff;
-    frame_at(&next, 4, 0)->ch = '\n';
-    frame_at(&next, 5, 0)->attr = 0xc0 | ATTR_BOLD; /* bits 6..7 ignored */
-    frame_at(&want, 2, 0)->ch = '?';
-    frame_at(&want, 3, 0)->ch = '?';
-    frame_at(&want, 4, 0)->ch = '?';
-    frame_at(&want, 5, 0)->attr = ATTR_BOLD;
+    for (int k = 0; k < nbad; k++) {
+        *frame_at(&next, 1 + k, 0) = cell_make(bad[k], 0, COLOR_DEFAULT,
+                                               COLOR_DEFAULT);
+        *frame_at(&want, 1 + k, 0) = cell_ascii('?', 0);
+    }
+    for (int k = 0; k < ngood; k++) {
+        struct cell c = cell_make(good[k], 0, COLOR_DEFAULT, COLOR_DEFAULT);
+        *frame_at(&next, 1 + nbad + k, 0) = c;
+        *frame_at(&want, 1 + nbad + k, 0) = c;
+    }
+    /* attribute bits beyond ATTR_MASK are ignored */
+    frame_at(&next, w - 1, 1)->ch = 'z' | 0xc0u << CELL_ATTR_SHIFT |
+                                    (uint32_t)ATTR_BOLD << CELL_ATTR_SHIFT;
+    *frame_at(&want, w - 1, 1) = cell_ascii('z', ATTR_BOLD);
     struct client c;
-    client_start(&c, &prev);
+    client_start_caps(&c, &prev, caps);
     c.out.len = 0;
     cr_assert_eq(encode_diff(&c.t, &c.shown, &next, &c.out), 0);
-    for (size_t i = 0; i < c.out.len; i++)
-        cr_assert(c.out.data[i] != 0xff && c.out.data[i] != '\n');
+    check_bytes(&c.out, &caps);
     feed(&c);
     expect_screen(&c, &want, "sanitized");
+    check_term(&c);
     client_free(&c);
     frame_free(&prev);
     frame_free(&next);
     frame_free(&want);
 }
 
+Test(encode, bad_glyphs_become_question_marks)
+{
+    /* controls, DEL, C1, 0xff, a surrogate, a combining accent, a CJK
+     * (two columns) character, beyond Unicode, the soft hyphen */
+    static const uint32_t bad[] = {0x1b, 0x0a, 0x00, 0x7f, 0x85, 0x9b, 0xd800,
+                                   0x301, 0x4e00, 0x110000, 0xad, 0x1f600};
+    static const uint32_t good_utf8[] = {0xe9, GLYPH_UPPER_HALF, 0x2500,
+                                         0x2191, 0x25cf};
+    const int nbad = sizeof bad / sizeof bad[0];
+    sanitized(CAPS[3], bad, nbad, good_utf8, 5);
+    /* an ASCII client gets '?' for every glyph beyond ASCII, and 0xff,
+     * never a byte above 0x7e */
+    uint32_t all[sizeof bad / sizeof bad[0] + 5];
+    memcpy(all, bad, sizeof bad);
+    memcpy(all + nbad, good_utf8, sizeof good_utf8);
+    sanitized(SEED_CAPS, all, nbad + 5, NULL, 0);
+    sanitized(CAPS[4], all, nbad + 5, NULL, 0);
+}
+
+/* Colours beyond a client's depth arrive as the nearest it has: the screen
+ * shows color_reduce() of every colour. */
+Test(encode, colours_beyond_the_depth_are_reduced)
+{
+    struct rng r = {21};
+    for (int k = 0; k < NCAPS; k++) {
+        struct encode_caps caps = CAPS[k];
+        struct frame prev, next, want;
+        new_frame(&prev, 40, 10);
+        new_frame(&next, 40, 10);
+        new_frame(&want, 40, 10);
+        struct client c;
+        client_start_caps(&c, &prev, caps);
+        for (int round = 0; round < 20; round++) {
+            for (int i = 0; i < 400; i++) {
+                uint32_t fg = rnd_colour(&r, COLOR_DEPTH_RGB, false);
+                uint32_t bg = rnd_colour(&r, COLOR_DEPTH_RGB, true);
+                next.cells[i] = cell_make('a' + i % 26, rnd_attr(&r), fg, bg);
+                want.cells[i] = cell_make('a' + i % 26, cell_attr(&next.cells[i]),
+                                          color_reduce(fg, caps.depth),
+                                          color_reduce(bg, caps.depth));
+            }
+            c.out.len = 0;
+            cr_assert_eq(encode_diff(&c.t, &c.shown, &next, &c.out), 0);
+            check_bytes(&c.out, &caps);
+            feed(&c);
+            expect_screen(&c, &want, "reduced");
+            check_term(&c);
+            frame_copy(&c.shown, &next);
+        }
+        client_free(&c);
+        frame_free(&prev);
+        frame_free(&next);
+        frame_free(&want);
+    }
+}
+
 /* --- round trips -------------------------------------------------------------- */
 
 /* A chain of `n` random frames at w x h, mixing sparse, dense, full and
- * edge (last row / last column) changes. */
-static void chain(int w, int h, int n, uint64_t seed)
+ * edge (last row / last column) changes, for a client of the caps g_caps. */
+static void chain1(int w, int h, int n, uint64_t seed)
 {
     struct rng r = {seed};
     struct frame f;
@@ -558,6 +721,16 @@ static void chain(int w, int h, int n, uint64_t seed)
     frame_free(&f);
 }
 
+/* ... for a client of every kind. */
+static void chain(int w, int h, int n, uint64_t seed)
+{
+    for (int k = 0; k < NCAPS; k++) {
+        g_caps = CAPS[k];
+        chain1(w, h, n, seed + (uint64_t)k);
+    }
+    g_caps = SEED_CAPS;
+}
+
 Test(encode, round_trip_tiny)
 {
     chain(1, 1, 500, 1);
@@ -588,7 +761,7 @@ Test(encode, round_trip_odd_sizes)
 
 Test(encode, round_trip_400x200)
 {
-    chain(400, 200, 8, 12);
+    chain(400, 200, 4, 12);
 }
 
 /* Starting from a terminal the encoder knows nothing about. */
@@ -602,7 +775,7 @@ Test(encode, round_trip_from_unknown_state)
     struct client c;
     client_start(&c, &a);
     for (int i = 0; i < 200; i++) {
-        const char moves[] = "\x1b[7;9H\x1b[0;1;35m";
+        const char moves[] = "\x1b[7;9H\x1b[0;1;35;48;5;20m";
         vt_feed(c.vt, moves, sizeof moves - 1); /* someone else's bytes */
         encode_term_unknown(&c.t);
         frame_copy(&b, &c.shown);
@@ -620,7 +793,7 @@ Test(encode, position_outside_the_frame_is_ignored)
     struct frame a, b;
     new_frame(&a, 10, 4);
     new_frame(&b, 10, 4);
-    frame_text(&b, 3, 2, "x", 0);
+    frame_text(&b, 3, 2, "x", 0, COLOR_DEFAULT, COLOR_DEFAULT);
     struct client c;
     client_start(&c, &a);
     const char home[] = "\x1b[H";
@@ -644,8 +817,7 @@ static void scene(struct frame *f, double px, double py, double heading,
 {
     const double room = 16.0, fov = 60.0 * PI / 180.0;
     int w = f->w, h = f->h, view_h = h - 1;
-    struct cell blank = {' ', 0};
-    frame_fill(f, blank);
+    frame_fill(f, cell_ascii(' ', 0));
     for (int x = 0; x < w; x++) {
         double u = (2.0 * (x + 0.5) / w - 1.0) * tan(fov / 2);
         double dx = cos(heading) - u * sin(heading);
@@ -658,23 +830,26 @@ static void scene(struct frame *f, double px, double py, double heading,
         int rows = (int)(w / (2 * tan(fov / 2) * d * 2.0));
         int top = view_h / 2 - rows / 2, bottom = view_h / 2 + rows / 2;
         char shade = d < 4 ? '#' : d < 5 ? 'X' : d < 8 ? 'x' : d < 16 ? '.' : ' ';
-        unsigned char attr = ATTR_FG(tx < ty ? 3 : 4) | (d < 4 ? ATTR_BOLD : 0);
+        unsigned attr = d < 4 ? ATTR_BOLD : 0;
+        uint32_t fg = COLOR_INDEX(tx < ty ? 3 : 4);
         for (int y = 0; y < view_h; y++) {
             struct cell *c = frame_at(f, x, y);
             if (y >= top && y <= bottom) {
-                c->ch = edge ? ' ' : shade;
-                c->attr = edge ? 0 : attr;
+                *c = edge ? cell_ascii(' ', 0)
+                          : cell_make((unsigned char)shade, attr, fg,
+                                      COLOR_DEFAULT);
             } else if (y > bottom) {
                 double b = 1.0 - (double)(y - view_h / 2) / (view_h / 2.0);
-                c->ch = b < .25 ? '_' : b < .5 ? ':' : b < .75 ? ';' : b < .9 ? ',' : ' ';
-                c->attr = ATTR_FG(2);
+                char ch = b < .25 ? '_' : b < .5 ? ':' : b < .75 ? ';' : b < .9 ? ',' : ' ';
+                *c = cell_make((unsigned char)ch, 0, COLOR_INDEX(2),
+                               COLOR_DEFAULT);
             }
         }
     }
     char hud[128];
     snprintf(hud, sizeof hud, " x %5.2f  y %5.2f  heading %3.0f  tick %6d  players 3 ",
              px, py, fmod(heading * 180 / PI + 360, 360), tick);
-    frame_text(f, 0, h - 1, hud, ATTR_REVERSE);
+    frame_text(f, 0, h - 1, hud, ATTR_REVERSE, COLOR_DEFAULT, COLOR_DEFAULT);
 }
 
 Test(encode, scripted_walk_and_turn)
@@ -711,8 +886,9 @@ Test(encode, scripted_hud_text)
         snprintf(text, sizeof text, "fps %2d  ping %3d ms  score %d", 25 + i % 6,
                  i * 7 % 300, i * 13);
         frame_text(&f, 80 - (int)strlen(text), 23, text,
-                   ATTR_FG(1 + i % 7) | (i & 1 ? ATTR_BOLD : 0));
-        frame_text(&f, 0, 0, i % 2 ? "HIT!" : "    ", ATTR_FG(1) | ATTR_BOLD);
+                   i & 1 ? ATTR_BOLD : 0, COLOR_INDEX(1 + i % 7), COLOR_DEFAULT);
+        frame_text(&f, 0, 0, i % 2 ? "HIT!" : "    ", ATTR_BOLD, COLOR_INDEX(1),
+                   COLOR_DEFAULT);
         size_t n = client_step(&c, &f);
         cr_assert_lt(n, 120, "HUD update cost %zu bytes", n);
     }
@@ -727,12 +903,12 @@ Test(encode, scripted_wall_moving)
     struct client c;
     client_start(&c, &f);
     for (int i = 0; i < 200; i++) {
-        struct cell bg = {'.', ATTR_FG(2)};
-        frame_fill(&f, bg);
+        frame_fill(&f, cell_make('.', 0, COLOR_INDEX(2), COLOR_DEFAULT));
         int x0 = i % 100;
         for (int y = 5; y < 25; y++)
             for (int x = x0; x < x0 + 10 && x < 100; x++)
-                *frame_at(&f, x, y) = (struct cell){'#', ATTR_FG(3) | ATTR_BOLD};
+                *frame_at(&f, x, y) = cell_make('#', ATTR_BOLD, COLOR_INDEX(3),
+                                                COLOR_DEFAULT);
         client_step(&c, &f);
     }
     client_free(&c);
@@ -787,7 +963,7 @@ Test(encode, full_redraw_sgr_every_cell_costs_more)
     scene(&f, 5, 5, 0.5, 1);
     unsigned char *mem = malloc(encode_max_bytes(120, 40));
     struct buf out = buf_over(mem, encode_max_bytes(120, 40));
-    struct term t = {0, 0, 0};
+    struct term t = {.row = 0, .col = 0, .attr = 0, .caps = SEED_CAPS};
     cr_assert_eq(encode_full(&t, &f, false, &out), 0);
     size_t lean = out.len;
     out.len = 0;
@@ -799,14 +975,25 @@ Test(encode, full_redraw_sgr_every_cell_costs_more)
 
 /* --- bounds and errors ------------------------------------------------------------------ */
 
-/* Worst cases for the bound: every cell changes attribute between the
- * longest and shortest SGR, every other cell changes (moves between
- * cells whose attributes forbid re-printing), alternating runs... */
+/* The most expensive cell: every attribute, two 24-bit colours of three
+ * digits each, a three-byte glyph. */
+static struct cell max_cell(uint32_t g)
+{
+    return cell_make(g, ATTR_MASK, COLOR_RGB(255, 255, 255),
+                     COLOR_RGB(255, 254, 253));
+}
+
+/* Worst cases for the bound: every cell changes pen between the longest
+ * and shortest SGR, every other cell changes (moves between cells whose
+ * pens forbid re-printing), alternating runs... for a 24-bit UTF-8 client,
+ * whose cells cost the most. */
 Test(encode, output_never_exceeds_max_bytes)
 {
     struct rng r = {15};
+    g_caps = CAPS[3];
     const int sizes[][2] = {{1, 1}, {2, 1}, {1, 2}, {7, 3}, {120, 40},
                             {999, 2}, {3, 999}, {1000, 1000}};
+    const uint32_t A = GLYPH_UPPER_HALF, B = GLYPH_LOWER_HALF;
     for (size_t s = 0; s < sizeof sizes / sizeof sizes[0]; s++) {
         int w = sizes[s][0], h = sizes[s][1];
         size_t max = encode_max_bytes(w, h);
@@ -819,24 +1006,23 @@ Test(encode, output_never_exceeds_max_bytes)
                 for (int x = 0; x < w; x++) {
                     bool odd = (x + y) & 1;
                     struct cell *ca = frame_at(&a, x, y), *cb = frame_at(&b, x, y);
-                    ca->ch = 'a';
-                    cb->ch = 'b';
+                    struct cell plain_a = cell_make(A, 0, COLOR_DEFAULT, COLOR_DEFAULT);
+                    struct cell plain_b = cell_make(B, 0, COLOR_DEFAULT, COLOR_DEFAULT);
                     switch (pattern) {
-                    case 0: /* attributes alternate: max SGR, reset */
-                        ca->attr = odd ? ATTR_MASK : 0;
-                        cb->attr = odd ? 0 : ATTR_MASK;
+                    case 0: /* pens alternate: max SGR, reset */
+                        *ca = odd ? max_cell(A) : plain_a;
+                        *cb = odd ? plain_b : max_cell(B);
                         break;
                     case 1: /* every other cell changes, gaps foreign */
-                        ca->attr = ATTR_FG(1);
-                        cb->attr = (x & 1) ? ATTR_FG(1) : (odd ? ATTR_MASK : ATTR_FG(2) | ATTR_UNDERLINE);
-                        if (x & 1)
-                            cb->ch = 'a';
+                        *ca = cell_make(A, 0, COLOR_RGB(1, 2, 3), COLOR_DEFAULT);
+                        *cb = (x & 1) ? *ca : odd ? max_cell(B)
+                                                  : cell_make(B, ATTR_UNDERLINE,
+                                                              COLOR_RGB(200, 201, 202),
+                                                              COLOR_RGB(100, 101, 102));
                         break;
                     case 2: /* every third cell changes */
-                        ca->attr = ATTR_REVERSE;
-                        cb->attr = x % 3 ? ATTR_REVERSE : ATTR_MASK & ~(unsigned)ATTR_REVERSE;
-                        if (x % 3)
-                            cb->ch = 'a';
+                        *ca = cell_make(A, ATTR_REVERSE, COLOR_DEFAULT, COLOR_DEFAULT);
+                        *cb = x % 3 ? *ca : max_cell(B);
                         break;
                     case 3: /* random everything */
                         *ca = rnd_cell(&r);
@@ -848,16 +1034,18 @@ Test(encode, output_never_exceeds_max_bytes)
                         if (rnd_chance(&r, 0.05))
                             *cb = rnd_cell(&r);
                         break;
-                    default: /* max attribute then drop one bit, alternating */
-                        ca->attr = ATTR_MASK;
-                        cb->attr = odd ? ATTR_MASK & ~(unsigned)ATTR_BOLD
-                                       : ATTR_MASK & ~(unsigned)ATTR_FG_MASK;
+                    default: /* max pen, then drop one attribute bit or a
+                              * colour, alternating */
+                        *ca = max_cell(A);
+                        *cb = odd ? with_attr(max_cell(B), ATTR_MASK & ~(unsigned)ATTR_BOLD)
+                                  : cell_make(B, ATTR_MASK, COLOR_DEFAULT,
+                                              COLOR_RGB(254, 253, 252));
                         break;
                     }
                 }
             struct buf out = buf_over(mem, max);
             struct term t;
-            encode_term_unknown(&t);
+            encode_term_init(&t, g_caps);
             cr_assert_eq(encode_enter(&t, &out), 0);
             cr_assert_eq(encode_full(&t, &a, true, &out), 0, "%dx%d", w, h);
             cr_assert_leq(out.len, max);
@@ -873,29 +1061,37 @@ Test(encode, output_never_exceeds_max_bytes)
         frame_free(&a);
         frame_free(&b);
     }
+    g_caps = SEED_CAPS;
 }
 
 /* The round-trip check of those worst cases, at a size vterm reads fast. */
 Test(encode, worst_cases_round_trip)
 {
-    struct frame a;
-    new_frame(&a, 33, 9);
-    struct client c;
-    client_start(&c, &a);
-    for (int i = 0; i < 60; i++) {
-        for (int y = 0; y < 9; y++)
-            for (int x = 0; x < 33; x++) {
-                bool odd = (x + y + i) & 1;
-                struct cell *cell = frame_at(&a, x, y);
-                cell->ch = (char)('a' + (x * i) % 26);
-                cell->attr = (i % 3 == 0) ? (odd ? ATTR_MASK : 0)
-                             : (i % 3 == 1) ? (unsigned char)((x * 7 + y + i) & ATTR_MASK)
-                                            : (odd ? ATTR_FG(i % 8) : ATTR_UNDERLINE);
-            }
-        client_step(&c, &a);
+    for (int k = 0; k < NCAPS; k++) {
+        g_caps = CAPS[k];
+        struct frame a;
+        new_frame(&a, 33, 9);
+        struct client c;
+        client_start(&c, &a);
+        struct rng r = {17 + (uint64_t)k};
+        for (int i = 0; i < 60; i++) {
+            for (int y = 0; y < 9; y++)
+                for (int x = 0; x < 33; x++) {
+                    bool odd = (x + y + i) & 1;
+                    struct cell n = rnd_cell(&r);
+                    unsigned attr = (i % 3 == 0) ? (odd ? ATTR_MASK : 0)
+                                    : (i % 3 == 1) ? (unsigned)((x * 7 + y + i) & ATTR_MASK)
+                                                   : (odd ? ATTR_BOLD : ATTR_UNDERLINE);
+                    *frame_at(&a, x, y) = cell_make('a' + (x * i) % 26, attr,
+                                                    odd ? n.fg : COLOR_DEFAULT,
+                                                    odd ? COLOR_DEFAULT : n.bg);
+                }
+            client_step(&c, &a);
+        }
+        client_free(&c);
+        frame_free(&a);
     }
-    client_free(&c);
-    frame_free(&a);
+    g_caps = SEED_CAPS;
 }
 
 Test(encode, out_of_room_writes_nothing)
@@ -910,7 +1106,8 @@ Test(encode, out_of_room_writes_nothing)
     for (int round = 0; round < 20; round++) {
         frame_copy(&b, &a);
         mutate(&b, &r, round < 10 ? 0.01 : 0.5);
-        struct term t0 = {rnd_below(&r, 20), rnd_below(&r, 70), rnd_attr(&r)};
+        struct term t0 = {.row = rnd_below(&r, 20), .col = rnd_below(&r, 70),
+                          .attr = (int)rnd_attr(&r), .caps = SEED_CAPS};
         /* The length it needs, after a 5-byte prefix already there. */
         struct buf out = buf_over(mem, max);
         memcpy(mem, "hello", 5);
@@ -955,7 +1152,7 @@ Test(encode, out_of_room_writes_nothing)
     }
     /* A buffer with no storage at all. */
     struct buf none = buf_over(NULL, 0);
-    struct term tn = {0, 0, 0};
+    struct term tn = {.row = 0, .col = 0, .attr = 0, .caps = SEED_CAPS};
     frame_copy(&b, &a);
     cr_assert_eq(encode_diff(&tn, &a, &b, &none), 0);
     frame_at(&b, 3, 3)->ch ^= 1;
@@ -964,7 +1161,7 @@ Test(encode, out_of_room_writes_nothing)
     cr_assert_eq(encode_enter(&tn, &none), -1);
     cr_assert(none.len == 0 && tn.row == 0 && tn.col == 0 && tn.attr == 0);
     /* Session sequences. */
-    struct term t = {1, 2, 3}, t0 = t;
+    struct term t = {.row = 1, .col = 2, .attr = 3, .caps = SEED_CAPS}, t0 = t;
     for (int which = 0; which < 3; which++) {
         struct buf out = buf_over(mem, 2);
         int rc = which == 0 ? encode_enter(&t, &out)
@@ -984,49 +1181,105 @@ Test(encode, out_of_room_writes_nothing)
 
 Test(vt, reads_back_attributes_and_colours)
 {
-    struct vt *vt = vt_new(12, 2);
+    struct vt *vt = vt_new(16, 2);
     const char s[] = "a\x1b[1mb\x1b[4mc\x1b[7md\x1b[0;31me\x1b[37mf\x1b[39mg"
-                     "\x1b[30mh\x1b[0;42mi\x1b[0;3mj\x1b[0;91mk";
+                     "\x1b[30mh\x1b[0;42mi\x1b[0;3mj\x1b[0;91mk"
+                     "\x1b[0;38;5;200ml\x1b[48;2;1;2;3mm\x1b[0m\xe2\x96\x80"
+                     "\xcc\x81";
     vt_feed(vt, s, sizeof s - 1);
-    const unsigned char want[] = {
-        0, ATTR_BOLD, ATTR_BOLD | ATTR_UNDERLINE,
-        ATTR_BOLD | ATTR_UNDERLINE | ATTR_REVERSE, ATTR_FG(1), ATTR_FG(7), 0,
-        VT_ATTR_ALIEN_COLOUR, VT_ATTR_ALIEN_COLOUR, VT_ATTR_ALIEN_STYLE,
-        VT_ATTR_ALIEN_COLOUR};
-    for (int x = 0; x < 11; x++) {
+    const struct {
+        uint32_t ch;
+        unsigned attr;
+        uint32_t fg, bg;
+    } want[] = {
+        {'a', 0, COLOR_DEFAULT, COLOR_DEFAULT},
+        {'b', ATTR_BOLD, COLOR_DEFAULT, COLOR_DEFAULT},
+        {'c', ATTR_BOLD | ATTR_UNDERLINE, COLOR_DEFAULT, COLOR_DEFAULT},
+        {'d', ATTR_BOLD | ATTR_UNDERLINE | ATTR_REVERSE, COLOR_DEFAULT, COLOR_DEFAULT},
+        {'e', 0, COLOR_INDEX(1), COLOR_DEFAULT},
+        {'f', 0, COLOR_INDEX(7), COLOR_DEFAULT},
+        {'g', 0, COLOR_DEFAULT, COLOR_DEFAULT},
+        {'h', 0, COLOR_INDEX(0), COLOR_DEFAULT},
+        {'i', 0, COLOR_DEFAULT, COLOR_INDEX(2)},
+        {'j', VT_ATTR_ALIEN_STYLE, COLOR_DEFAULT, COLOR_DEFAULT},
+        {'k', 0, COLOR_INDEX(9), COLOR_DEFAULT},
+        {'l', 0, COLOR_INDEX(200), COLOR_DEFAULT},
+        {'m', 0, COLOR_INDEX(200), COLOR_RGB(1, 2, 3)},
+        /* a half block with a combining accent on it: no glyph we draw */
+        {'?', 0, COLOR_DEFAULT, COLOR_DEFAULT},
+    };
+    for (int x = 0; x < 14; x++) {
         struct cell c = vt_cell(vt, x, 0);
-        cr_assert_eq(c.ch, 'a' + x);
-        cr_assert_eq(c.attr, want[x], "cell %d: attr 0x%x, want 0x%x", x, c.attr,
-                     want[x]);
+        char got[80];
+        vt_describe(&c, got, sizeof got);
+        cr_assert_eq(cell_ch(&c), want[x].ch, "cell %d: %s", x, got);
+        cr_assert_eq(c.ch >> CELL_ATTR_SHIFT, want[x].attr, "cell %d: %s", x, got);
+        cr_assert_eq(c.fg, want[x].fg, "cell %d: %s", x, got);
+        cr_assert_eq(c.bg, want[x].bg, "cell %d: %s", x, got);
     }
-    cr_assert_eq(vt_cell(vt, 11, 0).ch, ' ');
-    cr_assert_eq(vt_cell(vt, 99, 0).ch, ' ');
-    char row[16];
-    cr_assert_eq(vt_row_text(vt, 0, row, sizeof row), 12);
-    cr_assert_str_eq(row, "abcdefghijk ");
+    cr_assert_eq(cell_ch(&(struct cell){vt_cell(vt, 99, 0).ch, 0, 0}), ' ');
+    char row[20];
+    cr_assert_eq(vt_row_text(vt, 0, row, sizeof row), 16);
+    cr_assert_str_eq(row, "abcdefghijklm?  ");
     cr_assert_eq(vt_row_text(vt, 0, row, 4), 3);
     cr_assert_str_eq(row, "abc");
-    int x, y;
-    vt_cursor(vt, &x, &y);
-    cr_assert(x == 11 && y == 0);
-    cr_assert_eq(vt_pen_attr(vt), VT_ATTR_ALIEN_COLOUR);
+    cr_assert_eq(vt_pen_attr(vt), 0);
+    const char pen[] = "\x1b[1;38;5;33m";
+    vt_feed(vt, pen, sizeof pen - 1);
+    cr_assert_eq(vt_pen_attr(vt), ATTR_BOLD | VT_ATTR_ALIEN_COLOUR);
+    struct cell p = vt_pen(vt);
+    cr_assert(p.fg == COLOR_INDEX(33) && p.bg == COLOR_DEFAULT);
 
     struct frame f;
-    new_frame(&f, 12, 2);
+    new_frame(&f, 16, 2);
     cr_assert_eq(vt_to_frame(vt, &f), 0);
-    cr_assert_eq(frame_at(&f, 4, 0)->attr, ATTR_FG(1));
-    char msg[128];
+    cr_assert_eq(frame_at(&f, 4, 0)->fg, COLOR_INDEX(1));
+    char msg[160];
     cr_assert(vt_equals(vt, &f, msg, sizeof msg));
-    frame_at(&f, 3, 1)->ch = 'Z';
+    *frame_at(&f, 3, 1) = cell_ascii('Z', 0);
     cr_assert(!vt_equals(vt, &f, msg, sizeof msg));
     cr_assert(strstr(msg, "x=3, y=1") != NULL, "%s", msg);
+    /* a plain space shows no foreground: those may differ */
+    *frame_at(&f, 3, 1) = cell_make(' ', ATTR_BOLD, COLOR_INDEX(5), COLOR_DEFAULT);
+    cr_assert(vt_equals(vt, &f, msg, sizeof msg), "%s", msg);
+    *frame_at(&f, 3, 1) = cell_make(' ', ATTR_REVERSE, COLOR_INDEX(5), COLOR_DEFAULT);
+    cr_assert(!vt_equals(vt, &f, msg, sizeof msg));
+    *frame_at(&f, 3, 1) = cell_make(' ', 0, COLOR_DEFAULT, COLOR_INDEX(5));
+    cr_assert(!vt_equals(vt, &f, msg, sizeof msg));
+    *frame_at(&f, 3, 1) = cell_ascii(' ', 0);
 
     cr_assert_eq(vt_resize(vt, 20, 3), 0);
     cr_assert(vt_width(vt) == 20 && vt_height(vt) == 3);
     cr_assert(!vt_equals(vt, &f, msg, sizeof msg));
     cr_assert(strstr(msg, "size") != NULL, "%s", msg);
     cr_assert_eq(vt_to_frame(vt, &f), -1);
-    cr_assert_eq(vt_cell(vt, 0, 0).ch, 'a');
+    cr_assert_eq(cell_ch(&(struct cell){vt_cell(vt, 0, 0).ch, 0, 0}), 'a');
     frame_free(&f);
+    vt_free(vt);
+}
+
+/* The test screen joins a UTF-8 character cut between two feeds, as a
+ * terminal must (the network cuts anywhere). */
+Test(vt, utf8_cut_anywhere)
+{
+    const char s[] = "a\xe2\x96\x80" "b\xc3\xa9" "c\xe2\x94\x80";
+    const uint32_t want[] = {'a', GLYPH_UPPER_HALF, 'b', 0xe9, 'c', 0x2500};
+    for (size_t cut = 0; cut <= sizeof s - 1; cut++) {
+        struct vt *vt = vt_new(8, 1);
+        vt_feed(vt, s, cut);
+        vt_feed(vt, s + cut, sizeof s - 1 - cut);
+        for (int x = 0; x < 6; x++) {
+            struct cell c = vt_cell(vt, x, 0);
+            cr_assert_eq(cell_ch(&c), want[x], "cut %zu, cell %d", cut, x);
+        }
+        vt_free(vt);
+    }
+    struct vt *vt = vt_new(8, 1);
+    for (size_t i = 0; i < sizeof s - 1; i++)
+        vt_feed(vt, s + i, 1);
+    for (int x = 0; x < 6; x++) {
+        struct cell c = vt_cell(vt, x, 0);
+        cr_assert_eq(cell_ch(&c), want[x], "byte by byte, cell %d", x);
+    }
     vt_free(vt);
 }

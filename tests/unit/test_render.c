@@ -17,6 +17,7 @@
 
 #include "w3d/angle.h"
 #include "w3d/frame.h"
+#include "w3d/look.h"
 #include "w3d/map.h"
 #include "w3d/render.h"
 #include "w3d/world.h"
@@ -34,14 +35,38 @@ static struct map grid(int w, int h, const char *rows)
     return m;
 }
 
-static void view(const struct render_opts *o, const struct map *m, double x,
-                 double y, double deg, struct frame *f, struct column *cols)
+/* The seed's look, and one style of every look (half blocks where the
+ * look has them). */
+static const struct style SEED = {LOOK_SEED, false, true};
+static const struct style STYLES[] = {
+    {LOOK_SEED, false, true},      {LOOK_ANSI16, false, true},
+    {LOOK_256, true, true},        {LOOK_TRUECOLOR, true, true},
+    {LOOK_256, true, false},       {LOOK_TRUECOLOR, false, true},
+};
+enum { NSTYLES = sizeof STYLES / sizeof STYLES[0] };
+
+static void view_in(const struct render_opts *o, const struct style *st,
+                    const struct map *m, double x, double y, double deg,
+                    struct frame *f, struct column *cols)
 {
     struct camera cam;
     double dx, dy;
     angle_dir_deg(deg, &dx, &dy);
     camera_init(&cam, x, y, dx, dy, o->fov_deg);
-    render_view(o, m, &cam, cols, f);
+    render_view(o, st, m, &cam, cols, f);
+}
+
+static void view(const struct render_opts *o, const struct map *m, double x,
+                 double y, double deg, struct frame *f, struct column *cols)
+{
+    view_in(o, &SEED, m, x, y, deg, f, cols);
+}
+
+/* The glyph of cell (x, y) as a char (non-ASCII as '?'). */
+static char ch_at(struct frame *f, int x, int y)
+{
+    uint32_t c = cell_ch(frame_at(f, x, y));
+    return c < 0x80 ? (char)c : '?';
 }
 
 /* --- golden frames -------------------------------------------------------- */
@@ -231,8 +256,7 @@ Test(render, symmetric_corridor_gives_a_mirror_view)
     view(&o, &m, 1.5, 2.5, 0, &f, cols);
     for (int y = 0; y < f.h; y++)
         for (int x = 0; x < f.w / 2; x++)
-            cr_assert_eq(frame_at(&f, x, y)->ch,
-                         frame_at(&f, f.w - 1 - x, y)->ch,
+            cr_assert_eq(ch_at(&f, x, y), ch_at(&f, f.w - 1 - x, y),
                          "(%d,%d) vs its mirror", x, y);
     frame_free(&f);
     free(m.cells);
@@ -245,8 +269,9 @@ enum { GUARD = 64 };
 /* Render view, the world's other players as sprites and the HUD into a
  * w x h frame whose cells sit between two guard zones, then check the guards
  * and that every cell is printable. */
-static void guarded(const struct map *m, const struct world *world, int w,
-                    int h, double x, double y, double deg)
+static void guarded(const struct style *st, const struct map *m,
+                    const struct world *world, int w, int h, double x,
+                    double y, double deg)
 {
     size_t n = (size_t)w * (size_t)h;
     struct cell *mem = malloc((n + 2 * GUARD) * sizeof *mem);
@@ -254,9 +279,9 @@ static void guarded(const struct map *m, const struct world *world, int w,
     cr_assert(mem && cols);
     memset(mem, 0xA5, (n + 2 * GUARD) * sizeof *mem);
     struct frame f = {.w = w, .h = h, .cells = mem + GUARD};
-    struct render_opts o;
+    static struct render_opts o;
     render_opts_default(&o);
-    view(&o, m, x, y, deg, &f, cols);
+    view_in(&o, st, m, x, y, deg, &f, cols);
     struct sprite others[16];
     int k = 0;
     if (world) {
@@ -266,22 +291,47 @@ static void guarded(const struct map *m, const struct world *world, int w,
         double dx, dy;
         angle_dir_deg(deg, &dx, &dy);
         camera_init(&cam, x, y, dx, dy, o.fov_deg);
-        render_sprites(&o, &cam, cols, others, k, &f);
+        render_sprites(&o, st, &cam, cols, others, k, &f);
     }
     struct hud hud = {.x = x, .y = y, .heading_deg = deg, .letter = 'A',
                       .fps = 30, .online = 3, .message = "B joined",
                       .help = "W/S move  A/D turn  Q quit"};
-    render_hud(m, &hud, others, k, &f);
+    render_hud(&o, st, m, &hud, others, k, &f);
     unsigned char *g = (unsigned char *)mem;
     for (size_t i = 0; i < GUARD * sizeof *mem; i++) {
         cr_assert_eq(g[i], 0xA5, "write before a %dx%d frame", w, h);
         cr_assert_eq(((unsigned char *)(mem + GUARD + n))[i], 0xA5,
                      "write after a %dx%d frame", w, h);
     }
-    for (size_t i = 0; i < n; i++)
-        cr_assert(f.cells[i].ch >= 0x20 && f.cells[i].ch < 0x7f &&
-                      (f.cells[i].attr & ~ATTR_MASK) == 0,
-                  "bad cell %zu in %dx%d", i, w, h);
+    for (size_t i = 0; i < n; i++) {
+        const struct cell *c = &f.cells[i];
+        uint32_t g = cell_ch(c);
+        bool ascii = g >= 0x20 && g < 0x7f;
+        cr_assert(ascii || (st->utf8 && (g == GLYPH_UPPER_HALF ||
+                                         g == GLYPH_LOWER_HALF)),
+                  "bad glyph U+%04X at %zu in %dx%d (%s)", g, i, w, h,
+                  look_name(st->look));
+        cr_assert_eq(c->ch >> CELL_ATTR_SHIFT & ~ATTR_MASK, 0u,
+                     "stray attribute bits");
+        cr_assert(color_kind(c->fg) <= COLOR_KIND_RGB &&
+                      color_kind(c->bg) <= COLOR_KIND_RGB,
+                  "bad colour at %zu", i);
+        if (st->look == LOOK_SEED)
+            cr_assert(c->bg == COLOR_DEFAULT &&
+                          (c->fg == COLOR_DEFAULT ||
+                           (color_kind(c->fg) == COLOR_KIND_INDEX &&
+                            color_index(c->fg) >= 1 &&
+                            color_index(c->fg) <= 7)),
+                      "the seed look has only SGR 31..37");
+        if (st->look == LOOK_ANSI16)
+            cr_assert(color_kind(c->fg) != COLOR_KIND_RGB &&
+                      color_kind(c->bg) != COLOR_KIND_RGB &&
+                      (c->fg == COLOR_DEFAULT || color_index(c->fg) < 16) &&
+                      (c->bg == COLOR_DEFAULT || color_index(c->bg) < 16));
+        if (st->look == LOOK_256)
+            cr_assert(color_kind(c->fg) != COLOR_KIND_RGB &&
+                      color_kind(c->bg) != COLOR_KIND_RGB);
+    }
     free(mem);
     free(cols);
 }
@@ -298,18 +348,23 @@ Test(render, every_size_stays_in_bounds)
     for (int i = 0; i < 5; i++)
         cr_assert_geq(world_join(&world), 0);
     const struct player *p = world_player(&world, 0);
-    for (int s = 1; s <= 300; s++) {
-        guarded(&m, &world, s, 1, p->x, p->y, 10);
-        guarded(&m, &world, 1, s, p->x, p->y, 100);
-        guarded(&m, &world, s, 3, p->x, p->y, 190);
-        guarded(&m, &world, 3, s, p->x, p->y, 280);
-        guarded(&m, &world, s, (s * 7) % 300 + 1, p->x, p->y, s * 1.3);
+    for (int k = 0; k < NSTYLES; k++) {
+        const struct style *st = &STYLES[k];
+        for (int s = 1; s <= 300; s++) {
+            guarded(st, &m, &world, s, 1, p->x, p->y, 10);
+            guarded(st, &m, &world, 1, s, p->x, p->y, 100);
+            guarded(st, &m, &world, s, 3, p->x, p->y, 190);
+            guarded(st, &m, &world, 3, s, p->x, p->y, 280);
+            guarded(st, &m, &world, s, (s * 7) % 300 + 1, p->x, p->y,
+                    s * 1.3);
+        }
+        for (int s = 1; s <= 200; s += 7)
+            guarded(st, &m, &world, s, s, p->x, p->y, s);
+        /* A pose outside the map and inside a wall must not break the
+         * HUD. */
+        guarded(st, &m, &world, 80, 24, -1e300, 1e300, 45);
+        guarded(st, &m, &world, 80, 24, 0.5, 0.5, 45);
     }
-    for (int s = 1; s <= 200; s += 7)
-        guarded(&m, &world, s, s, p->x, p->y, s);
-    /* A pose outside the map and inside a wall must not break the HUD. */
-    guarded(&m, &world, 80, 24, -1e300, 1e300, 45);
-    guarded(&m, &world, 80, 24, 0.5, 0.5, 45);
     world_free(&world);
     map_free(&m);
 }
@@ -319,7 +374,8 @@ Test(render, a_1000x1000_frame)
     struct map m;
     char err[MAP_ERR_MAX];
     cr_assert_eq(map_load_default(&m, err, sizeof err), 0, "%s", err);
-    guarded(&m, NULL, 1000, 1000, 24.5, 7.5, 200);
+    for (int k = 0; k < NSTYLES; k++)
+        guarded(&STYLES[k], &m, NULL, 1000, 1000, 24.5, 7.5, 200);
     map_free(&m);
 }
 
@@ -328,7 +384,7 @@ Test(render, a_1000x1000_frame)
 static const char *row_text(struct frame *f, int y, char *buf)
 {
     for (int x = 0; x < f->w; x++)
-        buf[x] = frame_at(f, x, y)->ch;
+        buf[x] = ch_at(f, x, y);
     buf[f->w] = 0;
     return buf;
 }
@@ -361,23 +417,23 @@ Test(render, hud_stats_minimap_and_lines)
     render_opts_default(&o);
     int k = render_others(&o, &world, a, 80, 24, 2.5, 3.5, others);
     cr_assert_eq(k, 1);
-    render_hud(&m, &hud, others, k, &f);
+    render_hud(&o, &SEED, &m, &hud, others, k, &f);
     cr_assert(others[0].on_minimap);
     char buf[81];
     cr_assert(strstr(row_text(&f, 0, buf),
                      "Player A | X=2.50 Y=3.50 Heading=90.0 | FPS=30 | "
                      "Online=2"),
               "stats: '%s'", buf);
-    cr_assert_eq(frame_at(&f, 0, 0)->attr, ATTR_REVERSE);
+    cr_assert_eq(cell_attr(frame_at(&f, 0, 0)), ATTR_REVERSE);
     struct rect r;
     render_minimap_rect(80, 24, &r);
     cr_assert_eq(r.w, 21);
     cr_assert_eq(r.h, 11);
     int cx = r.x + r.w / 2, cy = r.y + r.h / 2;
-    cr_assert_eq(frame_at(&f, cx, cy)->ch, 'v', "heading 90 faces south");
-    cr_assert_eq(frame_at(&f, cx + 3, cy - 1)->ch, 'B');
-    cr_assert_eq(frame_at(&f, cx - 2, cy)->ch, '#', "west wall of the room");
-    cr_assert_eq(frame_at(&f, cx - 3, cy)->ch, ' ', "outside the map");
+    cr_assert_eq(ch_at(&f, cx, cy), 'v', "heading 90 faces south");
+    cr_assert_eq(ch_at(&f, cx + 3, cy - 1), 'B');
+    cr_assert_eq(ch_at(&f, cx - 2, cy), '#', "west wall of the room");
+    cr_assert_eq(ch_at(&f, cx - 3, cy), ' ', "outside the map");
     cr_assert(render_minimap_shows(80, 24, 2.5, 3.5, 5.5, 2.5));
     cr_assert_not(render_minimap_shows(80, 24, 2.5, 3.5, 13.5, 3.5));
     cr_assert_not(render_minimap_shows(80, 24, 2.5, 3.5, 2.5, 9.5));
@@ -409,21 +465,31 @@ static struct map hall(void)
 }
 
 struct scene {
+    struct style st;
     struct render_opts o;
     struct camera cam;
     struct frame f;
     struct column cols[200];
 };
 
-/* Render the hall from (x, y) facing east at w x h, with n sprites. */
-static void scene(struct scene *s, const struct map *m, double x, double y,
-                  int w, int h, struct sprite *sp, int n)
+/* Render the hall from (x, y) facing east at w x h, with n sprites, in
+ * style st. */
+static void scene_in(struct scene *s, const struct style *st,
+                     const struct map *m, double x, double y, int w, int h,
+                     struct sprite *sp, int n)
 {
+    s->st = *st;
     render_opts_default(&s->o);
     camera_init(&s->cam, x, y, 1, 0, s->o.fov_deg);
     cr_assert_eq(frame_init(&s->f, w, h), 0);
-    render_view(&s->o, m, &s->cam, s->cols, &s->f);
-    render_sprites(&s->o, &s->cam, s->cols, sp, n, &s->f);
+    render_view(&s->o, st, m, &s->cam, s->cols, &s->f);
+    render_sprites(&s->o, st, &s->cam, s->cols, sp, n, &s->f);
+}
+
+static void scene(struct scene *s, const struct map *m, double x, double y,
+                  int w, int h, struct sprite *sp, int n)
+{
+    scene_in(s, &SEED, m, x, y, w, h, sp, n);
 }
 
 static int sprite_cells(const struct frame *f, const struct frame *bare,
@@ -432,8 +498,8 @@ static int sprite_cells(const struct frame *f, const struct frame *bare,
     int n = 0, top = f->h, bottom = -1;
     for (int y = 0; y < f->h; y++)
         for (int x = 0; x < f->w; x++)
-            if (f->cells[y * f->w + x].ch != bare->cells[y * f->w + x].ch ||
-                f->cells[y * f->w + x].attr != bare->cells[y * f->w + x].attr) {
+            if (!cell_equal(&f->cells[y * f->w + x],
+                            &bare->cells[y * f->w + x])) {
                 n++;
                 top = y < top ? y : top;
                 bottom = y > bottom ? y : bottom;
@@ -445,7 +511,7 @@ static int sprite_cells(const struct frame *f, const struct frame *bare,
 static bool has_letter(const struct frame *f, char letter)
 {
     for (int i = 0; i < f->w * f->h; i++)
-        if (f->cells[i].ch == letter)
+        if (cell_ch(&f->cells[i]) == (uint32_t)letter)
             return true;
     return false;
 }
@@ -466,8 +532,7 @@ Test(render, sprite_straight_ahead_at_2_5_and_10_units)
     for (int i = 0; i < 4; i++) {
         struct scene bare, s;
         scene(&bare, &m, 1.5, 4.5, 120, 40, NULL, 0);
-        struct sprite sp = {.x = 1.5 + dists[i], .y = 4.5, .letter = 'B',
-                            .attr = ATTR_BOLD};
+        struct sprite sp = {.x = 1.5 + dists[i], .y = 4.5, .letter = 'B'};
         scene(&s, &m, 1.5, 4.5, 120, 40, &sp, 1);
         struct sprite_box b;
         cr_assert(sprite_project(&s.o, &s.cam, 120, 40, sp.x, sp.y, &b));
@@ -505,7 +570,8 @@ Test(render, sprite_fully_behind_a_wall_is_not_drawn)
     scene(&s, &m, 7.5, 6.5, 80, 24, &sp, 1);
     cr_assert(frame_equal(&s.f, &bare.f));
     cr_assert_not(sp.drawn);
-    cr_assert_not(sprite_visible(&s.o, &s.cam, s.cols, 80, 24, 13.5, 6.5));
+    cr_assert_not(sprite_visible(&s.o, &SEED, &s.cam, s.cols, 80, 24, 13.5,
+                                 6.5));
     frame_free(&bare.f);
     frame_free(&s.f);
     free(m.cells);
@@ -526,7 +592,8 @@ Test(render, sprite_half_hidden_by_a_wall_edge)
     for (int x = b.x0; x <= b.x1; x++) {
         bool changed = false;
         for (int y = 0; y < 24; y++)
-            changed |= frame_at(&s.f, x, y)->ch != frame_at(&bare.f, x, y)->ch;
+            changed |= !cell_equal(frame_at(&s.f, x, y),
+                                   frame_at(&bare.f, x, y));
         bool open = s.cols[x].depth > b.depth;
         cr_assert(!changed || open, "column %d drawn over a nearer wall", x);
         shown += changed;
@@ -537,8 +604,8 @@ Test(render, sprite_half_hidden_by_a_wall_edge)
     for (int x = 0; x < 80; x++)
         if (x < b.x0 || x > b.x1)
             for (int y = 0; y < 24; y++)
-                cr_assert_eq(frame_at(&s.f, x, y)->ch,
-                             frame_at(&bare.f, x, y)->ch);
+                cr_assert(cell_equal(frame_at(&s.f, x, y),
+                                     frame_at(&bare.f, x, y)));
     frame_free(&bare.f);
     frame_free(&s.f);
     free(m.cells);
@@ -549,10 +616,11 @@ Test(render, sprite_half_hidden_by_a_wall_edge)
 Test(render, near_sprite_covers_far_one_in_any_order)
 {
     struct map m = hall();
+    /* colour numbers 1 and 2: SGR 32 and 33 in the seed look */
     struct sprite near = {.x = 5.5, .y = 4.4, .letter = 'C', .id = 2,
-                          .attr = ATTR_FG(2)};
+                          .colour = 1};
     struct sprite far = {.x = 8.5, .y = 4.7, .letter = 'B', .id = 1,
-                         .attr = ATTR_FG(3)};
+                         .colour = 2};
     struct sprite alone[1] = {near}, ab[2] = {near, far}, ba[2] = {far, near};
     struct scene s1, s2, s3;
     scene(&s1, &m, 1.5, 4.5, 80, 24, alone, 1);
@@ -561,11 +629,10 @@ Test(render, near_sprite_covers_far_one_in_any_order)
     cr_assert(frame_equal(&s2.f, &s3.f), "order matters");
     int far_cells = 0;
     for (int i = 0; i < 80 * 24; i++) {
-        if (s1.f.cells[i].attr == ATTR_FG(2) ||
-            s1.f.cells[i].attr == (ATTR_FG(2) | ATTR_REVERSE))
-            cr_assert_eq(s2.f.cells[i].attr, s1.f.cells[i].attr,
-                         "the far one shows through the near one");
-        far_cells += (s2.f.cells[i].attr & ATTR_FG_MASK) == ATTR_FG(3);
+        if (s1.f.cells[i].fg == COLOR_INDEX(2))
+            cr_assert(cell_equal(&s2.f.cells[i], &s1.f.cells[i]),
+                      "the far one shows through the near one");
+        far_cells += s2.f.cells[i].fg == COLOR_INDEX(3);
     }
     cr_assert_gt(far_cells, 0, "the far one is partly visible");
     cr_assert(ab[0].depth > ab[1].depth, "sorted far to near");
@@ -608,8 +675,9 @@ Test(render, sprites_outside_the_view_cost_nothing)
 }
 
 /* sprite_visible() (the server's "can this player show?") agrees with what
- * render_sprites() draws, over random poses on the built-in map. */
-Test(render, sprite_visible_agrees_with_drawing)
+ * render_sprites() draws, over random poses on the built-in map, in the
+ * seed's cells and in half-block pixels. */
+static void visible_agrees(const struct style *st)
 {
     struct map m;
     char err[MAP_ERR_MAX];
@@ -635,14 +703,182 @@ Test(render, sprite_visible_agrees_with_drawing)
         double dx, dy;
         angle_dir_deg(v[4] * 360, &dx, &dy);
         camera_init(&cam, x, y, dx, dy, o.fov_deg);
-        render_view(&o, &m, &cam, cols, &f);
+        render_view(&o, st, &m, &cam, cols, &f);
+        struct frame bare;
+        cr_assert_eq(frame_init(&bare, 100, 30), 0);
+        frame_copy(&bare, &f);
         struct sprite sp = {.x = sx, .y = sy, .letter = 'B'};
-        render_sprites(&o, &cam, cols, &sp, 1, &f);
-        cr_assert_eq(sprite_visible(&o, &cam, cols, 100, 30, sx, sy),
+        render_sprites(&o, st, &cam, cols, &sp, 1, &f);
+        cr_assert_eq(sprite_visible(&o, st, &cam, cols, 100, 30, sx, sy),
                      sp.drawn, "pose %d", k);
+        cr_assert_eq(sp.drawn, !frame_equal(&bare, &f),
+                     "drawn is what changed the frame, pose %d", k);
+        frame_free(&bare);
         seen += sp.drawn;
     }
     cr_assert_gt(seen, 100, "too few visible cases (%d) to mean much", seen);
     frame_free(&f);
     map_free(&m);
+}
+
+Test(render, sprite_visible_agrees_with_drawing)
+{
+    visible_agrees(&STYLES[0]);
+}
+
+Test(render, sprite_visible_agrees_with_drawing_in_half_blocks)
+{
+    visible_agrees(&STYLES[3]);
+}
+
+/* --- looks ------------------------------------------------------------------- */
+
+/* Seen head-on from each of the four sides, a pillar's face shows its
+ * texture left to right: the texture column never decreases from one screen
+ * column to the next on the same face (a mirrored face would decrease). */
+Test(render, textures_read_left_to_right_from_every_side)
+{
+    struct map m = grid(7, 7,
+                        "#######"
+                        "#.....#"
+                        "#.....#"
+                        "#..#..#"
+                        "#.....#"
+                        "#.....#"
+                        "#######");
+    struct render_opts o;
+    render_opts_default(&o);
+    o.fov_deg = 40; /* the face fills most of the view */
+    const struct {
+        double x, y, deg;
+    } eye[] = {{1.5, 3.5, 0}, {5.5, 3.5, 180}, {3.5, 1.5, 90}, {3.5, 5.5, 270}};
+    struct frame f;
+    struct column cols[160];
+    cr_assert_eq(frame_init(&f, 160, 40), 0);
+    for (int k = 0; k < 4; k++) {
+        view(&o, &m, eye[k].x, eye[k].y, eye[k].deg, &f, cols);
+        int last = -1, seen = 0;
+        for (int c = 0; c < 160; c++) {
+            const struct ray_hit *h = &cols[c].hit;
+            if (!h->hit || h->cell_x != 3 || h->cell_y != 3)
+                continue;
+            int tx = look_tex_column(h->offset, h->side == SIDE_X,
+                                     h->side == SIDE_X ? cols[c].ray_dx
+                                                       : cols[c].ray_dy);
+            cr_assert_geq(tx, last, "side %d: column %d goes back (%d < %d)",
+                          k, c, tx, last);
+            last = tx;
+            seen++;
+        }
+        cr_assert_gt(seen, 40, "side %d: the pillar fills the view", k);
+        cr_assert_eq(last, LOOK_TEX - 1, "side %d: the whole texture", k);
+    }
+    frame_free(&f);
+    free(m.cells);
+}
+
+/* Pixel rows of wall in column c of a half-block frame (2 per space cell on
+ * a wall colour, 1 per half block). */
+static int wall_pixels(struct frame *f, int c, uint32_t ceiling, uint32_t floor)
+{
+    int n = 0;
+    for (int y = 0; y < f->h; y++) {
+        const struct cell *cl = frame_at(f, c, y);
+        uint32_t up = cell_ch(cl) == GLYPH_UPPER_HALF ? cl->fg : cl->bg;
+        uint32_t lo = cell_ch(cl) == GLYPH_LOWER_HALF ? cl->fg : cl->bg;
+        n += up != ceiling && up != floor;
+        n += lo != ceiling && lo != floor;
+    }
+    return n;
+}
+
+/* In the half-block looks a pixel is as wide as it is tall: a unit face
+ * straight ahead spans as many pixel rows as columns (flat-shaded, so the
+ * wall's colour differs from floor and ceiling everywhere). */
+Test(render, half_blocks_keep_a_cube_a_cube)
+{
+    struct map m = grid(9, 9,
+                        "#########"
+                        "#.......#"
+                        "#.......#"
+                        "#.......#"
+                        "#...#...#"
+                        "#.......#"
+                        "#.......#"
+                        "#.......#"
+                        "#########");
+    struct render_opts o;
+    render_opts_default(&o);
+    o.edge_width = 0;
+    const struct style st = {LOOK_TRUECOLOR, true, false};
+    struct frame f;
+    struct column cols[200];
+    cr_assert_eq(frame_init(&f, 200, 100), 0);
+    view_in(&o, &st, &m, 1.5, 4.5, 0, &f, cols);
+    int ncols = 0;
+    for (int c = 0; c < 200; c++)
+        ncols += cols[c].hit.hit && cols[c].hit.cell_x == 4 &&
+                 cols[c].hit.cell_y == 4 && cols[c].hit.side == SIDE_X;
+    /* the backdrop's colours in the rows just above and below the wall */
+    const struct cell *top = frame_at(&f, 100, 0), *bottom = frame_at(&f, 100, 99);
+    int rows = wall_pixels(&f, 100, top->bg, bottom->bg);
+    double expect = 200 / (2 * tan(3.14159265358979323846 / 6) * 2.5);
+    cr_assert(fabs(ncols - expect) <= 1.0, "%d columns, want %.2f", ncols,
+              expect);
+    cr_assert(fabs(rows - expect) <= 1.0, "%d pixel rows, want %.2f", rows,
+              expect);
+    frame_free(&f);
+    free(m.cells);
+}
+
+/* Channel sum of a colour of the truecolor look. */
+static int brightness(uint32_t c)
+{
+    return color_r(c) + color_g(c) + color_b(c);
+}
+
+/* The tables: every band at most as bright as the one before, y faces
+ * darker than x faces, far bands untextured; each look in its own colour
+ * space. */
+Test(render, look_tables)
+{
+    struct render_opts o;
+    render_opts_default(&o);
+    const struct look_colors *tc = &o.looks.c[LOOK_TRUECOLOR];
+    for (int s = 0; s < LOOK_SURFACES; s++)
+        for (int b = 0; b < LOOK_BANDS; b++) {
+            for (int t = 0; t < LOOK_TONES; t++) {
+                cr_assert_lt(brightness(tc->wall[s][1][b][t]),
+                             brightness(tc->wall[s][0][b][t]) + 1,
+                             "y face not darker: surface %d band %d", s, b);
+                if (b > 0 && b < 4) /* (from band 4 every tone is the middle one) */
+                    cr_assert_leq(brightness(tc->wall[s][0][b][t]),
+                                  brightness(tc->wall[s][0][b - 1][t]));
+            }
+            if (b > 0)
+                cr_assert_leq(brightness(tc->flat[s][0][b]),
+                              brightness(tc->flat[s][0][b - 1]));
+            if (b >= 4)
+                cr_assert_eq(tc->wall[s][0][b][0], tc->wall[s][0][b][3],
+                             "band %d is flat", b);
+        }
+    for (int s = 0; s < LOOK_SURFACES; s++)
+        for (int f = 0; f < 2; f++)
+            for (int b = 0; b < LOOK_BANDS; b++) {
+                uint32_t c256 = o.looks.c[LOOK_256].wall[s][f][b][2];
+                uint32_t c16 = o.looks.c[LOOK_ANSI16].wall[s][f][b][2];
+                cr_assert_eq(color_kind(c256), COLOR_KIND_INDEX);
+                cr_assert_geq(color_index(c256), 16);
+                cr_assert_eq(color_kind(c16), COLOR_KIND_INDEX);
+                cr_assert_lt(color_index(c16), 16);
+                cr_assert_eq(color_kind(tc->wall[s][f][b][2]), COLOR_KIND_RGB);
+                cr_assert_eq(o.looks.c[LOOK_SEED].wall[s][f][b][2],
+                             COLOR_DEFAULT);
+            }
+    cr_assert_str_eq(look_name(LOOK_256), "256");
+    enum look l;
+    cr_assert(look_from_name("truecolor", &l) && l == LOOK_TRUECOLOR);
+    cr_assert_not(look_from_name("vga", &l));
+    cr_assert_eq(look_band(0), 0);
+    cr_assert_eq(look_band(1e9), LOOK_BANDS - 1);
 }
