@@ -7,12 +7,16 @@
  * to send and fails on anything else, and on anything whose effect
  * terminals disagree about: a character printed or a relative move made
  * in the "pending wrap" state after the last column, a cursor moved off
- * the screen, a bare LF, a scroll, a clear with attributes set, a 0xFF or
- * other non-ASCII byte, an unbalanced synchronized-output wrapper.
+ * the screen, a bare LF, a scroll, a clear with attributes set, a 0xFF, a
+ * byte above 0x7e to an ASCII client or anything but whole UTF-8 of a
+ * one-column character to a UTF-8 one, an SGR code beyond the client's
+ * colours, an unbalanced synchronized-output wrapper.
  *
  * Input: w and h (1..40 x 1..16, or with a flag 1..1000 each and at most
- * CELLS_MAX cells: 1000x4, 4x1000), a mode byte, a
- * buffer-size byte pair, then bytes that make the two frames `prev` and
+ * CELLS_MAX cells: 1000x4, 4x1000), a mode byte (whose top two bits and
+ * the low bits of byte 2 choose what the client shows: its colour depth
+ * and UTF-8), a buffer-size byte pair, then bytes that make the two frames
+ * `prev` and
  * `next` (the first half fills prev cyclically, the second half patches
  * next from prev, or fills it independently, or shifts its rows).  Modes:
  *
@@ -40,16 +44,20 @@
 #include "fuzz.h"
 #include "w3d/frame.h"
 
-enum { CELLS_MAX = 4096, PARAMS_MAX = 8 };
+enum { CELLS_MAX = 4096, PARAMS_MAX = 16 };
 
 /* --- the interpreter ------------------------------------------------------- */
 
 struct scr {
     int w, h;
+    struct encode_caps caps;
     struct cell *cells;
     int row, col;
     bool wrap;      /* pending wrap: the last column was just written */
     int pen;        /* ATTR_* bits */
+    uint32_t fg, bg; /* pen colours */
+    uint32_t cp;    /* a UTF-8 character being read, and bytes to go */
+    int utf8_more;
     int sync;       /* ?2026h depth */
     bool alt, cursor_on;
     unsigned char last; /* previous byte (a LF must follow a CR) */
@@ -124,40 +132,120 @@ NO_COVERAGE static void csi_final(struct scr *s, unsigned char f)
     case 'm':
         if (s->np == 0) {
             s->pen = 0;
+            s->fg = s->bg = COLOR_DEFAULT;
             return;
         }
         for (int i = 0; i < s->np; i++) {
             long v = s->p[i];
-            if (v == 0)
+            enum color_depth d = s->caps.depth;
+            if (v == 0) {
                 s->pen = 0;
-            else if (v == 1)
+                s->fg = s->bg = COLOR_DEFAULT;
+            } else if (v == 1) {
                 s->pen |= ATTR_BOLD;
-            else if (v == 4)
+            } else if (v == 4) {
                 s->pen |= ATTR_UNDERLINE;
-            else if (v == 7)
+            } else if (v == 7) {
                 s->pen |= ATTR_REVERSE;
-            else if (v >= 31 && v <= 37)
-                s->pen = (s->pen & ~ATTR_FG_MASK) | ATTR_FG(v - 30);
-            else
+            } else if (v >= 30 && v <= 37) {
+                s->fg = COLOR_INDEX(v - 30);
+            } else if (v >= 40 && v <= 47) {
+                s->bg = COLOR_INDEX(v - 40);
+            } else if (v == 39 || v == 49) {
+                CHECK(d > COLOR_DEPTH_8, "SGR %ld to a seed client", v);
+                if (v == 39)
+                    s->fg = COLOR_DEFAULT;
+                else
+                    s->bg = COLOR_DEFAULT;
+            } else if ((v >= 90 && v <= 97) || (v >= 100 && v <= 107)) {
+                CHECK(d >= COLOR_DEPTH_16, "SGR %ld beyond 8 colours", v);
+                if (v < 100)
+                    s->fg = COLOR_INDEX(v - 90 + 8);
+                else
+                    s->bg = COLOR_INDEX(v - 100 + 8);
+            } else if (v == 38 || v == 48) {
+                CHECK(i + 1 < s->np, "SGR %ld without a kind", v);
+                long kind = s->p[++i];
+                uint32_t c;
+                if (kind == 5) {
+                    CHECK(d >= COLOR_DEPTH_256, "256 colours beyond the depth");
+                    CHECK(i + 1 < s->np && s->p[i + 1] >= 16 &&
+                              s->p[i + 1] <= 255,
+                          "38;5 needs an index 16..255");
+                    c = COLOR_INDEX(s->p[++i]);
+                } else {
+                    CHECK(kind == 2 && d == COLOR_DEPTH_RGB,
+                          "SGR %ld;%ld beyond the depth", v, kind);
+                    CHECK(i + 3 < s->np, "38;2 needs three values");
+                    for (int k = 1; k <= 3; k++)
+                        CHECK(s->pset[i + k] && s->p[i + k] <= 255,
+                              "38;2 value out of range");
+                    c = COLOR_RGB(s->p[i + 1], s->p[i + 2], s->p[i + 3]);
+                    i += 3;
+                }
+                if (v == 38)
+                    s->fg = c;
+                else
+                    s->bg = c;
+            } else {
                 CHECK(false, "SGR %ld", v);
+            }
         }
         return;
     case 'J':
         CHECK(s->np == 1 && s->p[0] == 2, "ED other than 2");
-        CHECK(s->pen == 0, "clear with attributes %d set", s->pen);
+        CHECK(s->pen == 0 && s->fg == COLOR_DEFAULT && s->bg == COLOR_DEFAULT,
+              "clear with attributes %d set", s->pen);
         for (int i = 0; i < s->w * s->h; i++)
-            s->cells[i] = (struct cell){' ', 0};
+            s->cells[i] = cell_ascii(' ', 0);
         return;
     default:
         CHECK(false, "CSI final '%c' (%02x)", f, f);
     }
 }
 
+/* Code points a UTF-8 client may get (all one column wide): the printable
+ * Latin-1 supplement but the soft hyphen, arrows, box drawing, block
+ * elements, geometric shapes. */
+NO_COVERAGE static bool allowed(uint32_t c)
+{
+    return (c >= 0x20 && c < 0x7f) || (c >= 0xa0 && c <= 0xff && c != 0xad) ||
+           (c >= 0x2190 && c <= 0x21ff) || (c >= 0x2500 && c <= 0x25ff);
+}
+
+NO_COVERAGE static void print_char(struct scr *s, uint32_t c)
+{
+    CHECK(!s->wrap, "U+%04X printed in the pending-wrap state", c);
+    s->cells[s->row * s->w + s->col] = cell_make(c, (unsigned)s->pen, s->fg,
+                                                 s->bg);
+    if (s->col == s->w - 1)
+        s->wrap = true;
+    else
+        s->col++;
+}
+
 NO_COVERAGE static void scr_byte(struct scr *s, unsigned char b)
 {
     unsigned char last = s->last;
     s->last = b;
-    CHECK(b < 0x80, "byte %02x sent", b);
+    if (s->utf8_more > 0) {
+        CHECK((b & 0xc0) == 0x80, "UTF-8 continuation %02x", b);
+        s->cp = s->cp << 6 | (b & 0x3f);
+        if (--s->utf8_more == 0) {
+            CHECK(allowed(s->cp) && s->cp >= 0x80, "U+%04X sent", s->cp);
+            print_char(s, s->cp);
+        }
+        return;
+    }
+    if (b >= 0x80) {
+        CHECK(s->caps.utf8, "byte %02x sent to an ASCII client", b);
+        CHECK(s->state == 0, "byte %02x inside an escape sequence", b);
+        CHECK((b >= 0xc2 && b <= 0xdf) || (b >= 0xe0 && b <= 0xef),
+              "byte %02x starts no UTF-8 we send", b);
+        s->utf8_more = b >= 0xe0 ? 2 : 1;
+        s->cp = b & (b >= 0xe0 ? 0x0f : 0x1f);
+        return;
+    }
     if (s->state == 1) {
         CHECK(b == '[', "ESC followed by %02x", b);
         s->state = 2;
@@ -200,13 +288,7 @@ NO_COVERAGE static void scr_byte(struct scr *s, unsigned char b)
         return;
     }
     if (b >= 0x20 && b < 0x7f) {
-        CHECK(!s->wrap, "'%c' printed in the pending-wrap state", b);
-        s->cells[s->row * s->w + s->col] = (struct cell){(char)b,
-                                                         (unsigned char)s->pen};
-        if (s->col == s->w - 1)
-            s->wrap = true;
-        else
-            s->col++;
+        print_char(s, b);
         return;
     }
     switch (b) {
@@ -237,22 +319,47 @@ NO_COVERAGE static void scr_feed(struct scr *s, const unsigned char *p, size_t n
     for (size_t i = 0; i < n; i++)
         scr_byte(s, p[i]);
     CHECK(s->state == 0, "output ends inside an escape sequence");
+    CHECK(s->utf8_more == 0, "output ends inside a UTF-8 character");
     CHECK(s->sync == 0, "output ends inside synchronized output");
 }
 
-/* The screen shows exactly f (after the encoder's own mapping). */
+/* How frame cell c should look on this client: '?' for a glyph it cannot
+ * show, colours reduced to its depth. */
+NO_COVERAGE static struct cell as_shown(const struct scr *s,
+                                        const struct cell *c)
+{
+    uint32_t g = cell_ch(c);
+    if (!allowed(g) || (g >= 0x80 && !s->caps.utf8))
+        g = '?';
+    return cell_make(g, cell_attr(c), color_reduce(c->fg, s->caps.depth),
+                     color_reduce(c->bg, s->caps.depth));
+}
+
+/* Does screen cell got show want?  Equal, or both spaces without underline
+ * or reverse on the same background (such a space shows no foreground and
+ * no boldness). */
+NO_COVERAGE static bool shows(const struct cell *got, const struct cell *want)
+{
+    if (cell_equal(got, want))
+        return true;
+    unsigned quiet = ATTR_BOLD;
+    return cell_ch(got) == ' ' && cell_ch(want) == ' ' && got->bg == want->bg &&
+           !(cell_attr(got) & ~quiet) && !(cell_attr(want) & ~quiet);
+}
+
+/* The screen shows f (after the encoder's own mapping). */
 NO_COVERAGE static void scr_expect(const struct scr *s, const struct frame *f,
                        const char *when)
 {
     for (int y = 0; y < f->h; y++)
         for (int x = 0; x < f->w; x++) {
-            struct cell c = f->cells[y * f->w + x];
-            char ch = c.ch >= 0x20 && c.ch < 0x7f ? c.ch : '?';
-            int attr = c.attr & ATTR_MASK;
+            struct cell want = as_shown(s, &f->cells[y * f->w + x]);
             struct cell got = s->cells[y * s->w + x];
-            CHECK(got.ch == ch && got.attr == attr,
-                  "%s: cell %d,%d shows '%c'/%d, want '%c'/%d", when, x, y,
-                  got.ch, got.attr, ch, attr);
+            CHECK(shows(&got, &want),
+                  "%s: cell %d,%d shows U+%04X/%u/%08x/%08x, want "
+                  "U+%04X/%u/%08x/%08x", when, x, y, cell_ch(&got),
+                  cell_attr(&got), got.fg, got.bg, cell_ch(&want),
+                  cell_attr(&want), want.fg, want.bg);
         }
 }
 
@@ -268,24 +375,40 @@ NO_COVERAGE static void scr_agrees(const struct scr *s, const struct term *t,
               t->col, s->row, s->col, s->wrap ? " (pending wrap)" : "");
     }
     if (t->attr >= 0 && t->attr <= ATTR_MASK)
-        CHECK(t->attr == s->pen, "%s: term attr %d, pen %d", when, t->attr,
-              s->pen);
+        CHECK(t->attr == s->pen && t->fg == s->fg && t->bg == s->bg,
+              "%s: term pen %d/%08x/%08x, screen %d/%08x/%08x", when, t->attr,
+              t->fg, t->bg, s->pen, s->fg, s->bg);
 }
 
 /* --- frames from bytes ------------------------------------------------------ */
 
+/* Colours a frame may hold: default, each kind at and beyond every depth. */
+static const uint32_t colours[16] = {
+    COLOR_DEFAULT, COLOR_INDEX(1), COLOR_INDEX(7), COLOR_INDEX(0),
+    COLOR_INDEX(9), COLOR_INDEX(15), COLOR_INDEX(16), COLOR_INDEX(100),
+    COLOR_INDEX(231), COLOR_INDEX(255), COLOR_RGB(0, 0, 0),
+    COLOR_RGB(255, 255, 255), COLOR_RGB(12, 200, 99), COLOR_RGB(128, 128, 128),
+    COLOR_DEFAULT, COLOR_INDEX(4)};
+
+/* Glyphs beyond ASCII, some allowed (to UTF-8 clients), some never. */
+static const uint32_t glyphs[16] = {
+    GLYPH_UPPER_HALF, GLYPH_LOWER_HALF, GLYPH_FULL, 0x2500, 0xe9, 0x2192,
+    0x25cf, 0xa0, 0xad, 0x301, 0x4e00, 0xd800, 0x85, 0x1f600, 0x110000, 0x7f};
+
 NO_COVERAGE static struct cell cell_of(unsigned char a, unsigned char b)
 {
-    /* Mostly printable characters; raw (possibly invalid) ones too. */
-    char ch = a < 0xc0 ? (char)(0x20 + a % 95) : (char)(a - 0xc0 + (a & 1 ? 0x7f : 0));
-    return (struct cell){ch, b};
+    /* Mostly printable characters; other glyphs too, valid or not. */
+    uint32_t ch = a < 0xc0 ? 0x20 + a % 95u : a < 0xe0 ? glyphs[a & 15]
+                                                        : (uint32_t)(a & 0x1f);
+    return cell_make(ch, b & ATTR_MASK, colours[b >> 3 & 15],
+                     colours[(a ^ b) >> 4 & 15]);
 }
 
 NO_COVERAGE static void fill_cyclic(struct frame *f, const unsigned char *p, size_t n)
 {
     size_t cells = (size_t)f->w * (size_t)f->h;
     if (n < 2) {
-        frame_fill(f, (struct cell){' ', 0});
+        frame_fill(f, cell_ascii(' ', 0));
         return;
     }
     for (size_t i = 0; i < cells; i++)
@@ -450,12 +573,15 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     fill_cyclic(&prev, rest, half);
     make_next(&next, &prev, style, rest + half, n - half);
 
-    struct scr s = {.w = w, .h = h, .cursor_on = true};
+    static const enum color_depth depths[4] = {
+        COLOR_DEPTH_8, COLOR_DEPTH_16, COLOR_DEPTH_256, COLOR_DEPTH_RGB};
+    struct encode_caps caps = {depths[data[3] >> 6], data[2] & 1};
+    struct scr s = {.w = w, .h = h, .caps = caps, .cursor_on = true};
     s.cells = malloc((size_t)w * (size_t)h * sizeof *s.cells);
     CHECK(s.cells != NULL, "out of memory");
     /* The screen starts with garbage that is none of the frames' cells. */
     for (int i = 0; i < w * h; i++)
-        s.cells[i] = (struct cell){'\x01', 0};
+        s.cells[i] = cell_ascii('\x01', 0);
     /* The output buffers are kept from one input to the next: a fresh
      * block per input costs more (page faults, ASan's fill) than all the
      * encoding. */
@@ -478,12 +604,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     run.again = again;
 
     struct term t;
-    encode_term_unknown(&t);
+    encode_term_init(&t, caps);
     if (mode <= 3 || mode == 7) {
         /* The cursor starts anywhere, the pen anyhow. */
         s.row = (int)(room_sel % (unsigned)h);
         s.col = (int)(room_sel / 7 % (unsigned)w);
         s.pen = data[4] & ATTR_MASK;
+        s.fg = colours[data[5] & 15];
         step(&run, OP_ENTER, &t, NULL, NULL, "enter", false);
         CHECK(s.alt && !s.cursor_on && t.row == 0 && t.col == 0 &&
                   t.attr == 0,
@@ -513,17 +640,18 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
          * state, and the pen is anything. */
         if (mode == 4)
             for (int i = 0; i < w * h; i++)
-                s.cells[i] = (struct cell){
-                    prev.cells[i].ch >= 0x20 && prev.cells[i].ch < 0x7f
-                        ? prev.cells[i].ch : '?',
-                    (unsigned char)(prev.cells[i].attr & ATTR_MASK)};
+                s.cells[i] = as_shown(&s, &prev.cells[i]);
         s.row = (int)(room_sel % (unsigned)h);
         s.col = (int)(room_sel / 3 % (unsigned)w);
         s.wrap = s.col == w - 1 && (room_sel & 0x100);
         s.pen = data[4] & ATTR_MASK;
+        s.fg = color_reduce(colours[data[5] >> 4], caps.depth);
+        s.bg = color_reduce(colours[data[4] >> 4], caps.depth);
         switch (data[5] & 3) {
         case 1: /* the pen is known */
             t.attr = s.pen;
+            t.fg = s.fg;
+            t.bg = s.bg;
             break;
         case 2: /* a claimed position outside the frame: ignored */
             t.row = h + (data[4] & 3);

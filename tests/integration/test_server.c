@@ -23,6 +23,14 @@
 #define ROOM "tests/integration/maps/room.map"
 #define PI 3.14159265358979323846
 
+/* Is cell (x, y) part of a bar: reverse video (the seed look) or on a
+ * background colour (the colour looks)? */
+static bool bar_at(struct tclient *c, int x, int y)
+{
+    struct cell cl = vt_cell(c->vt, x, y);
+    return (cell_attr(&cl) & ATTR_REVERSE) || cl.bg != COLOR_DEFAULT;
+}
+
 static const char *const room_flags[] = {"--map", ROOM, NULL};
 
 static struct tserver srv;
@@ -158,8 +166,8 @@ Test(server, naws_resize_changes_the_frame_size, .timeout = 30)
         cr_assert(tclient_row_has(&c, h - 1, "Q quit"),
                   "no help line on row %d at %dx%d", h - 1, w, h);
         /* The stats line spans the new width in reverse video. */
-        cr_assert(vt_cell(c.vt, w - 1, 0).attr & ATTR_REVERSE,
-                  "stats bar does not reach column %d", w - 1);
+        cr_assert(bar_at(&c, w - 1, 0), "stats bar does not reach column %d",
+                  w - 1);
         char row[512];
         tclient_row(&c, h - 1, row, sizeof row);
         int col = (int)(strstr(row, "W/S") - row);
@@ -212,7 +220,7 @@ Test(server, netcat_style_client_plays_at_80x24, .timeout = 30)
     struct tclient c;
     join(&c, TCLIENT_RAW, 80, 24, "Online=1");
     cr_assert(tclient_row_has(&c, 23, "Q quit"), "not an 80x24 frame");
-    cr_assert(vt_cell(c.vt, 79, 0).attr & ATTR_REVERSE);
+    cr_assert(bar_at(&c, 79, 0));
     double x0, y0, h0, x, y, h;
     cr_assert(tclient_pose(&c, &x0, &y0, &h0));
     tclient_send_str(&c, "ww\n"); /* netcat sends a line at Enter */

@@ -125,6 +125,8 @@ void vt_feed(struct vt *vt, const void *bytes, size_t n)
             vt->npend = 0;
         }
     }
+    if (vt->npend > 0)
+        return; /* all of it went into the unfinished character */
     /* keep an unfinished character at the end */
     size_t keep = 0;
     for (size_t back = 1; back <= 3 && back <= n; back++) {

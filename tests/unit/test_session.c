@@ -44,7 +44,7 @@ Test(session, a_player_walking_into_view_makes_the_frame_dirty)
     struct render_opts o;
     render_opts_default(&o);
     struct sprite sprites[4];
-    unsigned char out_bytes[1 << 16];
+    static unsigned char out_bytes[1 << 18];
     struct buf out = buf_over(out_bytes, sizeof out_bytes);
 
     struct session a;
