@@ -15,7 +15,8 @@ PORT     ?= 2323
 ifeq ($(SAN),1)
 SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 endif
-W3D_CFLAGS := -std=c11 -Wall -Wextra -Werror -D_POSIX_C_SOURCE=200809L -Iinclude -Iserver -MMD -MP
+W3D_CFLAGS := -std=c11 -Wall -Wextra -Werror -D_POSIX_C_SOURCE=200809L \
+	-Iinclude -Iterminal -Iplay -Iserver -MMD -MP
 ALL_CFLAGS  = $(W3D_CFLAGS) $(CFLAGS) $(SANFLAGS)
 ALL_LDFLAGS = $(LDFLAGS) $(SANFLAGS)
 
@@ -23,7 +24,9 @@ TEST_LIBS := $(shell pkg-config --libs criterion vterm 2>/dev/null || echo -lcri
 
 # --- sources --------------------------------------------------------------
 ENGINE_SRC  := $(wildcard engine/*.c)
-NET_SRC     := $(wildcard server/telnet.c server/keys.c server/encode.c)
+TERM_SRC    := $(wildcard terminal/*.c)
+PLAY_SRC    := $(wildcard play/*.c)
+NET_SRC     := $(wildcard server/telnet.c)
 SERVER_SRC  := $(filter-out $(NET_SRC),$(wildcard server/*.c))
 TESTLIB_SRC := $(wildcard tests/lib/*.c)
 UNIT_SRC    := $(wildcard tests/unit/*.c)
@@ -33,13 +36,16 @@ BENCH_SRC   := $(filter-out bench/loadgen.c,$(wildcard bench/*.c))
 obj = $(patsubst %.c,$(BUILD)/obj/%.o,$(1))
 
 LIBW3D    := $(BUILD)/libw3d.a
+LIBTERM   := $(BUILD)/libw3dterm.a
+LIBPLAY   := $(BUILD)/libw3dplay.a
 LIBNET    := $(BUILD)/libw3dnet.a
 RENDER    := $(BUILD)/w3d-render
 SERVER    := $(BUILD)/w3d-server
 BENCH     := $(BUILD)/w3d-bench
 LOADGEN   := $(BUILD)/w3d-loadgen
 
-PROGRAMS := $(LIBW3D) $(LIBNET) $(if $(wildcard tools/w3d-render.c),$(RENDER)) \
+PROGRAMS := $(LIBW3D) $(LIBTERM) $(LIBPLAY) $(LIBNET) \
+	$(if $(wildcard tools/w3d-render.c),$(RENDER)) \
 	$(if $(SERVER_SRC),$(SERVER)) \
 	$(if $(BENCH_SRC),$(BENCH)) $(if $(wildcard bench/loadgen.c),$(LOADGEN))
 
@@ -70,20 +76,28 @@ $(BUILD)/obj/gen/default_map.o: $(BUILD)/gen/default_map.c
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) -c -o $@ $<
 
-# --- the server's pure modules (telnet, keys, encoder) ----------------------
+# --- the terminal: key decoder, frame encoder, capabilities (pure) ---------
+$(LIBTERM): $(call obj,$(TERM_SRC))
+	$(AR) rcs $@ $^
+
+# --- a player's session, wired to no transport (pure) ----------------------
+$(LIBPLAY): $(call obj,$(PLAY_SRC))
+	$(AR) rcs $@ $^
+
+# --- the server's pure modules (telnet) --------------------------------------
 $(LIBNET): $(call obj,$(NET_SRC))
 	$(AR) rcs $@ $^
 
 # --- programs ---------------------------------------------------------------
-$(RENDER): $(call obj,tools/w3d-render.c) $(LIBNET) $(LIBW3D)
+$(RENDER): $(call obj,tools/w3d-render.c) $(LIBTERM) $(LIBW3D)
 	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lm
 
-$(SERVER): $(call obj,$(SERVER_SRC)) $(LIBNET) $(LIBW3D)
+$(SERVER): $(call obj,$(SERVER_SRC)) $(LIBNET) $(LIBPLAY) $(LIBTERM) $(LIBW3D)
 	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lev -lm
 
 # w3d-bench may use the tests' exact ray reference and libvterm screen.
 $(BENCH): $(call obj,$(BENCH_SRC)) $(BUILD)/obj/tests/lib/ref_ray.o \
-	  $(BUILD)/obj/tests/lib/vt.o $(LIBNET) $(LIBW3D)
+	  $(BUILD)/obj/tests/lib/vt.o $(LIBPLAY) $(LIBTERM) $(LIBW3D)
 	$(CC) $(ALL_LDFLAGS) -o $@ $^ $(shell pkg-config --libs vterm 2>/dev/null || echo -lvterm) -lgmp -lm
 
 $(LOADGEN): $(call obj,bench/loadgen.c bench/common.c)
@@ -100,13 +114,10 @@ UNIT_BINS  := $(patsubst %.c,$(BUILD)/%,$(UNIT_SRC))
 INTEG_BINS := $(patsubst %.c,$(BUILD)/%,$(INTEG_SRC))
 TESTLIB_OBJ := $(call obj,$(TESTLIB_SRC))
 
-$(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(TESTLIB_OBJ) $(LIBNET) $(LIBW3D)
+$(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(TESTLIB_OBJ) $(LIBNET) $(LIBPLAY) \
+		$(LIBTERM) $(LIBW3D)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_LDFLAGS) -o $@ $(filter %.o,$^) $(filter %.a,$^) $(TEST_LIBS) -lm
-
-# The session is pure too, but not part of libw3dnet.a (it allocates):
-# its unit test links it directly.
-$(BUILD)/tests/unit/test_session: $(call obj,server/session.c)
 
 # `make test` = the suite (check), then the suite again under sanitizers.
 test: check test-san
@@ -184,9 +195,9 @@ FUZZ_SECONDS ?= 60
 FUZZ_JOBS    ?= 1
 FUZZ_REPLAY_RANDOM ?= 5000
 FUZZ_NAMES   := telnet map encode
-FUZZ_SRC_telnet := server/telnet.c server/keys.c
+FUZZ_SRC_telnet := server/telnet.c terminal/keys.c
 FUZZ_SRC_map    := engine/map.c $(BUILD)/gen/default_map.c
-FUZZ_SRC_encode := server/encode.c engine/frame.c
+FUZZ_SRC_encode := terminal/encode.c engine/frame.c
 FUZZ_ARGS_telnet := -max_len=4096 -dict=tests/fuzz/telnet.dict
 FUZZ_ARGS_map    := -max_len=16384 -dict=tests/fuzz/map.dict
 FUZZ_ARGS_encode := -max_len=8192
@@ -194,19 +205,19 @@ FUZZ_ARGS_encode := -max_len=8192
 # quarters of the time, and its input is frame contents, not magic values.
 FUZZ_CFLAGS_encode := -fno-sanitize-coverage=trace-cmp
 FUZZ_CFLAGS := -std=c11 -Wall -Wextra -Werror -D_POSIX_C_SOURCE=200809L \
-	-Iinclude -Iserver -O1 -g -fno-omit-frame-pointer \
+	-Iinclude -Iterminal -Iserver -O1 -g -fno-omit-frame-pointer \
 	-fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
 FUZZ_BINS   := $(patsubst %,$(BUILD)/fuzz/fuzz-%,$(FUZZ_NAMES))
 REPLAY_BINS := $(patsubst %,$(BUILD)/replay/%,$(FUZZ_NAMES))
 
 .SECONDEXPANSION:
 $(BUILD)/fuzz/fuzz-%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $$(FUZZ_SRC_$$*) \
-		$(wildcard include/w3d/*.h server/*.h)
+		$(wildcard include/w3d/*.h terminal/*.h server/*.h)
 	@mkdir -p $(@D)
 	$(FUZZ_CC) $(FUZZ_CFLAGS) $(FUZZ_CFLAGS_$*) -o $@ $(filter %.c,$^) -lm
 
 $(BUILD)/replay/%: $(BUILD)/obj/tests/fuzz/fuzz_%.o $(BUILD)/obj/tests/fuzz/replay.o \
-		$(LIBNET) $(LIBW3D)
+		$(LIBNET) $(LIBTERM) $(LIBW3D)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lm
 

@@ -52,6 +52,7 @@ void config_default(struct config *c)
         .input_flood_timeout = default_input_flood_timeout,
         .output_cap = DEFAULT_OUTPUT_CAP,
         .fov_deg = default_fov,
+        .look_max = LOOK_TRUECOLOR,
         .seed = 0,
         .log_level = LOG_INFO,
     };
@@ -88,6 +89,9 @@ static const char usage[] =
     "  --output-cap N          bytes of output queued per client beyond one\n"
     "                          frame before it is dropped (65536)\n"
     "  --fov DEG               field of view, between 0 and 180 (60)\n"
+    "  --look NAME             the best look any client gets: seed, ansi16,\n"
+    "                          256 or truecolor; each gets the best its\n"
+    "                          terminal shows up to it (truecolor)\n"
     "  --seed N                world seed (default: from the clock; logged)\n"
     "  --log-level L           error, warn, info or debug (info)\n"
     "  --help                  this text\n"
@@ -133,7 +137,7 @@ int config_parse(struct config *c, int argc, char **argv)
         OPT_BIND = 256, OPT_PORT, OPT_MAP, OPT_TICK, OPT_MAX, OPT_PER_IP,
         OPT_CONNECT_RATE,
         OPT_IDLE, OPT_NEGOTIATION, OPT_STALL, OPT_INPUT, OPT_FLOOD,
-        OPT_OUTPUT, OPT_FOV,
+        OPT_OUTPUT, OPT_FOV, OPT_LOOK,
         OPT_SEED, OPT_LOG, OPT_HELP, OPT_VERSION
     };
     static const struct option longopts[] = {
@@ -151,6 +155,7 @@ int config_parse(struct config *c, int argc, char **argv)
         {"input-flood-timeout", required_argument, 0, OPT_FLOOD},
         {"output-cap", required_argument, 0, OPT_OUTPUT},
         {"fov", required_argument, 0, OPT_FOV},
+        {"look", required_argument, 0, OPT_LOOK},
         {"seed", required_argument, 0, OPT_SEED},
         {"log-level", required_argument, 0, OPT_LOG},
         {"help", no_argument, 0, OPT_HELP},
@@ -233,6 +238,11 @@ int config_parse(struct config *c, int argc, char **argv)
             c->fov_deg = d;
             break;
         }
+        case OPT_LOOK:
+            if (!look_from_name(optarg, &c->look_max))
+                return bad("--look", optarg,
+                           "want seed, ansi16, 256 or truecolor");
+            break;
         case OPT_SEED: {
             char *end;
             errno = 0;

@@ -8,6 +8,8 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "w3d/look.h"
+
 #define W3D_VERSION "0.1.0"
 
 enum log_level { LOG_ERROR, LOG_WARN, LOG_INFO, LOG_DEBUG, LOG_LEVELS };
@@ -43,6 +45,8 @@ struct config {
     int output_cap;            /* bytes of output queued per client at most
                                 * beyond one frame */
     double fov_deg;            /* players' field of view */
+    enum look look_max;        /* the best look any client gets; each gets
+                                * the best its terminal shows up to it */
     uint64_t seed;             /* world seed (spawn tie-breaks, headings) */
     bool seed_set;             /* --seed given; else the server picks one */
     enum log_level log_level;

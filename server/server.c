@@ -12,11 +12,19 @@
  * on all of them).  One whose output makes no progress for --stall-timeout
  * seconds is dropped; nobody else waits for it.
  *
- * Every client owns one struct client (holding its session), its frames and
- * one output buffer sized for the largest frame of its window plus
- * --output-cap bytes of slack for telnet replies; nothing is allocated per
- * frame.  Models: Redis networking.c (output buffers, write watchers only
- * while needed, closing at a safe point), the design notes.
+ * Every client owns one struct client (its telnet state and its session,
+ * with the session's frames) and an output buffer for what the kernel has
+ * not taken yet.  A frame is encoded into one scratch buffer the server
+ * keeps for the largest frame there can be, sent from there, and only
+ * what the kernel does not take is copied to the client's own buffer,
+ * which grows as needed and is given back once empty if it grew large:
+ * so a client costs memory for its frames, not for a worst-case frame of
+ * bytes, and nothing is allocated per frame in the usual case (the kernel
+ * takes the frame).  A connection becomes a player only once the client
+ * has sent a byte (a telnet reply, a key, a window size): port scanners
+ * and health checks never show up in the game.  Models: Redis
+ * networking.c (reply buffers, write watchers only while needed, closing
+ * at a safe point), the design notes.
  *
  * Limits (docs/operations.md has the table): --max-clients, --max-per-ip
  * and --connect-rate refuse a connection with one polite line; running out of descriptors
@@ -55,6 +63,9 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <malloc.h>
+
+#include "caps.h"
 #include "encode.h"
 #include "session.h"
 #include "telnet.h"
@@ -74,8 +85,13 @@ enum {
     IPV6_PREFIX_BYTES = 8,      /* IPv6 addresses count by their /64 */
     CONNECT_SLOTS = 4096,       /* addresses whose connection rate is kept */
     CONNECT_BURST = 4,          /* --connect-rate bucket: this many seconds */
-    FD_RESERVE = 16             /* descriptors the process needs besides its
+    FD_RESERVE = 16,            /* descriptors the process needs besides its
                                  * clients (stdio, listener, loop, spare) */
+    OUT_KEEP_MAX = 64 * 1024,   /* an emptied output buffer larger than
+                                 * this is given back */
+    OUT_MIN = 256,              /* smallest output buffer allocated */
+    TRIM_BYTES = 4 * 1024 * 1024 /* after this many bytes of buffers are
+                                  * freed, hand memory back to the system */
 };
 
 static const double negotiation_grace = 0.25; /* s to wait for NAWS before
@@ -88,6 +104,12 @@ static const double shutdown_linger = 0.5;    /* s to drain at shutdown */
 static const double message_seconds = 4.0;    /* "B joined" stays this long */
 static const double rate_log_every = 10.0;    /* s between "input-rate" lines
                                                 * for one client */
+static const double ttype_grace = 0.5;        /* s to wait for the terminal
+                                                * type cycle before the
+                                                * first frame */
+static const double enter_hint_after = 1.5;   /* s of silence before a
+                                                * connection (netcat) is
+                                                * told to press Enter */
 
 struct server;
 
@@ -103,8 +125,14 @@ struct client {
     struct client *prev, *next;
     int fd;
     ev_io rio, wio;
+    struct telnet tn;
+    struct caps caps;        /* what its terminal type names say */
+    bool size_known;         /* a window size arrived (NAWS) */
+    bool hinted;             /* told to press Enter to join */
+    bool half_closed;        /* it shut its sending side: no more reads */
     struct session s;
-    unsigned char *out;      /* pending output is out[off, len) */
+    unsigned char *out;      /* pending output is out[off, len); grown as
+                              * needed, NULL when empty and given back */
     size_t off, len, cap;
     char peer[PEER_MAX];     /* "addr port" for logs */
     unsigned char ipkey[IPKEY_MAX]; /* what --max-per-ip counts */
@@ -137,6 +165,9 @@ struct server {
     struct world world;
     struct render_opts ropts;
     struct sprite *sprites;  /* scratch for sessions' sprite pass */
+    unsigned char *scratch;  /* one frame's bytes at the largest size */
+    size_t scratch_cap;
+    size_t freed;            /* buffer bytes freed since the last trim */
     int lfd;
     int spare_fd;            /* kept open to refuse politely at EMFILE */
     ev_io accept_w;
@@ -212,13 +243,67 @@ static void set_message(struct server *srv, const char *text)
     srv->message_seq++;
 }
 
+/* --- the output buffer ---------------------------------------------------- */
+
+/* Move the pending bytes to the start of the output buffer. */
+static void compact(struct client *c)
+{
+    if (c->off > 0) {
+        memmove(c->out, c->out + c->off, pending(c));
+        c->len -= c->off;
+        c->off = 0;
+    }
+}
+
+/* Append n bytes to what is pending, growing the buffer as needed.
+ * Returns 0, or -1 (nothing appended) when memory runs out. */
+static int out_put(struct client *c, const void *p, size_t n)
+{
+    if (n == 0)
+        return 0;
+    compact(c);
+    if (c->cap - c->len < n) {
+        size_t want = c->cap ? c->cap : OUT_MIN;
+        while (want - c->len < n)
+            want *= 2;
+        unsigned char *b = realloc(c->out, want);
+        if (!b)
+            return -1;
+        c->out = b;
+        c->cap = want;
+    }
+    memcpy(c->out + c->len, p, n);
+    c->len += n;
+    return 0;
+}
+
+/* The most a client may have pending apart from its goodbye: one frame of
+ * its size and --output-cap bytes of telnet replies and such. */
+static size_t out_limit(const struct client *c)
+{
+    return encode_max_bytes(session_w(&c->s), session_h(&c->s)) +
+           (size_t)c->srv->cfg->output_cap;
+}
+
+/* The output buffer is empty: give it back if it grew large. */
+static void out_drained(struct client *c)
+{
+    c->off = c->len = 0;
+    if (c->cap > OUT_KEEP_MAX) {
+        c->srv->freed += c->cap;
+        free(c->out);
+        c->out = NULL;
+        c->cap = 0;
+    }
+}
+
 /* --- closing ----------------------------------------------------------------- */
 
 static void client_free(struct client *c, const char *reason)
 {
     struct server *srv = c->srv;
     const struct player *p = world_player(&srv->world, c->s.player);
-    char who = p ? p->letter : '?';
+    char who = p ? p->letter : '-';
     ev_io_stop(srv->loop, &c->rio);
     ev_io_stop(srv->loop, &c->wio);
     close(c->fd);
@@ -230,7 +315,8 @@ static void client_free(struct client *c, const char *reason)
     if (c->next)
         c->next->prev = c->prev;
     srv->nclients--;
-    srv->roster_seq++;
+    if (p)
+        srv->roster_seq++;
     log_msg(srv->log, LOG_INFO,
             "disconnect %s player=%c reason=\"%s\" seconds=%.1f bytes_in=%llu "
             "bytes_out=%llu frames=%llu renders=%llu clients=%d",
@@ -243,8 +329,16 @@ static void client_free(struct client *c, const char *reason)
         snprintf(text, sizeof text, "%c left", who);
         set_message(srv, text);
     }
+    srv->freed += c->cap + (size_t)session_w(&c->s) * (size_t)session_h(&c->s) *
+                              2 * sizeof(struct cell);
     free(c->out);
     free(c);
+    if (srv->freed > TRIM_BYTES) {
+        /* glibc keeps freed memory for reuse; after a crowd of large
+         * frames has gone, give it back (docs/operations.md: memory) */
+        malloc_trim(0);
+        srv->freed = 0;
+    }
     if (srv->stopping && srv->nclients == 0)
         ev_break(srv->loop, EVBREAK_ALL);
 }
@@ -259,9 +353,14 @@ static bool client_finish(struct client *c, const char *reason,
 {
     if (c->closing)
         return true;
-    struct buf b = buf_over(c->out + c->len, c->cap - c->len);
-    session_goodbye(&c->s, line, &b); /* the cap always leaves room */
-    c->len += b.len;
+    char bye[LINE_MAX_BYTES + ENCODE_SESSION_MAX + 2];
+    struct buf b = buf_over(bye, sizeof bye);
+    session_goodbye(&c->s, line, &b);
+    /* Past any cap: the goodbye is what restores the player's terminal. */
+    if (out_put(c, b.data, b.len) < 0) {
+        client_free(c, "out of memory");
+        return false;
+    }
     c->closing = true;
     c->close_reason = reason;
     c->close_by = ev_now(c->srv->loop) + close_linger;
@@ -295,7 +394,7 @@ static bool flush(struct client *c)
         client_free(c, n < 0 ? strerror(errno) : "send returned 0");
         return false;
     }
-    c->off = c->len = 0;
+    out_drained(c);
     ev_io_stop(srv->loop, &c->wio);
     if (c->frame_pending)
         note_delivery(c, ev_now(srv->loop));
@@ -313,40 +412,13 @@ static void on_writable(struct ev_loop *loop, ev_io *w, int revents)
     flush(w->data);
 }
 
-/* Move the pending bytes to the start of the output buffer. */
-static void compact(struct client *c)
-{
-    if (c->off > 0) {
-        memmove(c->out, c->out + c->off, pending(c));
-        c->len -= c->off;
-        c->off = 0;
-    }
-}
-
-/* The output buffer holds the largest frame of the client's size plus the
- * configured slack; resized with the window, keeping what is pending. */
-static int size_output(struct client *c)
-{
-    size_t want = encode_max_bytes(session_w(&c->s), session_h(&c->s)) +
-                  (size_t)c->srv->cfg->output_cap;
-    compact(c);
-    if (want < c->len)
-        want = c->len;
-    unsigned char *p = realloc(c->out, want);
-    if (!p)
-        return -1;
-    c->out = p;
-    c->cap = want;
-    return 0;
-}
-
 /* --- input ------------------------------------------------------------------- */
 
 /* Log when the window size a client asks for is clamped to the frame
  * limits (once per size asked). */
 static void note_size_asked(struct client *c)
 {
-    unsigned w = telnet_width(&c->s.tn), h = telnet_height(&c->s.tn);
+    unsigned w = telnet_width(&c->tn), h = telnet_height(&c->tn);
     if (w == c->asked_w && h == c->asked_h)
         return;
     c->asked_w = w;
@@ -363,8 +435,8 @@ static void note_size_asked(struct client *c)
  * terminal type?  Until then --negotiation-timeout applies. */
 static bool arrived(const struct client *c)
 {
-    return c->s.keys_pressed > 0 || c->s.size_known ||
-           telnet_ttype(&c->s.tn)[0] != 0;
+    return c->s.keys_pressed > 0 || c->size_known ||
+           telnet_ttype(&c->tn)[0] != 0;
 }
 
 static void refill_tokens(struct client *c, double now)
@@ -374,6 +446,64 @@ static void refill_tokens(struct client *c, double now)
     if (c->tokens > rate) /* a burst of at most one second's worth */
         c->tokens = rate;
     c->tokens_at = now;
+}
+
+/* The client sent its first byte: it becomes a player.  Returns false if
+ * c was closed (no room on the map). */
+static bool join(struct client *c)
+{
+    struct server *srv = c->srv;
+    if (session_join(&c->s, &srv->world) < 0) {
+        log_msg(srv->log, LOG_WARN, "refuse %s reason=\"no free place on "
+                "the map\" clients=%d", c->peer, srv->nclients);
+        return client_finish(c, "no free place",
+                             "w3d: the server is full right now, please try "
+                             "again later.");
+    }
+    srv->roster_seq++;
+    const struct player *p = world_player(&srv->world, c->s.player);
+    log_msg(srv->log, LOG_INFO, "join %s player=%c x=%.2f y=%.2f players=%d",
+            c->peer, p->letter, p->x, p->y, srv->world.count);
+    char text[MESSAGE_MAX];
+    snprintf(text, sizeof text, "%c joined", p->letter);
+    set_message(srv, text);
+    return true;
+}
+
+/* What telnet told: a window size, terminal type names. */
+static bool telnet_events(struct client *c, unsigned events)
+{
+    if (events & TELNET_EV_NAWS)
+        c->size_known = true;
+    if (events & TELNET_EV_RESIZE) {
+        int r = session_resize(&c->s, (int)telnet_width(&c->tn),
+                               (int)telnet_height(&c->tn));
+        if (r == -2) {
+            client_free(c, "out of memory");
+            return false;
+        }
+        if (r > 0) {
+            log_msg(c->srv->log, LOG_DEBUG, "resize %s %dx%d", c->peer,
+                    session_w(&c->s), session_h(&c->s));
+            /* A resize reallocates the frames: at most one per tick, so
+             * that a client alternating sizes in small packets cannot make
+             * the server spend its time allocating.  The tick resumes
+             * reading; NAWS reports that arrive meanwhile wait in the
+             * kernel, and only the last size counts. */
+            ev_io_stop(c->srv->loop, &c->rio);
+            c->reading = false;
+        }
+        note_size_asked(c);
+    }
+    if (events & TELNET_EV_TTYPE) {
+        const char (*names)[TELNET_TTYPE_MAX + 1];
+        int n = telnet_ttypes(&c->tn, &names);
+        caps_add_name(&c->caps, names[n - 1]);
+        session_terminal(&c->s, &c->caps);
+        log_msg(c->srv->log, LOG_DEBUG, "ttype %s \"%s\" look=%s", c->peer,
+                names[n - 1], look_name(c->s.style.look));
+    }
+    return true;
 }
 
 static void on_readable(struct ev_loop *loop, ev_io *w, int revents)
@@ -406,7 +536,28 @@ static void on_readable(struct ev_loop *loop, ev_io *w, int revents)
                                                 : (size_t)c->tokens;
     ssize_t n = recv(c->fd, in, want, 0);
     if (n == 0) {
-        client_free(c, "closed by peer");
+        /* The client shut its sending side (nc -N, scripts) or closed:
+         * stop reading, keep sending until it closes or a timeout ends it.
+         * One that never sent a byte was never a player: just close. */
+        if (c->bytes_in == 0) {
+            client_free(c, "closed by peer");
+            return;
+        }
+        ev_io_stop(loop, &c->rio);
+        c->reading = false;
+        c->half_closed = true;
+        log_msg(srv->log, LOG_DEBUG, "half-closed %s", c->peer);
+        /* A peer that closed altogether (rather than shut its sending
+         * side) answers the next bytes with a reset, which housekeeping()
+         * then finds: send an empty synchronized-output pair, which no
+         * terminal shows, rather than wait for a frame. */
+        static const char nothing[] = "\x1b[?2026h\x1b[?2026l";
+        if (pending(c) == 0) {
+            ssize_t k = send(c->fd, nothing, sizeof nothing - 1,
+                             MSG_NOSIGNAL | MSG_DONTWAIT);
+            if (k > 0)
+                c->bytes_out += (uint64_t)k;
+        }
         return;
     }
     if (n < 0) {
@@ -414,45 +565,39 @@ static void on_readable(struct ev_loop *loop, ev_io *w, int revents)
             client_free(c, strerror(errno));
         return;
     }
+    bool first = c->bytes_in == 0;
     c->bytes_in += (uint64_t)n;
     c->tokens -= (double)n;
     if ((size_t)n < want)
         c->flooding = false; /* the kernel had less than we could take */
 
-    /* Replies go straight into the output buffer.  A client that floods us
-     * with requests while never reading our answers runs out of room. */
-    compact(c);
-    if (c->cap - c->len < TELNET_REPLY_MAX((size_t)n)) {
-        log_msg(srv->log, LOG_WARN, "output-cap %s: %zu bytes pending",
-                c->peer, pending(c));
-        client_free(c, "output cap exceeded");
-        return;
-    }
-    struct buf reply = buf_over(c->out + c->len, c->cap - c->len);
-    int r = session_input(&c->s, &srv->world, in, (size_t)n, &reply);
-    c->len += reply.len;
-    if (r == -2) {
-        client_free(c, "out of memory");
-        return;
-    }
-    if (r & SESSION_KEYS)
-        c->last_key = now;
-    if ((r & SESSION_RESIZED)) {
-        log_msg(srv->log, LOG_DEBUG, "resize %s %dx%d", c->peer,
-                session_w(&c->s), session_h(&c->s));
-        if (size_output(c) < 0) {
+    unsigned char data[SESSION_READ_MAX];
+    unsigned char replies[TELNET_REPLY_MAX(SESSION_READ_MAX)];
+    struct buf d = buf_over(data, sizeof data);
+    struct buf reply = buf_over(replies, sizeof replies);
+    unsigned events = 0;
+    telnet_feed(&c->tn, in, (size_t)n, &d, &reply, &events);
+    /* Replies queue behind what is pending.  A client that floods us with
+     * requests while never reading our answers runs into the cap. */
+    if (reply.len > 0) {
+        if (pending(c) + reply.len > out_limit(c)) {
+            log_msg(srv->log, LOG_WARN, "output-cap %s: %zu bytes pending",
+                    c->peer, pending(c));
+            client_free(c, "output cap exceeded");
+            return;
+        }
+        if (out_put(c, reply.data, reply.len) < 0) {
             client_free(c, "out of memory");
             return;
         }
-        /* A resize reallocates the frames and the output buffer: at most
-         * one per tick, so that a client alternating sizes in small packets
-         * cannot make the server spend its time allocating.  The tick
-         * resumes reading; NAWS reports that arrive meanwhile wait in the
-         * kernel, and only the last size counts. */
-        ev_io_stop(loop, &c->rio);
-        c->reading = false;
     }
-    note_size_asked(c);
+    if (!telnet_events(c, events))
+        return;
+    if (first && !join(c))
+        return;
+    int r = session_input(&c->s, &srv->world, d.data, d.len, now);
+    if (r & SESSION_KEYS)
+        c->last_key = now;
     if (r & SESSION_QUIT) {
         client_finish(c, "quit", "Thanks for playing w3d. Goodbye!");
         return;
@@ -632,28 +777,23 @@ static void add_client(struct server *srv, int fd,
     setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
 
     struct client *c = calloc(1, sizeof *c);
-    size_t cap = encode_max_bytes(TELNET_DEFAULT_WIDTH, TELNET_DEFAULT_HEIGHT) +
-                 (size_t)cfg->output_cap;
-    unsigned char *out = c ? malloc(cap) : NULL;
-    if (!out) {
+    if (!c || session_open(&c->s, cfg->look_max) < 0) {
         free(c);
         refuse(srv, fd, peer, "out of memory", "w3d: server error.\r\n");
         return;
     }
-    c->out = out;
-    c->cap = cap;
-    struct buf b = buf_over(c->out, c->cap);
-    int r = session_open(&c->s, &srv->world, &b);
-    if (r < 0) {
-        free(c->out);
+    c->srv = srv;
+    telnet_init(&c->tn);
+    caps_init(&c->caps);
+    unsigned char start[TELNET_START_LEN];
+    struct buf b = buf_over(start, sizeof start);
+    telnet_start(&c->tn, &b);
+    if (out_put(c, b.data, b.len) < 0) {
+        session_close(&c->s, NULL);
         free(c);
-        refuse(srv, fd, peer,
-               r == -1 ? "no free place on the map" : "out of memory",
-               full_line);
+        refuse(srv, fd, peer, "out of memory", "w3d: server error.\r\n");
         return;
     }
-    c->len = b.len;
-    c->srv = srv;
     c->fd = fd;
     memcpy(c->ipkey, key, keylen);
     c->ipkey_len = keylen;
@@ -674,14 +814,7 @@ static void add_client(struct server *srv, int fd,
         c->next->prev = c;
     srv->clients = c;
     srv->nclients++;
-    srv->roster_seq++;
-
-    const struct player *p = world_player(&srv->world, c->s.player);
-    log_msg(srv->log, LOG_INFO, "connect %s player=%c x=%.2f y=%.2f clients=%d",
-            peer, p->letter, p->x, p->y, srv->nclients);
-    char text[MESSAGE_MAX];
-    snprintf(text, sizeof text, "%c joined", p->letter);
-    set_message(srv, text);
+    log_msg(srv->log, LOG_INFO, "connect %s clients=%d", peer, srv->nclients);
     flush(c);
 }
 
@@ -761,7 +894,28 @@ static void on_accept_retry(struct ev_loop *loop, ev_timer *w, int revents)
 
 /* --- the tick ------------------------------------------------------------------ */
 
-/* Timeouts and paused reads; true if c is still open. */
+/* The kernel's queue for c, checked when what we sent since the last look
+ * could have filled it (a system call otherwise saved); updates the
+ * blocked state and counts a shrinking queue as output progress. */
+static void check_queue(struct client *c, double now)
+{
+    size_t queued = c->queue_bound;
+    if (queued > OUTQ_READY_MAX)
+        queued = c->queue_bound = kernel_queued(c);
+    if (queued > OUTQ_READY_MAX) {
+        if (!c->blocked || queued < c->last_queued)
+            c->last_progress = now;
+        c->blocked = true;
+        c->last_queued = queued;
+    } else {
+        if (c->blocked)
+            c->last_progress = now; /* it read what was held back */
+        c->blocked = false;
+    }
+}
+
+/* Timeouts, paused reads, the start of a new client; true if c is still
+ * open. */
 static bool housekeeping(struct client *c, double now)
 {
     const struct config *cfg = c->srv->cfg;
@@ -773,6 +927,18 @@ static bool housekeeping(struct client *c, double now)
         }
         return true;
     }
+    if (c->half_closed) {
+        int err = 0;
+        socklen_t len = sizeof err;
+        if (getsockopt(c->fd, SOL_SOCKET, SO_ERROR, &err, &len) == 0 && err) {
+            client_free(c, "closed by peer");
+            return false;
+        }
+    }
+    /* Kept up to date whether or not the client's view changes: one that
+     * has read everything is never stalled. */
+    if (c->blocked || c->queue_bound > OUTQ_READY_MAX)
+        check_queue(c, now);
     if ((pending(c) > 0 || c->blocked) &&
         now - c->last_progress > cfg->stall_timeout) {
         log_msg(c->srv->log, LOG_WARN,
@@ -793,6 +959,22 @@ static bool housekeeping(struct client *c, double now)
                  "Goodbye.", cfg->negotiation_timeout);
         return client_finish(c, "negotiation timeout", line);
     }
+    if (!c->hinted && c->bytes_in == 0 &&
+        now - c->connected > enter_hint_after) {
+        /* Telnet answers at once; netcat sends nothing until Enter. */
+        static const char hint[] = "w3d: press Enter to join the game.\r\n";
+        c->hinted = true;
+        if (out_put(c, hint, sizeof hint - 1) < 0) {
+            client_free(c, "out of memory");
+            return false;
+        }
+        if (!flush(c))
+            return false;
+    }
+    if (session_joined(&c->s) && !c->s.ready &&
+        (c->size_known || now - c->connected >= negotiation_grace) &&
+        (telnet_ttype_done(&c->tn) || now - c->connected >= ttype_grace))
+        session_ready(&c->s);
     if (c->flooding && kernel_unread(c) == 0)
         c->flooding = false; /* it stopped: everything has been read */
     if (cfg->input_flood_timeout > 0 && c->flooding &&
@@ -812,7 +994,7 @@ static bool housekeeping(struct client *c, double now)
                  cfg->idle_timeout);
         return client_finish(c, "idle timeout", line);
     }
-    if (!c->reading) {
+    if (!c->reading && !c->half_closed) {
         refill_tokens(c, now);
         if (c->tokens >= 1) {
             ev_io_start(c->srv->loop, &c->rio);
@@ -822,12 +1004,39 @@ static bool housekeeping(struct client *c, double now)
     return true;
 }
 
-static bool ready_for_frame(const struct client *c, double now)
+/* Send a frame's n bytes from the scratch buffer; what the kernel does not
+ * take is kept in c's own buffer (c has nothing else pending).  Returns
+ * false if c was freed. */
+static bool send_frame(struct client *c, const unsigned char *p, size_t n)
 {
-    if (c->closing || pending(c) > 0)
+    struct server *srv = c->srv;
+    size_t sent = 0;
+    c->frame_pending = true;
+    while (sent < n) {
+        ssize_t k = send(c->fd, p + sent, n - sent, MSG_NOSIGNAL);
+        if (k > 0) {
+            sent += (size_t)k;
+            c->bytes_out += (uint64_t)k;
+            c->queue_bound += (size_t)k;
+            c->last_progress = ev_now(srv->loop);
+            continue;
+        }
+        if (k < 0 && errno == EINTR)
+            continue;
+        if (k < 0 && (errno == EAGAIN || errno == EWOULDBLOCK))
+            break;
+        client_free(c, k < 0 ? strerror(errno) : "send returned 0");
         return false;
-    if (!c->s.size_known && now - c->connected < negotiation_grace)
+    }
+    if (sent == n) {
+        note_delivery(c, ev_now(srv->loop));
+        return true;
+    }
+    if (out_put(c, p + sent, n - sent) < 0) {
+        client_free(c, "out of memory");
         return false;
+    }
+    ev_io_start(srv->loop, &c->wio);
     return true;
 }
 
@@ -850,39 +1059,27 @@ static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
         .message = srv->message[0] ? srv->message : NULL,
         .message_seq = srv->message_seq,
         .roster_seq = srv->roster_seq,
+        .now = now,
     };
     struct client *next;
     for (struct client *c = srv->clients; c; c = next) {
         next = c->next;
-        if (!housekeeping(c, now) || !ready_for_frame(c, now))
+        if (!housekeeping(c, now))
             continue;
-        if (!session_dirty(&c->s, &env))
+        /* Latest frame wins: a frame only once the previous one has left
+         * our buffer, and only if something it shows changed. */
+        if (c->closing || pending(c) > 0 || !session_dirty(&c->s, &env))
             continue;
         /* The kernel still holds a lot for this client: it is reading
-         * slowly, so skip this frame rather than queue behind it.  The
-         * queue shrinking counts as progress for the stall limit.  Asking
-         * the kernel costs a system call, so ask only when what we sent
-         * since the last answer could have filled it. */
-        size_t queued = c->queue_bound;
-        if (queued > OUTQ_READY_MAX)
-            queued = c->queue_bound = kernel_queued(c);
-        if (queued > OUTQ_READY_MAX) {
-            if (!c->blocked || queued < c->last_queued)
-                c->last_progress = now;
-            c->blocked = true;
-            c->last_queued = queued;
+         * slowly, so skip this frame rather than queue behind it. */
+        check_queue(c, now);
+        if (c->blocked)
             continue;
-        }
-        c->blocked = false;
-        struct buf b = buf_over(c->out, c->cap);
-        if (session_frame(&c->s, &env, delivered_fps(c, now), &b) < 0)
+        struct buf b = buf_over(srv->scratch, srv->scratch_cap);
+        if (session_frame(&c->s, &env, delivered_fps(c, now), &b) < 0 ||
+            b.len == 0)
             continue;
-        c->off = 0;
-        c->len = b.len;
-        if (b.len > 0) {
-            c->frame_pending = true;
-            flush(c);
-        }
+        send_frame(c, b.data, b.len);
     }
 }
 
@@ -1046,6 +1243,7 @@ static void server_free(struct server *srv)
     world_free(&srv->world);
     free(srv->sprites);
     free(srv->connects);
+    free(srv->scratch);
     if (srv->loop)
         ev_loop_destroy(srv->loop);
 }
@@ -1068,7 +1266,9 @@ int server_run(const struct config *cfg, const struct map *m,
     srv.ropts.fov_deg = cfg->fov_deg;
     srv.sprites = calloc((size_t)cfg->max_clients, sizeof *srv.sprites);
     srv.connects = calloc(CONNECT_SLOTS, sizeof *srv.connects);
-    if (!srv.sprites || !srv.connects) {
+    srv.scratch_cap = encode_max_bytes(SESSION_W_MAX, SESSION_H_MAX);
+    srv.scratch = malloc(srv.scratch_cap);
+    if (!srv.sprites || !srv.connects || !srv.scratch) {
         log_msg(log, LOG_ERROR, "out of memory");
         server_free(&srv);
         return 1;

@@ -40,7 +40,8 @@ enum {
     NUL = '\0',
     NEWLINE = '\n', /* what every kind of Enter becomes in the data */
     CTRL_C = 0x03,  /* what IAC IP becomes in the data */
-    TTYPE_FIRST = 0x21, /* terminal type names: printable ASCII, no space */
+    TTYPE_FIRST = 0x20, /* terminal type names: printable ASCII (MTTS names
+                         * have a space: "MTTS 137") */
     TTYPE_LAST = 0x7e,
     NAWS_LEN = 4        /* width16 height16, big-endian */
 };
@@ -91,17 +92,25 @@ static void send_cmd(struct telnet *t, struct out *o, unsigned char verb,
     put_reply(t, o, msg, sizeof msg);
 }
 
-/* Ask for the terminal type, once per connection. */
+/* Ask for the (next) terminal type name. */
 static void ask_ttype(struct telnet *t, struct out *o)
 {
     static const unsigned char msg[TELNET_TTYPE_SEND_LEN] = {
         TELNET_IAC, TELNET_SB, TELNET_OPT_TTYPE, TELNET_TTYPE_SEND,
         TELNET_IAC, TELNET_SE};
 
-    if (t->ttype_asked)
+    if (t->ttype_done || t->ttype_asks >= TELNET_TTYPES_MAX)
         return;
-    t->ttype_asked = true;
+    t->ttype_asks++;
     put_reply(t, o, msg, sizeof msg);
+}
+
+static void ttype_end(struct telnet *t, struct out *o)
+{
+    if (!t->ttype_done) {
+        t->ttype_done = true;
+        o->events |= TELNET_EV_TTYPE_DONE;
+    }
 }
 
 /*
@@ -139,8 +148,12 @@ static void negotiate(struct telnet *t, struct out *o, unsigned char verb,
         default: /* TELNET_Q_YES: a confirmation */
             break;
         }
-        if (his && opt == TELNET_OPT_TTYPE && *q == TELNET_Q_YES)
+        if (his && opt == TELNET_OPT_TTYPE && *q == TELNET_Q_YES &&
+            t->ttype_asks == 0) {
+            t->ttype_done = false; /* it refused before, and now agrees */
+            o->events &= ~(unsigned)TELNET_EV_TTYPE_DONE;
             ask_ttype(t, o);
+        }
     } else {
         switch (*q) {
         case TELNET_Q_WANTYES: /* the answer to our request: no */
@@ -153,6 +166,8 @@ static void negotiate(struct telnet *t, struct out *o, unsigned char verb,
         default: /* already off: nothing changes, nothing to say */
             break;
         }
+        if (his && opt == TELNET_OPT_TTYPE)
+            ttype_end(t, o); /* it will not say */
     }
 }
 
@@ -184,7 +199,14 @@ static void got_naws(struct telnet *t, struct out *o, const unsigned char *p,
     }
 }
 
-/* TTYPE IS name: kept only if it is a plausible name; else the old stays. */
+/*
+ * TTYPE IS name: kept only if it is a plausible name.  RFC 1091 cycling:
+ * a client with several names gives the next one each time it is asked,
+ * and repeats the last (or starts over) when it has no more; so we ask
+ * again after each new name until a name repeats, TELNET_TTYPES_MAX names
+ * have come, or the name is ANSI: Windows telnet answers ANSI and locks up
+ * when asked a second time.  Answers nobody asked for are ignored.
+ */
 static void got_ttype(struct telnet *t, struct out *o, const unsigned char *p,
                       size_t n)
 {
@@ -200,9 +222,22 @@ static void got_ttype(struct telnet *t, struct out *o, const unsigned char *p,
             return;
         }
     }
-    memcpy(t->ttype, p + 1, n - 1);
-    t->ttype[n - 1] = '\0';
+    if (t->ttype_done || t->nttypes >= t->ttype_asks)
+        return; /* not asked for */
+    char name[TELNET_TTYPE_MAX + 1];
+    memcpy(name, p + 1, n - 1);
+    name[n - 1] = '\0';
+    for (i = 0; i < t->nttypes; i++)
+        if (strcmp(t->ttypes[i], name) == 0) {
+            ttype_end(t, o); /* a repeat: that was all */
+            return;
+        }
+    memcpy(t->ttypes[t->nttypes++], name, n);
     o->events |= TELNET_EV_TTYPE;
+    if (strcmp(name, "ANSI") == 0 || t->nttypes == TELNET_TTYPES_MAX)
+        ttype_end(t, o);
+    else
+        ask_ttype(t, o);
 }
 
 /* IAC SE closed a subnegotiation: sb[0] is its option, the rest its data.
@@ -419,5 +454,17 @@ unsigned telnet_height(const struct telnet *t)
 
 const char *telnet_ttype(const struct telnet *t)
 {
-    return t->ttype;
+    return t->nttypes ? t->ttypes[0] : "";
+}
+
+int telnet_ttypes(const struct telnet *t,
+                  const char (**names)[TELNET_TTYPE_MAX + 1])
+{
+    *names = t->ttypes;
+    return t->nttypes;
+}
+
+bool telnet_ttype_done(const struct telnet *t)
+{
+    return t->ttype_done;
 }

@@ -78,9 +78,13 @@ enum telnet_ttype_cmd {
 /* Events reported by telnet_feed(), as bits of *events. */
 enum telnet_event {
     TELNET_EV_RESIZE = 1u << 0, /* telnet_width()/telnet_height() changed */
-    TELNET_EV_TTYPE = 1u << 1,  /* a terminal type arrived: telnet_ttype() */
-    TELNET_EV_NAWS = 1u << 2    /* a valid window size report arrived, even
+    TELNET_EV_TTYPE = 1u << 1,  /* a terminal type arrived: the last of
+                                 * telnet_ttypes() */
+    TELNET_EV_NAWS = 1u << 2,   /* a valid window size report arrived, even
                                  * one equal to the size already known */
+    TELNET_EV_TTYPE_DONE = 1u << 3 /* the terminal type cycle ended: every
+                                    * name the client has is known (or it
+                                    * refused TTYPE) */
 };
 
 /* Per side and option, the state of RFC 1143's "Q method" that we need. */
@@ -95,6 +99,7 @@ enum telnet_q {
 #define TELNET_NOPTS 256          /* option codes are one byte */
 #define TELNET_SB_MAX 64          /* one subnegotiation, option byte included */
 #define TELNET_TTYPE_MAX 40       /* characters of a terminal type name */
+#define TELNET_TTYPES_MAX 4       /* names asked for (RFC 1091 cycling) */
 #define TELNET_DEFAULT_WIDTH 80   /* columns, until NAWS says otherwise */
 #define TELNET_DEFAULT_HEIGHT 24  /* rows, likewise */
 #define TELNET_SIZE_MAX 1000      /* NAWS columns and rows are clamped to this */
@@ -102,10 +107,11 @@ enum telnet_q {
 #define TELNET_TTYPE_SEND_LEN 6   /* IAC SB TTYPE SEND IAC SE */
 /*
  * The most reply bytes one telnet_feed() of n input bytes can append.  A
- * reply is one 3-byte command answering one 3-byte request, so replies grow
- * no faster than input; the slack covers a request whose first two bytes
- * came in the previous call (3 reply bytes for 1 input byte) plus the one
- * TTYPE SEND of the connection.
+ * reply is one 3-byte command answering one 3-byte request, or a TTYPE SEND
+ * (6 bytes) answering a TTYPE IS (7 bytes at least), so replies grow no
+ * faster than input; the slack covers one request cut by the previous call
+ * (a reply of 3 for 1 byte, or a SEND for the IS's last byte) plus the
+ * first TTYPE SEND, which answers a 3-byte WILL TTYPE.
  */
 #define TELNET_REPLY_MAX(n) ((n) + 2 + TELNET_TTYPE_SEND_LEN)
 
@@ -128,14 +134,17 @@ struct telnet {
     unsigned char verb;             /* WILL/WONT/DO/DONT awaiting its option */
     bool cr;                        /* last data byte was a CR */
     bool negotiated;                /* the client sent a telnet command */
-    bool ttype_asked;               /* we sent TTYPE SEND */
+    unsigned char ttype_asks;       /* TTYPE SENDs sent */
+    bool ttype_done;                /* the cycle ended */
     bool sb_overflow;               /* the current subnegotiation is too long */
     size_t sb_len;                  /* bytes in sb */
     unsigned char sb[TELNET_SB_MAX];
     unsigned char us[TELNET_NOPTS];  /* enum telnet_q of our options */
     unsigned char him[TELNET_NOPTS]; /* enum telnet_q of the client's options */
     unsigned width, height;          /* columns, rows */
-    char ttype[TELNET_TTYPE_MAX + 1]; /* NUL-terminated, "" if unknown */
+    char ttypes[TELNET_TTYPES_MAX][TELNET_TTYPE_MAX + 1]; /* the names, in
+                                     * the order they came, NUL-terminated */
+    unsigned char nttypes;
     struct telnet_stats stats;
 };
 
@@ -194,7 +203,17 @@ bool telnet_char_mode(const struct telnet *t);
 unsigned telnet_width(const struct telnet *t);
 unsigned telnet_height(const struct telnet *t);
 
-/* The terminal type from TTYPE IS, NUL-terminated, owned by t; "" if none. */
+/* The terminal type: the first name from TTYPE IS, NUL-terminated, owned
+ * by t; "" if none. */
 const char *telnet_ttype(const struct telnet *t);
+
+/* Every name the client sent, in order (telnet clients cycle through
+ * theirs when asked again: RFC 1091); returns how many (0..TTYPES_MAX) and
+ * points *names at them. */
+int telnet_ttypes(const struct telnet *t,
+                  const char (**names)[TELNET_TTYPE_MAX + 1]);
+
+/* True once the terminal type cycle ended (TELNET_EV_TTYPE_DONE). */
+bool telnet_ttype_done(const struct telnet *t);
 
 #endif

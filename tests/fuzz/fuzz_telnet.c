@@ -102,7 +102,7 @@ static void check_replies(const unsigned char *r, size_t n)
                   "DO %u", opt);
         i += 3;
     }
-    CHECK(sends <= 1, "%d TTYPE SENDs", sends);
+    CHECK(sends <= TELNET_TTYPES_MAX, "%d TTYPE SENDs", sends);
 }
 
 /* One telnet_feed() with buffers of exactly the promised size. */
@@ -127,6 +127,16 @@ static void feed(struct telnet *t, const unsigned char *in, size_t n,
         CHECK(ev & TELNET_EV_NAWS, "RESIZE without NAWS");
     if (ev & TELNET_EV_TTYPE)
         CHECK(telnet_ttype(t)[0] != 0, "TTYPE event, empty type");
+    if (ev & TELNET_EV_TTYPE_DONE)
+        CHECK(telnet_ttype_done(t), "TTYPE_DONE event, cycle not done");
+    {
+        const char (*names)[TELNET_TTYPE_MAX + 1];
+        int k = telnet_ttypes(t, &names);
+        CHECK(k >= 0 && k <= TELNET_TTYPES_MAX, "%d names", k);
+        for (int i = 0; i < k; i++)
+            for (int j = 0; j < i; j++)
+                CHECK(strcmp(names[i], names[j]) != 0, "a name twice");
+    }
     bytes_add(data, d.data, d.len);
     bytes_add(reply, r.data, r.len);
     *events |= ev;

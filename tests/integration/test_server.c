@@ -187,8 +187,8 @@ Test(server, three_clients_see_each_other_on_their_minimaps, .timeout = 30)
         cr_assert_eq(tclient_connect(&c[i], srv.port, TCLIENT_TELNET, 80, 24,
                                      0), 0);
     const char letters[] = "ABC";
+    cr_assert(tclient_wait_all(c, 3, "Online=3", 5000));
     for (int i = 0; i < 3; i++) {
-        cr_assert(tclient_wait_text(&c[i], "Online=3", 5000));
         char want[16];
         snprintf(want, sizeof want, "Player %c", letters[i]);
         cr_assert(tclient_row_has(&c[i], 0, want), "client %d is not %c", i,
@@ -218,7 +218,14 @@ Test(server, netcat_style_client_plays_at_80x24, .timeout = 30)
 {
     start(room_flags);
     struct tclient c;
-    join(&c, TCLIENT_RAW, 80, 24, "Online=1");
+    /* netcat sends nothing until Enter: the server says to press it, and
+     * only then is there a player */
+    cr_assert_eq(tclient_connect(&c, srv.port, TCLIENT_RAW, 80, 24, 0), 0);
+    cr_assert(tclient_wait_text(&c, "press Enter to join", 5000));
+    tserver_read_log(&srv);
+    cr_assert_null(strstr(srv.log, "join "), "joined before a byte came");
+    tclient_send_str(&c, "\n");
+    cr_assert(tclient_wait_text(&c, "Online=1", 5000), "no frame after Enter");
     cr_assert(tclient_row_has(&c, 23, "Q quit"), "not an 80x24 frame");
     cr_assert(bar_at(&c, 79, 0));
     double x0, y0, h0, x, y, h;
@@ -355,8 +362,7 @@ Test(server, sigterm_restores_every_client, .timeout = 30)
     for (int i = 0; i < 3; i++)
         cr_assert_eq(tclient_connect(&c[i], srv.port, TCLIENT_TELNET, 80, 24,
                                      0), 0);
-    for (int i = 0; i < 3; i++)
-        cr_assert(tclient_wait_text(&c[i], "Online=3", 5000));
+    cr_assert(tclient_wait_all(c, 3, "Online=3", 5000));
     int64_t t0 = tclient_now_ms();
     kill(srv.pid, SIGTERM);
     for (int i = 0; i < 3; i++) {

@@ -473,6 +473,24 @@ bool tclient_wait_text(struct tclient *c, const char *needle, int timeout_ms)
     return true;
 }
 
+bool tclient_wait_all(struct tclient *cs, int n, const char *needle,
+                      int timeout_ms)
+{
+    int64_t end = tclient_now_ms() + timeout_ms;
+    for (;;) {
+        int done = 0;
+        for (int i = 0; i < n; i++) {
+            if (!cs[i].closed)
+                tclient_pump(&cs[i], 10);
+            done += tclient_screen_has(&cs[i], needle);
+        }
+        if (done == n)
+            return true;
+        if (tclient_now_ms() >= end)
+            return false;
+    }
+}
+
 bool tclient_wait_gone(struct tclient *c, const char *needle, int timeout_ms)
 {
     int64_t end = tclient_now_ms() + timeout_ms;

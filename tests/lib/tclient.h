@@ -115,6 +115,12 @@ int tclient_send_str(struct tclient *c, const char *s);
 /* Tell the server a new window size (NAWS) and resize the screen. */
 int tclient_resize(struct tclient *c, int w, int h);
 
+/* Pump all n clients in turn until every one's screen shows needle
+ * (clients answer the server only when pumped: a client that is not read
+ * never joins).  True if they all do within timeout_ms. */
+bool tclient_wait_all(struct tclient *cs, int n, const char *needle,
+                      int timeout_ms);
+
 /* Read and process whatever arrives within timeout_ms (returns as soon as
  * the socket has been quiet after some data, or on close).  Returns the
  * bytes read, or -1 once closed. */

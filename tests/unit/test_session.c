@@ -48,7 +48,9 @@ Test(session, a_player_walking_into_view_makes_the_frame_dirty)
     struct buf out = buf_over(out_bytes, sizeof out_bytes);
 
     struct session a;
-    cr_assert_eq(session_open(&a, &w, &out), 0);
+    cr_assert_eq(session_open(&a, LOOK_TRUECOLOR), 0);
+    cr_assert_eq(session_join(&a, &w), 0);
+    session_ready(&a);
     int b = world_join(&w);
     cr_assert_geq(b, 0);
     cr_assert_eq(world_place(&w, a.player, 1.5, 1.5, 0), 0); /* east */
@@ -58,6 +60,7 @@ Test(session, a_player_walking_into_view_makes_the_frame_dirty)
     cr_assert(session_dirty(&a, &env), "no frame yet");
     out.len = 0;
     cr_assert_eq(session_frame(&a, &env, 30, &out), 0);
+    cr_assert_gt(out.len, 0, "no first frame");
     cr_assert_not(session_dirty(&a, &env));
 
     int far_steps = 0, seen_at = -1;

@@ -325,11 +325,21 @@ Test(telnet, inetutils_session)
     cr_assert(telnet_char_mode(&r.t));
     cr_assert(telnet_negotiated(&r.t));
 
+    /* RFC 1091 cycling: asked again after the name, inetutils repeats it
+     * (its terminfo entry has one name): that ends the cycle. */
+    rig_clear(&r);
+    feed(&r, is, sizeof is);
+    EXPECT(&r.reply, IAC, SB, TTYPE, SEND, IAC, SE);
+    cr_assert_eq(r.events, TELNET_EV_TTYPE);
+    cr_assert_str_eq(telnet_ttype(&r.t), "XTERM-256COLOR");
+    cr_assert_not(telnet_ttype_done(&r.t));
     rig_clear(&r);
     feed(&r, is, sizeof is);
     cr_assert_eq(r.reply.len, 0);
-    cr_assert_eq(r.events, TELNET_EV_TTYPE);
-    cr_assert_str_eq(telnet_ttype(&r.t), "XTERM-256COLOR");
+    cr_assert_eq(r.events, TELNET_EV_TTYPE_DONE);
+    cr_assert(telnet_ttype_done(&r.t));
+    const char (*names)[TELNET_TTYPE_MAX + 1];
+    cr_assert_eq(telnet_ttypes(&r.t, &names), 1);
 
     rig_clear(&r);
     feed(&r, keys, sizeof keys);
@@ -372,14 +382,20 @@ Test(telnet, putty_like_session)
     EXPECT(&r.reply, IAC, SB, TTYPE, SEND, IAC, SE, IAC, DO, SGA);
     cr_assert(telnet_char_mode(&r.t));
     cr_assert(telnet_him_on(&r.t, SGA));
+    /* PuTTY sends its configured terminal type upper-cased (telnet.c:
+     * "XTERM" by default), the same one every time it is asked. */
     rig_clear(&r);
     FEED(&r, IAC, SB, NAWS, 0, 132, 0, 43, IAC, SE,
-         IAC, SB, TTYPE, IS, 'x', 't', 'e', 'r', 'm', IAC, SE);
-    cr_assert_eq(r.reply.len, 0);
+         IAC, SB, TTYPE, IS, 'X', 'T', 'E', 'R', 'M', IAC, SE);
+    EXPECT(&r.reply, IAC, SB, TTYPE, SEND, IAC, SE);
     cr_assert_eq(r.events, TELNET_EV_RESIZE | TELNET_EV_NAWS | TELNET_EV_TTYPE);
     cr_assert_eq(telnet_width(&r.t), 132);
     cr_assert_eq(telnet_height(&r.t), 43);
-    cr_assert_str_eq(telnet_ttype(&r.t), "xterm");
+    cr_assert_str_eq(telnet_ttype(&r.t), "XTERM");
+    rig_clear(&r);
+    FEED(&r, IAC, SB, TTYPE, IS, 'X', 'T', 'E', 'R', 'M', IAC, SE);
+    cr_assert_eq(r.reply.len, 0);
+    cr_assert_eq(r.events, TELNET_EV_TTYPE_DONE);
     /* Enter is CR LF; special commands AYT and IP from its menu. */
     rig_clear(&r);
     FEED(&r, 'd', '\r', '\n', IAC, TELNET_AYT, IAC, TELNET_IP);
@@ -395,9 +411,12 @@ Test(telnet, windows_telnet_like_session)
     FEED(&r, IAC, DO, ECHO, IAC, DO, SGA, IAC, WILL, NAWS, IAC, WILL, TTYPE,
          IAC, SB, NAWS, 0, 120, 0, 30, IAC, SE);
     EXPECT(&r.reply, IAC, SB, TTYPE, SEND, IAC, SE);
+    /* ANSI: never asked again (Windows telnet locks up on a second ask) */
     rig_clear(&r);
     FEED(&r, IAC, SB, TTYPE, IS, 'A', 'N', 'S', 'I', IAC, SE, 's', '\r', '\n');
     cr_assert_str_eq(telnet_ttype(&r.t), "ANSI");
+    cr_assert_eq(r.reply.len, 0, "ANSI was asked again");
+    cr_assert_eq(r.events, TELNET_EV_TTYPE | TELNET_EV_TTYPE_DONE);
     EXPECT_STR(&r.data, "s\n");
     cr_assert_eq(r.reply.len, 0, "no second SEND to cycle through types");
     cr_assert_eq(telnet_width(&r.t), 120);
@@ -489,53 +508,127 @@ Test(telnet, naws_wrong_length_ignored)
 
 /* ---- TTYPE -------------------------------------------------------------- */
 
+/* Feed TTYPE IS name. */
+static void ttype_is(struct rig *r, const char *name)
+{
+    unsigned char in[128];
+    size_t n = 0, k = strlen(name);
+    in[n++] = IAC; in[n++] = SB; in[n++] = TTYPE; in[n++] = IS;
+    memcpy(in + n, name, k);
+    n += k;
+    in[n++] = IAC; in[n++] = SE;
+    feed(r, in, n);
+}
+
+/* A rig whose client agreed to TTYPE and was asked once. */
+static void ttype_rig(struct rig *r)
+{
+    rig_init(r, true);
+    FEED(r, IAC, WILL, TTYPE);
+    EXPECT(&r->reply, IAC, SB, TTYPE, SEND, IAC, SE);
+    rig_clear(r);
+}
+
 Test(telnet, ttype_limits)
 {
     char name[TELNET_TTYPE_MAX + 2];
-    unsigned char in[128];
-    size_t n;
     struct rig r;
 
-    rig_init(&r, true);
-    memset(name, 'V', sizeof name);
     /* exactly TELNET_TTYPE_MAX characters: kept */
-    n = 0;
-    in[n++] = IAC; in[n++] = SB; in[n++] = TTYPE; in[n++] = IS;
-    memcpy(in + n, name, TELNET_TTYPE_MAX);
-    n += TELNET_TTYPE_MAX;
-    in[n++] = IAC; in[n++] = SE;
-    feed(&r, in, n);
+    ttype_rig(&r);
+    memset(name, 'V', TELNET_TTYPE_MAX);
+    name[TELNET_TTYPE_MAX] = 0;
+    ttype_is(&r, name);
     cr_assert_eq(strlen(telnet_ttype(&r.t)), TELNET_TTYPE_MAX);
     cr_assert_eq(r.events, TELNET_EV_TTYPE);
 
-    /* one more: rejected, the old name stays */
-    rig_clear(&r);
-    FEED(&r, IAC, SB, TTYPE, IS, 'a', 'n', 's', 'i', IAC, SE);
-    cr_assert_str_eq(telnet_ttype(&r.t), "ansi");
-    rig_clear(&r);
-    n = 0;
-    in[n++] = IAC; in[n++] = SB; in[n++] = TTYPE; in[n++] = IS;
-    memcpy(in + n, name, TELNET_TTYPE_MAX + 1);
-    n += TELNET_TTYPE_MAX + 1;
-    in[n++] = IAC; in[n++] = SE;
-    feed(&r, in, n);
-    cr_assert_str_eq(telnet_ttype(&r.t), "ansi");
-    cr_assert_eq(r.events, 0);
+    /* one more: rejected, nothing kept, not asked again */
+    ttype_rig(&r);
+    memset(name, 'V', TELNET_TTYPE_MAX + 1);
+    name[TELNET_TTYPE_MAX + 1] = 0;
+    ttype_is(&r, name);
+    cr_assert_str_eq(telnet_ttype(&r.t), "");
+    cr_assert_eq(r.t.stats.sb_invalid, 1);
+    cr_assert_eq(r.reply.len, 0);
+
+    /* a space is allowed (MTTS), a control is not */
+    ttype_rig(&r);
+    ttype_is(&r, "MTTS 137");
+    cr_assert_str_eq(telnet_ttype(&r.t), "MTTS 137");
+    ttype_rig(&r);
+    ttype_is(&r, "XT\x01RM");
+    cr_assert_str_eq(telnet_ttype(&r.t), "");
     cr_assert_eq(r.t.stats.sb_invalid, 1);
 
-    /* not printable, a space, empty, SEND instead of IS: all rejected */
-    FEED(&r, IAC, SB, TTYPE, IS, 'v', 't', 0x1b, IAC, SE,
-         IAC, SB, TTYPE, IS, 'v', ' ', 't', IAC, SE,
-         IAC, SB, TTYPE, IS, 'v', 0xe9, IAC, SE,
-         IAC, SB, TTYPE, IS, IAC, SE,
-         IAC, SB, TTYPE, SEND, IAC, SE,
-         IAC, SB, TTYPE, IAC, SE);
-    cr_assert_str_eq(telnet_ttype(&r.t), "ansi");
-    cr_assert_eq(r.t.stats.sb_invalid, 7);
-    cr_assert_eq(r.reply.len, 0);
+    /* an answer nobody asked for is ignored */
+    rig_init(&r, true);
+    ttype_is(&r, "XTERM");
+    cr_assert_str_eq(telnet_ttype(&r.t), "");
+    cr_assert_eq(r.events, 0);
 }
 
-/* ---- subnegotiation limits and odd commands --------------------------- */
+/* RFC 1091 cycling, replayed for each client of docs/telnet.md's table:
+ * after each new name the server asks again; a repeat, ANSI or the fourth
+ * name ends the cycle, and no client is asked more than four times. */
+static void cycle(const char *const *answers, int n, int want_names,
+                  int want_asks)
+{
+    struct rig r;
+    ttype_rig(&r);
+    int asks = 1;
+    for (int i = 0; i < n && !telnet_ttype_done(&r.t); i++) {
+        rig_clear(&r);
+        ttype_is(&r, answers[i]);
+        if (r.reply.len > 0) {
+            EXPECT(&r.reply, IAC, SB, TTYPE, SEND, IAC, SE);
+            asks++;
+        }
+    }
+    cr_assert(telnet_ttype_done(&r.t), "cycle did not end (%s)", answers[0]);
+    const char (*names)[TELNET_TTYPE_MAX + 1];
+    cr_assert_eq(telnet_ttypes(&r.t, &names), want_names, "%s", answers[0]);
+    for (int i = 0; i < want_names; i++)
+        cr_assert_str_eq(names[i], answers[i]);
+    cr_assert_eq(asks, want_asks, "%s: %d asks", answers[0], asks);
+    cr_assert_leq(asks, TELNET_TTYPES_MAX);
+}
+
+Test(telnet, ttype_cycles_of_known_clients)
+{
+    /* inetutils and BSD/macOS telnet: $TERM upper-cased, repeated */
+    const char *const inetutils[] = {"XTERM-256COLOR", "XTERM-256COLOR"};
+    cycle(inetutils, 2, 1, 2);
+    /* PuTTY: its terminal-type setting upper-cased, repeated */
+    const char *const putty[] = {"XTERM", "XTERM"};
+    cycle(putty, 2, 1, 2);
+    /* Windows telnet: ANSI, asked once */
+    const char *const windows[] = {"ANSI"};
+    cycle(windows, 1, 1, 1);
+    /* TinTin++ (MTTS): its name, the terminal, MTTS bits, then the last
+     * again */
+    const char *const tintin[] = {"TINTIN++", "XTERM-256COLOR", "MTTS 2825",
+                                  "MTTS 2825"};
+    cycle(tintin, 4, 3, 4);
+    /* Mudlet, modelled on the MTTS standard it implements */
+    const char *const mudlet[] = {"MUDLET", "ANSI-TRUECOLOR", "MTTS 2829",
+                                  "MTTS 2829"};
+    cycle(mudlet, 4, 3, 4);
+    /* a client that starts over instead of repeating the last */
+    const char *const wraps[] = {"A1", "B2", "A1"};
+    cycle(wraps, 3, 2, 3);
+    /* four names, a fifth never asked for */
+    const char *const many[] = {"N1", "N2", "N3", "N4", "N5"};
+    cycle(many, 5, 4, 4);
+}
+
+Test(telnet, ttype_refused_ends_the_cycle)
+{
+    struct rig r;
+    rig_init(&r, true);
+    FEED(&r, IAC, WONT, TTYPE);
+    cr_assert_eq(r.events, TELNET_EV_TTYPE_DONE);
+    cr_assert(telnet_ttype_done(&r.t));
+}
 
 Test(telnet, oversized_sb_discarded_and_parsing_resumes)
 {
@@ -774,7 +867,9 @@ Test(telnet, mixed_stream_whole)
     rig_init(&r, true);
     feed(&r, mixed, sizeof mixed);
     EXPECT_STR(&r.data, "ab\n\xff" "c\nd");
-    EXPECT(&r.reply, IAC, SB, TTYPE, SEND, IAC, SE, IAC, DONT, LINEMODE);
+    /* SEND after WILL TTYPE, DONT LINEMODE, SEND again after "VT100" */
+    EXPECT(&r.reply, IAC, SB, TTYPE, SEND, IAC, SE, IAC, DONT, LINEMODE,
+           IAC, SB, TTYPE, SEND, IAC, SE);
     cr_assert_eq(telnet_width(&r.t), 255);
     cr_assert_eq(telnet_height(&r.t), 40);
     cr_assert_str_eq(telnet_ttype(&r.t), "VT100");
@@ -903,7 +998,7 @@ Test(telnet, millions_of_random_bytes)
         cr_assert_leq(data.len, n);
         cr_assert_leq(reply.len, TELNET_REPLY_MAX(n));
         cr_assert_eq(ev & ~(unsigned)(TELNET_EV_RESIZE | TELNET_EV_TTYPE |
-                                      TELNET_EV_NAWS),
+                                      TELNET_EV_NAWS | TELNET_EV_TTYPE_DONE),
                      0);
         cr_assert(!(ev & TELNET_EV_RESIZE) || (ev & TELNET_EV_NAWS),
                   "a resize without a window size");
@@ -913,14 +1008,16 @@ Test(telnet, millions_of_random_bytes)
             check_sane(&t);
         /* a fresh connection now and then, so early states recur */
         if (rng_xorshift64star(&seed) % 4096 == 0) {
-            cr_assert_leq(sends, 1, "TTYPE SEND more than once");
+            cr_assert_leq(sends, TELNET_TTYPES_MAX,
+                          "TTYPE SEND more than %d times", TELNET_TTYPES_MAX);
             sends = 0;
             telnet_init(&t);
         }
         done += n;
     }
     check_sane(&t);
-    cr_assert_leq(sends, 1, "TTYPE SEND more than once");
+    cr_assert_leq(sends, TELNET_TTYPES_MAX, "TTYPE SEND more than %d times",
+                  TELNET_TTYPES_MAX);
     cr_assert_eq(t.stats.dropped, 0);
 }
 

@@ -1,11 +1,19 @@
 /*
- * session.c - one connection's player: input to commands, world to bytes.
+ * session.c - one player's screen and keys: input to commands, world to
+ * bytes, for any front end.
  *
- * The flow of one session, as in the design notes:
+ * The flow of one session, as in the design notes (the front end has
+ * already stripped telnet, or read a terminal):
  *
- *   bytes -> telnet_feed (replies, NAWS) -> keys_feed -> world_command
- *   world -> render_player (view, sprites, HUD) -> frame `next`
- *         -> encode_diff(shown -> next) -> bytes;  then `next` is `shown`
+ *   bytes -> keys_feed -> world_command
+ *   world -> render_player (view, sprites, HUD, in the client's look)
+ *         -> frame `next` -> encode_diff(shown -> next) -> bytes;
+ *            then `next` is `shown`
+ *
+ * Its start: WAITING (for the terminal's size and type; the front end says
+ * when with session_ready()), then the enter sequence and, for a terminal
+ * that may take UTF-8 and a look that wants it, the UTF-8 probe (PROBING,
+ * until both answers or PROBE_WAIT), then PLAYING.
  *
  * Frames are swapped, not copied.  session_dirty() is the "skip what the
  * view does not need" rule: a frame is rendered only when one of its inputs
@@ -18,6 +26,11 @@
 #include <string.h>
 
 static const struct cell blank = {' ', COLOR_DEFAULT, COLOR_DEFAULT};
+
+/* How long the first frame waits for the UTF-8 probe's answers, seconds:
+ * a few round trips on a slow link.  A terminal that has not answered by
+ * then is taken not to know UTF-8. */
+static const double probe_wait = 0.6;
 
 static int clamp(int v, int lo, int hi)
 {
@@ -49,22 +62,71 @@ static int resize(struct session *s, int w, int h)
     return 0;
 }
 
-int session_open(struct session *s, struct world *w, struct buf *out)
+/* The look for what the terminal says and the front end allows; a change
+ * after the start redraws the whole screen. */
+static void choose_style(struct session *s)
+{
+    enum look l = caps_look(&s->caps);
+    if (l > s->look_max)
+        l = s->look_max;
+    struct style st = {l, s->caps.utf8 == CAPS_UTF8_YES, true};
+    if (st.look != s->style.look || st.utf8 != s->style.utf8)
+        s->need_clear = s->entered;
+    s->style = st;
+    s->term.caps = caps_encode(&s->caps, l);
+}
+
+int session_open(struct session *s, enum look look_max)
 {
     memset(s, 0, sizeof *s);
-    telnet_init(&s->tn);
     keys_init(&s->keys);
-    encode_term_init(&s->term, (struct encode_caps){COLOR_DEPTH_8, false});
-    s->style = (struct style){LOOK_SEED, false, true};
-    if (resize(s, TELNET_DEFAULT_WIDTH, TELNET_DEFAULT_HEIGHT) < 0)
+    caps_init(&s->caps);
+    encode_term_init(&s->term, caps_encode(&s->caps, LOOK_SEED));
+    s->look_max = look_max;
+    s->player = -1;
+    choose_style(s);
+    if (resize(s, SESSION_W_DEFAULT, SESSION_H_DEFAULT) < 0)
         return -2;
-    s->player = world_join(w);
-    if (s->player < 0) {
-        session_close(s, NULL);
-        return -1;
-    }
-    telnet_start(&s->tn, out);
     return 0;
+}
+
+int session_join(struct session *s, struct world *w)
+{
+    if (s->player < 0)
+        s->player = world_join(w);
+    return s->player < 0 ? -1 : 0;
+}
+
+int session_resize(struct session *s, int w, int h)
+{
+    int fw = clamp(w, SESSION_W_MIN, SESSION_W_MAX);
+    int fh = clamp(h, SESSION_H_MIN, SESSION_H_MAX);
+    if (fw == s->next.w && fh == s->next.h)
+        return 0;
+    if (resize(s, fw, fh) < 0)
+        return -2;
+    s->need_clear = true;
+    return 1;
+}
+
+void session_terminal(struct session *s, const struct caps *c)
+{
+    s->caps = *c;
+    choose_style(s);
+}
+
+void session_ready(struct session *s)
+{
+    if (s->state == SESSION_WAITING)
+        s->ready = true;
+}
+
+/* Does the start still need the UTF-8 probe? */
+static bool wants_probe(const struct session *s)
+{
+    enum look l = caps_look(&s->caps);
+    return s->caps.utf8 == CAPS_UTF8_UNKNOWN &&
+           (l > s->look_max ? s->look_max : l) >= LOOK_256;
 }
 
 void session_close(struct session *s, struct world *w)
@@ -95,38 +157,20 @@ static int command_of(enum keys_action a)
 }
 
 int session_input(struct session *s, struct world *w, const unsigned char *in,
-                  size_t n, struct buf *reply)
+                  size_t n, double now)
 {
-    unsigned char data[SESSION_READ_MAX];
     enum keys_action acts[SESSION_READ_MAX];
     int result = 0;
+    (void)now;
     if (n > SESSION_READ_MAX)
         n = SESSION_READ_MAX;
 
-    struct buf d = buf_over(data, sizeof data);
-    unsigned events = 0;
-    telnet_feed(&s->tn, in, n, &d, reply, &events);
-    if (events & TELNET_EV_NAWS)
-        s->size_known = true;
-    if (events & TELNET_EV_RESIZE) {
-        int fw = clamp((int)telnet_width(&s->tn), SESSION_W_MIN,
-                       SESSION_W_MAX);
-        int fh = clamp((int)telnet_height(&s->tn), SESSION_H_MIN,
-                       SESSION_H_MAX);
-        if (fw != s->next.w || fh != s->next.h) {
-            if (resize(s, fw, fh) < 0)
-                return -2;
-            s->need_clear = true;
-            result |= SESSION_RESIZED;
-        }
-    }
-
-    size_t na = keys_feed(&s->keys, data, d.len, acts, SESSION_READ_MAX, NULL);
+    size_t na = keys_feed(&s->keys, in, n, acts, SESSION_READ_MAX, NULL);
     for (size_t i = 0; i < na; i++) {
         result |= SESSION_KEYS;
         s->keys_pressed++;
         int c = command_of(acts[i]);
-        if (c >= 0)
+        if (c >= 0 && s->player >= 0)
             world_command(w, s->player, (enum cmd)c);
         else if (acts[i] == KEYS_REDRAW)
             s->need_clear = true;
@@ -164,11 +208,22 @@ static bool shows(const struct session *s, const struct session_env *env,
                           s->next.h, q->x, q->y);
 }
 
+/* Is the start due a step: enter and probe, or the end of the probe? */
+static bool start_due(const struct session *s, const struct session_env *env)
+{
+    return (s->state == SESSION_WAITING && s->ready) ||
+           (s->state == SESSION_PROBING && env->now - s->probe_at > probe_wait);
+}
+
 bool session_dirty(const struct session *s, const struct session_env *env)
 {
     const struct world *w = env->world;
     const struct player *me = world_player(w, s->player);
-    if (!s->rendered || s->need_clear || !me)
+    if (!me)
+        return false;
+    if (s->state != SESSION_PLAYING)
+        return start_due(s, env);
+    if (!s->rendered || s->need_clear)
         return true;
     /* (Players online changes only with the roster.) */
     if (me->x != s->key.x || me->y != s->key.y ||
@@ -199,6 +254,41 @@ bool session_dirty(const struct session *s, const struct session_env *env)
     return false;
 }
 
+/* The start: enter, then the probe or straight to play; a probe that
+ * timed out means no UTF-8.  Appends to out (room checked by the caller).
+ * Returns true when the first frame may follow now. */
+static bool start(struct session *s, const struct session_env *env,
+                  struct buf *out)
+{
+    if (s->state == SESSION_PROBING) {
+        if (env->now - s->probe_at <= probe_wait)
+            return false;
+        s->caps.utf8 = CAPS_UTF8_NO;
+        choose_style(s);
+        s->state = SESSION_PLAYING;
+        return true;
+    }
+    if (!s->ready)
+        return false;
+    if (!s->entered) {
+        encode_enter(&s->term, out);
+        frame_fill(&s->shown, blank);
+        s->entered = true;
+    }
+    if (wants_probe(s)) {
+        caps_probe_start(&s->probe, out);
+        /* The probe moved the cursor and left a glyph on row 2: the
+         * first frame starts with a clear. */
+        encode_term_unknown(&s->term);
+        s->need_clear = true;
+        s->probe_at = env->now;
+        s->state = SESSION_PROBING;
+        return false;
+    }
+    s->state = SESSION_PLAYING;
+    return true;
+}
+
 int session_frame(struct session *s, const struct session_env *env,
                   double fps, struct buf *out)
 {
@@ -206,6 +296,8 @@ int session_frame(struct session *s, const struct session_env *env,
     const struct player *me = world_player(w, s->player);
     if (!me || buf_room(out) < encode_max_bytes(s->next.w, s->next.h))
         return -1;
+    if (s->state != SESSION_PLAYING && !start(s, env, out))
+        return 0;
 
     struct hud hud = {
         .fps = fps, .online = w->count, .message = env->message,
@@ -251,8 +343,7 @@ int session_goodbye(struct session *s, const char *line, struct buf *out)
 {
     size_t before = out->len;
     if ((s->entered && encode_leave(&s->term, out) < 0) ||
-        telnet_escape((const unsigned char *)line, strlen(line), out) < 0 ||
-        buf_str(out, "\r\n") < 0) {
+        buf_str(out, line) < 0 || buf_str(out, "\r\n") < 0) {
         out->len = before;
         return -1;
     }

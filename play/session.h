@@ -1,0 +1,189 @@
+/*
+ * session.h - one player's screen and keys, wired to no transport.
+ *
+ * A session turns the keys a player types into world commands (through the
+ * key decoder) and, when asked, turns the world into the bytes that bring
+ * the player's screen up to date (render in the player's look, diff
+ * against what the screen shows, encode).  It never touches a socket, a
+ * terminal or a clock: the front end (the server for a telnet or SSH
+ * client, the local program for its own terminal) passes in the bytes the
+ * player typed (telnet already stripped), the window size, what the
+ * terminal said about itself, and the time, and sends what comes out.  So
+ * both front ends play the same game, and tests drive it directly.  The
+ * rule "latest frame wins" stays in one place: the front end asks for a
+ * frame only when the previous one has left.
+ *
+ * A session starts outside the world (a connection is a player only once
+ * the client has sent something: see session_join()) and in the seed look.
+ * Its first frame waits until the front end calls session_ready(): the
+ * window size and terminal type have arrived (or did not in time).  If the
+ * terminal may take UTF-8 and the look wants it, the first output probes it
+ * (caps.h), and the first frame waits for the answer a moment longer.
+ *
+ * What a frame depends on (docs/architecture.md): the viewer's pose, frame
+ * size and look, the HUD text (players online, the message line), and the
+ * other players the view can show (on the minimap window, or as a sprite
+ * in the 3D view).  session_dirty() re-renders only when one of these
+ * changed.
+ *
+ * Memory: session_open() allocates the two frames and the column array,
+ * session_frame() the list of the players drawn; session_close() frees
+ * them.  The caller owns the struct session.
+ */
+#ifndef W3D_SESSION_H
+#define W3D_SESSION_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "buf.h"
+#include "caps.h"
+#include "encode.h"
+#include "keys.h"
+#include "w3d/frame.h"
+#include "w3d/look.h"
+#include "w3d/render.h"
+#include "w3d/world.h"
+
+enum {
+    /* A client's frame follows its window size, clamped to these. */
+    SESSION_W_MIN = 20,
+    SESSION_H_MIN = 10,
+    SESSION_W_MAX = 400,
+    SESSION_H_MAX = 200,
+    SESSION_W_DEFAULT = 80, /* until the size is known */
+    SESSION_H_DEFAULT = 24,
+    /* Bytes one session_input() may take. */
+    SESSION_READ_MAX = 4096
+};
+
+/* What every session sees alike during one tick. */
+struct session_env {
+    struct world *world;
+    const struct map *map;
+    const struct render_opts *ropts;
+    const char *message;  /* the message line ("B joined"), or NULL */
+    unsigned message_seq; /* changes whenever message does */
+    unsigned roster_seq;  /* changes whenever a player joins or leaves */
+    struct sprite *sprites; /* scratch for render_player() and
+                             * session_dirty(): one per world slot, shared
+                             * by the sessions of one thread */
+    double now;           /* the front end's clock, seconds */
+};
+
+/* Result bits of session_input(). */
+enum {
+    SESSION_QUIT = 1u << 1, /* the player pressed Q */
+    SESSION_KEYS = 1u << 2  /* at least one key was pressed */
+};
+
+/* Where a session is in its start. */
+enum session_state {
+    SESSION_WAITING, /* for the terminal's size and type */
+    SESSION_PROBING, /* UTF-8 probe sent, waiting for its answer */
+    SESSION_PLAYING
+};
+
+struct session {
+    struct keys keys;
+    struct term term;
+    struct caps caps;     /* what the terminal said it shows */
+    struct caps_probe probe;
+    enum look look_max;   /* the best look the front end allows */
+    struct style style;   /* the look its frames are drawn in */
+    enum session_state state;
+    bool ready;           /* session_ready() was called */
+    double probe_at;      /* when the probe went out */
+    int player;           /* world slot, -1 until session_join() */
+    struct frame shown;   /* what the client's screen shows */
+    struct frame next;    /* where the next frame is drawn */
+    struct column *cols;  /* next.w entries */
+    int *drawn;           /* the player slots on the shown frame (as a */
+    int n_drawn, drawn_cap; /* sprite or on the minimap), n_drawn of them */
+    bool need_clear;      /* the screen must be cleared and redrawn */
+    bool entered;         /* the enter sequence went out */
+    bool rendered;        /* `key`, `cam` and `drawn` describe the shown
+                           * frame */
+    struct camera cam;    /* the shown frame's camera; with `cols`, its
+                           * depth buffer, it says what the view can show */
+    struct {              /* what the shown frame was made from */
+        double x, y;
+        int heading;
+        unsigned message_seq, roster_seq;
+        uint64_t tick;    /* world tick it was made in */
+    } key;
+    uint64_t renders;     /* frames rendered */
+    uint64_t keys_pressed;
+};
+
+/* Set up a session at 80x24 in the seed look, outside the world; looks up
+ * to look_max may be chosen.  Returns 0, or -2 if memory ran out (nothing
+ * held). */
+int session_open(struct session *s, enum look look_max);
+
+/* Become a player: join world w.  Returns 0 (also when already a player),
+ * or -1 if the world is full. */
+int session_join(struct session *s, struct world *w);
+
+/* True once session_join() succeeded. */
+static inline bool session_joined(const struct session *s)
+{
+    return s->player >= 0;
+}
+
+/* Leave the world (if joined) and free what session_open() allocated. */
+void session_close(struct session *s, struct world *w);
+
+/* The window is w x h: the frame follows it, clamped to the limits
+ * above.  Returns 1 if the frame size changed (the screen is cleared and
+ * redrawn next frame), 0 if not, -2 if memory ran out (the old size
+ * stays). */
+int session_resize(struct session *s, int w, int h);
+
+/* What the terminal says it shows (from its names or the environment):
+ * the look becomes the best of c up to look_max. */
+void session_terminal(struct session *s, const struct caps *c);
+
+/* The front end has what it will get from the terminal (size, type), or
+ * waited long enough: the session may start (probe, then play). */
+void session_ready(struct session *s);
+
+/*
+ * Feed n bytes the player typed (telnet already stripped; n <=
+ * SESSION_READ_MAX), at time now.  Keys become world commands (once
+ * joined).  Returns the SESSION_* bits.
+ */
+int session_input(struct session *s, struct world *w, const unsigned char *in,
+                  size_t n, double now);
+
+/* The current frame size. */
+static inline int session_w(const struct session *s) { return s->next.w; }
+static inline int session_h(const struct session *s) { return s->next.h; }
+
+/* True when session_frame() has something to do: the start (enter, probe)
+ * is due, or something the client's frame depends on has changed since
+ * the shown frame was made. */
+bool session_dirty(const struct session *s, const struct session_env *env);
+
+/*
+ * Append to out what brings the client's screen up to date: during the
+ * start, the enter sequence and the UTF-8 probe; then the next frame,
+ * rendered and encoded as the difference to the shown frame (a clear
+ * first, after a resize, a look change or the redraw key).  Appends nothing
+ * when the frames are equal or the start is still waiting.  `fps` is the
+ * delivered rate shown on the stats line.  out must have
+ * encode_max_bytes(w, h) bytes free.  Returns 0, or -1 if out lacked room
+ * or the session has not joined (nothing appended).
+ */
+int session_frame(struct session *s, const struct session_env *env,
+                  double fps, struct buf *out);
+
+/*
+ * Append what ends the session on the client: the terminal restored
+ * (attributes reset, cursor shown, alternate screen left) once it was
+ * entered, then `line` and CR LF.  Returns 0 or -1 (no room).  The line
+ * must be ASCII; a telnet front end escapes 0xFF bytes itself if any.
+ */
+int session_goodbye(struct session *s, const char *line, struct buf *out);
+
+#endif
