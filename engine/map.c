@@ -13,22 +13,38 @@
  * of 0 cells, i.e. a short row.  Lines end in LF or CR LF; the final line
  * end may be missing.  Anything else is an error.
  *
+ * Some mistakes come from editors rather than from the map's author, and
+ * their messages name them, since the byte-level symptom would puzzle:
+ * a UTF-8 (or UTF-16) byte order mark at the start, and a bare CR (a CR
+ * not followed by LF: old Mac line ends, or a CR LF file whose last line
+ * ends in CR alone).  A bare CR in the header or a row is reported before
+ * any other error of that line, because it means the line breaks are not
+ * where the author sees them.
+ *
  * How: one pass over the lines.  Each error class has its own message, and
  * the position is the 1-based line and column of the offending byte, so an
  * editor can jump to it (`FILE:LINE:COL: message`, the compiler style).
  * The grid is filled into a fresh buffer which only replaces *m when the
  * whole text is good, so a map is never half-loaded.
  *
- * map_load() is the engine's single door to the file system: fopen, fread,
- * fclose and nothing else; it never prints and never exits.
+ * map_load() is the engine's single door to the file system: stat, open,
+ * fstat, read, close and nothing else; it never prints and never exits.
+ * It reads regular files only, and never blocks on one that is not: it
+ * looks with stat() before opening (opening some devices has effects),
+ * opens with O_NONBLOCK (opening a FIFO for reading would otherwise wait
+ * for a writer, forever) and decides with fstat() on what it opened.
+ * Errors about the file as a whole have no position: "PATH: message".
  */
 #include "w3d/map.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 enum {
     /* Digits a header number may have: 9 decimal digits always fit an int,
@@ -38,9 +54,14 @@ enum {
      * 4096 with CR LF line ends) is 16.8 MB, so this leaves ample room for
      * comments while refusing to slurp a huge wrong file into memory. */
     MAP_FILE_MAX = 32 * 1024 * 1024,
-    /* How much map_load() reads per fread() call, bytes. */
+    /* How much map_load() reads per read() call at least, bytes. */
     MAP_READ_CHUNK = 64 * 1024
 };
+
+/* Byte order marks: what an editor may put at the start of a text file. */
+static const char bom_utf8[] = "\xEF\xBB\xBF";
+static const char bom_utf16le[] = "\xFF\xFE";
+static const char bom_utf16be[] = "\xFE\xFF";
 
 /* One line of the input: [start, end) without its line end. */
 struct line {
@@ -61,6 +82,63 @@ static void report(char *err, size_t errlen, const char *name,
     va_start(ap, fmt);
     vsnprintf(err + n, errlen - (size_t)n, fmt, ap);
     va_end(ap);
+}
+
+/* Write "NAME: message" into err: an error about the file as a whole. */
+static void report_file(char *err, size_t errlen, const char *name,
+                        const char *fmt, ...)
+{
+    if (!err || errlen == 0)
+        return;
+    int n = snprintf(err, errlen, "%s: ", name);
+    if (n < 0 || (size_t)n >= errlen)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(err + n, errlen - (size_t)n, fmt, ap);
+    va_end(ap);
+}
+
+/* The message for a bare CR, wherever it is. */
+static const char bare_cr_msg[] =
+    "bare CR (a carriage return not followed by a line feed): lines end in "
+    "LF or CR LF";
+
+/* The first bare CR (one not followed by LF) in text[start, end) of the
+ * len bytes of text, or end if there is none. */
+static size_t find_bare_cr(const char *text, size_t len, size_t start,
+                           size_t end)
+{
+    for (size_t i = start; i < end; i++) {
+        const char *cr = memchr(text + i, '\r', end - i);
+        if (!cr)
+            break;
+        i = (size_t)(cr - text);
+        if (i + 1 >= len || text[i + 1] != '\n')
+            return i;
+    }
+    return end;
+}
+
+/* The 1-based line and column of byte `at` of text. */
+static void position(const char *text, size_t at, unsigned long *line,
+                     unsigned long *col)
+{
+    size_t line_start = 0;
+    *line = 1;
+    for (size_t p = 0; p < at; p++)
+        if (text[p] == '\n') {
+            (*line)++;
+            line_start = p + 1;
+        }
+    *col = at - line_start + 1;
+}
+
+/* True when text[0, len) starts with the mark bom (a C string). */
+static bool starts_with(const char *text, size_t len, const char *bom)
+{
+    size_t n = strlen(bom);
+    return len >= n && memcmp(text, bom, n) == 0;
 }
 
 /* A byte as it appears in a message: 'c' when printable, else '\xNN'. */
@@ -120,14 +198,27 @@ static enum header_err header_number(const char *text, const struct line *ln,
     return HDR_OK;
 }
 
+/* True, with the message written, when line ln holds a bare CR. */
+static bool line_has_bare_cr(const char *name, const char *text, size_t len,
+                             const struct line *ln, char *err, size_t errlen)
+{
+    size_t cr = find_bare_cr(text, len, ln->start, ln->end);
+    if (cr == ln->end)
+        return false;
+    report(err, errlen, name, ln->no, cr - ln->start + 1, "%s", bare_cr_msg);
+    return true;
+}
+
 /*
  * The header "W H": optional blanks, a number, one or more blanks, a
  * number, optional blanks.  Returns 0, or -1 with the message written.
  */
-static int parse_header(const char *name, const char *text,
+static int parse_header(const char *name, const char *text, size_t len,
                         const struct line *ln, int *w, int *h, char *err,
                         size_t errlen)
 {
+    if (line_has_bare_cr(name, text, len, ln, err, errlen))
+        return -1;
     size_t i = ln->start;
     size_t num_at[2];
     int val[2];
@@ -177,10 +268,12 @@ static int parse_header(const char *name, const char *text,
 }
 
 /* One grid row into cells[0..w-1].  Returns 0, or -1 with the message. */
-static int parse_row(const char *name, const char *text,
+static int parse_row(const char *name, const char *text, size_t len,
                      const struct line *ln, int w, unsigned char *cells,
                      int *spawns, int *floors, char *err, size_t errlen)
 {
+    if (line_has_bare_cr(name, text, len, ln, err, errlen))
+        return -1;
     size_t n = ln->end - ln->start;
     size_t upto = n < (size_t)w ? n : (size_t)w;
     const char *row = text + ln->start;
@@ -232,18 +325,28 @@ int map_parse(struct map *m, const char *name, const char *text, size_t len,
         return -1;
     }
 
+    /* A byte order mark: an editor's doing, named as such.  (UTF-16 comes
+     * first, before the NUL bytes that its text is full of.) */
+    if (starts_with(text, len, bom_utf8)) {
+        report(err, errlen, name, 1, 1,
+               "UTF-8 byte order mark: save the file without it");
+        return -1;
+    }
+    if (starts_with(text, len, bom_utf16le) ||
+        starts_with(text, len, bom_utf16be)) {
+        report(err, errlen, name, 1, 1,
+               "UTF-16 byte order mark: save the file as ASCII (or UTF-8 "
+               "without a byte order mark)");
+        return -1;
+    }
+
     /* NUL bytes first, over the whole text: a binary file should be called
      * one rather than be reported for whatever its first line holds. */
     const char *nul = memchr(text, '\0', len);
     if (nul) {
-        unsigned long line = 1;
-        size_t line_start = 0;
-        for (const char *p = text; p < nul; p++)
-            if (*p == '\n') {
-                line++;
-                line_start = (size_t)(p - text) + 1;
-            }
-        report(err, errlen, name, line, (size_t)(nul - text) - line_start + 1,
+        unsigned long line, col;
+        position(text, (size_t)(nul - text), &line, &col);
+        report(err, errlen, name, line, col,
                "NUL byte (this is not a text map file)");
         return -1;
     }
@@ -263,7 +366,7 @@ int map_parse(struct map *m, const char *name, const char *text, size_t len,
         if (!cells) {
             if (empty)
                 continue; /* blank lines before the header */
-            if (parse_header(name, text, &ln, &w, &h, err, errlen) < 0)
+            if (parse_header(name, text, len, &ln, &w, &h, err, errlen) < 0)
                 return -1;
             header_line = ln.no;
             cells = malloc((size_t)w * (size_t)h);
@@ -283,7 +386,8 @@ int map_parse(struct map *m, const char *name, const char *text, size_t len,
             free(cells);
             return -1;
         }
-        if (parse_row(name, text, &ln, w, cells + (size_t)rows * (size_t)w,
+        if (parse_row(name, text, len, &ln, w,
+                      cells + (size_t)rows * (size_t)w,
                       &spawns, &floors, err, errlen) < 0) {
             free(cells);
             return -1;
@@ -292,6 +396,15 @@ int map_parse(struct map *m, const char *name, const char *text, size_t len,
     }
     /* `no` is now the number of the line after the last one. */
     if (!cells) {
+        /* Only comments: if one holds a bare CR, the header is likely
+         * inside it (old Mac line ends after a first comment line). */
+        size_t cr = find_bare_cr(text, len, 0, len);
+        if (cr < len) {
+            unsigned long line, col;
+            position(text, cr, &line, &col);
+            report(err, errlen, name, line, col, "%s", bare_cr_msg);
+            return -1;
+        }
         report(err, errlen, name, no, 1,
                "missing header: expected a line 'WIDTH HEIGHT' such as "
                "'24 16'");
@@ -319,57 +432,106 @@ int map_parse(struct map *m, const char *name, const char *text, size_t len,
     return 0;
 }
 
+/* read_all()'s answer for a file over MAP_FILE_MAX bytes (errno values
+ * are positive). */
+enum { READ_TOO_LARGE = -1 };
+
+/* Read fd to its end into a malloc'ed *buf of *len bytes; `hint` is the
+ * size fstat gave (the file may still grow or shrink).  Returns 0, an
+ * errno value, or READ_TOO_LARGE. */
+static int read_all(int fd, size_t hint, char **buf, size_t *len)
+{
+    /* Room for one byte more than expected, to see the end at once. */
+    size_t cap = hint < MAP_READ_CHUNK ? MAP_READ_CHUNK : hint + 1, n = 0;
+    char *b = malloc(cap);
+    if (!b)
+        return ENOMEM;
+    for (;;) {
+        if (n == cap) {
+            /* Never more than one byte over the bound: that byte tells. */
+            size_t ncap = cap * 2 > (size_t)MAP_FILE_MAX + 1
+                              ? (size_t)MAP_FILE_MAX + 1
+                              : cap * 2;
+            char *nb = realloc(b, ncap);
+            if (!nb) {
+                free(b);
+                return ENOMEM;
+            }
+            b = nb;
+            cap = ncap;
+        }
+        ssize_t got = read(fd, b + n, cap - n);
+        if (got < 0 && errno == EINTR)
+            continue;
+        if (got < 0) {
+            int e = errno;
+            free(b);
+            return e;
+        }
+        if (got == 0)
+            break; /* end of file */
+        n += (size_t)got;
+        if (n > MAP_FILE_MAX) {
+            free(b);
+            return READ_TOO_LARGE;
+        }
+    }
+    *buf = b;
+    *len = n;
+    return 0;
+}
+
+/* Read the whole regular file at path into *buf (malloc'ed, *len bytes).
+ * Returns 0, or -1 with "PATH: message" written. */
+static int read_file(const char *path, char **buf, size_t *len, char *err,
+                     size_t errlen)
+{
+    struct stat st;
+    if (stat(path, &st) < 0) {
+        report_file(err, errlen, path, "%s", strerror(errno));
+        return -1;
+    }
+    if (!S_ISREG(st.st_mode)) {
+        report_file(err, errlen, path, "not a regular file");
+        return -1;
+    }
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+    if (fd < 0) {
+        report_file(err, errlen, path, "%s", strerror(errno));
+        return -1;
+    }
+    /* The path may name something else by now: what counts is what was
+     * opened. */
+    int e = fstat(fd, &st) < 0 ? errno : 0;
+    if (e == 0 && !S_ISREG(st.st_mode)) {
+        report_file(err, errlen, path, "not a regular file");
+        close(fd);
+        return -1;
+    }
+    if (e == 0)
+        e = st.st_size > MAP_FILE_MAX ? READ_TOO_LARGE
+                                      : read_all(fd, (size_t)st.st_size, buf,
+                                                 len);
+    close(fd);
+    if (e == READ_TOO_LARGE)
+        report_file(err, errlen, path,
+                    "file too large: a map file may have at most %d bytes",
+                    MAP_FILE_MAX);
+    else if (e != 0)
+        report_file(err, errlen, path, "%s", strerror(e));
+    return e == 0 ? 0 : -1;
+}
+
 int map_load(struct map *m, const char *path, char *err, size_t errlen)
 {
     if (err && errlen > 0)
         err[0] = '\0';
     if (!path)
         path = "<null>";
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        report(err, errlen, path, 0, 0, "%s", strerror(errno));
-        return -1;
-    }
     char *buf = NULL;
-    size_t len = 0, cap = 0;
-    for (;;) {
-        if (len == cap) {
-            size_t ncap = cap ? cap * 2 : MAP_READ_CHUNK;
-            if (ncap > (size_t)MAP_FILE_MAX + 1)
-                ncap = (size_t)MAP_FILE_MAX + 1; /* one more byte tells */
-            char *nb = realloc(buf, ncap);
-            if (!nb) {
-                report(err, errlen, path, 0, 0, "%s", strerror(ENOMEM));
-                free(buf);
-                fclose(f);
-                return -1;
-            }
-            buf = nb;
-            cap = ncap;
-        }
-        errno = 0;
-        size_t got = fread(buf + len, 1, cap - len, f);
-        len += got;
-        if (got == 0) {
-            if (ferror(f)) {
-                int e = errno ? errno : EIO;
-                report(err, errlen, path, 0, 0, "%s", strerror(e));
-                free(buf);
-                fclose(f);
-                return -1;
-            }
-            break; /* end of file */
-        }
-        if (len > MAP_FILE_MAX) {
-            report(err, errlen, path, 0, 0,
-                   "file too large: a map file may have at most %d bytes",
-                   MAP_FILE_MAX);
-            free(buf);
-            fclose(f);
-            return -1;
-        }
-    }
-    fclose(f);
+    size_t len = 0;
+    if (read_file(path, &buf, &len, err, errlen) < 0)
+        return -1;
     int r = map_parse(m, path, buf, len, err, errlen);
     free(buf);
     return r;

@@ -16,8 +16,8 @@
  *
  * Memory: a struct map owns its `cells` array; map_free() releases it.  The
  * caller owns the struct itself.  All functions here are pure except
- * map_load(), which is the engine's one door to the file system (open, read,
- * close; it never prints and never exits).
+ * map_load(), which is the engine's one door to the file system (stat, open,
+ * read, close; it never prints, never exits and never blocks).
  */
 #ifndef W3D_MAP_H
 #define W3D_MAP_H
@@ -75,8 +75,15 @@ struct map {
 int map_parse(struct map *m, const char *name, const char *text, size_t len,
               char *err, size_t errlen);
 
-/* Read the file at `path` and parse it as map_parse() does.  An unreadable
- * file gives "PATH:0:0: <strerror>" in err. */
+/*
+ * Read the file at `path` and parse it as map_parse() does (same return and
+ * contract).  Only a regular file is read; errors about the file as a whole
+ * have no line and column:
+ *     "PATH: not a regular file"      a FIFO, device, socket or directory
+ *                                     (refused at once, never waited on)
+ *     "PATH: <strerror(errno)>"       e.g. "PATH: No such file or directory"
+ *     "PATH: file too large: ..."     more than 32 MiB
+ */
 int map_load(struct map *m, const char *path, char *err, size_t errlen);
 
 /* The built-in multiplayer map (generated at build time from

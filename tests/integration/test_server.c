@@ -405,7 +405,8 @@ Test(server, bad_flags_and_bad_maps_exit_2_with_a_message, .timeout = 30)
     cr_assert(strstr(out, want), "want '%s' in '%s'", want, out);
     unlink(path);
     cr_assert_eq(run_server("--map /nonexistent/w3d.map", out, sizeof out), 2);
-    cr_assert(strstr(out, "/nonexistent/w3d.map:0:0:"), "'%s'", out);
+    cr_assert(strstr(out, "/nonexistent/w3d.map: No such file or directory"),
+              "'%s'", out);
 
     cr_assert_eq(run_server("--help", out, sizeof out), 0);
     cr_assert(strstr(out, "--max-clients") && strstr(out, "--tick-hz"));

@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "w3d/map.h"
@@ -293,8 +294,6 @@ Test(errors, header_junk_after_numbers)
                  "t:1:5: bad header: unexpected '3' after 'WIDTH HEIGHT'");
     EXPECT_ERROR("3 3 ; width height\n",
                  "t:1:5: bad header: unexpected ';' after 'WIDTH HEIGHT'");
-    EXPECT_ERROR("3 3\r\r\n###\n",
-                 "t:1:4: bad header: unexpected '\\x0D' after 'WIDTH HEIGHT'");
     EXPECT_ERROR("3 3x\n",
                  "t:1:4: bad header: unexpected 'x' after 'WIDTH HEIGHT'");
 }
@@ -383,16 +382,70 @@ Test(errors, unknown_character)
     EXPECT_ERROR("3 3\n###\n#\xc3\xa9\n###\n",
                  "t:3:2: unknown character '\\xC3' (a map row has only '#' "
                  "or '1'..'9' wall, '.' floor and 'S' spawn)");
-    /* a bare CR is not a line end */
-    EXPECT_ERROR("3 3\n###\n#\r#\n###\n",
-                 "t:3:2: unknown character '\\x0D' (a map row has only '#' "
-                 "or '1'..'9' wall, '.' floor and 'S' spawn)");
-    /* so a file with old Mac line ends is one line: a bad header */
-    EXPECT_ERROR("3 3\r###\r#.#\r###\r",
-                 "t:1:4: bad header: unexpected '\\x0D' after 'WIDTH HEIGHT'");
     /* a space is a character too */
     EXPECT_ERROR("3 3\n###\n# #\n###\n",
                  "t:3:2: unknown character ' ' (a map row has only '#' "
+                 "or '1'..'9' wall, '.' floor and 'S' spawn)");
+}
+
+/* The messages for a bare CR: where it is, and what it is. */
+#define BARE_CR(pos) pos ": bare CR (a carriage return not followed by a " \
+                         "line feed): lines end in LF or CR LF"
+
+Test(errors, bare_cr_in_a_row)
+{
+    /* a bare CR is not a line end, and is named as what it is */
+    EXPECT_ERROR("3 3\n###\n#\r#\n###\n", BARE_CR("t:3:2"));
+    /* a CR LF file whose last line ends in a bare CR: not a long row */
+    EXPECT_ERROR("3 3\r\n###\r\n#.#\r\n###\r", BARE_CR("t:4:4"));
+    /* nor a short one, nor an unknown character before it */
+    EXPECT_ERROR("4 3\r\n####\r\n#.#\r\r\n####\r\n", BARE_CR("t:3:4"));
+    EXPECT_ERROR("3 3\n###\n#.#\n###\r\r\n", BARE_CR("t:4:4"));
+    /* it is reported before any other error of its row */
+    EXPECT_ERROR("3 3\n###\n#x#\r\n###\n", "t:3:2: unknown character 'x' "
+                 "(a map row has only '#' or '1'..'9' wall, '.' floor and "
+                 "'S' spawn)");
+    EXPECT_ERROR("3 3\n###\n#x#\r\r\n###\n", BARE_CR("t:3:4"));
+    EXPECT_ERROR("3 3\n###\n#..#\r\n###\n",
+                 "t:3:4: long row: 4 cells, expected 3");
+    EXPECT_ERROR("3 3\n###\n#..#\r\r\n###\n", BARE_CR("t:3:5"));
+}
+
+Test(errors, bare_cr_in_the_header)
+{
+    EXPECT_ERROR("3 3\r\r\n###\n", BARE_CR("t:1:4"));
+    EXPECT_ERROR("24\r16\n", BARE_CR("t:1:3"));
+    /* a file with old Mac line ends is one line: its first bare CR counts */
+    EXPECT_ERROR("3 3\r###\r#.#\r###\r", BARE_CR("t:1:4"));
+    EXPECT_ERROR("x 3\r###\r", BARE_CR("t:1:4"));
+    /* ... even when that one line is a comment, which hides the header */
+    EXPECT_ERROR(";c\r3 3\r###\r#.#\r###\r", BARE_CR("t:1:3"));
+    EXPECT_ERROR(";c\r\n; d\r3 3\r###\r#.#\r###\r", BARE_CR("t:2:4"));
+    /* a comment may hold a bare CR when the map is otherwise good */
+    const char t[] = ";a\rb\n3 3\n###\n#S#\n###\n";
+    struct map m;
+    expect_ok(t, sizeof t - 1, &m);
+    map_free(&m);
+}
+
+Test(errors, byte_order_mark)
+{
+    EXPECT_ERROR("\xEF\xBB\xBF" "3 3\n###\n#.#\n###\n",
+                 "t:1:1: UTF-8 byte order mark: save the file without it");
+    EXPECT_ERROR("\xEF\xBB\xBF",
+                 "t:1:1: UTF-8 byte order mark: save the file without it");
+    EXPECT_ERROR("\xEF\xBB\xBF; comment\n3 3\n###\n#.#\n###\n",
+                 "t:1:1: UTF-8 byte order mark: save the file without it");
+    /* UTF-16 text is named, not reported for its NUL bytes */
+    EXPECT_ERROR("\xFF\xFE" "3\0 \0" "3\0",
+                 "t:1:1: UTF-16 byte order mark: save the file as ASCII (or "
+                 "UTF-8 without a byte order mark)");
+    EXPECT_ERROR("\xFE\xFF\0" "3\0 \0" "3",
+                 "t:1:1: UTF-16 byte order mark: save the file as ASCII (or "
+                 "UTF-8 without a byte order mark)");
+    /* the same bytes later are ordinary unknown characters */
+    EXPECT_ERROR("3 3\n###\n#\xEF\xBB\xBF\n###\n",
+                 "t:3:2: unknown character '\\xEF' (a map row has only '#' "
                  "or '1'..'9' wall, '.' floor and 'S' spawn)");
 }
 
@@ -433,7 +486,13 @@ Test(load, missing_file)
     char err[MAP_ERR_MAX], want[MAP_ERR_MAX];
     poison(&m);
     cr_assert_lt(map_load(&m, "maps/no-such.map", err, sizeof err), 0);
-    snprintf(want, sizeof want, "maps/no-such.map:0:0: %s", strerror(ENOENT));
+    snprintf(want, sizeof want, "maps/no-such.map: %s", strerror(ENOENT));
+    cr_assert_str_eq(err, want);
+    cr_assert_str_eq(err, "maps/no-such.map: No such file or directory");
+    cr_assert(poisoned(&m));
+    /* a path through a file that is not a directory */
+    cr_assert_lt(map_load(&m, "maps/small.map/x", err, sizeof err), 0);
+    snprintf(want, sizeof want, "maps/small.map/x: %s", strerror(ENOTDIR));
     cr_assert_str_eq(err, want);
     cr_assert(poisoned(&m));
 }
@@ -441,10 +500,62 @@ Test(load, missing_file)
 Test(load, directory)
 {
     struct map m;
-    char err[MAP_ERR_MAX], want[MAP_ERR_MAX];
+    char err[MAP_ERR_MAX];
     poison(&m);
     cr_assert_lt(map_load(&m, "maps", err, sizeof err), 0);
-    snprintf(want, sizeof want, "maps:0:0: %s", strerror(EISDIR));
+    cr_assert_str_eq(err, "maps: not a regular file");
+    cr_assert(poisoned(&m));
+}
+
+Test(load, devices_are_not_read)
+{
+    struct map m;
+    char err[MAP_ERR_MAX];
+    poison(&m);
+    /* /dev/zero would be read to the size bound, /dev/null is empty */
+    cr_assert_lt(map_load(&m, "/dev/zero", err, sizeof err), 0);
+    cr_assert_str_eq(err, "/dev/zero: not a regular file");
+    cr_assert_lt(map_load(&m, "/dev/null", err, sizeof err), 0);
+    cr_assert_str_eq(err, "/dev/null: not a regular file");
+    cr_assert(poisoned(&m));
+}
+
+/* A FIFO nobody writes to: opening it for reading, or reading it, would
+ * wait forever.  The test's timeout catches a hang. */
+Test(load, fifo_is_refused_at_once, .timeout = 5)
+{
+    char dir[] = "/tmp/w3d-test-fifo-XXXXXX";
+    cr_assert_not_null(mkdtemp(dir));
+    char path[64];
+    snprintf(path, sizeof path, "%s/map", dir);
+    cr_assert_eq(mkfifo(path, 0600), 0, "%s", strerror(errno));
+    struct map m;
+    char err[MAP_ERR_MAX], want[MAP_ERR_MAX];
+    poison(&m);
+    int r = map_load(&m, path, err, sizeof err);
+    unlink(path);
+    rmdir(dir);
+    cr_assert_lt(r, 0);
+    snprintf(want, sizeof want, "%s: not a regular file", path);
+    cr_assert_str_eq(err, want);
+    cr_assert(poisoned(&m));
+}
+
+Test(load, unreadable_file)
+{
+    if (geteuid() == 0)
+        cr_skip_test("root may read any file");
+    char path[] = "/tmp/w3d-test-map-XXXXXX";
+    int fd = mkstemp(path);
+    cr_assert_geq(fd, 0);
+    close(fd);
+    cr_assert_eq(chmod(path, 0), 0);
+    struct map m;
+    char err[MAP_ERR_MAX], want[MAP_ERR_MAX];
+    poison(&m);
+    cr_assert_lt(map_load(&m, path, err, sizeof err), 0);
+    unlink(path);
+    snprintf(want, sizeof want, "%s: %s", path, strerror(EACCES));
     cr_assert_str_eq(err, want);
     cr_assert(poisoned(&m));
 }
@@ -489,7 +600,7 @@ Test(load, file_too_large)
     poison(&m);
     cr_assert_lt(map_load(&m, path, err, sizeof err), 0);
     snprintf(want, sizeof want,
-             "%s:0:0: file too large: a map file may have at most 33554432 "
+             "%s: file too large: a map file may have at most 33554432 "
              "bytes", path);
     cr_assert_str_eq(err, want);
     cr_assert(poisoned(&m));
