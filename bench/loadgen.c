@@ -6,6 +6,7 @@
  *                 [--clients N] [--seconds S] [--mix T,W,I,S] [--size WxH]
  *                 [--key-hz HZ] [--slow-rate BYTES] [--connect-timeout S]
  *                 [--csv FILE] [--label TEXT] [--no-pin]
+ *     w3d-loadgen -h | --help | --version
  *
  * It starts the server itself as a child (on 127.0.0.1, a free port,
  * --max-per-ip 0, its log in a temporary file), or measures one already
@@ -63,6 +64,7 @@
 #include <unistd.h>
 
 #include "bench.h"
+#include "w3d/version.h"
 
 enum {
     CLIENTS_MAX = 10000,
@@ -749,6 +751,7 @@ static const char usage[] =
     "                   [--size WxH] [--key-hz HZ] [--slow-rate BYTES]\n"
     "                   [--connect-timeout S] [--csv FILE] [--label TEXT]\n"
     "                   [--no-pin]\n"
+    "       w3d-loadgen -h | --help | --version\n"
     "  --server PATH   start this w3d-server (default build/w3d-server)\n"
     "  --map FILE      ... with this map (default: its built-in map)\n"
     "  --pid, --port   measure a server already listening on 127.0.0.1\n"
@@ -762,7 +765,10 @@ static const char usage[] =
     "  --connect-timeout S  at most this long for all first frames (20)\n"
     "  --csv FILE      append one line per kind of client to FILE\n"
     "  --label TEXT    first column of those lines\n"
-    "  --no-pin        do not pin the load generator and server to CPUs\n";
+    "  --no-pin        do not pin the load generator and server to CPUs\n"
+    "  -h, --help      this text\n"
+    "  --version       the version\n"
+    "A number may be written in any form strtod() reads (10, 2.5, 1e3).\n";
 
 static bool num(const char *s, double lo, double hi, double *v)
 {
@@ -783,8 +789,11 @@ int main(int argc, char **argv)
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *val = i + 1 < argc ? argv[i + 1] : NULL;
         bool ok = true;
-        if (strcmp(a, "--help") == 0) {
+        if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
             fputs(usage, stdout);
+            return 0;
+        } else if (strcmp(a, "--version") == 0) {
+            puts("w3d-loadgen " W3D_VERSION);
             return 0;
         } else if (strcmp(a, "--no-pin") == 0) {
             do_pin = false;

@@ -4,6 +4,7 @@
  *     w3d-bench rays  [--smoke] [--reps N] [--csv FILE]
  *     w3d-bench frame [--smoke] [--reps N] [--csv FILE]
  *     w3d-bench wire  [--smoke] [--reps N] [--csv FILE]
+ *     w3d-bench -h | --help | --version
  *
  * Each part prints the machine and its tables to stdout (Markdown) and, with
  * --csv, writes its figures for the plots.  --smoke runs tiny sizes: it
@@ -16,9 +17,11 @@
 #include <string.h>
 
 #include "bench.h"
+#include "w3d/version.h"
 
 static const char usage[] =
     "usage: w3d-bench rays|frame|wire [--smoke] [--reps N] [--csv FILE]\n"
+    "       w3d-bench -h | --help | --version\n"
     "  rays   run time against error of the ray casters (march, march +\n"
     "         bisection, float DDA, double DDA) vs an exact reference\n"
     "  frame  render time per frame, split into rays, fill, sprites, HUD\n"
@@ -26,13 +29,32 @@ static const char usage[] =
     "         every stream checked in libvterm\n"
     "  --smoke     tiny sizes, a few seconds: does it still run?\n"
     "  --reps N    timed repetitions, 1..64 (default per part)\n"
-    "  --csv FILE  write the figures as CSV\n";
+    "  --csv FILE  write the figures as CSV\n"
+    "  -h, --help  this text\n"
+    "  --version   the version\n";
+
+/* True for -h and --help. */
+static bool is_help(const char *a)
+{
+    return strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0;
+}
 
 int main(int argc, char **argv)
 {
-    if (argc < 2 || strcmp(argv[1], "--help") == 0) {
-        fputs(usage, argc < 2 ? stderr : stdout);
-        return argc < 2 ? 2 : 0;
+    if (argc < 2) {
+        fputs(usage, stderr);
+        return 2;
+    }
+    /* Help and version win wherever they are, as with the other programs. */
+    for (int i = 1; i < argc; i++) {
+        if (is_help(argv[i])) {
+            fputs(usage, stdout);
+            return 0;
+        }
+        if (strcmp(argv[i], "--version") == 0) {
+            puts("w3d-bench " W3D_VERSION);
+            return 0;
+        }
     }
     struct bench_args args = {0};
     for (int i = 2; i < argc; i++) {

@@ -90,7 +90,7 @@ static const char usage[] =
     "  --fov DEG               field of view, between 0 and 180 (60)\n"
     "  --seed N                world seed (default: from the clock; logged)\n"
     "  --log-level L           error, warn, info or debug (info)\n"
-    "  --help                  this text\n"
+    "  -h, --help              this text\n"
     "  --version               the version\n"
     "\n"
     "Logs go to stderr, one line per event.  SIGINT or SIGTERM restores every\n"
@@ -115,13 +115,26 @@ static int parse_long(const char *s, long lo, long hi, long *out)
     return 0;
 }
 
+/* Parse all of s as a number, as strtod() reads one (decimal, exponent, hex,
+ * "inf", "nan").  Returns 0, or -1 if s is not one.  Underflow is not an
+ * error: 5e-324 is a number, just a small one (strtod sets ERANGE for it,
+ * which is why errno is not looked at); overflow gives an infinity, which
+ * the caller's range check refuses. */
+static int parse_double(const char *s, double *out)
+{
+    char *end;
+    double v = strtod(s, &end);
+    if (end == s || *end)
+        return -1;
+    *out = v;
+    return 0;
+}
+
 /* Parse a finite number of seconds in [0, hi]. */
 static int parse_seconds(const char *s, double hi, double *out)
 {
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (end == s || *end || errno || !(v >= 0 && v <= hi))
+    double v;
+    if (parse_double(s, &v) < 0 || !(v >= 0 && v <= hi))
         return -1;
     *out = v;
     return 0;
@@ -164,7 +177,7 @@ int config_parse(struct config *c, int argc, char **argv)
 
     opterr = 0;
     optind = 1;
-    while ((opt = getopt_long(argc, argv, ":", longopts, &idx)) != -1) {
+    while ((opt = getopt_long(argc, argv, ":h", longopts, &idx)) != -1) {
         flag = argv[optind - 1];
         switch (opt) {
         case OPT_BIND: c->bind = optarg; break;
@@ -196,18 +209,20 @@ int config_parse(struct config *c, int argc, char **argv)
             break;
         case OPT_IDLE:
             if (parse_seconds(optarg, max_seconds, &c->idle_timeout) < 0)
-                return bad("--idle-timeout", optarg, "want seconds >= 0");
+                return bad("--idle-timeout", optarg,
+                           "want seconds >= 0 (at most a year)");
             break;
         case OPT_NEGOTIATION:
             if (parse_seconds(optarg, max_seconds,
                               &c->negotiation_timeout) < 0)
                 return bad("--negotiation-timeout", optarg,
-                           "want seconds >= 0");
+                           "want seconds >= 0 (at most a year)");
             break;
         case OPT_STALL:
             if (parse_seconds(optarg, max_seconds, &c->stall_timeout) < 0 ||
                 c->stall_timeout <= 0)
-                return bad("--stall-timeout", optarg, "want seconds > 0");
+                return bad("--stall-timeout", optarg,
+                           "want seconds > 0 (at most a year)");
             break;
         case OPT_INPUT:
             if (parse_long(optarg, 1, 1L << 30, &v) < 0)
@@ -218,7 +233,7 @@ int config_parse(struct config *c, int argc, char **argv)
             if (parse_seconds(optarg, max_seconds,
                               &c->input_flood_timeout) < 0)
                 return bad("--input-flood-timeout", optarg,
-                           "want seconds >= 0");
+                           "want seconds >= 0 (at most a year)");
             break;
         case OPT_OUTPUT:
             if (parse_long(optarg, OUTPUT_CAP_MIN, 1L << 30, &v) < 0)
@@ -226,9 +241,8 @@ int config_parse(struct config *c, int argc, char **argv)
             c->output_cap = (int)v;
             break;
         case OPT_FOV: {
-            char *end;
-            double d = strtod(optarg, &end);
-            if (end == optarg || *end || !(d > 0 && d < 180))
+            double d;
+            if (parse_double(optarg, &d) < 0 || !(d > 0 && d < 180))
                 return bad("--fov", optarg, "want degrees between 0 and 180");
             c->fov_deg = d;
             break;
@@ -253,6 +267,7 @@ int config_parse(struct config *c, int argc, char **argv)
             c->log_level = (enum log_level)i;
             break;
         }
+        case 'h':
         case OPT_HELP: fputs(usage, stdout); return 1;
         case OPT_VERSION: puts("w3d-server " W3D_VERSION); return 1;
         case ':': return bad(flag, "", "needs a value");

@@ -8,7 +8,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
-#define W3D_VERSION "0.1.0"
+#include "w3d/version.h"
 
 enum log_level { LOG_ERROR, LOG_WARN, LOG_INFO, LOG_DEBUG, LOG_LEVELS };
 
@@ -53,8 +53,8 @@ void config_default(struct config *c);
 
 /*
  * Parse the command line into *c (which holds the defaults).  Returns 0 to
- * run, 1 when --help or --version was printed (exit 0), or -1 after printing
- * a message for a bad flag to stderr (exit 2).
+ * run, 1 when -h, --help or --version was printed (exit 0), or -1 after
+ * printing a message for a bad flag to stderr (exit 2).
  */
 int config_parse(struct config *c, int argc, char **argv);
 

@@ -5,7 +5,6 @@
  * would see, as plain text, or (--rays) the ray behind every column.  It is
  * how golden frames are made and how a person checks the engine by eye.
  */
-#include <errno.h>
 #include <getopt.h>
 #include <math.h>
 #include <stdio.h>
@@ -16,6 +15,7 @@
 #include "w3d/frame.h"
 #include "w3d/map.h"
 #include "w3d/render.h"
+#include "w3d/version.h"
 #include "w3d/world.h"
 
 enum {
@@ -30,6 +30,7 @@ static const char usage[] =
     "                  [--fov DEG] [--aspect A] [--depth D]\n"
     "                  [--algo dda|march] [--step S] [--player X,Y[,L]]...\n"
     "                  [--no-hud] [--rays]\n"
+    "       w3d-render -h | --help | --version\n"
     "\n"
     "Render one frame of a w3d map, seen from X,Y facing DEG, to stdout as\n"
     "plain text (one line per row).\n"
@@ -59,10 +60,15 @@ static const char usage[] =
     "                 floating values are printed with %.17g.  A column whose\n"
     "                 ray meets no wall within the depth prints '-' for every\n"
     "                 field after ray_dy.\n"
-    "  --help         this text\n"
+    "  -h, --help     this text\n"
+    "  --version      the version\n"
+    "\n"
+    "A number may be written in any form strtod() reads (12.5, 1e-3, 0x1p4);\n"
+    "it must be finite.\n"
     "\n"
     "Exit status: 0 on success, 2 for a bad flag or a bad map file\n"
-    "(reported as FILE:LINE:COL: message).\n";
+    "(reported as FILE:LINE:COL: message, or FILE: message when the file\n"
+    "cannot be read or is not a regular file).\n";
 
 static void die_usage(const char *what, const char *arg)
 {
@@ -70,13 +76,21 @@ static void die_usage(const char *what, const char *arg)
     exit(EXIT_USAGE);
 }
 
+/* All of s as a number, in any form strtod() reads, and finite.  Underflow
+ * is not an error (strtod's ERANGE for 5e-324 is not looked at: that is a
+ * number, just a small one); inf, nan and an overflow to inf are refused,
+ * by name. */
 static double number(const char *s, const char *what)
 {
     char *end;
-    errno = 0;
     double v = strtod(s, &end);
-    if (end == s || *end || errno || !isfinite(v))
+    if (end == s || *end)
         die_usage(what, s);
+    if (!isfinite(v)) {
+        fprintf(stderr, "w3d-render: %s: '%s' is not a finite number\n"
+                        "(try --help)\n", what, s);
+        exit(EXIT_USAGE);
+    }
     return v;
 }
 
@@ -147,6 +161,7 @@ int main(int argc, char **argv)
         {"no-hud", no_argument, 0, 'n'},
         {"rays", no_argument, 0, 'r'},
         {"help", no_argument, 0, 'h'},
+        {"version", no_argument, 0, 'V'},
         {0, 0, 0, 0},
     };
     struct render_opts o;
@@ -159,7 +174,7 @@ int main(int argc, char **argv)
     struct sprite players[PLAYERS_MAX];
     int nplayers = 0;
 
-    while ((opt = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+    while ((opt = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
         switch (opt) {
         case 'm': map_path = optarg; break;
         case 'p':
@@ -229,6 +244,7 @@ int main(int argc, char **argv)
         case 'n': hud = 0; break;
         case 'r': rays = 1; break;
         case 'h': fputs(usage, stdout); return 0;
+        case 'V': puts("w3d-render " W3D_VERSION); return 0;
         default: fputs("(try --help)\n", stderr); return EXIT_USAGE;
         }
     }
