@@ -66,6 +66,11 @@ bool sprite_project(const struct render_opts *o, const struct camera *cam,
     /* A cell is covered when its centre lies inside the box. */
     double x0 = ceil(b->left - 0.5), x1 = floor(b->right - 0.5);
     double y0 = ceil(b->top - 0.5), y1 = floor(b->bottom - 0.5);
+    /* Extreme options (an aspect of 1e-308) make the box infinitely tall,
+     * and its top inf - inf: NaN.  An empty or NaN box covers nothing, and
+     * no NaN may reach an int conversion below. */
+    if (!(x0 <= x1 && y0 <= y1))
+        return false;
     b->x0 = x0 < 0 ? 0 : (int)x0;
     b->x1 = x1 > w - 1 ? w - 1 : (int)x1;
     b->y0 = y0 < 0 ? 0 : y0 > h ? h : (int)y0;

@@ -220,6 +220,14 @@ Test(flags, render_takes_any_number_strtod_reads, .timeout = 30)
            NULL);
     expect("w3d-render", ARGS("--pos", "3.5e0,0x1.cp1", "--heading", "0",
                               "--size", "20x8"), 0, NULL);
+    /* tiny numbers reach the engine: a figure infinitely tall (rows =
+     * inf, top = inf - inf) is drawn as nothing, never through a NaN cast
+     * to int (it crashed w3d-render) */
+    static const char *const tiny[] = {"2.3e-308", "4.9e-324"};
+    for (size_t i = 0; i < sizeof tiny / sizeof tiny[0]; i++)
+        expect("w3d-render", ARGS("--pos", "2.5,2.5", "--heading", "0",
+                                  "--aspect", tiny[i], "--player", "6.5,2.5",
+                                  "--size", "30x10"), 0, NULL);
     /* not finite: refused, and said so */
     static const char *const bad[] = {"inf", "-inf", "nan", "1e999"};
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++)
