@@ -79,7 +79,7 @@ $(RENDER): $(call obj,tools/w3d-render.c) $(LIBW3D)
 	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lm
 
 $(SERVER): $(call obj,$(SERVER_SRC)) $(LIBNET) $(LIBW3D)
-	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lev -lm
+	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lev -lm -pthread
 
 # w3d-bench may use the tests' exact ray reference and libvterm screen.
 $(BENCH): $(call obj,$(BENCH_SRC)) $(BUILD)/obj/tests/lib/ref_ray.o \
@@ -102,11 +102,14 @@ TESTLIB_OBJ := $(call obj,$(TESTLIB_SRC))
 
 $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(TESTLIB_OBJ) $(LIBNET) $(LIBW3D)
 	@mkdir -p $(@D)
-	$(CC) $(ALL_LDFLAGS) -o $@ $(filter %.o,$^) $(filter %.a,$^) $(TEST_LIBS) -lm
+	$(CC) $(ALL_LDFLAGS) -o $@ $(filter %.o,$^) $(filter %.a,$^) $(TEST_LIBS) -lm \
+	  -pthread
 
 # The session is pure too, but not part of libw3dnet.a (it allocates):
 # its unit test links it directly.
 $(BUILD)/tests/unit/test_session: $(call obj,server/session.c)
+# The log's unit test links the server's log module the same way.
+$(BUILD)/tests/unit/test_log: $(call obj,server/log.c)
 
 # `make test` = the suite (check), then the suite again under sanitizers.
 test: check test-san

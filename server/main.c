@@ -1,5 +1,5 @@
 /*
- * main.c - w3d-server: flags, the map, then the event loop.
+ * main.c - w3d-server: flags, the map, the log, then the event loop.
  */
 #include <stdio.h>
 #include <time.h>
@@ -30,8 +30,12 @@ int main(int argc, char **argv)
     if (!cfg.seed_set)
         cfg.seed = (uint64_t)time(NULL) ^ ((uint64_t)getpid() << 32);
 
-    struct log log = {cfg.log_level};
+    struct log log;
+    if (log_open(&log, cfg.log_level, STDERR_FILENO) < 0)
+        log_msg(&log, LOG_WARN, "log: no writer thread, so a log that is "
+                                "not read can stall the server");
     r = server_run(&cfg, &m, &log);
     map_free(&m);
+    log_close(&log);
     return r;
 }

@@ -47,7 +47,7 @@ int64_t tclient_now_ms(void)
 
 void tserver_read_log(struct tserver *s)
 {
-    for (;;) {
+    while (!s->log_unread) {
         if (s->log_len + 4096 >= TSERVER_LOG_MAX)
             return;
         ssize_t n = read(s->log_fd, s->log + s->log_len, 4096);
@@ -150,6 +150,7 @@ int tserver_start_opts(struct tserver *s, const char *const *extra,
     const char *at = strstr(s->log, "listening on");
     const char *port = at ? strstr(at, " port ") : NULL;
     s->port = port ? atoi(port + 6) : 0;
+    s->log_unread = o->log_unread;
     return s->port > 0 ? 0 : -1;
 }
 

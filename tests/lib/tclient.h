@@ -30,6 +30,7 @@ struct tserver {
     int log_fd;               /* read end of the server's stderr */
     char *log;                /* everything it logged so far, NUL-ended */
     size_t log_len;
+    bool log_unread;          /* never read again (tserver_opts) */
 };
 
 /*
@@ -47,13 +48,19 @@ struct tserver_opts {
                                   * under, e.g. {"valgrind", "-q", NULL};
                                   * the server's path and flags follow */
     int start_timeout_ms;        /* wait for "listening" (default 5000) */
+    bool log_unread;             /* after the "listening" line, never read
+                                  * the server's stderr again: the pipe
+                                  * fills up as one nobody reads does, and
+                                  * the tserver_*_log() calls see nothing
+                                  * new */
 };
 
 /* tserver_start() with options; o may be NULL. */
 int tserver_start_opts(struct tserver *s, const char *const *extra,
                        const struct tserver_opts *o);
 
-/* Read what the server logged since last time (without waiting). */
+/* Read what the server logged since last time (without waiting); nothing
+ * with log_unread. */
 void tserver_read_log(struct tserver *s);
 
 /* How many times needle occurs in the log read so far, from offset from. */
