@@ -1,9 +1,12 @@
 # w3d - build, test and run.  Every output goes under $(BUILD) (build/).
 #
-#   make            engine library, server, tools, benchmarks
-#   make run        install missing Debian packages (as root), build, serve on 2323
-#   make test       unit, integration and end-to-end tests, then all of them
-#                   again built with ASan + UBSan (see docs/ and README.md)
+#   make            engine library, server and w3d-render: needs only the
+#                   packages of `tools/deps.sh run` (a compiler, libev)
+#   make run        install those packages (as root), build, serve on port
+#                   $(PORT) (make run PORT=N); Ctrl-C stops it, exit 0
+#   make check      unit, integration and end-to-end tests (they and the
+#                   benchmark programs need the packages of `deps.sh all`)
+#   make test       check, then all of it again built with ASan + UBSan
 #   make bench      the benchmarks of docs/benchmarks.md
 #   make fuzz       libFuzzer targets (clang) for a set time each
 
@@ -19,7 +22,9 @@ W3D_CFLAGS := -std=c11 -Wall -Wextra -Werror -D_POSIX_C_SOURCE=200809L -Iinclude
 ALL_CFLAGS  = $(W3D_CFLAGS) $(CFLAGS) $(SANFLAGS)
 ALL_LDFLAGS = $(LDFLAGS) $(SANFLAGS)
 
-TEST_LIBS := $(shell pkg-config --libs criterion vterm 2>/dev/null || echo -lcriterion -lvterm) -lgmp
+# Only what a test or benchmark links asks for these (expanded when used).
+TEST_LIBS = $(shell pkg-config --libs criterion vterm 2>/dev/null || echo -lcriterion -lvterm) -lgmp
+VTERM_LIBS = $(shell pkg-config --libs vterm 2>/dev/null || echo -lvterm)
 
 # --- sources --------------------------------------------------------------
 ENGINE_SRC  := $(wildcard engine/*.c)
@@ -39,9 +44,13 @@ SERVER    := $(BUILD)/w3d-server
 BENCH     := $(BUILD)/w3d-bench
 LOADGEN   := $(BUILD)/w3d-loadgen
 
+# `make` builds these and nothing that needs a test package (libvterm,
+# Criterion, GMP): the benchmark programs are built by bench, test-bench
+# and the integration tests.
 PROGRAMS := $(LIBW3D) $(LIBNET) $(if $(wildcard tools/w3d-render.c),$(RENDER)) \
-	$(if $(SERVER_SRC),$(SERVER)) \
-	$(if $(BENCH_SRC),$(BENCH)) $(if $(wildcard bench/loadgen.c),$(LOADGEN))
+	$(if $(SERVER_SRC),$(SERVER))
+BENCH_PROGRAMS := $(if $(BENCH_SRC),$(BENCH)) \
+	$(if $(wildcard bench/loadgen.c),$(LOADGEN))
 
 .SECONDARY:
 .PHONY: all run deps golden test check test-unit test-integration test-e2e test-san \
@@ -84,7 +93,7 @@ $(SERVER): $(call obj,$(SERVER_SRC)) $(LIBNET) $(LIBW3D)
 # w3d-bench may use the tests' exact ray reference and libvterm screen.
 $(BENCH): $(call obj,$(BENCH_SRC)) $(BUILD)/obj/tests/lib/ref_ray.o \
 	  $(BUILD)/obj/tests/lib/vt.o $(LIBNET) $(LIBW3D)
-	$(CC) $(ALL_LDFLAGS) -o $@ $^ $(shell pkg-config --libs vterm 2>/dev/null || echo -lvterm) -lgmp -lm
+	$(CC) $(ALL_LDFLAGS) -o $@ $^ $(VTERM_LIBS) -lgmp -lm
 
 $(LOADGEN): $(call obj,bench/loadgen.c bench/common.c)
 	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lev -lm
@@ -121,7 +130,8 @@ test-unit: $(UNIT_BINS) $(RENDER)
 	@for t in $(UNIT_BINS); do echo "unit: $$t"; \
 	  W3D_BUILD=$(BUILD) $$t --jobs 2 || exit 1; done
 
-test-integration: $(INTEG_BINS) all
+# test_cli runs every program, the benchmark ones too.
+test-integration: $(INTEG_BINS) all $(BENCH_PROGRAMS)
 	@for t in $(INTEG_BINS); do echo "integration: $$t"; \
 	  W3D_BUILD=$(BUILD) $$t --jobs 2 || exit 1; done
 
@@ -250,13 +260,15 @@ golden: $(RENDER)
 # --- running ------------------------------------------------------------------
 # Packages: `run` needs only the server's (compiler, libev); the tests,
 # fuzzers and benchmarks want the rest (tools/deps.sh lists both).
+# tools/run.sh turns Ctrl-C into a SIGINT for the server alone: make itself
+# would otherwise get the terminal's SIGINT too and fail (see the script).
 deps:
 	@sh tools/deps.sh all
 
 run:
 	@sh tools/deps.sh run
-	$(MAKE) --no-print-directory $(SERVER)
-	$(SERVER) --port $(PORT)
+	@$(MAKE) --no-print-directory $(SERVER)
+	@sh tools/run.sh $(SERVER) --port $(PORT)
 
 clean:
 	rm -rf $(BUILD)

@@ -1,16 +1,17 @@
 #!/bin/sh
 # deps.sh [run|all] - make sure the Debian packages w3d needs are installed.
 #
-#   run  what building and running the server needs (make run)
+#   run  what `make` (the engine, w3d-server, w3d-render) and `make run`
+#        need: a C compiler and libev, nothing else
 #   all  that plus everything the tests, fuzzers and benchmarks use
-#        (make test, .ci/run); the default
+#        (make check, make test, make bench, .ci/run); the default
 #
 # As root it installs what is missing with apt-get; otherwise it prints the
 # exact command to run and fails.  The lists below are the one place that
 # names the project's packages.
 set -eu
-RUN="build-essential pkg-config libev-dev"
-TEST="libcriterion-dev libvterm-dev libgmp-dev inetutils-telnet tmux
+RUN="build-essential libev-dev"
+TEST="pkg-config libcriterion-dev libvterm-dev libgmp-dev inetutils-telnet tmux
 gnuplot-nox clang libclang-rt-14-dev valgrind"
 
 case "${1:-all}" in
