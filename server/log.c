@@ -128,7 +128,7 @@ static void write_line(int fd, const char *line, size_t n)
     }
 }
 
-/* --- the ring (all under q->mu) ----------------------------------------------- */
+/* --- the ring (all under q->mu) ------------------------------------------ */
 
 static void ring_put(struct log_queue *q, const void *src, size_t n)
 {
@@ -185,7 +185,7 @@ static void count_drop(struct log_queue *q, bool rate)
         q->dropped_full++;
 }
 
-/* --- the writer thread ------------------------------------------------------------ */
+/* --- the writer thread --------------------------------------------------- */
 
 static void monotonic_after(struct timespec *t, long ms)
 {
@@ -255,7 +255,7 @@ static void *writer_main(void *arg)
     return NULL;
 }
 
-/* --- opening and closing -------------------------------------------------------- */
+/* --- opening and closing ------------------------------------------------- */
 
 static void queue_free(struct log_queue *q)
 {
@@ -318,7 +318,7 @@ void log_close(struct log *l)
     queue_free(q);
 }
 
-/* --- logging ------------------------------------------------------------------- */
+/* --- logging ------------------------------------------------------------- */
 
 /* Queue a formatted line, or write it directly without a queue.  `limited`:
  * a client-caused line, subject to the server-wide rate at time now. */
@@ -366,7 +366,7 @@ void log_msg(const struct log *l, enum log_level level, const char *fmt, ...)
     emit(l, line, n, false, 0);
 }
 
-/* --- lines a client can cause ------------------------------------------------------ */
+/* --- lines a client can cause -------------------------------------------- */
 
 void log_limit_init(struct log_limit *lim, const char *kind, const char *who)
 {

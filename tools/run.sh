@@ -46,7 +46,8 @@ while kill -0 "$pid" 2>/dev/null; do
     c=$(dd bs=1 count=1 2>/dev/null | od -An -tu1 | tr -d ' ')
     case $c in
     '') ;;
-    "${INTR:-3}" | "${QUIT:-28}" | "${SUSP:-26}") kill -INT "$pid" 2>/dev/null ;;
+    "${INTR:-3}" | "${QUIT:-28}" | "${SUSP:-26}")
+        kill -INT "$pid" 2>/dev/null ;;
     esac
 done
 wait "$pid"

@@ -131,7 +131,7 @@ static void expect(const char *prog, const char *const *args, int status,
                   args[0], want, r.out);
 }
 
-/* --- maps that are not regular files, or not there --------------------------- */
+/* --- maps that are not regular files, or not there ----------------------- */
 
 /* A FIFO in a fresh directory (removed by remove_fifo). */
 static void make_fifo(char dir[], char *path, size_t n)
@@ -187,7 +187,7 @@ Test(map, a_missing_file_is_named, .timeout = 20)
     refused_at_once("maps/no-such.map", "No such file or directory");
 }
 
-/* --- help and version ---------------------------------------------------------- */
+/* --- help and version ---------------------------------------------------- */
 
 Test(flags, every_program_has_help_and_version, .timeout = 30)
 {
@@ -203,7 +203,7 @@ Test(flags, every_program_has_help_and_version, .timeout = 30)
     }
 }
 
-/* --- numbers ------------------------------------------------------------------- */
+/* --- numbers ------------------------------------------------------------- */
 
 Test(flags, render_takes_any_number_strtod_reads, .timeout = 30)
 {

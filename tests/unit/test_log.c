@@ -103,7 +103,7 @@ static unsigned long dropped_in(const char *text, int *reports)
     return sum;
 }
 
-/* --- the limiter over simulated time ----------------------------------------- */
+/* --- the limiter over simulated time ------------------------------------- */
 
 Test(limit, counts_per_client_and_kind_over_simulated_time)
 {
@@ -224,7 +224,7 @@ Test(limit, server_wide_rate_bounds_all_clients_together)
     close(fd);
 }
 
-/* --- never blocking ------------------------------------------------------------ */
+/* --- never blocking ------------------------------------------------------ */
 
 /* In a forked child, with fd 2 a pipe nobody reads: QUICK_LINES lines, then
  * log_close().  The child writes "MS_LOGGING MS_CLOSING" to fd out. */
@@ -341,7 +341,7 @@ Test(log, dropped_lines_are_reported_once_room_comes_back, .timeout = 30)
     free(text);
 }
 
-/* --- threads ------------------------------------------------------------------ */
+/* --- threads ------------------------------------------------------------- */
 
 enum { THREADS = 4, THREAD_LINES = 2000 };
 
