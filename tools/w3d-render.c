@@ -5,7 +5,6 @@
  * would see, as plain text, or (--rays) the ray behind every column.  It is
  * how golden frames are made and how a person checks the engine by eye.
  */
-#include <errno.h>
 #include <getopt.h>
 #include <math.h>
 #include <stdio.h>
@@ -19,6 +18,7 @@
 #include "w3d/look.h"
 #include "w3d/map.h"
 #include "w3d/render.h"
+#include "w3d/version.h"
 #include "w3d/world.h"
 
 enum {
@@ -34,6 +34,7 @@ static const char usage[] =
     "                  [--algo dda|march] [--step S] [--player X,Y[,L]]...\n"
     "                  [--look NAME] [--no-textures] [--ascii]\n"
     "                  [--no-hud] [--rays | --ansi | --cells]\n"
+    "       w3d-render -h | --help | --version\n"
     "\n"
     "Render one frame of a w3d map, seen from X,Y facing DEG, to stdout as\n"
     "plain text (one line per row, UTF-8 where the look draws more than\n"
@@ -74,10 +75,15 @@ static const char usage[] =
     "                 floating values are printed with %.17g.  A column whose\n"
     "                 ray meets no wall within the depth prints '-' for every\n"
     "                 field after ray_dy.\n"
-    "  --help         this text\n"
+    "  -h, --help     this text\n"
+    "  --version      the version\n"
+    "\n"
+    "A number may be written in any form strtod() reads (12.5, 1e-3, 0x1p4);\n"
+    "it must be finite.\n"
     "\n"
     "Exit status: 0 on success, 2 for a bad flag or a bad map file\n"
-    "(reported as FILE:LINE:COL: message).\n";
+    "(reported as FILE:LINE:COL: message, or FILE: message when the file\n"
+    "cannot be read or is not a regular file).\n";
 
 static void die_usage(const char *what, const char *arg)
 {
@@ -85,13 +91,21 @@ static void die_usage(const char *what, const char *arg)
     exit(EXIT_USAGE);
 }
 
+/* All of s as a number, in any form strtod() reads, and finite.  Underflow
+ * is not an error (strtod's ERANGE for 5e-324 is not looked at: that is a
+ * number, just a small one); inf, nan and an overflow to inf are refused,
+ * by name. */
 static double number(const char *s, const char *what)
 {
     char *end;
-    errno = 0;
     double v = strtod(s, &end);
-    if (end == s || *end || errno || !isfinite(v))
+    if (end == s || *end)
         die_usage(what, s);
+    if (!isfinite(v)) {
+        fprintf(stderr, "w3d-render: %s: '%s' is not a finite number\n"
+                        "(try --help)\n", what, s);
+        exit(EXIT_USAGE);
+    }
     return v;
 }
 
@@ -245,6 +259,7 @@ int main(int argc, char **argv)
         {"ansi", no_argument, 0, 'E'},
         {"cells", no_argument, 0, 'C'},
         {"help", no_argument, 0, 'h'},
+        {"version", no_argument, 0, 'V'},
         {0, 0, 0, 0},
     };
     struct render_opts o;
@@ -258,7 +273,7 @@ int main(int argc, char **argv)
     struct sprite players[PLAYERS_MAX];
     int nplayers = 0;
 
-    while ((opt = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+    while ((opt = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
         switch (opt) {
         case 'm': map_path = optarg; break;
         case 'p':
@@ -336,6 +351,7 @@ int main(int argc, char **argv)
         case 'E': ansi = 1; break;
         case 'C': cells = 1; break;
         case 'h': fputs(usage, stdout); return 0;
+        case 'V': puts("w3d-render " W3D_VERSION); return 0;
         default: fputs("(try --help)\n", stderr); return EXIT_USAGE;
         }
     }
