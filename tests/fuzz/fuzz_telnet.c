@@ -1,6 +1,6 @@
 /*
  * fuzz_telnet.c - the telnet parser and the key decoder together, as the
- * server drives them: socket bytes -> telnet_feed() -> keys_feed().
+ * server drives them: socket bytes -> telnet_feed() -> keys_decode().
  *
  * Input: byte 0 holds the number of split points (low 4 bits) and flags
  * (high bits); then one byte per split point, the length of each piece (0
@@ -21,9 +21,20 @@
  *    printable name of at most TELNET_TTYPE_MAX characters;
  *  - no data byte is a CR (every Enter became '\n'), and data run through
  *    telnet_escape() and a fresh parser comes back unchanged, with no reply;
- *  - keys_feed() with cap >= n consumes everything and writes at most n
- *    valid actions; with cap 0 it consumes nothing; fed with cap 1 in a loop
- *    (resuming at *consumed) it yields the same actions as in one call.
+ *  - keys_decode() with cap >= n consumes everything and writes at most n
+ *    events; with cap 0 it consumes nothing; fed with cap 1 in a loop
+ *    (resuming at *consumed) it yields the same events as in one call;
+ *  - every event is well formed: a known kind; a key's character is
+ *    printable ASCII (KEYS_CHAR) or a letter a-z (KEYS_CTRL) and 0
+ *    otherwise, its phase one of three; a cursor report's row and column
+ *    >= 1; the fields that do not apply are 0; keys_event_str() fits in
+ *    KEYS_EVENT_STR_MAX;
+ *  - no event from nothing: data without ESC fed to a decoder holding
+ *    nothing yields exactly one key per byte that is a key by itself
+ *    (printable ASCII, CR, LF, Tab, Backspace, Ctrl-letter) and nothing
+ *    for the others (NUL, 0x1c-0x1f, bytes >= 0x80); a flush yields an
+ *    event only if keys_pending() said so, and then only an Escape press;
+ *  - the decoder's state is the same after the pieces as after one piece.
  */
 #include <stdbool.h>
 #include <string.h>
@@ -134,23 +145,112 @@ static void feed(struct telnet *t, const unsigned char *in, size_t n,
     free(rmem);
 }
 
-static void keys_all(struct keys *k, const unsigned char *in, size_t n,
-                     struct bytes *acts)
+static void check_event(const struct keys_event *ev)
 {
-    enum keys_action *out = malloc((n ? n : 1) * sizeof *out);
-    CHECK(out != NULL, "out of memory");
-    size_t used = 12345;
-    size_t na = keys_feed(k, in, n, out, n, &used);
-    CHECK(used == n, "keys consumed %zu of %zu with cap %zu", used, n, n);
-    CHECK(na <= n, "%zu actions from %zu bytes", na, n);
-    for (size_t i = 0; i < na; i++) {
-        CHECK(out[i] > KEYS_NONE && out[i] < KEYS_ACTION_COUNT, "action %d",
-              (int)out[i]);
-        unsigned char a = (unsigned char)out[i];
-        bytes_add(acts, &a, 1);
+    char str[KEYS_EVENT_STR_MAX + 8];
+    size_t n = keys_event_str(ev, str, sizeof str);
+    CHECK(n > 0 && n < KEYS_EVENT_STR_MAX && strlen(str) == n,
+          "event text of %zu bytes", n);
+    switch (ev->kind) {
+    case KEYS_EV_KEY:
+        CHECK(ev->key > KEYS_KEY_NONE && ev->key < KEYS_KEY_COUNT, "key %u",
+              ev->key);
+        CHECK(ev->phase <= KEYS_RELEASE, "phase %u", ev->phase);
+        if (ev->key == KEYS_CHAR)
+            CHECK(ev->ch >= 0x20 && ev->ch <= 0x7e, "text byte %02x", ev->ch);
+        else if (ev->key == KEYS_CTRL)
+            CHECK(ev->ch >= 'a' && ev->ch <= 'z', "ctrl-%02x", ev->ch);
+        else
+            CHECK(ev->ch == 0, "%s with ch %02x", str, ev->ch);
+        CHECK(ev->flags == 0 && ev->row == 0 && ev->col == 0, "%s", str);
+        break;
+    case KEYS_EV_CPR:
+        CHECK(ev->row >= 1 && ev->col >= 1, "%s", str);
+        CHECK(ev->key == 0 && ev->ch == 0 && ev->mods == 0 &&
+                  ev->phase == 0 && ev->flags == 0,
+              "%s", str);
+        break;
+    case KEYS_EV_KITTY_FLAGS:
+        CHECK(ev->key == 0 && ev->ch == 0 && ev->mods == 0 &&
+                  ev->phase == 0 && ev->row == 0 && ev->col == 0,
+              "%s", str);
+        break;
+    default:
+        CHECK(0, "event kind %u", ev->kind);
     }
+}
+
+/* The key a byte is by itself, outside any sequence (KEYS_KEY_NONE if
+ * none): the oracle for data without ESC. */
+static unsigned byte_key(unsigned char c)
+{
+    if (c >= 0x20 && c <= 0x7e)
+        return KEYS_CHAR;
+    if (c == '\r' || c == '\n')
+        return KEYS_ENTER;
+    if (c == '\t')
+        return KEYS_TAB;
+    if (c == 0x7f || c == 0x08)
+        return KEYS_BACKSPACE;
+    if (c >= 0x01 && c <= 0x1a)
+        return KEYS_CTRL;
+    return KEYS_KEY_NONE;
+}
+
+static void keys_all(struct keys *k, const unsigned char *in, size_t n,
+                     struct bytes *evs)
+{
+    struct keys_event *out = malloc((n ? n : 1) * sizeof *out);
+    CHECK(out != NULL, "out of memory");
+    bool fresh = !keys_pending(k);
+    size_t used = 12345;
+    size_t ne = keys_decode(k, in, n, out, n, &used);
+    CHECK(used == n, "keys consumed %zu of %zu with cap %zu", used, n, n);
+    CHECK(ne <= n, "%zu events from %zu bytes", ne, n);
+    for (size_t i = 0; i < ne; i++)
+        check_event(&out[i]);
+    if (fresh && (n == 0 || memchr(in, 0x1b, n) == NULL)) {
+        size_t j = 0;
+        for (size_t i = 0; i < n; i++) {
+            unsigned want = byte_key(in[i]);
+            if (want == KEYS_KEY_NONE)
+                continue;
+            CHECK(j < ne, "byte %zu (%02x) made no event", i, in[i]);
+            CHECK(out[j].kind == KEYS_EV_KEY && out[j].key == want &&
+                      out[j].phase == KEYS_PRESS,
+                  "byte %02x made key %u", in[i], out[j].key);
+            if (want == KEYS_CHAR)
+                CHECK(out[j].ch == in[i] && out[j].mods == 0, "text %02x",
+                      in[i]);
+            j++;
+        }
+        CHECK(j == ne, "%zu events from %zu keys without ESC", ne, j);
+    }
+    if (ne)
+        bytes_add(evs, out, ne * sizeof *out);
     CHECK(k->len <= KEYS_SEQ_MAX, "sequence length %u", k->len);
     free(out);
+}
+
+/* Flush, as the caller does when input pauses; the event (if any) is
+ * appended to evs. */
+static void keys_end(struct keys *k, struct bytes *evs)
+{
+    struct keys_event ev;
+    bool pending = keys_pending(k);
+    CHECK(keys_flush(k, &ev, 0) == 0 && keys_pending(k) == pending,
+          "flush with cap 0 changed something");
+    size_t got = keys_flush(k, &ev, 1);
+    CHECK(got <= 1, "%zu events from a flush", got);
+    CHECK(!keys_pending(k), "pending after a flush");
+    if (got) {
+        CHECK(pending, "a flushed event from nothing");
+        CHECK(ev.kind == KEYS_EV_KEY && ev.key == KEYS_ESCAPE &&
+                  ev.phase == KEYS_PRESS && ev.mods == 0,
+              "flushed something else than an Escape");
+        check_event(&ev);
+        bytes_add(evs, &ev, sizeof ev);
+    }
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -205,24 +305,27 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     check_replies(rb.p, rb.len);
 
     /* Keys with a cap of 1, resuming where each call stopped. */
-    enum keys_action one;
+    struct keys_event one;
     size_t used = 99;
-    CHECK(keys_feed(&kb, db.p, db.len, &one, 0, &used) == 0 && used == 0,
+    CHECK(keys_decode(&kb, db.p, db.len, &one, 0, &used) == 0 && used == 0,
           "cap 0 consumed %zu", used);
     for (size_t i = 0; i < db.len;) {
-        size_t got = keys_feed(&kb, db.p + i, db.len - i, &one, 1, &used);
-        CHECK(got <= 1, "%zu actions with cap 1", got);
+        size_t got = keys_decode(&kb, db.p + i, db.len - i, &one, 1, &used);
+        CHECK(got <= 1, "%zu events with cap 1", got);
         CHECK(used >= 1 && used <= db.len - i, "consumed %zu", used);
-        CHECK(got == 1 || used == db.len - i, "stopped without an action");
+        CHECK(got == 1 || used == db.len - i, "stopped without an event");
         if (got) {
-            unsigned char a = (unsigned char)one;
-            bytes_add(&ab, &a, 1);
+            check_event(&one);
+            bytes_add(&ab, &one, sizeof one);
         }
         i += used;
     }
-    CHECK(aa.len == ab.len && (aa.len == 0 || !memcmp(aa.p, ab.p, aa.len)),
-          "keys differ with cap 1 (%zu vs %zu actions)", aa.len, ab.len);
     CHECK(memcmp(&ka, &kb, sizeof ka) == 0, "key state differs");
+    keys_end(&ka, &aa);
+    keys_end(&kb, &ab);
+    CHECK(aa.len == ab.len && (aa.len == 0 || !memcmp(aa.p, ab.p, aa.len)),
+          "keys differ with cap 1 (%zu vs %zu events)",
+          aa.len / sizeof one, ab.len / sizeof one);
 
     /* Escaped data goes through a fresh parser unchanged. */
     struct bytes esc = {0}, de = {0}, re = {0};

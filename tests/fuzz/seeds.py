@@ -59,6 +59,15 @@ telnet('refuse-again', [IAC, WILL, LINEMODE] * 4 + [IAC, DO, 200] * 3 +
 telnet('keys-escapes', b'\x1b[1;5C\x1b[?1;2c\x1b[2~\x1b\x1b[B\x1bOP'
        b'\x1b[' + b'1' * 20 + b'A\x1bx\x03', splits=(2, 1, 1, 7))
 telnet('cr-split', b'a\r\x00b\r\nc\rd\ne\r', splits=(2, 1, 3, 1))
+telnet('keys-kitty', b'\x1b[?31u\x1b[97u\x1b[97;1:2u\x1b[97;1:3u'
+       b'\x1b[97;2;65u\x1b[99;5u\x1b[1;1:3A\x1b[13;1:3u\x1b[27u\x1b[57414u'
+       b'\x1b[49:33;2u\x1b[0;;65u\x1b[1089::99;5u\x1b[3;1:3~',
+       splits=(3, 5, 1, 8))
+telnet('keys-cpr', b'\x1b[12;40R\x1b[1;5R\x1b[65535;65535R\x1b[0;1R'
+       b'\x1b[?12;40R', splits=(4, 4))
+telnet('keys-named', b'\x1b[H\x1bOF\x1b[3~\x1b[5;2~\x1b[15~\x1b[24~\x1b[[A'
+       b'\x1b[Z\x1bOM\x1bOp\x1b\x1b\x1bw\r\t\x7f\x08\x15\x1b',
+       splits=(1, 1, 1, 1))
 
 def mapfile(name, text):
     put('map', name, text if isinstance(text, bytes) else text.encode())

@@ -346,9 +346,9 @@ Test(telnet, inetutils_keys_through_the_decoder)
 {
     static const unsigned char in[] = {
         'w', '\r', 0, 0x1b, '[', 'A', 0x03};
-    static const enum keys_action want[] = {
-        KEYS_FORWARD, KEYS_FORWARD, KEYS_QUIT};
-    enum keys_action got[8];
+    static const unsigned char want[] = {
+        KEYS_CHAR, KEYS_ENTER, KEYS_UP, KEYS_CTRL};
+    struct keys_event got[8];
     struct keys k;
     struct rig r;
     size_t n;
@@ -356,9 +356,12 @@ Test(telnet, inetutils_keys_through_the_decoder)
     rig_init(&r, true);
     feed(&r, in, sizeof in);
     keys_init(&k);
-    n = keys_feed(&k, r.data.data, r.data.len, got, 8, NULL);
-    cr_assert_eq(n, 3);
-    cr_assert_arr_eq(got, want, sizeof want);
+    n = keys_decode(&k, r.data.data, r.data.len, got, 8, NULL);
+    cr_assert_eq(n, 4, "w, one Enter for CR NUL, Up, Ctrl-C");
+    for (size_t i = 0; i < n; i++)
+        cr_assert_eq(got[i].key, want[i], "key %zu", i);
+    cr_assert_eq(got[0].ch, 'w');
+    cr_assert_eq(got[3].ch, 'c');
 }
 
 Test(telnet, putty_like_session)
