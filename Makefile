@@ -23,7 +23,7 @@ TEST_LIBS := $(shell pkg-config --libs criterion vterm 2>/dev/null || echo -lcri
 
 # --- sources --------------------------------------------------------------
 ENGINE_SRC  := $(wildcard engine/*.c)
-NET_SRC     := $(wildcard server/telnet.c server/keys.c server/encode.c)
+NET_SRC     := $(wildcard server/telnet.c server/keys.c server/encode.c server/proxy.c)
 SERVER_SRC  := $(filter-out $(NET_SRC),$(wildcard server/*.c))
 TESTLIB_SRC := $(wildcard tests/lib/*.c)
 UNIT_SRC    := $(wildcard tests/unit/*.c)
@@ -70,7 +70,7 @@ $(BUILD)/obj/gen/default_map.o: $(BUILD)/gen/default_map.c
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) -c -o $@ $<
 
-# --- the server's pure modules (telnet, keys, encoder) ----------------------
+# --- the server's pure modules (telnet, keys, encoder, PROXY header) ---------
 $(LIBNET): $(call obj,$(NET_SRC))
 	$(AR) rcs $@ $^
 
