@@ -6,7 +6,7 @@ fuzzer starts from the shapes real clients and map files have instead of
 having to discover them: a real telnet client's negotiation cut in pieces,
 netcat keys, NAWS with doubled IAC, endless subnegotiations; every map of
 maps/ that fits and one file per map error; encoder frame pairs in every
-mode.  Re-running it rewrites the same files (the fuzzers' own finds are
+mode; HAProxy's own PROXY headers and one of each kind of bad header.  Re-running it rewrites the same files (the fuzzers' own finds are
 kept in build/fuzz/corpus/, not here).
 """
 import os
@@ -122,3 +122,57 @@ encode('last-column', 5, 3, 0, 0, False, 0, b'  ' * 15 + b'\x00\x04X\x01')
 encode('tall', 4, 1000, 0, 0, False, 0, b'ab' * 10 + b'\x03\xe0Z\x02')
 encode('wide', 1000, 4, 4, 0, False, 0, b'cd' * 10 + b'\x0b\xb0Z\x02')
 encode('bad-chars', 10, 4, 0, 1, False, 0, bytes(range(0xc0, 0x100)) * 2)
+
+
+# --- PROXY protocol headers (fuzz_proxy) ------------------------------------
+# The hap-* ones are HAProxy 2.6.12's own bytes, captured on loopback (see
+# tests/unit/test_proxy.c), each followed by the client's first byte.
+V2SIG = bytes([0x0d, 0x0a, 0x0d, 0x0a, 0x00, 0x0d, 0x0a, 0x51, 0x55, 0x49,
+               0x54, 0x0a])
+
+
+def proxy(name, data):
+    put('proxy', name, data)
+
+
+def v2(ver_cmd, fam, body):
+    return V2SIG + bytes([ver_cmd, fam, len(body) >> 8, len(body) & 255]) + body
+
+
+proxy('hap-v1-ipv4', b'PROXY TCP4 127.0.0.1 127.0.0.1 45464 47101\r\nw')
+proxy('hap-v1-ipv6', b'PROXY TCP6 ::1 ::1 53868 47101\r\nw')
+proxy('hap-v1-mapped',
+      b'PROXY TCP6 ::ffff:127.0.0.1 ::ffff:127.0.0.1 57040 47103\r\nw')
+proxy('hap-v1-check', b'PROXY TCP4 127.0.0.1 127.0.0.1 55304 47111\r\n')
+proxy('hap-v2-ipv4', v2(0x21, 0x11, bytes.fromhex('7f0000017f0000019b16b7fe'))
+      + b'w')
+proxy('hap-v2-ipv6', v2(0x21, 0x21, bytes(15) + b'\x01' + bytes(15) +
+                        b'\x01' + bytes.fromhex('9f1eb7fe')) + b'w')
+proxy('hap-v2-mapped', v2(0x21, 0x21, (bytes(10) + b'\xff\xff\x7f\0\0\x01') * 2
+                          + bytes.fromhex('a024b800')) + b'w')
+proxy('hap-v2-check', v2(0x20, 0x00, b''))
+proxy('v1-unknown', b'PROXY UNKNOWN\r\n')
+proxy('v1-unknown-long', b'PROXY UNKNOWN ' + b'ffff:' * 7 + b'ffff ' +
+      b'ffff:' * 7 + b'ffff 65535 65535\r\n')
+proxy('v1-tcp6-max', b'PROXY TCP6 ' + b'ffff:' * 7 + b'ffff ' + b'ffff:' * 7 +
+      b'ffff 65535 65535\r\n')
+proxy('v1-tcp4-max',
+      b'PROXY TCP4 255.255.255.255 255.255.255.255 65535 65535\r\n')
+proxy('v1-zeros', b'PROXY TCP4 0.0.0.0 0.0.0.0 0 0\r\n')
+proxy('v1-bad-zero', b'PROXY TCP4 01.2.3.4 5.6.7.8 1 2\r\n')
+proxy('v1-bad-lf', b'PROXY TCP4 1.2.3.4 5.6.7.8 1 2\n')
+proxy('v1-bad-long', b'PROXY UNKNOWN ' + b'x' * 120)
+proxy('v1-bad-port', b'PROXY TCP6 ::1 ::1 65536 1\r\n')
+proxy('v2-tlvs', v2(0x21, 0x11, bytes.fromhex('c0000201c6336407c8220913') +
+                    b'\x04\x00\x00\x01\x00\x03w3d\x03\x00\x04\x01\x02\x03\x04'
+                    b'\x05\x00\x08uniqueid'))
+proxy('v2-local-tlv', v2(0x20, 0x00, b'\x03\x00\x04\0\0\0\0'))
+proxy('v2-unix', v2(0x21, 0x31, b'/tmp/a'.ljust(108, b'\0') +
+                    b'/tmp/b'.ljust(108, b'\0')))
+proxy('v2-udp6', v2(0x21, 0x22, bytes(36)))
+proxy('v2-unspec', v2(0x21, 0x00, b''))
+proxy('v2-bad-tlv', v2(0x21, 0x11, bytes(12) + b'\x01\x00\x09ab'))
+proxy('v2-bad-len', v2(0x21, 0x21, bytes(35)))
+proxy('v2-bad-family', v2(0x21, 0x41, bytes(12)))
+proxy('v2-bad-version', v2(0x11, 0x11, bytes(12)))
+proxy('v2-huge', V2SIG + b'\x21\x11\xff\xff' + bytes(64))
