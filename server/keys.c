@@ -60,7 +60,6 @@ enum {
     PRINT_FIRST = 0x20, /* printable ASCII */
     PRINT_LAST = 0x7e,
     SEQ_FIRST = 0x20,   /* lowest intermediate byte */
-    PARAM_FIRST = 0x30, /* parameter bytes: digits ; : < = > ? */
     MARKER_FIRST = 0x3c, /* private markers < = > ? */
     FINAL_FIRST = 0x40, /* final bytes of a sequence */
     FINAL_LAST = 0x7e
