@@ -31,7 +31,7 @@ VTERM_LIBS = $(shell pkg-config --libs vterm 2>/dev/null || echo -lvterm)
 ENGINE_SRC  := $(wildcard engine/*.c)
 TERM_SRC    := $(wildcard terminal/*.c)
 PLAY_SRC    := $(wildcard play/*.c)
-NET_SRC     := $(wildcard server/telnet.c)
+NET_SRC     := $(wildcard server/telnet.c server/proxy.c)
 SERVER_SRC  := $(filter-out $(NET_SRC),$(wildcard server/*.c))
 TESTLIB_SRC := $(wildcard tests/lib/*.c)
 UNIT_SRC    := $(wildcard tests/unit/*.c)
@@ -79,7 +79,7 @@ $(BUILD)/gen/default_map.c: maps/default.map
 
 ENGINE_OBJ := $(call obj,$(ENGINE_SRC)) $(BUILD)/obj/gen/default_map.o
 $(LIBW3D): $(ENGINE_OBJ)
-	$(AR) rcs $@ $^
+	rm -f $@; $(AR) rcs $@ $^
 
 $(BUILD)/obj/gen/default_map.o: $(BUILD)/gen/default_map.c
 	@mkdir -p $(@D)
@@ -87,15 +87,15 @@ $(BUILD)/obj/gen/default_map.o: $(BUILD)/gen/default_map.c
 
 # --- the terminal: key decoder, frame encoder, capabilities (pure) ---------
 $(LIBTERM): $(call obj,$(TERM_SRC))
-	$(AR) rcs $@ $^
+	rm -f $@; $(AR) rcs $@ $^
 
 # --- a player's session, wired to no transport (pure) ----------------------
 $(LIBPLAY): $(call obj,$(PLAY_SRC))
-	$(AR) rcs $@ $^
+	rm -f $@; $(AR) rcs $@ $^
 
-# --- the server's pure modules (telnet) --------------------------------------
+# --- the server's pure modules (telnet, PROXY header) ------------------------
 $(LIBNET): $(call obj,$(NET_SRC))
-	$(AR) rcs $@ $^
+	rm -f $@; $(AR) rcs $@ $^
 
 # --- programs ---------------------------------------------------------------
 $(RENDER): $(call obj,tools/w3d-render.c) $(LIBTERM) $(LIBW3D)
@@ -208,13 +208,15 @@ FUZZ_CC      ?= clang
 FUZZ_SECONDS ?= 60
 FUZZ_JOBS    ?= 1
 FUZZ_REPLAY_RANDOM ?= 5000
-FUZZ_NAMES   := telnet map encode
+FUZZ_NAMES   := telnet map encode proxy
 FUZZ_SRC_telnet := server/telnet.c terminal/keys.c
 FUZZ_SRC_map    := engine/map.c $(BUILD)/gen/default_map.c
 FUZZ_SRC_encode := terminal/encode.c engine/frame.c
+FUZZ_SRC_proxy  := server/proxy.c
 FUZZ_ARGS_telnet := -max_len=4096 -dict=tests/fuzz/telnet.dict
 FUZZ_ARGS_map    := -max_len=16384 -dict=tests/fuzz/map.dict
 FUZZ_ARGS_encode := -max_len=8192
+FUZZ_ARGS_proxy  := -max_len=2048 -dict=tests/fuzz/proxy.dict
 # The encoder target runs without comparison tracing: it would cost three
 # quarters of the time, and its input is frame contents, not magic values.
 FUZZ_CFLAGS_encode := -fno-sanitize-coverage=trace-cmp
