@@ -2,7 +2,7 @@
  * wire.c - `w3d-bench wire`: bytes on the wire for scripted play.
  *
  * A world on the built-in map is stepped at 30 ticks per second in process
- * (world_join, world_command, world_step) for a scripted minute per
+ * (world_join, world_input, world_step) for a scripted minute per
  * scenario, and after every tick player A's 120x40 frame is drawn the way
  * server/session.c draws it (render_view, render_sprites for the other
  * players, then render_hud with the stats, minimap and help lines; the FPS
@@ -21,8 +21,9 @@
  * mean per frame, the median of `reps` untimed-verification passes.
  *
  * Scenarios (A stands at (11.5, 12.5) in the pillared hall, facing east,
- * unless it moves): idle; walking (forward on every tick, a quarter turn
- * when blocked); turning (right, every tick); strafing (right, left when
+ * unless it moves; a key is held for as many ticks as the script wants it,
+ * as a terminal reporting releases would): idle; walking (forward held, a
+ * quarter turn when blocked); turning (right, held); strafing (right, left when
  * blocked); another player B walking up and down in view (on A's minimap and
  * in its field of view); B walking out of sight (in the south-west room,
  * behind A and off its minimap); and a mixed minute of all of these.
@@ -52,7 +53,7 @@ enum {
     TICKS_SMOKE = 2 * TICK_HZ,
     REPS_FULL = 5,
     NENC = 3,
-    QUARTER_TURN = 23,         /* turn presses for ~90 degrees (4 each) */
+    QUARTER_TURN = 23,         /* ticks of turning for about 90 degrees */
     CAPACITY = 4,              /* world slots */
 };
 
@@ -85,6 +86,7 @@ static const double b_hidden_x = 6.5, b_hidden_y = 20.5;
 /* The scripted player state that is not in the world. */
 struct script {
     enum scenario sc;
+    unsigned held[CAPACITY];   /* this tick's held commands per slot, bits */
     int turning;       /* quarter-turn presses left (walking) */
     int strafe_dir;    /* +1 right, -1 left */
     int b_dir;         /* B: +1 forward, -1 back */
@@ -119,7 +121,7 @@ static void b_walk(struct world *w, struct script *s)
     if (p->y == s->b_last_y)
         s->b_dir = -s->b_dir;
     s->b_last_y = p->y;
-    world_command(w, s->b, s->b_dir > 0 ? CMD_FORWARD : CMD_BACK);
+    s->held[s->b] |= 1u << (s->b_dir > 0 ? CMD_FORWARD : CMD_BACK);
 }
 
 static void walk(struct world *w, struct script *s)
@@ -131,9 +133,9 @@ static void walk(struct world *w, struct script *s)
     s->last_y = a->y;
     if (s->turning > 0) {
         s->turning--;
-        world_command(w, 0, CMD_TURN_RIGHT);
+        s->held[0] |= 1u << CMD_TURN_RIGHT;
     } else {
-        world_command(w, 0, CMD_FORWARD);
+        s->held[0] |= 1u << CMD_FORWARD;
     }
 }
 
@@ -144,10 +146,29 @@ static void strafe(struct world *w, struct script *s)
         s->strafe_dir = -s->strafe_dir;
     s->last_x = a->x;
     s->last_y = a->y;
-    world_command(w, 0, s->strafe_dir > 0 ? CMD_STRAFE_RIGHT : CMD_STRAFE_LEFT);
+    s->held[0] |= 1u << (s->strafe_dir > 0 ? CMD_STRAFE_RIGHT
+                                            : CMD_STRAFE_LEFT);
 }
 
-/* The commands of tick `tick`. */
+/* Give every player the commands the script holds this tick, the rest
+ * released. */
+static void hold_keys(struct world *w, struct script *s)
+{
+    for (int id = 0; id < CAPACITY; id++) {
+        if (!world_player(w, id))
+            continue;
+        struct player_input in = {0};
+        for (int c = 0; c < CMD_COUNT; c++)
+            if (s->held[id] >> c & 1) {
+                in.state[c] = INPUT_HELD;
+                in.lasts[c] = INFINITY;
+            }
+        world_input(w, id, &in);
+        s->held[id] = 0;
+    }
+}
+
+/* The keys held in tick `tick`. */
 static void script_tick(struct world *w, struct script *s, int tick)
 {
     enum scenario sc = s->sc;
@@ -159,14 +180,12 @@ static void script_tick(struct world *w, struct script *s, int tick)
            : t < 45 ? SC_STRAFE : t < 55 ? SC_OTHER_IN_VIEW : SC_MINUTE;
         if (t >= 45 && s->b < 0)
             b_join(w, s, b_view_x, b_view_y);
-        if (sc == SC_MINUTE) {
-            world_command(w, 0, CMD_FORWARD);
-            world_command(w, 0, CMD_TURN_RIGHT);
-        }
+        if (sc == SC_MINUTE)
+            s->held[0] |= 1u << CMD_FORWARD | 1u << CMD_TURN_RIGHT;
     }
     switch (sc) {
     case SC_WALK: walk(w, s); break;
-    case SC_TURN: world_command(w, 0, CMD_TURN_RIGHT); break;
+    case SC_TURN: s->held[0] |= 1u << CMD_TURN_RIGHT; break;
     case SC_STRAFE: strafe(w, s); break;
     case SC_OTHER_IN_VIEW:
     case SC_OTHER_HIDDEN: b_walk(w, s); break;
@@ -174,6 +193,7 @@ static void script_tick(struct world *w, struct script *s, int tick)
     }
     if (s->sc == SC_MINUTE && tick / TICK_HZ >= 55 && s->b >= 0)
         b_walk(w, s); /* B keeps walking in the last seconds */
+    hold_keys(w, s);
 }
 
 /* A's frame, drawn as session_frame() draws it (render_player), with the
@@ -197,6 +217,7 @@ static int simulate(enum scenario sc, const struct map *m, int n,
     struct world_config wc;
     world_config_default(&wc);
     wc.capacity = CAPACITY;
+    wc.tick_hz = TICK_HZ;
     wc.seed = 7;
     if (world_init(&w, m, &wc) != 0 || world_join(&w) != 0)
         return -1;

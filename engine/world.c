@@ -1,12 +1,14 @@
 /*
- * world.c - players on a map, moved by queued commands on a fixed tick.
+ * world.c - players on a map, moved by their held keys on a fixed tick.
  *
  * Everything here is pure: no I/O, no clock, no rand(), no globals.  The
  * only randomness is the world's own splitmix64 generator (w->rng, seeded
  * from cfg.seed), used for spawn tie-breaks, initial headings and sampling
- * spawn candidates on huge maps, so the same config and the same commands
- * give the same world bit for bit.  docs/world.md explains the rules with
- * diagrams; the comments below explain the how.
+ * spawn candidates on huge maps, so the same config and the same inputs
+ * give the same world bit for bit.  Time enters only as the tick rate of
+ * the config: a speed in units per second becomes a step per tick.
+ * docs/world.md explains the rules with diagrams; the comments below
+ * explain the how.
  *
  * Memory.  world_init() makes ONE allocation, w->players, laid out as
  *
@@ -36,7 +38,6 @@
  */
 #include "w3d/world.h"
 
-#include <limits.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -46,11 +47,21 @@
 
 /* --- configuration constants ------------------------------------------------ */
 
-static const double default_radius = 0.2;    /* map units */
-static const double default_move_step = 0.15; /* map units per command */
+static const double default_radius = 0.2;       /* map units */
+static const double default_walk_speed = 3.0;   /* map units per second */
+static const double default_strafe_speed = 2.5; /* map units per second */
+static const double default_turn_speed = 120.0; /* degrees per second */
+static const double default_nudge = 0.1;        /* seconds */
+static const double default_ramp_up = 0.1;      /* seconds */
+static const double default_ramp_down = 0.1;    /* seconds */
+static const double default_creep = 0.0;        /* of full speed */
+static const double default_catch_up = 0.5;     /* of full speed */
+static const double catch_up_max = 1.0;         /* of full speed */
 enum {
-    DEFAULT_TURN_STEP = 40,  /* angle units (4 degrees) per command */
-    DEFAULT_QUEUE_MAX = 3,   /* waiting presses per command */
+    DEFAULT_TURN_TAP = 30,   /* angle units (3 degrees) */
+    DEFAULT_TURN_GRAIN = 10, /* angle units (1 degree) */
+    UNITS_PER_DEGREE = ANGLE_UNITS / 360,
+    SPAWN_SPACING = ANGLE_UNITS / 8, /* spawn headings: every 45 degrees */
     DEFAULT_SEED = 0x5eed,
 
     SPAWN_POOL_MAX = 65536,  /* spawn candidate cells kept, per kind */
@@ -80,7 +91,9 @@ static const double bucket_size = 2.0;
  * (a few ulps of map coordinates below 2^30). */
 static const double bucket_slack = 1e-6;
 
-static const double sqrt1_2 = 0.70710678118654752440; /* 1/sqrt(2) */
+/* Slack when a lease in seconds becomes whole ticks: 0.1 s at 30 Hz is 3
+ * ticks, not the 4 that ceil(3.0000000000000004) would give. */
+static const double lease_slack = 1e-9;
 
 /* --- the private part of the allocation -------------------------------------- */
 
@@ -100,6 +113,15 @@ struct index {
     int spawn_n;
     uint32_t *floor_pool;  /* cell indices of every non-wall cell */
     int floor_n;
+    /* The motion rules of the config, per tick (world_init) */
+    double walk_tick;      /* map units a full-speed walk covers in a tick */
+    double strafe_tick;    /* the same sideways */
+    double turn_tick;      /* angle units a full-speed turn covers in a tick */
+    double reach;          /* the farthest a player moves in a tick */
+    double up, down;       /* level change per tick ramping up and down */
+    double turn_nudge;     /* a turn's level during its nudge: turn_tap
+                            * over nudge_ticks */
+    int nudge_ticks;       /* ticks a press moves at least */
 };
 
 static struct index *index_of(const struct world *w)
@@ -130,20 +152,69 @@ void world_config_default(struct world_config *c)
 {
     c->capacity = WORLD_CAPACITY_DEFAULT;
     c->radius = default_radius;
-    c->move_step = default_move_step;
-    c->turn_step = DEFAULT_TURN_STEP;
-    c->queue_max = DEFAULT_QUEUE_MAX;
+    c->tick_hz = WORLD_TICK_HZ_DEFAULT;
+    c->walk_speed = default_walk_speed;
+    c->strafe_speed = default_strafe_speed;
+    c->turn_speed = default_turn_speed;
+    c->turn_tap = DEFAULT_TURN_TAP;
+    c->turn_grain = DEFAULT_TURN_GRAIN;
+    c->nudge = default_nudge;
+    c->ramp_up = default_ramp_up;
+    c->ramp_down = default_ramp_down;
+    c->creep = default_creep;
+    c->catch_up = default_catch_up;
     c->seed = DEFAULT_SEED;
+}
+
+/* The farthest a player moves in one tick: at the faster of walking and
+ * strafing (a diagonal is never faster, see player_step), caught up. */
+static double reach_of(const struct world_config *c)
+{
+    return fmax(c->walk_speed, c->strafe_speed) * (1 + c->catch_up) /
+           c->tick_hz;
 }
 
 static bool config_ok(const struct world_config *c)
 {
-    return c->capacity >= WORLD_CAPACITY_MIN &&
-           c->capacity <= WORLD_CAPACITY_MAX && isfinite(c->radius) &&
-           c->radius > 0 && c->radius < 0.5 && isfinite(c->move_step) &&
-           c->move_step > 0 && c->move_step < 1 - 2 * c->radius &&
-           c->turn_step >= 1 && c->turn_step < ANGLE_UNITS &&
-           c->queue_max >= 1 && c->queue_max <= UCHAR_MAX;
+    const double t[] = {c->radius,  c->walk_speed, c->strafe_speed,
+                        c->turn_speed, c->nudge,   c->ramp_up,
+                        c->ramp_down,  c->creep,   c->catch_up};
+    for (size_t i = 0; i < sizeof t / sizeof t[0]; i++)
+        if (!isfinite(t[i]))
+            return false;
+    if (c->capacity < WORLD_CAPACITY_MIN || c->capacity > WORLD_CAPACITY_MAX ||
+        c->radius <= 0 || c->radius >= 0.5 || c->tick_hz < WORLD_TICK_HZ_MIN ||
+        c->tick_hz > WORLD_TICK_HZ_MAX)
+        return false;
+    if (c->walk_speed <= 0 || c->strafe_speed <= 0 || c->turn_speed <= 0 ||
+        c->nudge < 0 || c->ramp_up < 0 || c->ramp_down < 0 || c->creep < 0 ||
+        c->creep > 1 || c->catch_up < 0 || c->catch_up > catch_up_max)
+        return false;
+    /* Turns: grain | tap | spawn spacing, and a tick turns less than half
+     * a turn (so that which way it went is never in doubt). */
+    if (c->turn_grain < 1 || c->turn_tap < c->turn_grain ||
+        c->turn_tap % c->turn_grain != 0 || SPAWN_SPACING % c->turn_tap != 0 ||
+        c->turn_speed * UNITS_PER_DEGREE * (1 + c->catch_up) / c->tick_hz >=
+            ANGLE_UNITS / 2)
+        return false;
+    /* A tick's move stays below 1 - 2r: what slide() and the buckets rely
+     * on (docs/world.md "Collision and sliding"). */
+    return reach_of(c) < 1 - 2 * c->radius;
+}
+
+/* The per-tick form of the motion rules. */
+static void motion_setup(const struct world_config *c, struct index *ix)
+{
+    const double hz = c->tick_hz;
+    ix->walk_tick = c->walk_speed / hz;
+    ix->strafe_tick = c->strafe_speed / hz;
+    ix->turn_tick = c->turn_speed * UNITS_PER_DEGREE / hz;
+    ix->reach = reach_of(c);
+    ix->up = c->ramp_up * hz > 1 ? 1 / (c->ramp_up * hz) : 1;
+    ix->down = c->ramp_down * hz > 1 ? 1 / (c->ramp_down * hz) : 1;
+    long n = lround(c->nudge * hz);
+    ix->nudge_ticks = n < 1 ? 1 : n > UINT16_MAX ? UINT16_MAX : (int)n;
+    ix->turn_nudge = fmin(1, c->turn_tap / (ix->turn_tick * ix->nudge_ticks));
 }
 
 static bool map_ok(const struct map *m)
@@ -250,6 +321,7 @@ int world_init(struct world *w, const struct map *m,
     ix->floor_n = floor_n;
     pool_fill(m, true, ix->spawn_pool, spawn_n, &w->rng);
     pool_fill(m, false, ix->floor_pool, floor_n, &w->rng);
+    motion_setup(&c, ix);
     return 0;
 }
 
@@ -604,14 +676,44 @@ void world_leave(struct world *w, int id)
     w->count--;
 }
 
-int world_command(struct world *w, int id, enum cmd c)
+/* A command coming on: its nudge begins (docs/world.md "Held keys"). */
+static void action_start(struct player_action *a)
 {
-    if (!world_player(w, id) || (unsigned)c >= CMD_COUNT)
+    a->active = true;
+    a->age = 0;
+    a->owed = 0;
+}
+
+/* A duration in seconds as whole ticks, rounded up (a state that holds for
+ * part of a tick holds for that tick). */
+static uint32_t lease_ticks(const struct world *w, double seconds)
+{
+    double t = ceil(seconds * w->cfg.tick_hz - lease_slack);
+    if (!(t < (double)WORLD_LEASE_FOREVER))
+        return WORLD_LEASE_FOREVER; /* INFINITY, or as good as */
+    return t < 1 ? 0 : (uint32_t)t;
+}
+
+int world_input(struct world *w, int id, const struct player_input *in)
+{
+    if (!world_player(w, id) || !in)
         return -1;
-    unsigned char *q = &w->players[id].pending[c];
-    if (*q >= w->cfg.queue_max)
-        return -1;
-    (*q)++;
+    for (int c = 0; c < CMD_COUNT; c++)
+        if (in->state[c] > INPUT_HELD ||
+            (in->state[c] != INPUT_OFF && isnan(in->lasts[c])))
+            return -1;
+    struct player *p = &w->players[id];
+    for (int c = 0; c < CMD_COUNT; c++) {
+        struct player_action *a = &p->act[c];
+        a->input = in->state[c];
+        a->lease = a->input == INPUT_OFF ? 0 : lease_ticks(w, in->lasts[c]);
+        if (a->lease == 0)
+            a->input = INPUT_OFF;
+        /* A command that comes on starts here, not at the tick: a key
+         * pressed and released between two ticks still gets its nudge. */
+        if (a->input != INPUT_OFF && !a->active)
+            action_start(a);
+    }
     return 0;
 }
 
@@ -756,9 +858,9 @@ static double slide(const struct world *w, const struct index *ix, int self,
     }
 
     /* Players whose centre could be in reach.  The buckets hold positions
-     * from the start of the tick; a player has moved at most move_step on
+     * from the start of the tick; a player has moved at most ix->reach on
      * each axis since, hence the margin. */
-    const double margin = w->cfg.move_step + bucket_slack;
+    const double margin = ix->reach + bucket_slack;
     double lo = fmin(a, na) - d - margin, hi = fmax(a, na) + d + margin;
     long a0 = bucket_coord(lo), a1 = bucket_coord(hi);
     long c0 = bucket_coord(b - d - margin), c1 = bucket_coord(b + d + margin);
@@ -784,36 +886,128 @@ static double slide(const struct world *w, const struct index *ix, int self,
     return na;
 }
 
-/* Take one queued press of c: 1 if there was one, else 0. */
-static int take(struct player *p, enum cmd c)
+/*
+ * One command's speed this tick, as a fraction of its full speed; advances
+ * its state by the tick.  The profile (docs/world.md "Held keys"):
+ *
+ *   - the input holds for its lease, then is off;
+ *   - a command that comes on starts a *nudge*: nudge_ticks at full speed
+ *     (turning: at turn_nudge, so that the nudge turns turn_tap), whatever
+ *     follows, so every tap moves the same;
+ *   - after the nudge: held, full speed; tentative, creep; off, standing;
+ *   - the level ramps towards that by `up` or `down` per tick;
+ *   - `owed` counts the full-speed ticks the command has lost since it came
+ *     on (nudge, ramp, waiting for repeats); once it is held, up to
+ *     catch_up more than the level makes them up.  Off, the debt is gone:
+ *     a tap never catches up, and nothing ever goes farther than a hold
+ *     at full speed from the press would.
+ */
+static double action_speed(const struct world *w, const struct index *ix,
+                           struct player_action *a, double nudge_level)
 {
-    if (p->pending[c] == 0)
+    if (a->input != INPUT_OFF) {
+        if (a->lease == 0)
+            a->input = INPUT_OFF;
+        else if (a->lease != WORLD_LEASE_FOREVER)
+            a->lease--;
+    }
+    bool on = a->input != INPUT_OFF;
+    if (on && !a->active)
+        action_start(a);
+    if (!a->active)
         return 0;
-    p->pending[c]--;
-    return 1;
+    bool nudging = a->age < ix->nudge_ticks;
+    double target = nudging                       ? nudge_level
+                    : a->input == INPUT_HELD      ? 1
+                    : a->input == INPUT_TENTATIVE ? w->cfg.creep
+                                                  : 0;
+    if (target > a->level)
+        a->level = fmin(target, a->level + ix->up);
+    else
+        a->level = fmax(target, a->level - ix->down);
+    double extra = 0;
+    if (a->input == INPUT_HELD && !nudging && a->owed > 0)
+        extra = fmin(a->owed, a->level * w->cfg.catch_up);
+    double speed = a->level + extra;
+    a->owed = on ? fmax(0, a->owed + 1 - speed) : 0;
+    if (a->age < UINT16_MAX)
+        a->age++;
+    if (!on && !nudging && a->level == 0)
+        a->active = false;
+    return speed;
+}
+
+/* The nearest multiple of `tap` to heading h, ties the way it turned. */
+static int tap_lattice(int h, int tap, int dir)
+{
+    int below = h - h % tap, above = below + tap;
+    int d_below = h - below, d_above = above - h;
+    if (d_below < d_above || (d_below == d_above && dir < 0))
+        return angle_wrap(below);
+    return angle_wrap(above);
+}
+
+/*
+ * This tick's turn, in angle units: always a multiple of the grain (the
+ * rest carries over, so the speed is right on average at any tick rate),
+ * and once neither turn command is active the heading settles on the
+ * nearest multiple of turn_tap, never more than half a tap away (with
+ * grain-sized steps on the lattice of the tap, one grain).
+ */
+static int turn_of(const struct world *w, const struct index *ix,
+                   struct player *p)
+{
+    double r = action_speed(w, ix, &p->act[CMD_TURN_RIGHT], ix->turn_nudge);
+    double l = action_speed(w, ix, &p->act[CMD_TURN_LEFT], ix->turn_nudge);
+    const int grain = w->cfg.turn_grain, tap = w->cfg.turn_tap;
+    if (p->act[CMD_TURN_RIGHT].active || p->act[CMD_TURN_LEFT].active) {
+        p->turn_rest += (r - l) * ix->turn_tick;
+        double units = trunc(p->turn_rest / grain) * grain;
+        p->turn_rest -= units;
+        int turn = (int)units;
+        if (turn != 0)
+            p->turn_dir = turn > 0 ? 1 : -1;
+        return turn;
+    }
+    p->turn_rest = 0;
+    int dir = p->turn_dir;
+    p->turn_dir = 0; /* settled once: a heading placed off the lattice
+                      * (world_place) stays where it was put */
+    if (dir == 0 || p->heading % tap == 0)
+        return 0;
+    /* Settle: at most half a tap, in one tick. */
+    int turn = tap_lattice(p->heading, tap, dir) - p->heading;
+    if (turn > ANGLE_UNITS / 2)
+        turn -= ANGLE_UNITS;
+    else if (turn < -ANGLE_UNITS / 2)
+        turn += ANGLE_UNITS;
+    return turn;
 }
 
 static void player_step(struct world *w, const struct index *ix, int id)
 {
     struct player *p = &w->players[id];
-    int left = take(p, CMD_TURN_LEFT), right = take(p, CMD_TURN_RIGHT);
-    int fwd = take(p, CMD_FORWARD), back = take(p, CMD_BACK);
-    int sl = take(p, CMD_STRAFE_LEFT), sr = take(p, CMD_STRAFE_RIGHT);
-
     /* turns first: integer units, so a full turn returns exactly */
-    int heading = angle_wrap((long)p->heading +
-                             (long)(right - left) * w->cfg.turn_step);
+    int heading = angle_wrap((long)p->heading + turn_of(w, ix, p));
+
+    double fwd = action_speed(w, ix, &p->act[CMD_FORWARD], 1);
+    double back = action_speed(w, ix, &p->act[CMD_BACK], 1);
+    double sl = action_speed(w, ix, &p->act[CMD_STRAFE_LEFT], 1);
+    double sr = action_speed(w, ix, &p->act[CMD_STRAFE_RIGHT], 1);
+    double f = (fwd - back) * ix->walk_tick, s = (sr - sl) * ix->strafe_tick;
     double x = p->x, y = p->y;
-    int f = fwd - back, s = sr - sl;
     if (f != 0 || s != 0) {
+        /* forward along d, right along r = (-dy, dx); a diagonal (forward
+         * + strafe) goes as fast as the faster of its parts, no faster */
+        if (f != 0 && s != 0) {
+            double k = fmax(fabs(f), fabs(s)) / hypot(f, s);
+            f *= k;
+            s *= k;
+        }
         double dx, dy;
         angle_dir(heading, &dx, &dy);
-        /* forward along d, right along r = (-dy, dx); a diagonal
-         * (forward + strafe) is scaled so it is never longer than one step */
-        double step = (f != 0 && s != 0) ? w->cfg.move_step * sqrt1_2
-                                         : w->cfg.move_step;
-        double vx = (f * dx - s * dy) * step;
-        double vy = (f * dy + s * dx) * step;
+        double vx = f * dx - s * dy;
+        double vy = f * dy + s * dx;
         /* x first, then y from where x ended: sliding along walls */
         if (vx != 0)
             x = slide(w, ix, id, 0, x, y, vx);

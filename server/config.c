@@ -20,6 +20,10 @@
 enum {
     DEFAULT_PORT = 2323,
     DEFAULT_TICK_HZ = 30,
+    /* Below 10 ticks a second, one tick of walking at the world's speeds
+     * would be longer than its collision rules allow (world_init refuses
+     * it; docs/world.md "Configuration"). */
+    TICK_HZ_MIN = 10,
     TICK_HZ_MAX = 1000,
     DEFAULT_MAX_CLIENTS = 1000,
     DEFAULT_MAX_PER_IP = 32,
@@ -67,7 +71,7 @@ static const char usage[] =
     "                          IPv4 interfaces)\n"
     "  --port N                TCP port, 0 picks a free one (2323)\n"
     "  --map FILE              map file (default: the built-in map)\n"
-    "  --tick-hz N             simulation ticks per second, 1..1000 (30)\n"
+    "  --tick-hz N             simulation ticks per second, 10..1000 (30)\n"
     "  --max-clients N         players at once (1000)\n"
     "  --max-per-ip N          connections at once from one address (IPv6:\n"
     "                          from one /64), 0 = no limit (32)\n"
@@ -175,8 +179,8 @@ int config_parse(struct config *c, int argc, char **argv)
             break;
         case OPT_MAP: c->map_path = optarg; break;
         case OPT_TICK:
-            if (parse_long(optarg, 1, TICK_HZ_MAX, &v) < 0)
-                return bad("--tick-hz", optarg, "want 1..1000");
+            if (parse_long(optarg, TICK_HZ_MIN, TICK_HZ_MAX, &v) < 0)
+                return bad("--tick-hz", optarg, "want 10..1000");
             c->tick_hz = (int)v;
             break;
         case OPT_MAX:

@@ -429,7 +429,7 @@ static void on_readable(struct ev_loop *loop, ev_io *w, int revents)
         return;
     }
     struct buf reply = buf_over(c->out + c->len, c->cap - c->len);
-    int r = session_input(&c->s, &srv->world, in, (size_t)n, &reply);
+    int r = session_input(&c->s, &srv->world, in, (size_t)n, &reply, now);
     c->len += reply.len;
     if (r == -2) {
         client_free(c, "out of memory");
@@ -1058,6 +1058,7 @@ int server_run(const struct config *cfg, const struct map *m,
     struct world_config wc;
     world_config_default(&wc);
     wc.capacity = cfg->max_clients;
+    wc.tick_hz = cfg->tick_hz;
     wc.seed = cfg->seed;
     if (world_init(&srv.world, m, &wc) < 0) {
         log_msg(log, LOG_ERROR, "cannot set up a world of %d players",

@@ -3,7 +3,8 @@
  *
  * The flow of one session, as in the design notes:
  *
- *   bytes -> telnet_feed (replies, NAWS) -> keys_feed -> world_command
+ *   bytes -> telnet_feed (replies, NAWS) -> keys_feed -> hold_key
+ *         -> hold_input -> world_input
  *   world -> render_player (view, sprites, HUD) -> frame `next`
  *         -> encode_diff(shown -> next) -> bytes;  then `next` is `shown`
  *
@@ -54,6 +55,7 @@ int session_open(struct session *s, struct world *w, struct buf *out)
     memset(s, 0, sizeof *s);
     telnet_init(&s->tn);
     keys_init(&s->keys);
+    hold_init(&s->hold, NULL);
     encode_term_unknown(&s->term);
     if (resize(s, TELNET_DEFAULT_WIDTH, TELNET_DEFAULT_HEIGHT) < 0)
         return -2;
@@ -94,7 +96,7 @@ static int command_of(enum keys_action a)
 }
 
 int session_input(struct session *s, struct world *w, const unsigned char *in,
-                  size_t n, struct buf *reply)
+                  size_t n, struct buf *reply, double now)
 {
     unsigned char data[SESSION_READ_MAX];
     enum keys_action acts[SESSION_READ_MAX];
@@ -121,16 +123,24 @@ int session_input(struct session *s, struct world *w, const unsigned char *in,
     }
 
     size_t na = keys_feed(&s->keys, data, d.len, acts, SESSION_READ_MAX, NULL);
+    bool moved = false;
     for (size_t i = 0; i < na; i++) {
         result |= SESSION_KEYS;
         s->keys_pressed++;
         int c = command_of(acts[i]);
         if (c >= 0)
-            world_command(w, s->player, (enum cmd)c);
+            moved |= hold_key(&s->hold, (enum cmd)c, HOLD_TYPED, now) == 0;
         else if (acts[i] == KEYS_REDRAW)
             s->need_clear = true;
         else if (acts[i] == KEYS_QUIT)
             return result | SESSION_QUIT; /* later keys no longer matter */
+    }
+    if (moved) {
+        /* The terminal sends no releases: the tracker says how long each
+         * key counts as held, and the world lets it go then by itself. */
+        struct player_input pi;
+        hold_input(&s->hold, now, &pi);
+        world_input(w, s->player, &pi);
     }
     return result;
 }

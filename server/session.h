@@ -31,6 +31,7 @@
 #include "keys.h"
 #include "telnet.h"
 #include "w3d/frame.h"
+#include "w3d/hold.h"
 #include "w3d/render.h"
 #include "w3d/world.h"
 
@@ -67,6 +68,7 @@ enum {
 struct session {
     struct telnet tn;
     struct keys keys;
+    struct hold hold;     /* which movement keys are held */
     struct term term;
     int player;           /* world slot */
     struct frame shown;   /* what the client's screen shows */
@@ -102,12 +104,14 @@ int session_open(struct session *s, struct world *w, struct buf *out);
 void session_close(struct session *s, struct world *w);
 
 /*
- * Feed n bytes from the client (n <= SESSION_READ_MAX).  Telnet replies go
- * to reply; keys become world commands.  Returns the SESSION_* bits, or -2
- * if a resize ran out of memory (the session keeps its old size).
+ * Feed n bytes from the client (n <= SESSION_READ_MAX), read at time `now`
+ * (seconds, the caller's monotonic clock).  Telnet replies go to reply;
+ * movement keys go to the hold tracker, and what it holds to the world.
+ * Returns the SESSION_* bits, or -2 if a resize ran out of memory (the
+ * session keeps its old size).
  */
 int session_input(struct session *s, struct world *w, const unsigned char *in,
-                  size_t n, struct buf *reply);
+                  size_t n, struct buf *reply, double now);
 
 /* The current frame size. */
 static inline int session_w(const struct session *s) { return s->next.w; }

@@ -1,17 +1,25 @@
 /*
- * world.h - the shared world: players on one map, moved by commands on a
- * fixed simulation tick.
+ * world.h - the shared world: players on one map, moved by their held keys
+ * on a fixed simulation tick.
  *
- * Input is data.  A connection turns key presses into commands with
- * world_command(); world_step() applies them, one tick at a time, never
- * according to wall-clock time, so a stalled server cannot make a player
- * tunnel through a wall, and the same commands from the same start give the
- * same world bit for bit.
+ * Input is data.  A connection tells the world, with world_input(), which
+ * commands a player holds and for how long that stays true without news
+ * (struct player_input, made from key events by hold.h); world_step()
+ * moves every player one tick at the configured speeds (units per second,
+ * turned into a distance per tick with cfg.tick_hz), never according to
+ * wall-clock time, so a stalled server cannot make a player tunnel through
+ * a wall, and the same inputs from the same start give the same world bit
+ * for bit.  docs/world.md "Held keys" describes the model.
  *
  * A player is an axis-aligned square of half-side `radius` (its "radius")
  * centred on (x, y).  It never overlaps a wall cell, never leaves the map and
  * never overlaps another player: a move that would is shortened to touch, and
  * the part of it along the other axis still happens (sliding along walls).
+ *
+ * Headings are integer angle units (angle.h).  Every turn of a tick is a
+ * multiple of cfg.turn_grain, and a turn that ends settles on a multiple of
+ * cfg.turn_tap, which divides the spacing of spawn headings (45 degrees):
+ * every axis heading can be reached, exactly, from every spawn heading.
  *
  * Memory: world_init() allocates the player table (cfg.capacity entries),
  * world_free() releases it.  The world borrows the map: it must outlive the
@@ -25,7 +33,7 @@
 
 #include "w3d/map.h"
 
-/* A command is one key press worth of intent. */
+/* What a player can hold a key for. */
 enum cmd {
     CMD_FORWARD,
     CMD_BACK,
@@ -39,7 +47,28 @@ enum cmd {
 enum {
     WORLD_CAPACITY_MIN = 1,
     WORLD_CAPACITY_DEFAULT = 64,
-    WORLD_CAPACITY_MAX = 65536
+    WORLD_CAPACITY_MAX = 65536,
+    WORLD_TICK_HZ_MIN = 1,
+    WORLD_TICK_HZ_DEFAULT = 30,
+    WORLD_TICK_HZ_MAX = 1000
+};
+
+/* How a command is held, as the key tracker (hold.h) sees it. */
+enum input_state {
+    INPUT_OFF,       /* not held */
+    INPUT_TENTATIVE, /* pressed once, no repeat yet: a tap or the start of a
+                      * hold, nobody can tell yet */
+    INPUT_HELD       /* repeats are arriving, or the terminal reported the
+                      * key down (kitty keyboard protocol) */
+};
+
+/* One player's input: for every command, its state and how long that state
+ * lasts without another world_input() (then the command is off). */
+struct player_input {
+    unsigned char state[CMD_COUNT]; /* enum input_state */
+    double lasts[CMD_COUNT];        /* seconds from now, > 0; INFINITY: until
+                                     * the next world_input().  Ignored for
+                                     * INPUT_OFF */
 };
 
 /* Symbols players are known by, in slot order: slot i shows
@@ -49,12 +78,46 @@ enum {
 struct world_config {
     int capacity;     /* most players at once (WORLD_CAPACITY_MIN..MAX) */
     double radius;    /* half side of a player's square, map units (0.2) */
-    double move_step; /* distance of one move command, map units (0.15);
-                       * must be below 1 - 2*radius */
-    int turn_step;    /* angle units of one turn command (40 = 4 degrees) */
-    int queue_max;    /* presses of one command that may wait for later
-                       * ticks; more are dropped (3) */
+    int tick_hz;      /* world_step() calls per second (30), WORLD_TICK_HZ_MIN..
+                       * MAX; turns the speeds below into steps per tick */
+    double walk_speed;   /* forward and back, map units per second (3.0) */
+    double strafe_speed; /* sideways, map units per second (2.5) */
+    double turn_speed;   /* degrees per second (120) */
+    /* The fastest a player moves in a tick, (1 + catch_up) * the larger of
+     * walk_speed and strafe_speed / tick_hz, must be below 1 - 2 * radius. */
+    int turn_tap;     /* angle units one tap turns (30 = 3 degrees); a turn
+                       * that ends settles on a multiple of it.  Must divide
+                       * ANGLE_UNITS / 8 (the spacing of spawn headings) */
+    int turn_grain;   /* angle units every tick's turn is a multiple of (10 =
+                       * 1 degree); must divide turn_tap */
+    double nudge;     /* seconds: every press moves at least this long, at
+                       * full speed for walking, turn_tap's worth for turning
+                       * (0.1); rounded to whole ticks, at least one */
+    double ramp_up;   /* seconds from standing to full speed (0.1) */
+    double ramp_down; /* seconds from full speed to standing (0.1) */
+    double creep;     /* fraction of full speed while a press is tentative,
+                       * after its nudge (0), 0..1 */
+    double catch_up;  /* once a hold is confirmed, up to this much more than
+                       * full speed (a fraction of it, 0.5) until the hold has
+                       * gone as far as if it had moved at full speed from its
+                       * press; 0..1 */
     uint64_t seed;    /* seeds spawn tie-breaks and initial headings */
+};
+
+/* player_action.lease of an input that lasts until the next world_input() */
+#define WORLD_LEASE_FOREVER UINT32_MAX
+
+/* The world's state of one command of one player, kept by world_step()
+ * (docs/world.md "Held keys"). */
+struct player_action {
+    unsigned char input; /* enum input_state in force */
+    bool active;         /* moving on it: from the tick it came on until its
+                          * ramp down has ended */
+    uint16_t age;        /* ticks since it came on (saturates) */
+    uint32_t lease;      /* ticks `input` still holds, or WORLD_LEASE_FOREVER */
+    double level;        /* speed, a fraction of full speed, ramped */
+    double owed;         /* ticks at full speed this press is behind a hold
+                          * that moved from its first tick on */
 };
 
 struct player {
@@ -62,7 +125,10 @@ struct player {
     char letter;      /* from WORLD_LETTERS, by slot */
     double x, y;      /* centre, map coordinates */
     int heading;      /* angle units, see angle.h */
-    unsigned char pending[CMD_COUNT]; /* queued presses per command */
+    struct player_action act[CMD_COUNT]; /* what its keys are doing */
+    double turn_rest; /* angle units turned but not yet applied: below the
+                       * grain, carried to the next tick */
+    signed char turn_dir; /* +1 right, -1 left: the way it last turned */
     uint64_t joined;  /* tick at which the player joined */
     uint64_t moved;   /* last tick at which x, y or heading changed */
     uint64_t walked;  /* last tick at which x or y changed (what others
@@ -101,12 +167,17 @@ int world_join(struct world *w);
 /* Remove the player in slot id (no-op for an inactive slot). */
 void world_leave(struct world *w, int id);
 
-/* Queue one press of command c for player id; applied by world_step().
- * Returns 0, or -1 if it was dropped (queue full, bad id or command). */
-int world_command(struct world *w, int id, enum cmd c);
+/*
+ * Set what player id holds, from the next world_step() on: in->state[c] for
+ * in->lasts[c] seconds (rounded up to whole ticks), then off, unless another
+ * call comes first.  The world keeps no copy of *in.  Call it whenever the
+ * input changes (after each key event), or every tick.  Returns 0, or -1
+ * (nothing changed) for a bad id, a state out of range or a NaN duration.
+ */
+int world_input(struct world *w, int id, const struct player_input *in);
 
-/* Advance one tick: every active player, in slot order, applies at most one
- * queued press of each command (turns, then moves with collision). */
+/* Advance one tick: every active player, in slot order, turns and then
+ * moves (with collision) by what its held commands give this tick. */
 void world_step(struct world *w);
 
 /* The player in slot id, or NULL if out of range or inactive. */

@@ -4,6 +4,7 @@
  * viewer's frame needs a new render because of another player.
  */
 #include <criterion/criterion.h>
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -60,9 +61,13 @@ Test(session, a_player_walking_into_view_makes_the_frame_dirty)
     cr_assert_eq(session_frame(&a, &env, 30, &out), 0);
     cr_assert_not(session_dirty(&a, &env));
 
+    /* B holds W (as with key releases: until told otherwise) */
+    struct player_input held = {0};
+    held.state[CMD_FORWARD] = INPUT_HELD;
+    held.lasts[CMD_FORWARD] = INFINITY;
+    cr_assert_eq(world_input(&w, b, &held), 0);
     int far_steps = 0, seen_at = -1;
-    for (int t = 0; t < 400 && seen_at < 0; t++) {
-        world_command(&w, b, CMD_FORWARD);
+    for (int t = 0; t < 1000 && seen_at < 0; t++) {
         world_step(&w);
         const struct player *q = world_player(&w, b);
         bool dirty = session_dirty(&a, &env);

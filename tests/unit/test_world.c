@@ -1,8 +1,10 @@
 /*
- * test_world.c - the shared world: joins and leaves, queued commands, the
- * fixed tick, collision (never inside a wall, never outside the map, never
- * overlapping another player, touching exactly), sliding, integer headings,
- * spawn rules and bit-for-bit determinism.
+ * test_world.c - the shared world: joins and leaves, held commands at fixed
+ * speeds on the fixed tick, collision (never inside a wall, never outside
+ * the map, never overlapping another player, touching exactly), sliding,
+ * integer headings on the turn grain, spawn rules and bit-for-bit
+ * determinism.  The hold model itself (taps, ramps, catching up, key
+ * timings) is tested in test_hold.c.
  */
 #include <criterion/criterion.h>
 
@@ -109,9 +111,32 @@ static void check_world(const struct world *w, const char *what, long tick)
         cr_assert_fail("%s: count %d but %d active", what, w->count, count);
 }
 
-/* Random key presses for every active player: each follows a "mode" that
- * changes now and then, so players really travel, press into walls and
- * corners and into each other; sometimes everything at once. */
+#define BIT(c) (1u << (c))
+
+/* Hold exactly the commands of `mask` (bit c for enum cmd c) from the next
+ * tick on, until the next call: as a terminal reporting releases would. */
+static void hold_mask(struct world *w, int id, unsigned mask)
+{
+    struct player_input in = {0};
+    for (int c = 0; c < CMD_COUNT; c++)
+        if (mask >> c & 1) {
+            in.state[c] = INPUT_HELD;
+            in.lasts[c] = INFINITY;
+        }
+    cr_assert_eq(world_input(w, id, &in), 0);
+}
+
+/* Step n ticks holding `mask`. */
+static void hold_for(struct world *w, int id, unsigned mask, int n)
+{
+    hold_mask(w, id, mask);
+    for (int t = 0; t < n; t++)
+        world_step(w);
+}
+
+/* Random keys for every active player: each follows a "mode" that changes
+ * now and then, so players really travel, press into walls and corners
+ * and into each other; sometimes random keys go down and up every tick. */
 static void random_commands(struct world *w, uint64_t *s, unsigned char *mode)
 {
     for (int i = 0; i < w->cfg.capacity; i++) {
@@ -120,33 +145,28 @@ static void random_commands(struct world *w, uint64_t *s, unsigned char *mode)
         if (rng_splitmix64(s) % 40 == 0)
             mode[i] = (unsigned char)(rng_splitmix64(s) % 8);
         uint64_t r = rng_splitmix64(s);
+        unsigned mask = 0;
         switch (mode[i]) {
-        case 0: world_command(w, i, CMD_FORWARD); break;
-        case 1:
-            world_command(w, i, CMD_FORWARD);
-            world_command(w, i, CMD_TURN_LEFT);
-            break;
-        case 2:
-            world_command(w, i, CMD_FORWARD);
-            world_command(w, i, CMD_STRAFE_RIGHT);
-            break;
-        case 3: world_command(w, i, CMD_BACK); break;
+        case 0: mask = BIT(CMD_FORWARD); break;
+        case 1: mask = BIT(CMD_FORWARD) | BIT(CMD_TURN_LEFT); break;
+        case 2: mask = BIT(CMD_FORWARD) | BIT(CMD_STRAFE_RIGHT); break;
+        case 3: mask = BIT(CMD_BACK); break;
         case 4:
-            world_command(w, i, CMD_STRAFE_LEFT);
-            if (r & 1)
-                world_command(w, i, CMD_TURN_RIGHT);
+            mask = BIT(CMD_STRAFE_LEFT) | (r & 1 ? BIT(CMD_TURN_RIGHT) : 0);
             break;
-        case 5:
-            world_command(w, i, CMD_BACK);
-            world_command(w, i, CMD_STRAFE_LEFT);
-            break;
-        default:
-            for (int c = 0; c < CMD_COUNT; c++)
-                if (r >> c & 1)
-                    world_command(w, i, (enum cmd)c);
-            break;
+        case 5: mask = BIT(CMD_BACK) | BIT(CMD_STRAFE_LEFT); break;
+        default: mask = (unsigned)r & (BIT(CMD_COUNT) - 1); break;
         }
+        hold_mask(w, i, mask);
     }
+}
+
+/* The farthest a tick may move a player on one axis (world.h). */
+static double reach(const struct world *w)
+{
+    const struct world_config *c = &w->cfg;
+    return fmax(c->walk_speed, c->strafe_speed) * (1 + c->catch_up) /
+           c->tick_hz;
 }
 
 /* Join up to n players, step random commands for `ticks`, churn a little
@@ -161,14 +181,29 @@ static void random_walk(const struct map *m, int n, long ticks, uint64_t seed,
     cr_assert_gt(w.count, 0, "%s: nobody could join", what);
     check_world(&w, what, 0);
     unsigned char *mode = calloc((size_t)n, 1);
+    double *was = calloc(2 * (size_t)n, sizeof *was);
     uint64_t s = seed ^ 0xabcdef;
     long moves = 0;
+    double far = 0;
     for (long t = 1; t <= ticks; t++) {
         random_commands(&w, &s, mode);
+        for (int i = 0; i < n; i++) {
+            was[2 * i] = w.players[i].x;
+            was[2 * i + 1] = w.players[i].y;
+        }
         world_step(&w);
         check_world(&w, what, t);
-        for (int i = 0; i < n; i++)
-            moves += w.players[i].active && w.players[i].moved == w.tick;
+        for (int i = 0; i < n; i++) {
+            const struct player *p = &w.players[i];
+            if (!p->active)
+                continue;
+            moves += p->moved == w.tick;
+            far = fmax(far, fmax(fabs(p->x - was[2 * i]),
+                                 fabs(p->y - was[2 * i + 1])));
+            if (p->heading % w.cfg.turn_grain != 0)
+                cr_assert_fail("%s tick %ld: player %d heading %d off the "
+                               "grain", what, t, i, p->heading);
+        }
         if (t % 97 == 0) {
             world_leave(&w, (int)(rng_splitmix64(&s) % (uint64_t)n));
             world_join(&w);
@@ -178,6 +213,11 @@ static void random_walk(const struct map *m, int n, long ticks, uint64_t seed,
     /* they did move: at least a third of player-ticks changed something */
     cr_assert_gt(moves, ticks * w.count / 3, "%s: only %ld moves", what,
                  moves);
+    /* never farther in a tick than the config allows (a join between ticks
+     * counts as a jump: only steps are compared, the churn is after) */
+    cr_assert_leq(far, reach(&w) * (1 + 1e-12), "%s: a tick moved %.17g",
+                  what, far);
+    free(was);
     free(mode);
     world_free(&w);
 }
@@ -257,8 +297,8 @@ Test(collision, pressed_into_corners_at_many_angles)
         cr_assert_eq(id, 0);
         cr_assert_float_eq(w.players[0].x, 2.5, 0);
         w.players[0].heading = h;
+        hold_mask(&w, id, BIT(CMD_FORWARD));
         for (int t = 0; t < 1000; t++) {
-            world_command(&w, id, CMD_FORWARD);
             world_step(&w);
             check_world(&w, "corner", t);
         }
@@ -282,10 +322,8 @@ Test(collision, pressed_into_corners_at_many_angles)
             /* in the corner, pressing on changes nothing */
             uint64_t moved = p->moved;
             double x = p->x, y = p->y;
-            for (int t = 0; t < 10; t++) {
-                world_command(&w, id, CMD_FORWARD);
+            for (int t = 0; t < 10; t++)
                 world_step(&w);
-            }
             cr_assert_eq(p->x, x);
             cr_assert_eq(p->y, y);
             cr_assert_eq(p->moved, moved);
@@ -299,50 +337,60 @@ Test(collision, sliding_along_a_wall)
 {
     /* Walk north-east (heading -45 degrees) from (3.5, 2.5) into the north
      * wall (row 0): y stops touching it at 1.2, x keeps going by the full
-     * x part of every step. */
-    struct map m = {0};
+     * x part of every step.  The same walk in the open (from (3.5, 12.5))
+     * gives the steps it should take, nudge, ramp and all. */
+    struct map m = {0}, open = {0};
     parse(&m, "12 5\n############\n#..........#\n#..S.......#\n"
               "#..........#\n############\n");
-    struct world w;
+    parse(&open, "12 20\n############\n#..........#\n#..........#\n"
+                 "#..........#\n#..........#\n#..........#\n#..........#\n"
+                 "#..........#\n#..........#\n#..........#\n#..........#\n"
+                 "#..........#\n#..S.......#\n#..........#\n#..........#\n"
+                 "#..........#\n#..........#\n#..........#\n#..........#\n"
+                 "############\n");
+    struct world w, v;
     init(&w, &m, 1, 9);
+    init(&v, &open, 1, 9);
     int id = world_join(&w);
-    struct player *p = &w.players[id];
+    cr_assert_eq(world_join(&v), id);
+    struct player *p = &w.players[id], *q = &v.players[id];
     cr_assert_eq(p->x, 3.5);
     cr_assert_eq(p->y, 2.5);
-    p->heading = angle_wrap(-ANGLE_UNITS / 8);
-    double dx, dy;
-    angle_dir(p->heading, &dx, &dy);
-    double vx = dx * 0.15, vy = dy * 0.15;
-    double x = p->x, y = p->y;
+    cr_assert_eq(q->y, 12.5);
+    p->heading = q->heading = angle_wrap(-ANGLE_UNITS / 8);
+    hold_mask(&w, id, BIT(CMD_FORWARD));
+    hold_mask(&v, id, BIT(CMD_FORWARD));
+    bool stopped = false;
     for (int t = 0; t < 40; t++) {
-        world_command(&w, id, CMD_FORWARD);
+        double y = p->y, qy = q->y;
         world_step(&w);
+        world_step(&v);
         check_world(&w, "slide", t);
-        x += vx;
-        cr_assert_eq(p->x, x, "tick %d: x %.17g, expected %.17g", t, p->x, x);
-        /* y: exactly the first full steps, then stopped at the wall */
-        if (t < 12) {
-            y += vy;
-            cr_assert_eq(p->y, y, "tick %d: y %.17g, expected %.17g", t,
-                         p->y, y);
+        /* x: exactly the open walk's, every tick */
+        cr_assert_eq(p->x, q->x, "tick %d: x %.17g, open %.17g", t, p->x,
+                     q->x);
+        cr_assert_lt(q->y, qy, "tick %d: the open walk goes north", t);
+        if (touching_above(p->y, 0.2, 1.0)) {
+            stopped = true;
         } else {
-            cr_assert(touching_above(p->y, 0.2, 1.0), "y %.17g", p->y);
+            cr_assert_not(stopped, "tick %d: left the wall", t);
+            cr_assert_float_eq(p->y - y, q->y - qy, 1e-12, "tick %d", t);
         }
     }
-    /* 40 steps of 0.15 * cos 45 = 4.2426 east */
-    cr_assert_float_eq(p->x, 3.5 + 40 * 0.15 * sqrt(0.5), 1e-9);
+    cr_assert(stopped, "never reached the wall: y %.17g", p->y);
+    cr_assert_gt(p->x, 3.5 + 1.5, "slid only to %.17g", p->x);
     /* on to the east wall: then it is stuck in the corner */
-    for (int t = 0; t < 40; t++) {
-        world_command(&w, id, CMD_FORWARD);
+    for (int t = 0; t < 200; t++)
         world_step(&w);
-    }
     cr_assert(touching_below(p->x, 0.2, 11.0));
     cr_assert(touching_above(p->y, 0.2, 1.0));
     world_free(&w);
+    world_free(&v);
     map_free(&m);
+    map_free(&open);
 }
 
-Test(collision, strafe_and_diagonal_never_exceed_one_step)
+Test(collision, strafe_and_diagonal_never_exceed_the_faster_speed)
 {
     struct map m = {0};
     load(&m, "maps/arena.map");
@@ -350,35 +398,42 @@ Test(collision, strafe_and_diagonal_never_exceed_one_step)
     init(&w, &m, 1, 11);
     int id = world_join(&w);
     struct player *p = &w.players[id];
-    p->x = 20.5;
-    p->y = 20.5;
+    const double walk = w.cfg.walk_speed / w.cfg.tick_hz;
+    const double strafe = w.cfg.strafe_speed / w.cfg.tick_hz;
+    /* forward + strafe right, both at full speed (held long enough for the
+     * ramp and any catching up to be over): one tick goes as far as a walk
+     * alone, in the direction of (walk, strafe) turned by the heading */
+    cr_assert_eq(world_place(&w, id, 20.5, 20.5, 0), 0);
+    hold_for(&w, id, BIT(CMD_FORWARD) | BIT(CMD_STRAFE_RIGHT), 60);
     for (int h = 0; h < ANGLE_UNITS; h += 13) {
         p->x = 20.5;
         p->y = 20.5;
         p->heading = h;
-        world_command(&w, id, CMD_FORWARD);
-        world_command(&w, id, CMD_STRAFE_RIGHT);
         world_step(&w);
         double dx = p->x - 20.5, dy = p->y - 20.5;
-        cr_assert_float_eq(hypot(dx, dy), 0.15, 1e-12, "h %d", h);
-        /* 45 degrees to the right of the heading */
+        cr_assert_float_eq(hypot(dx, dy), walk, 1e-12, "h %d", h);
         double hx, hy;
-        angle_dir(h + ANGLE_UNITS / 8, &hx, &hy);
-        cr_assert_float_eq(dx, 0.15 * hx, 1e-12);
-        cr_assert_float_eq(dy, 0.15 * hy, 1e-12);
+        angle_dir(h, &hx, &hy);
+        double k = walk / hypot(walk, strafe);
+        cr_assert_float_eq(dx, k * (walk * hx - strafe * hy), 1e-12);
+        cr_assert_float_eq(dy, k * (walk * hy + strafe * hx), 1e-12);
     }
-    /* strafe right at heading 0 goes south (+y), exactly */
-    p->x = 20.5;
-    p->y = 20.5;
-    p->heading = 0;
-    world_command(&w, id, CMD_STRAFE_RIGHT);
+    /* strafe right at heading 0 goes south (+y), exactly, at its speed */
+    hold_for(&w, id, 0, 10);
+    cr_assert_eq(world_place(&w, id, 20.5, 20.5, 0), 0);
+    hold_for(&w, id, BIT(CMD_STRAFE_RIGHT), 60);
+    double y = p->y;
     world_step(&w);
     cr_assert_eq(p->x, 20.5);
-    cr_assert_eq(p->y, 20.5 + 0.15);
-    world_command(&w, id, CMD_STRAFE_LEFT);
-    world_command(&w, id, CMD_STRAFE_RIGHT);
-    world_step(&w); /* they cancel */
-    cr_assert_eq(p->y, 20.5 + 0.15);
+    cr_assert_float_eq(p->y - y, strafe, 1e-12);
+    /* both ways at once cancel, exactly, from their first tick */
+    hold_for(&w, id, 0, 10);
+    cr_assert_eq(world_place(&w, id, 20.5, 20.5, 0), 0);
+    uint64_t walked = p->walked;
+    hold_for(&w, id, BIT(CMD_STRAFE_LEFT) | BIT(CMD_STRAFE_RIGHT), 30);
+    cr_assert_eq(p->x, 20.5);
+    cr_assert_eq(p->y, 20.5);
+    cr_assert_eq(p->walked, walked);
     world_free(&w);
     map_free(&m);
 }
@@ -399,9 +454,9 @@ Test(collision, players_stop_touching_each_other)
     struct player *east = pa->x < pb->x ? pb : pa;
     west->heading = 0;
     east->heading = ANGLE_UNITS / 2;
+    hold_mask(&w, a, BIT(CMD_FORWARD));
+    hold_mask(&w, b, BIT(CMD_FORWARD));
     for (int t = 0; t < 100; t++) {
-        world_command(&w, a, CMD_FORWARD);
-        world_command(&w, b, CMD_FORWARD);
         world_step(&w);
         check_world(&w, "face to face", t);
     }
@@ -413,9 +468,22 @@ Test(collision, players_stop_touching_each_other)
     map_free(&m);
 }
 
-/* --- headings, commands, ticks ------------------------------------------------- */
+/* --- headings, inputs, ticks -------------------------------------------------- */
 
-Test(heading, a_million_turns_each_way_return_exactly)
+/* A tap of c at the world's level: tentative for one tick (a tap's lease
+ * ends long before its nudge does), then ticks until it has settled. */
+static void tap(struct world *w, int id, enum cmd c)
+{
+    struct player_input in = {0};
+    in.state[c] = INPUT_TENTATIVE;
+    in.lasts[c] = 1.0 / w->cfg.tick_hz;
+    cr_assert_eq(world_input(w, id, &in), 0);
+    for (int t = 0; t < 20; t++)
+        world_step(w);
+    cr_assert_not(w->players[id].act[c].active, "a tap still moving");
+}
+
+Test(heading, taps_each_way_return_exactly)
 {
     struct map m = {0};
     parse(&m, room5);
@@ -423,32 +491,114 @@ Test(heading, a_million_turns_each_way_return_exactly)
     init(&w, &m, 1, 1);
     int id = world_join(&w);
     const struct player *p = world_player(&w, id);
-    int start = p->heading;
+    const int start = p->heading, t = w.cfg.turn_tap;
     double x = p->x, y = p->y;
-    for (long i = 0; i < 1000000; i++) {
-        world_command(&w, id, CMD_TURN_LEFT);
-        world_step(&w);
+    for (long i = 0; i < 20000; i++) {
+        int h = p->heading;
+        tap(&w, id, CMD_TURN_LEFT);
+        cr_assert_eq(p->heading, angle_wrap(h - t), "tap %ld", i);
     }
-    cr_assert_eq(p->heading, angle_wrap(start - 1000000L * 40));
-    for (long i = 0; i < 1000000; i++) {
-        world_command(&w, id, CMD_TURN_RIGHT);
-        world_step(&w);
-    }
+    cr_assert_eq(p->heading, angle_wrap(start - 20000L * t));
+    for (long i = 0; i < 20000; i++)
+        tap(&w, id, CMD_TURN_RIGHT);
     cr_assert_eq(p->heading, start);
     cr_assert_eq(p->x, x);
     cr_assert_eq(p->y, y);
-    /* 90 turns of 4 degrees are exactly one full turn */
-    for (int i = 0; i < 90; i++) {
-        world_command(&w, id, CMD_TURN_RIGHT);
-        world_step(&w);
-        cr_assert_eq(p->heading, angle_wrap(start + (i + 1) * 40));
+    /* 120 taps of 3 degrees are exactly one full turn */
+    for (int i = 0; i < ANGLE_UNITS / t; i++) {
+        tap(&w, id, CMD_TURN_RIGHT);
+        cr_assert_eq(p->heading, angle_wrap(start + (i + 1) * t));
     }
     cr_assert_eq(p->heading, start);
     world_free(&w);
     map_free(&m);
 }
 
-Test(commands, queue_max_drops_and_one_press_per_tick)
+/* Every tick's turn is on the grain, and a turn that ends settles on the
+ * tap lattice, at every tick rate and for every length of hold. */
+static void grain_at(int tick_hz, const struct map *m)
+{
+    struct world_config c;
+    world_config_default(&c);
+    c.capacity = 1;
+    c.tick_hz = tick_hz;
+    struct world w;
+    cr_assert_eq(world_init(&w, m, &c), 0, "%d Hz", tick_hz);
+    int id = world_join(&w);
+    const struct player *p = world_player(&w, id);
+    uint64_t s = (uint64_t)tick_hz;
+    for (int hold = 1; hold <= 3 * tick_hz; hold += 1 + hold / 8) {
+        enum cmd turn = rng_splitmix64(&s) & 1 ? CMD_TURN_LEFT
+                                               : CMD_TURN_RIGHT;
+        for (int phase = 0; phase < 2; phase++) {
+            hold_mask(&w, id, phase == 0 ? BIT(turn) : 0);
+            for (int t = 0; t < (phase == 0 ? hold : 2 * tick_hz); t++) {
+                int h = p->heading;
+                world_step(&w);
+                int d = angle_wrap((long)p->heading - h + ANGLE_UNITS / 2) -
+                        ANGLE_UNITS / 2;
+                if (d % c.turn_grain != 0)
+                    cr_assert_fail("%d Hz, hold %d: a tick turned %d units",
+                                   tick_hz, hold, d);
+            }
+        }
+        cr_assert_eq(p->heading % c.turn_tap, 0, "%d Hz, hold %d ticks: "
+                     "stopped at %d", tick_hz, hold, p->heading);
+    }
+    world_free(&w);
+}
+
+Test(heading, turns_on_the_grain_stop_on_the_tap_lattice)
+{
+    struct map m = {0};
+    parse(&m, room5);
+    const int rates[] = {10, 20, 25, 30, 45, 60, 100, 120, 1000};
+    for (size_t k = 0; k < sizeof rates / sizeof rates[0]; k++)
+        grain_at(rates[k], &m);
+    map_free(&m);
+}
+
+Test(heading, every_axis_from_every_spawn_heading)
+{
+    /* Spawn headings are multiples of 45 degrees, on the tap lattice: taps
+     * reach each axis heading exactly, both ways, and so they do after any
+     * held turn (which stops on the lattice). */
+    struct map m = {0};
+    parse(&m, room5);
+    struct world w;
+    init(&w, &m, 1, 3);
+    int id = world_join(&w);
+    struct player *p = &w.players[id];
+    const int t = w.cfg.turn_tap;
+    uint64_t s = 5;
+    for (int spawn = 0; spawn < ANGLE_UNITS; spawn += ANGLE_UNITS / 8) {
+        for (int trial = 0; trial < 2; trial++) {
+            p->heading = spawn;
+            if (trial == 1) /* some held turn first */
+                hold_for(&w, id, BIT(CMD_TURN_LEFT),
+                         1 + (int)(rng_splitmix64(&s) % 60));
+            hold_for(&w, id, 0, 30);
+            int from = p->heading;
+            cr_assert_eq(from % t, 0);
+            for (int axis = 0; axis < ANGLE_UNITS; axis += ANGLE_QUARTER) {
+                p->heading = from;
+                int n = angle_wrap(axis - from) / t;
+                for (int i = 0; i < n; i++)
+                    tap(&w, id, CMD_TURN_RIGHT);
+                cr_assert_eq(p->heading, axis, "from %d right", from);
+                p->heading = from;
+                n = angle_wrap(from - axis) / t;
+                for (int i = 0; i < n; i++)
+                    tap(&w, id, CMD_TURN_LEFT);
+                cr_assert_eq(p->heading, axis, "from %d left", from);
+            }
+        }
+    }
+    world_free(&w);
+    map_free(&m);
+}
+
+Test(input, leases_and_bad_values)
 {
     struct map m = {0};
     parse(&m, room5);
@@ -457,46 +607,86 @@ Test(commands, queue_max_drops_and_one_press_per_tick)
     int id = world_join(&w);
     struct player *p = &w.players[id];
     p->heading = 0;
-    for (int i = 0; i < 3; i++)
-        cr_assert_eq(world_command(&w, id, CMD_TURN_RIGHT), 0);
-    cr_assert_eq(world_command(&w, id, CMD_TURN_RIGHT), -1); /* dropped */
-    cr_assert_eq(world_command(&w, id, CMD_TURN_LEFT), 0); /* other queue */
-    cr_assert_eq(p->pending[CMD_TURN_RIGHT], 3);
-    world_step(&w); /* one right and one left: net zero */
-    cr_assert_eq(p->heading, 0);
-    cr_assert_eq(p->pending[CMD_TURN_RIGHT], 2);
-    cr_assert_eq(p->pending[CMD_TURN_LEFT], 0);
-    cr_assert_eq(p->moved, p->joined); /* nothing changed */
-    world_step(&w);
-    cr_assert_eq(p->heading, 40);
+    struct player_input in = {0};
+    /* a state lasts its lease rounded up to ticks: 0.1 s is 3 at 30 Hz,
+     * 0.11 s is 4 */
+    const double lasts[] = {0.1, 0.11, 1.0 / 30, 0.001};
+    const int ticks[] = {3, 4, 1, 1};
+    for (int k = 0; k < 4; k++) {
+        in.state[CMD_FORWARD] = INPUT_TENTATIVE;
+        in.lasts[CMD_FORWARD] = lasts[k];
+        cr_assert_eq(world_input(&w, id, &in), 0);
+        int on = 0;
+        for (int t = 0; t < 10; t++) {
+            world_step(&w);
+            on += p->act[CMD_FORWARD].input == INPUT_TENTATIVE;
+        }
+        cr_assert_eq(on, ticks[k], "%g s: %d ticks", lasts[k], on);
+        cr_assert_eq(p->act[CMD_FORWARD].input, INPUT_OFF);
+    }
+    /* INFINITY: until the next call */
+    in.state[CMD_TURN_RIGHT] = INPUT_HELD;
+    in.lasts[CMD_TURN_RIGHT] = INFINITY;
+    in.state[CMD_FORWARD] = INPUT_OFF;
+    cr_assert_eq(world_input(&w, id, &in), 0);
+    uint64_t walked = p->walked;
+    for (int t = 0; t < 3000; t++)
+        world_step(&w);
+    cr_assert_eq(p->act[CMD_TURN_RIGHT].input, INPUT_HELD);
     cr_assert_eq(p->moved, w.tick);
-    cr_assert_eq(p->walked, p->joined, "turning is not walking");
-    cr_assert_eq(world_command(&w, id, CMD_TURN_RIGHT), 0);
-    cr_assert_eq(world_command(&w, id, CMD_TURN_RIGHT), 0);
-    cr_assert_eq(world_command(&w, id, CMD_TURN_RIGHT), -1);
+    cr_assert_eq(p->walked, walked, "turning is not walking");
+    /* nothing held, nothing pending: then nothing changes, not even moved */
+    in.state[CMD_TURN_RIGHT] = INPUT_OFF;
+    cr_assert_eq(world_input(&w, id, &in), 0);
+    for (int t = 0; t < 30; t++)
+        world_step(&w);
+    uint64_t moved = p->moved;
+    int heading = p->heading;
+    cr_assert_eq(heading % w.cfg.turn_tap, 0);
+    for (int t = 0; t < 30; t++)
+        world_step(&w);
+    cr_assert_eq(p->moved, moved);
+    cr_assert_eq(p->heading, heading);
+    /* a lease of 0 or less is off */
+    in.state[CMD_FORWARD] = INPUT_HELD;
+    in.lasts[CMD_FORWARD] = 0;
+    cr_assert_eq(world_input(&w, id, &in), 0);
+    cr_assert_eq(p->act[CMD_FORWARD].input, INPUT_OFF);
+    in.lasts[CMD_FORWARD] = -1;
+    cr_assert_eq(world_input(&w, id, &in), 0);
     world_step(&w);
-    world_step(&w);
-    world_step(&w);
-    cr_assert_eq(p->heading, 160);
-    world_step(&w);
-    cr_assert_eq(p->heading, 160);
-    cr_assert_eq(p->moved, w.tick - 1);
-    cr_assert_eq(p->walked, p->joined);
-    cr_assert_eq(world_command(&w, id, CMD_FORWARD), 0);
+    cr_assert_eq(p->walked, walked);
+    /* a tap walks */
+    in.lasts[CMD_FORWARD] = 0.5;
+    cr_assert_eq(world_input(&w, id, &in), 0);
     world_step(&w);
     cr_assert_eq(p->walked, w.tick, "a step is walking");
-    cr_assert_eq(p->moved, w.tick);
-    /* bad ids and commands */
-    cr_assert_eq(world_command(&w, -1, CMD_FORWARD), -1);
-    cr_assert_eq(world_command(&w, 1, CMD_FORWARD), -1); /* inactive */
-    cr_assert_eq(world_command(&w, 2, CMD_FORWARD), -1);
-    cr_assert_eq(world_command(&w, id, CMD_COUNT), -1);
-    cr_assert_eq(world_command(&w, id, (enum cmd)-1), -1);
+    /* bad ids, states and durations change nothing */
+    struct player_action before[CMD_COUNT];
+    memcpy(before, p->act, sizeof before);
+    struct player_input bad = in;
+    bad.state[CMD_BACK] = INPUT_HELD + 1;
+    cr_assert_eq(world_input(&w, id, &bad), -1);
+    bad = in;
+    bad.state[CMD_BACK] = INPUT_HELD;
+    bad.lasts[CMD_BACK] = NAN;
+    cr_assert_eq(world_input(&w, id, &bad), -1);
+    bad.state[CMD_BACK] = INPUT_OFF; /* NaN ignored when off */
+    bad.state[CMD_FORWARD] = INPUT_OFF;
+    cr_assert_eq(memcmp(before, p->act, sizeof before), 0);
+    cr_assert_eq(world_input(&w, id, NULL), -1);
+    cr_assert_eq(world_input(&w, -1, &in), -1);
+    cr_assert_eq(world_input(&w, 1, &in), -1); /* inactive */
+    cr_assert_eq(world_input(&w, 2, &in), -1);
+    cr_assert_eq(world_input(NULL, 0, &in), -1);
+    cr_assert_eq(memcmp(before, p->act, sizeof before), 0);
+    cr_assert_eq(world_input(&w, id, &bad), 0);
+    cr_assert_eq(p->act[CMD_FORWARD].input, INPUT_OFF);
     world_free(&w);
     map_free(&m);
 }
 
-Test(commands, ticks_count_and_joined)
+Test(input, ticks_count_and_joined)
 {
     struct map m = {0};
     parse(&m, room5);
@@ -670,9 +860,14 @@ Test(config, bad_values_rejected)
     world_config_default(&good);
     cr_assert_eq(good.capacity, 64);
     cr_assert_float_eq(good.radius, 0.2, 0);
-    cr_assert_float_eq(good.move_step, 0.15, 0);
-    cr_assert_eq(good.turn_step, 40);
-    cr_assert_eq(good.queue_max, 3);
+    cr_assert_eq(good.tick_hz, 30);
+    cr_assert_float_eq(good.walk_speed, 3.0, 0);
+    cr_assert_float_eq(good.strafe_speed, 2.5, 0);
+    cr_assert_float_eq(good.turn_speed, 120.0, 0);
+    cr_assert_eq(good.turn_tap, 30);
+    cr_assert_eq(good.turn_grain, 10);
+    cr_assert_float_eq(good.nudge, 0.1, 0);
+    cr_assert_float_eq(good.catch_up, 0.5, 0);
     struct world w;
     cr_assert_eq(world_init(&w, &m, &good), 0);
     world_free(&w);
@@ -697,21 +892,60 @@ Test(config, bad_values_rejected)
     BAD(radius, 0.5);
     BAD(radius, NAN);
     BAD(radius, INFINITY);
-    BAD(move_step, 0);
-    BAD(move_step, -0.1);
-    BAD(move_step, 0.6); /* 1 - 2 * 0.2 */
-    BAD(move_step, 0.7);
-    BAD(move_step, NAN);
-    BAD(turn_step, 0);
-    BAD(turn_step, -40);
-    BAD(turn_step, ANGLE_UNITS);
-    BAD(queue_max, 0);
-    BAD(queue_max, 256);
+    BAD(tick_hz, 0);
+    BAD(tick_hz, WORLD_TICK_HZ_MAX + 1);
+    /* a tick's step, walk 3 * (1 + 0.5 catching up) / tick_hz, must stay
+     * below 1 - 2 * 0.2 = 0.6 */
+    BAD(tick_hz, 7);
+    BAD(walk_speed, 0);
+    BAD(walk_speed, -3);
+    BAD(walk_speed, NAN);
+    BAD(walk_speed, 12.0); /* 12 * 1.5 / 30 = 0.6 */
+    BAD(strafe_speed, 0);
+    BAD(strafe_speed, 12.0);
+    BAD(strafe_speed, INFINITY);
+    BAD(turn_speed, 0);
+    BAD(turn_speed, NAN);
+    BAD(turn_speed, 36000.0); /* half a turn a tick */
+    BAD(turn_tap, 0);
+    BAD(turn_tap, 25);  /* not a multiple of the grain */
+    BAD(turn_tap, 40);  /* does not divide 450: 45 degrees unreachable */
+    BAD(turn_tap, 900);
+    BAD(turn_grain, 0);
+    BAD(turn_grain, -10);
+    BAD(turn_grain, 60); /* above the tap */
+    BAD(nudge, -0.1);
+    BAD(nudge, NAN);
+    BAD(ramp_up, -1);
+    BAD(ramp_down, INFINITY);
+    BAD(creep, -0.1);
+    BAD(creep, 1.5);
+    BAD(catch_up, -0.5);
+    BAD(catch_up, 1.5);
+    BAD(catch_up, NAN);
 #undef BAD
-    c = good;
-    c.move_step = 0.59;
-    cr_assert_eq(world_init(&w, &m, &c), 0);
-    world_free(&w);
+    const struct {
+        int hz;
+        double walk, catch_up;
+        int tap, grain;
+    } ok[] = {
+        {8, 3.0, 0.5, 30, 10},  /* 0.5625 a tick */
+        {30, 11.9, 0.5, 30, 10},
+        {30, 3.0, 1.0, 450, 10},
+        {1000, 3.0, 0.0, 5, 5},
+        {1, 0.5, 0.0, 30, 1},
+    };
+    for (size_t k = 0; k < sizeof ok / sizeof ok[0]; k++) {
+        c = good;
+        c.tick_hz = ok[k].hz;
+        c.walk_speed = ok[k].walk;
+        c.strafe_speed = fmin(c.strafe_speed, ok[k].walk);
+        c.catch_up = ok[k].catch_up;
+        c.turn_tap = ok[k].tap;
+        c.turn_grain = ok[k].grain;
+        cr_assert_eq(world_init(&w, &m, &c), 0, "ok %zu", k);
+        world_free(&w);
+    }
     c = good;
     c.capacity = WORLD_CAPACITY_MAX;
     cr_assert_eq(world_init(&w, &m, &c), 0);
@@ -971,11 +1205,10 @@ Test(perf, step_with_1000_moving_players)
     long moved = 0;
     double step_ns = 0;
     for (int t = 0; t < ticks; t++) {
-        for (int i = 0; i < 1000; i++) {
-            world_command(&w, i, CMD_FORWARD);
-            if (rng_splitmix64(&s) % 4 == 0)
-                world_command(&w, i, CMD_TURN_LEFT);
-        }
+        for (int i = 0; i < 1000; i++)
+            hold_mask(&w, i, BIT(CMD_FORWARD) |
+                                 (rng_splitmix64(&s) % 4 == 0
+                                      ? BIT(CMD_TURN_LEFT) : 0));
         struct timespec a, b;
         clock_gettime(CLOCK_MONOTONIC, &a);
         world_step(&w);
