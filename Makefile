@@ -81,9 +81,10 @@ $(RENDER): $(call obj,tools/w3d-render.c) $(LIBW3D)
 $(SERVER): $(call obj,$(SERVER_SRC)) $(LIBNET) $(LIBW3D)
 	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lev -lm
 
-# w3d-bench may use the tests' exact ray reference and libvterm screen.
+# w3d-bench may use the tests' exact ray reference, libvterm screen and
+# key-timing simulation.
 $(BENCH): $(call obj,$(BENCH_SRC)) $(BUILD)/obj/tests/lib/ref_ray.o \
-	  $(BUILD)/obj/tests/lib/vt.o $(LIBNET) $(LIBW3D)
+	  $(BUILD)/obj/tests/lib/vt.o $(BUILD)/obj/tests/lib/holdsim.o $(LIBNET) $(LIBW3D)
 	$(CC) $(ALL_LDFLAGS) -o $@ $^ $(shell pkg-config --libs vterm 2>/dev/null || echo -lvterm) -lgmp -lm
 
 $(LOADGEN): $(call obj,bench/loadgen.c bench/common.c)
@@ -165,7 +166,7 @@ bench: $(BENCH) $(LOADGEN) $(SERVER)
 test-bench: $(BENCH) $(LOADGEN) $(SERVER)
 	@echo "bench: smoke runs (figures not checked) into $(BUILD)/bench-smoke.txt"
 	@{ $(BENCH) rays --smoke && $(BENCH) frame --smoke && \
-	   $(BENCH) wire --smoke && \
+	   $(BENCH) wire --smoke && $(BENCH) hold --smoke && \
 	   $(LOADGEN) --server $(SERVER) --clients 5 --seconds 2; \
 	 } > $(BUILD)/bench-smoke.txt 2>&1 || \
 	 { cat $(BUILD)/bench-smoke.txt; echo "bench: a smoke run FAILED"; exit 1; }

@@ -67,5 +67,6 @@ FILE *bench_csv_open(const struct bench_args *args);
 int bench_rays(const struct bench_args *args);
 int bench_frame(const struct bench_args *args);
 int bench_wire(const struct bench_args *args);
+int bench_hold(const struct bench_args *args);
 
 #endif

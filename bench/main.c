@@ -4,6 +4,7 @@
  *     w3d-bench rays  [--smoke] [--reps N] [--csv FILE]
  *     w3d-bench frame [--smoke] [--reps N] [--csv FILE]
  *     w3d-bench wire  [--smoke] [--reps N] [--csv FILE]
+ *     w3d-bench hold  [--smoke] [--csv FILE]
  *
  * Each part prints the machine and its tables to stdout (Markdown) and, with
  * --csv, writes its figures for the plots.  --smoke runs tiny sizes: it
@@ -18,12 +19,14 @@
 #include "bench.h"
 
 static const char usage[] =
-    "usage: w3d-bench rays|frame|wire [--smoke] [--reps N] [--csv FILE]\n"
+    "usage: w3d-bench rays|frame|wire|hold [--smoke] [--reps N] [--csv FILE]\n"
     "  rays   run time against error of the ray casters (march, march +\n"
     "         bisection, float DDA, double DDA) vs an exact reference\n"
     "  frame  render time per frame, split into rays, fill, sprites, HUD\n"
     "  wire   bytes on the wire for scripted play: diff vs full redraws,\n"
     "         every stream checked in libvterm\n"
+    "  hold   how far held keys move a player on different terminals\n"
+    "         (simulated, not timed: docs/world.md)\n"
     "  --smoke     tiny sizes, a few seconds: does it still run?\n"
     "  --reps N    timed repetitions, 1..64 (default per part)\n"
     "  --csv FILE  write the figures as CSV\n";
@@ -61,6 +64,8 @@ int main(int argc, char **argv)
         return bench_frame(&args);
     if (strcmp(argv[1], "wire") == 0)
         return bench_wire(&args);
+    if (strcmp(argv[1], "hold") == 0)
+        return bench_hold(&args);
     fprintf(stderr, "w3d-bench: unknown part '%s'\n%s", argv[1], usage);
     return 2;
 }
