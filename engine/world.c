@@ -69,7 +69,7 @@ enum {
     SPAWN_EVAL_MIN = 64,     /* ... and at least (if the pool has them) */
     SPAWN_WORK = 1 << 18,    /* candidate x player pairs one join may
                               * score; more players => fewer candidates */
-    SPAWN_HEADINGS = 8,      /* initial headings tried: every 45 degrees */
+    SPAWN_HEADINGS = ANGLE_UNITS / SPAWN_SPACING, /* initial headings */
     BUCKETS_MIN = 16,        /* smallest bucket table */
     NEAR_CELL = 8            /* side of a near-grid square, map units: a
                               * view query (about 20 units each way) looks
@@ -90,6 +90,8 @@ static const double bucket_size = 2.0;
 /* Slack added to bucket queries, map units, for the rounding of positions
  * (a few ulps of map coordinates below 2^30). */
 static const double bucket_slack = 1e-6;
+
+static const double sqrt2 = 1.41421356237309504880;
 
 /* Slack when a lease in seconds becomes whole ticks: 0.1 s at 30 Hz is 3
  * ticks, not the 4 that ceil(3.0000000000000004) would give. */
@@ -474,27 +476,56 @@ static bool spawn_from(struct world *w, const struct index *ix,
     return b.found;
 }
 
-/* The initial heading: the one of SPAWN_HEADINGS directions with the most
- * open view (longest ray, capped at spawn_view_dist), ties at random. */
+/*
+ * How far a player standing at the centre of cell (cx, cy) can walk
+ * straight along one of the spawn headings, (dx, dy) each -1, 0 or 1, in
+ * map units, up to spawn_view_dist.  Along an axis that is the run of
+ * floor cells ahead (the square, narrower than a cell, stays in its row).
+ * Along a diagonal the square passes the corner between two cells, where
+ * it overlaps all four cells around it, so every diagonal step needs the
+ * cell ahead and both cells beside the corner free.  0 when the first cell
+ * ahead is wall: that heading faces a wall.
+ */
+static double clear_run(const struct map *m, long cx, long cy, int dx, int dy)
+{
+    const double step = dx != 0 && dy != 0 ? sqrt2 : 1.0;
+    double run = 0;
+    while (run < spawn_view_dist) {
+        if (map_is_wall(m, cx + dx, cy + dy) ||
+            (dx != 0 && dy != 0 &&
+             (map_is_wall(m, cx + dx, cy) || map_is_wall(m, cx, cy + dy))))
+            break;
+        cx += dx;
+        cy += dy;
+        run += step;
+    }
+    return fmin(run, spawn_view_dist);
+}
+
+/* The initial heading: along open floor.  Of the SPAWN_HEADINGS headings
+ * (multiples of 45 degrees, on every turn lattice), the one with the
+ * longest clear run (capped at spawn_view_dist, so that in the open many
+ * tie), ties at random.  A heading whose first cell is a wall is taken
+ * only when every one is. */
 static int spawn_heading(struct world *w, double x, double y)
 {
+    const struct map *m = w->map;
+    long cx = (long)floor(x), cy = (long)floor(y);
     int best = 0;
-    double best_len = -1;
+    double best_run = -1;
     uint64_t ties = 0;
     for (int k = 0; k < SPAWN_HEADINGS; k++) {
-        int h = k * (ANGLE_UNITS / SPAWN_HEADINGS);
+        int h = k * SPAWN_SPACING;
         double dx, dy;
-        angle_dir(h, &dx, &dy);
-        struct ray_hit hit;
-        double len = spawn_view_dist;
-        if (ray_cast_dda(w->map, x, y, dx, dy, spawn_view_dist, &hit) == 0 &&
-            hit.hit)
-            len = hit.dist;
-        if (len > best_len) {
+        angle_dir(h, &dx, &dy); /* exact: 0 or +-1/sqrt(2) or +-1 */
+        int sx = dx > 0 ? 1 : dx < 0 ? -1 : 0;
+        int sy = dy > 0 ? 1 : dy < 0 ? -1 : 0;
+        double run = clear_run(m, cx, cy, sx, sy);
+        if (run > best_run) {
             best = h;
-            best_len = len;
+            best_run = run;
             ties = 1;
-        } else if (len == best_len && rng_below(&w->rng, ++ties) == 0) {
+        } else if (run == best_run && rng_below(&w->rng, ++ties) == 0) {
             best = h;
         }
     }

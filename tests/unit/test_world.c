@@ -1133,6 +1133,95 @@ Test(spawn, heading_faces_the_open)
     map_free(&m);
 }
 
+/* The walkable run from the centre of (cx, cy) along spawn heading k (the
+ * test's own statement of world.c's rule): cells ahead free, and for a
+ * diagonal both cells beside each corner it passes. */
+static double walk_run(const struct map *m, long cx, long cy, int k)
+{
+    static const int dir[8][2] = {{1, 0}, {1, 1}, {0, 1}, {-1, 1},
+                                  {-1, 0}, {-1, -1}, {0, -1}, {1, -1}};
+    int dx = dir[k][0], dy = dir[k][1];
+    double run = 0;
+    for (int i = 0; i < 64 && run < 16; i++, cx += dx, cy += dy) {
+        if (map_is_wall(m, cx + dx, cy + dy) || map_is_wall(m, cx + dx, cy) ||
+            map_is_wall(m, cx, cy + dy))
+            break;
+        run += dx && dy ? sqrt(2) : 1;
+    }
+    return fmin(run, 16);
+}
+
+Test(spawn, heading_along_open_floor_not_past_a_corner)
+{
+    /* In this east-west corridor the longest view is diagonal, past the
+     * corner of the wall below (a ray slips by a corner with one wall),
+     * but a player cannot walk that way: it faces along the corridor. */
+    struct map m = {0};
+    parse(&m, "6 5\n######\n#.S.##\n#.#.##\n#.#.##\n######\n");
+    for (int s = 0; s < 16; s++) {
+        struct world w;
+        init(&w, &m, 1, (uint64_t)s);
+        int a = world_join(&w);
+        int h = w.players[a].heading;
+        cr_assert(h == 0 || h == ANGLE_UNITS / 2, "seed %d: heading %d", s, h);
+        world_free(&w);
+    }
+    map_free(&m);
+
+    /* Every player that joins faces the longest walkable run of its cell,
+     * and walks its first cell straight, touching nothing */
+    const char *maps[] = {"maps/maze.map", "maps/arena.map",
+                          "maps/default.map"};
+    for (size_t k = 0; k < sizeof maps / sizeof maps[0]; k++) {
+        load(&m, maps[k]);
+        struct world w;
+        init(&w, &m, 400, 7);
+        while (world_join(&w) >= 0)
+            ;
+        for (int i = 0; i < w.count; i++) {
+            const struct player *p = &w.players[i];
+            long cx = (long)floor(p->x), cy = (long)floor(p->y);
+            double best = 0;
+            for (int d = 0; d < 8; d++)
+                best = fmax(best, walk_run(&m, cx, cy, d));
+            cr_assert_eq(p->heading % (ANGLE_UNITS / 8), 0);
+            double run = walk_run(&m, cx, cy, p->heading / (ANGLE_UNITS / 8));
+            cr_assert_eq(run, best, "%s: player %d at %ld,%ld heading %d: "
+                         "run %g, best %g", maps[k], i, cx, cy, p->heading,
+                         run, best);
+            if (best > 0)
+                cr_assert_gt(run, 0);
+        }
+        world_free(&w);
+        /* one at a time, alone: walking ahead goes straight */
+        for (uint64_t s = 0; s < 40; s++) {
+            init(&w, &m, 1, s);
+            int id = world_join(&w);
+            const struct player *p = world_player(&w, id);
+            double x0 = p->x, y0 = p->y, dx, dy;
+            angle_dir(p->heading, &dx, &dy);
+            long cx = (long)floor(x0), cy = (long)floor(y0);
+            if (walk_run(&m, cx, cy, p->heading / (ANGLE_UNITS / 8)) == 0) {
+                world_free(&w);
+                continue;
+            }
+            hold_mask(&w, id, BIT(CMD_FORWARD));
+            double along = 0;
+            while (along < 0.9) {
+                world_step(&w);
+                along = (p->x - x0) * dx + (p->y - y0) * dy;
+                double off = (p->x - x0) * -dy + (p->y - y0) * dx;
+                cr_assert_float_eq(off, 0, 1e-9, "%s seed %llu: slid",
+                                   maps[k], (unsigned long long)s);
+                cr_assert_lt(w.tick, 100u, "%s seed %llu: stuck", maps[k],
+                             (unsigned long long)s);
+            }
+            world_free(&w);
+        }
+        map_free(&m);
+    }
+}
+
 Test(spawn, huge_open_map_joins_fast)
 {
     /* 4096 x 4096 of floor: 16.7 million candidates, sampled */
