@@ -95,9 +95,10 @@ Test(server, w_moves_forward_and_arrows_turn_and_move, .timeout = 30)
     double x0, y0, h0, x, y, h;
     cr_assert(tclient_pose(&c, &x0, &y0, &h0));
     tclient_send_str(&c, "www");
-    /* Three presses are applied on three ticks: wait for the last. */
-    double want_x = x0 + 0.45 * cos(h0 * PI / 180);
-    double want_y = y0 + 0.45 * sin(h0 * PI / 180);
+    /* Three bytes at once are a burst, not a hold: one tap, which walks
+     * 0.3 units (docs/world.md "Held keys"). */
+    double want_x = x0 + 0.3 * cos(h0 * PI / 180);
+    double want_y = y0 + 0.3 * sin(h0 * PI / 180);
     int64_t end = tclient_now_ms() + 3000;
     do {
         tclient_pump(&c, 50);
@@ -105,20 +106,20 @@ Test(server, w_moves_forward_and_arrows_turn_and_move, .timeout = 30)
     } while ((fabs(x - want_x) > 0.011 || fabs(y - want_y) > 0.011) &&
              tclient_now_ms() < end);
     cr_assert(fabs(x - want_x) <= 0.011 && fabs(y - want_y) <= 0.011,
-              "from %.2f,%.2f heading %.1f three steps gave %.2f,%.2f", x0,
+              "from %.2f,%.2f heading %.1f a tap gave %.2f,%.2f", x0,
               y0, h0, x, y);
-    /* Left arrow (CSI form) turns left by 4 degrees, right (SS3) back. */
+    /* Left arrow (CSI form) taps a turn left, 3 degrees, right (SS3) back. */
     char want[64];
-    snprintf(want, sizeof want, "Heading=%.1f", fmod(h0 - 4 + 360, 360));
+    snprintf(want, sizeof want, "Heading=%.1f", fmod(h0 - 3 + 360, 360));
     tclient_send_str(&c, "\033[D");
     cr_assert(tclient_wait_text(&c, want, 3000), "left arrow: want %s", want);
     snprintf(want, sizeof want, "Heading=%.1f", h0);
     tclient_send_str(&c, "\033OC");
     cr_assert(tclient_wait_text(&c, want, 3000), "right arrow: want %s", want);
-    /* Down arrow walks back one step. */
+    /* Down arrow taps a step back. */
     tclient_send_str(&c, "\033[B");
-    want_x -= 0.15 * cos(h0 * PI / 180);
-    want_y -= 0.15 * sin(h0 * PI / 180);
+    want_x -= 0.3 * cos(h0 * PI / 180);
+    want_y -= 0.3 * sin(h0 * PI / 180);
     snprintf(want, sizeof want, "X=%.2f Y=%.2f", want_x, want_y);
     cr_assert(tclient_wait_text(&c, want, 3000), "down arrow: want %s", want);
     tclient_close(&c);
@@ -216,6 +217,7 @@ Test(server, netcat_style_client_plays_at_80x24, .timeout = 30)
     double x0, y0, h0, x, y, h;
     cr_assert(tclient_pose(&c, &x0, &y0, &h0));
     tclient_send_str(&c, "ww\n"); /* netcat sends a line at Enter */
+    /* a line of keys is a burst: one tap */
     char want[64];
     snprintf(want, sizeof want, "X=%.2f Y=%.2f",
              x0 + 0.3 * cos(h0 * PI / 180), y0 + 0.3 * sin(h0 * PI / 180));
