@@ -154,6 +154,8 @@ bench: $(BENCH) $(LOADGEN) $(SERVER)
 	  s=$$?; cat $(BENCH_OUT)/frame.txt; test $$s = 0
 	$(BENCH) wire --csv docs/bench-wire.csv > $(BENCH_OUT)/wire.txt; \
 	  s=$$?; cat $(BENCH_OUT)/wire.txt; test $$s = 0
+	$(BENCH) hold --csv docs/bench-hold.csv > $(BENCH_OUT)/hold.txt; \
+	  s=$$?; cat $(BENCH_OUT)/hold.txt; test $$s = 0
 	rm -f docs/bench-load.csv $(BENCH_OUT)/load.txt
 	for n in $(LOAD_CLIENTS); do \
 	  $(LOAD_RUN) --clients $$n --label mix >> $(BENCH_OUT)/load.txt || exit 1; done; \

@@ -124,7 +124,7 @@ static void combo_header(const char *first)
     for (int i = 0; i < NDELAY; i++)
         for (int j = 0; j < NRATE; j++)
             printf(" %.0f ms, %.0f/s |", delays[i] * 1000, rates[j]);
-    printf(" kitty | low/high |\n|---|");
+    printf(" kitty | low/high of the six |\n|---|");
     for (int k = 0; k < NCOMBO + 2; k++)
         printf("---:|");
     printf("\n");
