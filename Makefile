@@ -104,9 +104,11 @@ $(RENDER): $(call obj,tools/w3d-render.c) $(LIBTERM) $(LIBW3D)
 $(SERVER): $(call obj,$(SERVER_SRC)) $(LIBNET) $(LIBPLAY) $(LIBTERM) $(LIBW3D)
 	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lev -lm -pthread
 
-# w3d-bench may use the tests' exact ray reference and libvterm screen.
+# w3d-bench may use the tests' exact ray reference, libvterm screen and
+# key-timing simulation.
 $(BENCH): $(call obj,$(BENCH_SRC)) $(BUILD)/obj/tests/lib/ref_ray.o \
-	  $(BUILD)/obj/tests/lib/vt.o $(LIBPLAY) $(LIBTERM) $(LIBW3D)
+	  $(BUILD)/obj/tests/lib/vt.o $(BUILD)/obj/tests/lib/holdsim.o \
+	  $(LIBPLAY) $(LIBTERM) $(LIBW3D)
 	$(CC) $(ALL_LDFLAGS) -o $@ $^ $(VTERM_LIBS) -lgmp -lm
 
 $(LOADGEN): $(call obj,bench/loadgen.c bench/common.c)
@@ -178,6 +180,8 @@ bench: $(BENCH) $(LOADGEN) $(SERVER)
 	  s=$$?; cat $(BENCH_OUT)/frame.txt; test $$s = 0
 	$(BENCH) wire --csv docs/bench-wire.csv > $(BENCH_OUT)/wire.txt; \
 	  s=$$?; cat $(BENCH_OUT)/wire.txt; test $$s = 0
+	$(BENCH) hold --csv docs/bench-hold.csv > $(BENCH_OUT)/hold.txt; \
+	  s=$$?; cat $(BENCH_OUT)/hold.txt; test $$s = 0
 	rm -f docs/bench-load.csv $(BENCH_OUT)/load.txt
 	for n in $(LOAD_CLIENTS); do \
 	  $(LOAD_RUN) --clients $$n --label mix >> $(BENCH_OUT)/load.txt || exit 1; done; \
@@ -190,7 +194,7 @@ bench: $(BENCH) $(LOADGEN) $(SERVER)
 test-bench: $(BENCH) $(LOADGEN) $(SERVER)
 	@echo "bench: smoke runs (figures not checked) into $(BUILD)/bench-smoke.txt"
 	@{ $(BENCH) rays --smoke && $(BENCH) frame --smoke && \
-	   $(BENCH) wire --smoke && \
+	   $(BENCH) wire --smoke && $(BENCH) hold --smoke && \
 	   $(LOADGEN) --server $(SERVER) --clients 5 --seconds 2; \
 	 } > $(BUILD)/bench-smoke.txt 2>&1 || \
 	 { cat $(BUILD)/bench-smoke.txt; echo "bench: a smoke run FAILED"; exit 1; }

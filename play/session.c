@@ -80,6 +80,7 @@ int session_open(struct session *s, enum look look_max)
 {
     memset(s, 0, sizeof *s);
     keys_init(&s->keys);
+    hold_init(&s->hold, NULL);
     caps_init(&s->caps);
     encode_term_init(&s->term, caps_encode(&s->caps, LOOK_SEED));
     s->look_max = look_max;
@@ -142,40 +143,116 @@ void session_close(struct session *s, struct world *w)
     s->drawn = NULL;
 }
 
-/* A key's world command, or -1 for keys that are not movement. */
-static int command_of(enum keys_action a)
+/* The world command of a movement key in play, or -1: WASD (ZQSD's Z
+ * too is W's place on AZERTY, but Q there is turn left... we keep the
+ * seed's keys), the arrows, ',' '<' '.' '>' for strafing. */
+static int command_of(const struct keys_event *e)
 {
-    switch (a) {
-    case KEYS_FORWARD: return CMD_FORWARD;
-    case KEYS_BACK: return CMD_BACK;
-    case KEYS_TURN_LEFT: return CMD_TURN_LEFT;
-    case KEYS_TURN_RIGHT: return CMD_TURN_RIGHT;
-    case KEYS_STRAFE_LEFT: return CMD_STRAFE_LEFT;
-    case KEYS_STRAFE_RIGHT: return CMD_STRAFE_RIGHT;
+    if (e->key == KEYS_UP)
+        return CMD_FORWARD;
+    if (e->key == KEYS_DOWN)
+        return CMD_BACK;
+    if (e->key == KEYS_LEFT)
+        return CMD_TURN_LEFT;
+    if (e->key == KEYS_RIGHT)
+        return CMD_TURN_RIGHT;
+    if (e->key != KEYS_CHAR)
+        return -1;
+    switch (e->ch) {
+    case 'w': case 'W': return CMD_FORWARD;
+    case 's': case 'S': return CMD_BACK;
+    case 'a': case 'A': return CMD_TURN_LEFT;
+    case 'd': case 'D': return CMD_TURN_RIGHT;
+    case ',': case '<': return CMD_STRAFE_LEFT;
+    case '.': case '>': return CMD_STRAFE_RIGHT;
     default: return -1;
     }
+}
+
+/* The next look the terminal can show, after the current one (wrapping
+ * round to the seed's). */
+static void cycle_look(struct session *s)
+{
+    enum look best = caps_look(&s->caps);
+    if (best > s->look_max)
+        best = s->look_max;
+    enum look l = s->style.look >= best ? LOOK_SEED : s->style.look + 1;
+    s->style.look = l;
+    s->term.caps = caps_encode(&s->caps, l);
+    s->need_clear = true;
+}
+
+/* A cursor position report: the UTF-8 probe's answer. */
+static void got_position(struct session *s, const struct keys_event *e)
+{
+    if (s->state != SESSION_PROBING ||
+        !caps_probe_answer(&s->probe, &s->caps, e->row, e->col))
+        return;
+    choose_style(s);
+    s->state = SESSION_PLAYING;
+}
+
+/* What a key event means to the tracker of held keys. */
+static enum hold_event hold_event_of(const struct session *s,
+                                     const struct keys_event *e)
+{
+    if (!s->kitty) /* a byte: a first press or a repeat, the tracker sees */
+        return HOLD_TYPED;
+    return e->phase == KEYS_RELEASE ? HOLD_RELEASE
+           : e->phase == KEYS_REPEAT ? HOLD_REPEAT
+                                     : HOLD_PRESS;
 }
 
 int session_input(struct session *s, struct world *w, const unsigned char *in,
                   size_t n, double now)
 {
-    enum keys_action acts[SESSION_READ_MAX];
+    struct keys_event evs[SESSION_READ_MAX];
     int result = 0;
-    (void)now;
+    bool moved = false;
     if (n > SESSION_READ_MAX)
         n = SESSION_READ_MAX;
+    if (n > 0)
+        s->last_input = now;
 
-    size_t na = keys_feed(&s->keys, in, n, acts, SESSION_READ_MAX, NULL);
-    for (size_t i = 0; i < na; i++) {
+    size_t ne = keys_decode(&s->keys, in, n, evs, SESSION_READ_MAX, NULL);
+    for (size_t i = 0; i < ne; i++) {
+        const struct keys_event *e = &evs[i];
+        if (e->kind == KEYS_EV_CPR) {
+            got_position(s, e);
+            continue;
+        }
+        if (e->kind != KEYS_EV_KEY)
+            continue;
+        int c = command_of(e);
+        if (c >= 0) {
+            if (s->player >= 0)
+                moved |= hold_key(&s->hold, (enum cmd)c,
+                                  hold_event_of(s, e), now) == 0;
+            if (e->phase == KEYS_RELEASE)
+                continue; /* a release is no key press */
+        }
+        if (e->phase == KEYS_RELEASE)
+            continue;
         result |= SESSION_KEYS;
         s->keys_pressed++;
-        int c = command_of(acts[i]);
-        if (c >= 0 && s->player >= 0)
-            world_command(w, s->player, (enum cmd)c);
-        else if (acts[i] == KEYS_REDRAW)
-            s->need_clear = true;
-        else if (acts[i] == KEYS_QUIT)
+        if (c >= 0)
+            continue;
+        if (e->key == KEYS_CTRL && e->ch == 'c')
             return result | SESSION_QUIT; /* later keys no longer matter */
+        if ((e->key == KEYS_CTRL && e->ch == 'l') ||
+            (e->key == KEYS_CHAR && (e->ch == 'r' || e->ch == 'R')))
+            s->need_clear = true;
+        else if (e->key == KEYS_CHAR && (e->ch == 'q' || e->ch == 'Q'))
+            return result | SESSION_QUIT;
+        else if (e->key == KEYS_CHAR && (e->ch == 'c' || e->ch == 'C'))
+            cycle_look(s);
+    }
+    if (moved) {
+        /* Without key releases the tracker says how long each key counts
+         * as held, and the world lets it go by itself then. */
+        struct player_input pi;
+        hold_input(&s->hold, now, &pi);
+        world_input(w, s->player, &pi);
     }
     return result;
 }

@@ -41,6 +41,7 @@
 #include "encode.h"
 #include "keys.h"
 #include "w3d/frame.h"
+#include "w3d/hold.h"
 #include "w3d/look.h"
 #include "w3d/render.h"
 #include "w3d/world.h"
@@ -86,6 +87,9 @@ enum session_state {
 
 struct session {
     struct keys keys;
+    struct hold hold;     /* which movement keys are held */
+    bool kitty;           /* the terminal reports key releases */
+    double last_input;    /* when bytes last came */
     struct term term;
     struct caps caps;     /* what the terminal said it shows */
     struct caps_probe probe;

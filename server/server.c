@@ -1256,6 +1256,7 @@ int server_run(const struct config *cfg, const struct map *m,
     struct world_config wc;
     world_config_default(&wc);
     wc.capacity = cfg->max_clients;
+    wc.tick_hz = cfg->tick_hz;
     wc.seed = cfg->seed;
     if (world_init(&srv.world, m, &wc) < 0) {
         log_msg(log, LOG_ERROR, "cannot set up a world of %d players",
