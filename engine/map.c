@@ -6,7 +6,7 @@
  *     ; comment lines (a ';' in column 1) may appear anywhere
  *     W H                  <- the header: two decimal integers, 3..4096
  *     ####                 <- exactly H rows of exactly W of '#', '1'..'9',
- *                             '.', 'S'
+ *                             '.', 'S', 'D'
  *
  * Blank lines are allowed before the header and after the last row (they
  * are treated like comments there); inside the grid an empty line is a row
@@ -17,7 +17,11 @@
  * the position is the 1-based line and column of the offending byte, so an
  * editor can jump to it (`FILE:LINE:COL: message`, the compiler style).
  * The grid is filled into a fresh buffer which only replaces *m when the
- * whole text is good, so a map is never half-loaded.
+ * whole text is good, so a map is never half-loaded.  A door ('D') needs
+ * the cells on both sides of it, so doors are checked once the whole grid
+ * has been read (like "no floor cell"), the first bad one in row-major
+ * order reported at its line and column; the doors are then numbered in
+ * that order (struct map's door table).
  *
  * map_load() is the engine's single door to the file system: fopen, fread,
  * fclose and nothing else; it never prints and never exits.
@@ -179,7 +183,8 @@ static int parse_header(const char *name, const char *text,
 /* One grid row into cells[0..w-1].  Returns 0, or -1 with the message. */
 static int parse_row(const char *name, const char *text,
                      const struct line *ln, int w, unsigned char *cells,
-                     int *spawns, int *floors, char *err, size_t errlen)
+                     int *spawns, int *floors, int *doors, char *err,
+                     size_t errlen)
 {
     size_t n = ln->end - ln->start;
     size_t upto = n < (size_t)w ? n : (size_t)w;
@@ -193,12 +198,14 @@ static int parse_row(const char *name, const char *text,
             break;
         case '.': cells[x] = MAP_FLOOR; (*floors)++; break;
         case 'S': cells[x] = MAP_SPAWN; (*floors)++; (*spawns)++; break;
+        case 'D': cells[x] = MAP_DOOR; (*doors)++; break;
         default: {
             char shown[8];
             show_byte((unsigned char)row[x], shown);
             report(err, errlen, name, ln->no, x + 1,
                    "unknown character %s (a map row has only '#' or "
-                   "'1'..'9' wall, '.' floor and 'S' spawn)", shown);
+                   "'1'..'9' wall, '.' floor, 'S' spawn and 'D' door)",
+                   shown);
             return -1;
         }
         }
@@ -214,6 +221,87 @@ static int parse_row(const char *name, const char *text,
         return -1;
     }
     return 0;
+}
+
+/* Whether the door cell at grid index i has walls on two opposite sides
+ * (outside the grid counts as wall, as everywhere). */
+static bool door_walls_ok(const struct map *m, size_t i)
+{
+    long x = (long)(i % (size_t)m->w), y = (long)(i / (size_t)m->w);
+    x += m->x0;
+    y += m->y0;
+    return (map_is_wall(m, x - 1, y) && map_is_wall(m, x + 1, y)) ||
+           (map_is_wall(m, x, y - 1) && map_is_wall(m, x, y + 1));
+}
+
+/* The door table of m (`count` doors among its cells): checks every
+ * door, then allocates and fills the table.  Returns 0 and sets *table
+ * (NULL for no doors); -1 with *bad the grid index of the first door
+ * without opposite walls; -2 out of memory. */
+static int door_table(const struct map *m, int count, uint32_t **table,
+                      size_t *bad)
+{
+    size_t n = (size_t)m->w * (size_t)m->h;
+    *table = NULL;
+    for (size_t i = 0; i < n; i++)
+        if (m->cells[i] == MAP_DOOR && !door_walls_ok(m, i)) {
+            *bad = i;
+            return -1;
+        }
+    if (count == 0)
+        return 0;
+    uint32_t *t = malloc((size_t)count * sizeof *t);
+    if (!t)
+        return -2;
+    int k = 0;
+    for (size_t i = 0; i < n && k < count; i++)
+        if (m->cells[i] == MAP_DOOR)
+            t[k++] = (uint32_t)i;
+    *table = t;
+    return 0;
+}
+
+int map_index_doors(struct map *m, int *bad_x, int *bad_y)
+{
+    if (!m || !m->cells)
+        return -1;
+    size_t n = (size_t)m->w * (size_t)m->h;
+    int count = 0;
+    for (size_t i = 0; i < n; i++)
+        count += m->cells[i] == MAP_DOOR;
+    uint32_t *t;
+    size_t bad = 0;
+    int r = door_table(m, count, &t, &bad);
+    if (r == -1) {
+        if (bad_x)
+            *bad_x = (int)(bad % (size_t)m->w);
+        if (bad_y)
+            *bad_y = (int)(bad / (size_t)m->w);
+    }
+    if (r < 0)
+        return -1;
+    free(m->doors);
+    m->doors = t;
+    m->door_count = count;
+    return 0;
+}
+
+int map_door_index(const struct map *m, long cx, long cy)
+{
+    long x = cx - m->x0, y = cy - m->y0;
+    if (x < 0 || y < 0 || x >= m->w || y >= m->h)
+        return -1;
+    uint32_t key = (uint32_t)((size_t)y * (size_t)m->w + (size_t)x);
+    /* binary search in the increasing table */
+    int lo = 0, hi = m->door_count;
+    while (lo < hi) {
+        int mid = lo + (hi - lo) / 2;
+        if (m->doors[mid] < key)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo < m->door_count && m->doors[lo] == key ? lo : -1;
 }
 
 int map_parse(struct map *m, const char *name, const char *text, size_t len,
@@ -248,9 +336,11 @@ int map_parse(struct map *m, const char *name, const char *text, size_t len,
         return -1;
     }
 
-    int w = 0, h = 0, rows = 0, spawns = 0, floors = 0;
+    int w = 0, h = 0, rows = 0, spawns = 0, floors = 0, doors = 0;
     unsigned long header_line = 0;
     unsigned char *cells = NULL;
+    unsigned long *row_line = NULL; /* the line number of each row, for a
+                                     * door's error */
     size_t pos = 0;
     unsigned long no = 1;
     while (pos < len) {
@@ -267,9 +357,12 @@ int map_parse(struct map *m, const char *name, const char *text, size_t len,
                 return -1;
             header_line = ln.no;
             cells = malloc((size_t)w * (size_t)h);
-            if (!cells) {
+            row_line = malloc((size_t)h * sizeof *row_line);
+            if (!cells || !row_line) {
                 report(err, errlen, name, ln.no, 1,
                        "out of memory for a %dx%d map", w, h);
+                free(cells);
+                free(row_line);
                 return -1;
             }
             continue;
@@ -281,13 +374,16 @@ int map_parse(struct map *m, const char *name, const char *text, size_t len,
                    "extra rows: the map has %d rows, only comments and "
                    "blank lines may follow", h);
             free(cells);
+            free(row_line);
             return -1;
         }
         if (parse_row(name, text, &ln, w, cells + (size_t)rows * (size_t)w,
-                      &spawns, &floors, err, errlen) < 0) {
+                      &spawns, &floors, &doors, err, errlen) < 0) {
             free(cells);
+            free(row_line);
             return -1;
         }
+        row_line[rows] = ln.no;
         rows++;
     }
     /* `no` is now the number of the line after the last one. */
@@ -301,14 +397,33 @@ int map_parse(struct map *m, const char *name, const char *text, size_t len,
         report(err, errlen, name, no, 1,
                "missing rows: the file ends after %d of %d rows", rows, h);
         free(cells);
+        free(row_line);
         return -1;
     }
     if (floors == 0) {
         report(err, errlen, name, header_line, 1,
                "no floor cell: a map needs at least one '.' or 'S'");
         free(cells);
+        free(row_line);
         return -1;
     }
+    struct map grid = {.w = w, .h = h, .cells = cells};
+    uint32_t *table;
+    size_t bad = 0;
+    int r = door_table(&grid, doors, &table, &bad);
+    if (r < 0) {
+        if (r == -1)
+            report(err, errlen, name, row_line[bad / (size_t)w],
+                   bad % (size_t)w + 1,
+                   "a door needs walls on two opposite sides");
+        else
+            report(err, errlen, name, header_line, 1,
+                   "out of memory for the %d doors of the map", doors);
+        free(cells);
+        free(row_line);
+        return -1;
+    }
+    free(row_line);
     m->w = w;
     m->h = h;
     m->x0 = 0;
@@ -316,6 +431,8 @@ int map_parse(struct map *m, const char *name, const char *text, size_t len,
     m->cells = cells;
     m->spawn_count = spawns;
     m->floor_count = floors;
+    m->door_count = doors;
+    m->doors = table;
     return 0;
 }
 
@@ -387,5 +504,6 @@ void map_free(struct map *m)
     if (!m)
         return;
     free(m->cells);
+    free(m->doors);
     memset(m, 0, sizeof *m);
 }

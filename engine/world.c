@@ -98,7 +98,7 @@ struct index {
     int near_w, near_h;    /* squares across and down */
     uint32_t *spawn_pool;  /* cell indices (y*w + x) of 'S' cells */
     int spawn_n;
-    uint32_t *floor_pool;  /* cell indices of every non-wall cell */
+    uint32_t *floor_pool;  /* cell indices of every floor cell */
     int floor_n;
 };
 
@@ -154,7 +154,8 @@ static bool map_ok(const struct map *m)
 
 /* Fill pool[0..cap-1] with the cells of the given kind: all of them when
  * there are at most cap, else a uniform random sample (reservoir sampling,
- * Algorithm R).  `spawn_only` picks 'S' cells, else every non-wall cell. */
+ * Algorithm R).  `spawn_only` picks 'S' cells, else every floor cell ('.'
+ * and 'S': never a door, where a player would keep the door from closing). */
 static void pool_fill(const struct map *m, bool spawn_only, uint32_t *pool,
                       int cap, uint64_t *rng)
 {
@@ -162,7 +163,7 @@ static void pool_fill(const struct map *m, bool spawn_only, uint32_t *pool,
     size_t n = (size_t)m->w * (size_t)m->h;
     for (size_t i = 0; i < n; i++) {
         unsigned char c = m->cells[i];
-        if (spawn_only ? c != MAP_SPAWN : map_cell_is_wall(c))
+        if (spawn_only ? c != MAP_SPAWN : !map_cell_is_floor(c))
             continue;
         if (seen < (uint64_t)cap) {
             pool[seen] = (uint32_t)i;
@@ -202,7 +203,7 @@ int world_init(struct world *w, const struct map *m,
     size_t ncells = (size_t)m->w * (size_t)m->h;
     for (size_t i = 0; i < ncells; i++) {
         spawns += m->cells[i] == MAP_SPAWN;
-        floors += !map_cell_is_wall(m->cells[i]);
+        floors += map_cell_is_floor(m->cells[i]);
     }
     if (floors == 0)
         return -1;

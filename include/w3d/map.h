@@ -13,6 +13,8 @@
  *     ########################
  *     #S.....#...............#   '#' wall, '.' floor, 'S' spawn point (floor)
  *     #......2222.............#   '1'..'9' walls of materials 1..9 ('#' is 1)
+ *     ###D####                     'D' a door, between two walls on opposite
+ *                                  sides (west and east, or north and south)
  *
  * Memory: a struct map owns its `cells` array; map_free() releases it.  The
  * caller owns the struct itself.  All functions here are pure except
@@ -24,6 +26,7 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 
 enum {
     MAP_SIDE_MIN = 3,    /* smallest width or height, cells */
@@ -34,12 +37,15 @@ enum {
 /* What a cell holds.  Walls have a material 1..MAP_MATERIALS (the digit
  * that wrote them; '#' is material 1): the cell value is the material, so
  * MAP_WALL is a wall of material 1 and MAP_WALL_LAST one of material 9.
- * MAP_SPAWN is a floor cell where players may appear. */
+ * MAP_SPAWN is a floor cell where players may appear.  MAP_DOOR is a door
+ * (docs/maps.md, door.h): not a wall, not floor; whether it blocks depends
+ * on the door's position, which the world keeps (the map never changes). */
 enum map_cell {
     MAP_FLOOR = 0,
     MAP_WALL = 1,      /* material 1: '#' or '1' */
     MAP_WALL_LAST = 9, /* material 9: '9' */
-    MAP_SPAWN = 10
+    MAP_SPAWN = 10,
+    MAP_DOOR = 11      /* 'D' */
 };
 
 enum { MAP_MATERIALS = MAP_WALL_LAST - MAP_WALL + 1 };
@@ -48,6 +54,13 @@ enum { MAP_MATERIALS = MAP_WALL_LAST - MAP_WALL + 1 };
 static inline bool map_cell_is_wall(unsigned char c)
 {
     return c >= MAP_WALL && c <= MAP_WALL_LAST;
+}
+
+/* True for the cells players stand and spawn on: MAP_FLOOR and MAP_SPAWN
+ * (not a door). */
+static inline bool map_cell_is_floor(unsigned char c)
+{
+    return c == MAP_FLOOR || c == MAP_SPAWN;
 }
 
 struct map {
@@ -59,6 +72,11 @@ struct map {
                            * (index y*w + x); owned by the map */
     int spawn_count;      /* number of MAP_SPAWN cells */
     int floor_count;      /* number of MAP_FLOOR + MAP_SPAWN cells (>= 1) */
+    int door_count;       /* number of MAP_DOOR cells */
+    uint32_t *doors;      /* door_count grid indices (y*w + x) of the door
+                           * cells, increasing (row-major order): door
+                           * number i is the cell doors[i]; owned by the
+                           * map, NULL when there are none */
 };
 
 /*
@@ -86,8 +104,18 @@ const char *map_default_text(size_t *len);
 /* Parse the built-in map into *m (same contract as map_parse()). */
 int map_load_default(struct map *m, char *err, size_t errlen);
 
-/* Release m->cells and zero *m.  Safe on a zeroed map. */
+/* Release m->cells and m->doors and zero *m.  Safe on a zeroed map. */
 void map_free(struct map *m);
+
+/*
+ * For maps built by hand (tests, benchmarks): number the MAP_DOOR cells of
+ * m->cells, replacing m->doors and m->door_count (the old table is freed).
+ * Returns 0; -1 if a door cell has no walls on two opposite sides (then
+ * *bad_x, *bad_y, when not NULL, are its grid coordinates) or memory runs
+ * out; on failure the map is unchanged.  map_parse() does the same check
+ * and reports it as "a door needs walls on two opposite sides".
+ */
+int map_index_doors(struct map *m, int *bad_x, int *bad_y);
 
 /* The cell at (cx, cy) in map coordinates; MAP_WALL outside the grid. */
 static inline enum map_cell map_get(const struct map *m, long cx, long cy)
@@ -98,14 +126,37 @@ static inline enum map_cell map_get(const struct map *m, long cx, long cy)
     return (enum map_cell)m->cells[(size_t)y * (size_t)m->w + (size_t)x];
 }
 
-/* True when (cx, cy) is a wall or outside the grid. */
+/* True when (cx, cy) is a wall or outside the grid.  A door is not a wall
+ * (whatever its position: ask the world or the ray cast). */
 static inline bool map_is_wall(const struct map *m, long cx, long cy)
 {
     return map_cell_is_wall((unsigned char)map_get(m, cx, cy));
 }
 
+/* True when (cx, cy) is a door cell (false outside the grid). */
+static inline bool map_is_door(const struct map *m, long cx, long cy)
+{
+    return map_get(m, cx, cy) == MAP_DOOR;
+}
+
+/*
+ * The orientation of the door at (cx, cy): true when its walls are west and
+ * east of it, (cx-1, cy) and (cx+1, cy), so that its plane runs west-east
+ * at y = cy + 1/2 and it slides east; false when they are north and south
+ * (plane x = cx + 1/2, sliding south).  A door with walls on all four sides
+ * is a west-east one.  (Meaningful only for a door cell.)
+ */
+static inline bool map_door_we(const struct map *m, long cx, long cy)
+{
+    return map_is_wall(m, cx - 1, cy) && map_is_wall(m, cx + 1, cy);
+}
+
+/* The number (0..door_count-1) of the door at (cx, cy), or -1 when that
+ * cell is not a door.  O(log door_count). */
+int map_door_index(const struct map *m, long cx, long cy);
+
 /* The material (1..MAP_MATERIALS) of the wall at (cx, cy); 1 outside the
- * grid, 0 for a cell that is not a wall. */
+ * grid, 0 for a cell that is not a wall (floor, spawn, door). */
 static inline int map_material(const struct map *m, long cx, long cy)
 {
     unsigned char c = (unsigned char)map_get(m, cx, cy);

@@ -70,12 +70,24 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         CHECK(m.h >= MAP_SIDE_MIN && m.h <= MAP_SIDE_MAX, "h %d", m.h);
         CHECK(m.x0 == 0 && m.y0 == 0, "origin %d,%d", m.x0, m.y0);
         CHECK(m.cells != NULL, "no cells");
-        int spawns = 0, floors = 0;
+        int spawns = 0, floors = 0, doors = 0;
         for (size_t i = 0; i < (size_t)m.w * (size_t)m.h; i++) {
-            CHECK(m.cells[i] <= MAP_SPAWN, "cell %zu is %u", i, m.cells[i]);
+            CHECK(m.cells[i] <= MAP_DOOR, "cell %zu is %u", i, m.cells[i]);
             spawns += m.cells[i] == MAP_SPAWN;
-            floors += !map_cell_is_wall(m.cells[i]);
+            floors += map_cell_is_floor(m.cells[i]);
+            if (m.cells[i] == MAP_DOOR) {
+                long x = (long)(i % (size_t)m.w), y = (long)(i / (size_t)m.w);
+                CHECK(map_door_index(&m, x, y) == doors &&
+                          m.doors[doors] == (uint32_t)i,
+                      "door %d at cell %zu", doors, i);
+                CHECK((map_is_wall(&m, x - 1, y) && map_is_wall(&m, x + 1, y)) ||
+                          (map_is_wall(&m, x, y - 1) &&
+                           map_is_wall(&m, x, y + 1)),
+                      "door at (%ld,%ld) without opposite walls", x, y);
+                doors++;
+            }
         }
+        CHECK(doors == m.door_count, "doors %d vs %d", doors, m.door_count);
         CHECK(spawns == m.spawn_count, "spawns %d vs %d", spawns,
               m.spawn_count);
         CHECK(floors == m.floor_count && floors >= 1, "floors %d vs %d",

@@ -52,6 +52,8 @@ static void expect_ok(const char *text, size_t len, struct map *m)
     cr_assert_str_eq(err, "");
 }
 
+#define EXPECT_OK(text, m) expect_ok(text, sizeof(text) - 1, m)
+
 /* --- every valid map ------------------------------------------------------ */
 
 Test(maps, every_map_in_maps_dir_loads)
@@ -77,14 +79,21 @@ Test(maps, every_map_in_maps_dir_loads)
         cr_assert_eq(m.x0, 0);
         cr_assert_eq(m.y0, 0);
         /* the counts agree with the cells */
-        int floors = 0, spawns = 0;
+        int floors = 0, spawns = 0, doors = 0;
         for (int i = 0; i < m.w * m.h; i++) {
-            cr_assert_leq(m.cells[i], MAP_SPAWN);
-            floors += !map_cell_is_wall(m.cells[i]);
+            cr_assert_leq(m.cells[i], MAP_DOOR);
+            floors += map_cell_is_floor(m.cells[i]);
             spawns += m.cells[i] == MAP_SPAWN;
+            if (m.cells[i] == MAP_DOOR) {
+                /* numbered in row-major order */
+                cr_assert_eq(map_door_index(&m, i % m.w, i / m.w), doors);
+                cr_assert_eq(m.doors[doors], (uint32_t)i);
+                doors++;
+            }
         }
         cr_assert_eq(floors, m.floor_count, "%s", path);
         cr_assert_eq(spawns, m.spawn_count, "%s", path);
+        cr_assert_eq(doors, m.door_count, "%s", path);
         map_free(&m);
         cr_assert_null(m.cells);
         loaded++;
@@ -122,6 +131,11 @@ Test(maps, default_map_has_rooms_spawns_and_a_corner_touch)
     /* the one the map's comment names: (22,21) and (21,22) */
     cr_assert(map_is_wall(&m, 22, 21) && map_is_wall(&m, 21, 22));
     cr_assert(!map_is_wall(&m, 21, 21) && !map_is_wall(&m, 22, 22));
+    /* doors between rooms, both ways round: (6,10) between walls west and
+     * east, (11,7) between walls north and south */
+    cr_assert_eq(m.door_count, 6);
+    cr_assert(map_is_door(&m, 6, 10) && map_door_we(&m, 6, 10));
+    cr_assert(map_is_door(&m, 11, 7) && !map_door_we(&m, 11, 7));
     /* the same text as maps/default.map */
     struct map f = {0};
     cr_assert_eq(map_load(&f, "maps/default.map", err, sizeof err), 0, "%s",
@@ -186,7 +200,7 @@ Test(parse, wall_materials)
     map_free(&m);
     EXPECT_ERROR("3 3\n###\n#0#\n###\n",
                  "t:3:2: unknown character '0' (a map row has only '#' "
-                 "or '1'..'9' wall, '.' floor and 'S' spawn)");
+                 "or '1'..'9' wall, '.' floor, 'S' spawn and 'D' door)");
 }
 
 Test(parse, crlf_line_ends)
@@ -373,27 +387,27 @@ Test(errors, unknown_character)
 {
     EXPECT_ERROR("3 3\n###\n#x#\n###\n",
                  "t:3:2: unknown character 'x' (a map row has only '#' "
-                 "or '1'..'9' wall, '.' floor and 'S' spawn)");
+                 "or '1'..'9' wall, '.' floor, 'S' spawn and 'D' door)");
     EXPECT_ERROR("3 3\n###\n#\t#\n###\n",
                  "t:3:2: unknown character '\\x09' (a map row has only '#' "
-                 "or '1'..'9' wall, '.' floor and 'S' spawn)");
+                 "or '1'..'9' wall, '.' floor, 'S' spawn and 'D' door)");
     EXPECT_ERROR("3 3\n###\n#s#\n###\n",
                  "t:3:2: unknown character 's' (a map row has only '#' "
-                 "or '1'..'9' wall, '.' floor and 'S' spawn)");
+                 "or '1'..'9' wall, '.' floor, 'S' spawn and 'D' door)");
     EXPECT_ERROR("3 3\n###\n#\xc3\xa9\n###\n",
                  "t:3:2: unknown character '\\xC3' (a map row has only '#' "
-                 "or '1'..'9' wall, '.' floor and 'S' spawn)");
+                 "or '1'..'9' wall, '.' floor, 'S' spawn and 'D' door)");
     /* a bare CR is not a line end */
     EXPECT_ERROR("3 3\n###\n#\r#\n###\n",
                  "t:3:2: unknown character '\\x0D' (a map row has only '#' "
-                 "or '1'..'9' wall, '.' floor and 'S' spawn)");
+                 "or '1'..'9' wall, '.' floor, 'S' spawn and 'D' door)");
     /* so a file with old Mac line ends is one line: a bad header */
     EXPECT_ERROR("3 3\r###\r#.#\r###\r",
                  "t:1:4: bad header: unexpected '\\x0D' after 'WIDTH HEIGHT'");
     /* a space is a character too */
     EXPECT_ERROR("3 3\n###\n# #\n###\n",
                  "t:3:2: unknown character ' ' (a map row has only '#' "
-                 "or '1'..'9' wall, '.' floor and 'S' spawn)");
+                 "or '1'..'9' wall, '.' floor, 'S' spawn and 'D' door)");
 }
 
 Test(errors, no_floor_cell)
@@ -410,7 +424,131 @@ Test(errors, first_error_in_file_order)
     /* within a row, an unknown character before the row's end */
     EXPECT_ERROR("4 3\n####\n#?...\n####\n",
                  "t:3:2: unknown character '?' (a map row has only '#' "
-                 "or '1'..'9' wall, '.' floor and 'S' spawn)");
+                 "or '1'..'9' wall, '.' floor, 'S' spawn and 'D' door)");
+}
+
+/* --- doors ----------------------------------------------------------------- */
+
+Test(doors, both_orientations_numbered_in_row_major_order)
+{
+    /* (1,1) between walls west and east, (2,2) between walls north and
+     * south, (3,3) west-east with floor north of it */
+    static const char text[] = "5 5\n"
+                               "#.###\n"
+                               "#D#.#\n"
+                               "#.D.#\n"
+                               "###D#\n"
+                               "#####\n";
+    struct map m;
+    expect_ok(text, sizeof text - 1, &m);
+    cr_assert_eq(m.door_count, 3);
+    cr_assert_eq(m.floor_count, 4);
+    cr_assert_eq(map_get(&m, 1, 1), MAP_DOOR);
+    cr_assert(map_is_door(&m, 1, 1) && !map_is_wall(&m, 1, 1));
+    cr_assert_eq(map_material(&m, 1, 1), 0); /* not a wall */
+    cr_assert(map_door_we(&m, 1, 1));
+    cr_assert(!map_door_we(&m, 2, 2));
+    cr_assert(map_door_we(&m, 3, 3));
+    cr_assert_eq(map_door_index(&m, 1, 1), 0);
+    cr_assert_eq(map_door_index(&m, 2, 2), 1);
+    cr_assert_eq(map_door_index(&m, 3, 3), 2);
+    cr_assert_eq(map_door_index(&m, 1, 2), -1); /* floor */
+    cr_assert_eq(map_door_index(&m, 0, 0), -1); /* wall */
+    cr_assert_eq(map_door_index(&m, -1, 1), -1); /* outside */
+    cr_assert_eq(map_door_index(&m, 1, 5), -1);
+    cr_assert(!map_is_door(&m, -1, 1) && !map_is_door(&m, 9, 9));
+    cr_assert_eq(m.doors[0], 1u * 5 + 1);
+    cr_assert_eq(m.doors[2], 3u * 5 + 3);
+    map_free(&m);
+    cr_assert_null(m.doors);
+    cr_assert_eq(m.door_count, 0);
+
+    /* walls on all four sides: a west-east door; outside the grid counts as
+     * wall: (0,0) has the outside north and the wall (0,1) south */
+    EXPECT_OK("5 3\n#####\n#D#.#\n#####\n", &m);
+    cr_assert(map_door_we(&m, 1, 1));
+    map_free(&m);
+    EXPECT_OK("4 3\nD..#\n#..#\n####\n", &m);
+    cr_assert_eq(m.door_count, 1);
+    cr_assert(!map_door_we(&m, 0, 0));
+    map_free(&m);
+    /* a map without doors has no table */
+    EXPECT_OK("3 3\n###\n#S#\n###\n", &m);
+    cr_assert_eq(m.door_count, 0);
+    cr_assert_null(m.doors);
+    cr_assert_eq(map_door_index(&m, 1, 1), -1);
+    map_free(&m);
+}
+
+Test(doors, index_doors_of_a_map_built_by_hand)
+{
+    struct map m = {.w = 5, .h = 4, .x0 = 100, .y0 = -7};
+    static const char rows[4][6] = {"#####", "#.D.#", "###.#", "#D..#"};
+    m.cells = malloc(20);
+    cr_assert_not_null(m.cells);
+    for (int y = 0; y < 4; y++)
+        for (int x = 0; x < 5; x++)
+            m.cells[y * 5 + x] = rows[y][x] == '#'   ? MAP_WALL
+                                 : rows[y][x] == 'D' ? MAP_DOOR
+                                                     : MAP_FLOOR;
+    /* (2,1) has walls north and south; (1,3) has the wall (1,2) north and
+     * the outside south */
+    cr_assert_eq(map_index_doors(&m, NULL, NULL), 0);
+    cr_assert_eq(m.door_count, 2);
+    cr_assert_eq(map_door_index(&m, 102, -6), 0);
+    cr_assert_eq(map_door_index(&m, 101, -4), 1);
+    cr_assert_eq(map_door_index(&m, 2, 1), -1); /* map, not grid coordinates */
+    /* (3,1) and (3,3) as doors have no opposite walls (a door is not a
+     * wall): refused, the first in row-major order reported, unchanged */
+    m.cells[1 * 5 + 3] = MAP_DOOR;
+    m.cells[3 * 5 + 3] = MAP_DOOR;
+    int bx = -1, by = -1;
+    cr_assert_eq(map_index_doors(&m, &bx, &by), -1);
+    cr_assert(bx == 3 && by == 1, "bad door reported at (%d,%d)", bx, by);
+    cr_assert_eq(m.door_count, 2);
+    cr_assert_eq(map_door_index(&m, 102, -6), 0);
+    m.cells[1 * 5 + 3] = MAP_FLOOR;
+    cr_assert_eq(map_index_doors(&m, &bx, &by), -1);
+    cr_assert(bx == 3 && by == 3, "bad door reported at (%d,%d)", bx, by);
+    m.cells[3 * 5 + 3] = MAP_FLOOR;
+    cr_assert_eq(map_index_doors(&m, NULL, NULL), 0);
+    cr_assert_eq(m.door_count, 2);
+    /* (2,3) beside the door (1,3): a wall north, the outside south */
+    m.cells[3 * 5 + 2] = MAP_DOOR;
+    cr_assert_eq(map_index_doors(&m, NULL, NULL), 0);
+    cr_assert_eq(m.door_count, 3);
+    cr_assert_eq(map_door_index(&m, 102, -4), 2);
+    map_free(&m);
+}
+
+Test(errors, door_without_opposite_walls)
+{
+    EXPECT_ERROR("3 3\n#.#\n.D.\n#.#\n",
+                 "t:3:2: a door needs walls on two opposite sides");
+    /* one wall on each axis is not enough */
+    EXPECT_ERROR("4 4\n####\n#..#\n#D.#\n####\n",
+                 "t:4:2: a door needs walls on two opposite sides");
+    /* the line of the row, with comments between rows, and the first bad
+     * door in row-major order */
+    EXPECT_ERROR("; c\n6 4\n######\n; between\n##D#.#\n"
+                 "; and again\n#D..D#\n######\n",
+                 "t:7:5: a door needs walls on two opposite sides");
+    /* a door next to a door is not next to a wall */
+    EXPECT_ERROR("5 4\n#####\n#.D.#\n#.D.#\n#####\n",
+                 "t:3:3: a door needs walls on two opposite sides");
+    /* but doors one after another between walls are fine */
+    struct map m;
+    EXPECT_OK("5 3\n#####\n#.DD#\n#####\n", &m);
+    cr_assert_eq(m.door_count, 2);
+    map_free(&m);
+    /* doors are checked once the grid is complete: a format error later in
+     * the file is reported first (it is what makes the grid unreadable) */
+    EXPECT_ERROR("3 3\n#.#\n.D.\n#x#\n",
+                 "t:4:2: unknown character 'x' (a map row has only '#' "
+                 "or '1'..'9' wall, '.' floor, 'S' spawn and 'D' door)");
+    /* a door is not floor */
+    EXPECT_ERROR("4 3\n####\n#DD#\n####\n",
+                 "t:1:1: no floor cell: a map needs at least one '.' or 'S'");
 }
 
 Test(errors, message_is_truncated_safely)
