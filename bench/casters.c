@@ -75,7 +75,7 @@ void ray_cast_bisect(const struct map *m, double px, double py, double rdx,
                      double rdy, double max_depth, double step, double tol,
                      struct ray_hit *hit)
 {
-    if (ray_cast_march(m, px, py, rdx, rdy, max_depth, step, hit) != 0 ||
+    if (ray_cast_march(m, NULL, px, py, rdx, rdy, max_depth, step, hit) != 0 ||
         !hit->hit || hit->dist == 0)
         return;
     /* The march's samples are t_k = k*dt (dt as ray_cast_march computes

@@ -316,8 +316,8 @@ static void aimed_rays(struct rayset *s, const struct map *m, long want,
                                       nextafter(ry, INFINITY)};
                 for (int j = 0; j < 5; j++) {
                     struct ray_hit r;
-                    if (ref_ray_cast(ref, m, px, py, jx[j], jy[j], md, &r) !=
-                            0 ||
+                    if (ref_ray_cast(ref, m, NULL, px, py, jx[j], jy[j], md,
+                                     &r) != 0 ||
                         !r.hit)
                         continue;
                     /* keep it if the exact hit is a wall at this corner */
@@ -345,7 +345,7 @@ static double timed_range(const struct algo *a, const struct map *m,
     switch (a->kind) {
     case K_MARCH:
         for (long i = i0; i < hi; i += st)
-            ray_cast_march(m, s->px[i], s->py[i], s->dx[i], s->dy[i],
+            ray_cast_march(m, NULL, s->px[i], s->py[i], s->dx[i], s->dy[i],
                            s->md[i], a->step, &out[i]);
         break;
     case K_BISECT:
@@ -360,8 +360,8 @@ static double timed_range(const struct algo *a, const struct map *m,
         break;
     case K_DDA:
         for (long i = i0; i < hi; i += st)
-            ray_cast_dda(m, s->px[i], s->py[i], s->dx[i], s->dy[i], s->md[i],
-                         &out[i]);
+            ray_cast_dda(m, NULL, s->px[i], s->py[i], s->dx[i], s->dy[i],
+                         s->md[i], &out[i]);
         break;
     }
     return bench_cpu() - t0;
@@ -414,8 +414,8 @@ static int run_map(const struct map *m, struct rayset *s, int reps,
                    struct score sc[NALGO])
 {
     for (long i = 0; i < s->n; i++) {
-        if (ref_ray_cast(ref, m, s->px[i], s->py[i], s->dx[i], s->dy[i],
-                         s->md[i], &s->ref[i]) != 0) {
+        if (ref_ray_cast(ref, m, NULL, s->px[i], s->py[i], s->dx[i],
+                         s->dy[i], s->md[i], &s->ref[i]) != 0) {
             fprintf(stderr, "rays: the reference failed on ray %ld\n", i);
             return -1;
         }
@@ -449,8 +449,8 @@ static int run_map(const struct map *m, struct rayset *s, int reps,
         const struct ray_hit *r = &s->ref[i];
         bool cam = i < s->n_cam;
         if (cam && r->hit)
-            ref_ray_cast(ref, m, s->px[i], s->py[i], s->dx[i], s->dy[i],
-                         s->md[i], &s->ref[i]); /* exact t for errors */
+            ref_ray_cast(ref, m, NULL, s->px[i], s->py[i], s->dx[i],
+                         s->dy[i], s->md[i], &s->ref[i]); /* exact t */
         bool gap = is_gap_wall(m, r);
         for (int a = 0; a < NALGO; a++) {
             if (cam && i % algos[a].stride != 0)

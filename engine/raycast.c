@@ -18,8 +18,17 @@
  * docs/raycasting.md, so it never slips between two walls that touch only at
  * that corner.
  *
+ * Doors are one more exact decision of the same kind.  In a door cell the
+ * ray meets the door's plane at the half step (x = cx + 1/2 or y = cy + 1/2,
+ * exact in double): whether it gets there before it leaves the cell is
+ * first_line() with the plane in place of a grid line, and whether the
+ * crossing lies in the door's closed part is the sign of one more sum of
+ * products (door_plane()), filtered in double and settled exactly by the
+ * same exact_sign().
+ *
  * The march is the seed's method, kept for comparison: it samples the ray at
- * fixed Euclidean steps and stops at the first sample inside a wall.
+ * fixed Euclidean steps and stops at the first sample inside a wall (or a
+ * door cell whose door is not fully open).
  *
  * Pure: no globals, no I/O, no allocation.
  */
@@ -36,6 +45,8 @@
 #define TINY_SLACK 0x1p-1000
 /* Exponent gap that separates the groups of exact_sign(); see there. */
 #define EXACT_GAP 60
+/* Most products exact_sign() sums (the door test has five). */
+#define EXACT_TERMS_MAX 6
 /* The march takes at most this many samples (then reports no hit). */
 #define MARCH_SAMPLES_MAX 100000000.0
 
@@ -59,7 +70,7 @@ static void two_sum(double a, double b, double *s, double *e)
  * the sign of such an expansion is the sign of its largest nonzero part. */
 static int expansion_sign(int n, const double *x)
 {
-    double e[8];
+    double e[2 * EXACT_TERMS_MAX];
     int ne = 0;
     for (int i = 0; i < n; i++) {
         double q = x[i];
@@ -74,28 +85,29 @@ static int expansion_sign(int n, const double *x)
 }
 
 /*
- * Sign of u[0]*v[0] + ... + u[n-1]*v[n-1] (n <= 4), exactly, for any finite
- * doubles, subnormal or huge.
+ * Sign of u[0]*v[0] + ... + u[n-1]*v[n-1] (n <= EXACT_TERMS_MAX = 6),
+ * exactly, for any finite doubles, subnormal or huge.
  *
  * Each product is split into a power of two and two doubles near 1: with
  * u = mu * 2^eu and v = mv * 2^ev (mu, mv in [1, 2), exact by ilogb/scalbn),
  * mu * mv = p + q exactly, where p = fl(mu * mv) and q = fma(mu, mv, -p).
  * Neither p nor q can underflow or overflow, whatever eu and ev are.
  *
- * That leaves at most 8 parts f * 2^x with 53-bit f in [1, 2).  Sorted by x,
- * they fall into groups in which neighbours are at most EXACT_GAP binades
- * apart.  Within a group, scaling every part by 2^-(largest x) is exact (the
- * smallest part is at least 2^-(7*EXACT_GAP) and keeps all its bits), so the
- * group sums exactly with expansion_sign().  A nonzero group sum is a
- * multiple of the lowest bit of its smallest part, 2^(xmin - 52), while all
- * later parts together are below 8 * 2^(xmin - EXACT_GAP + 1) <= 2^(xmin -
- * 56): they cannot change its sign.  If the group sums to zero, the next
- * group decides, and so on.
+ * That leaves at most 12 parts f * 2^x with 53-bit f in [1, 2).  Sorted by
+ * x, they fall into groups in which neighbours are at most EXACT_GAP
+ * binades apart.  Within a group, scaling every part by 2^-(largest x) is
+ * exact (the smallest part is at least 2^-(11*EXACT_GAP), a normal double,
+ * and keeps all its bits), so the group sums exactly with expansion_sign().
+ * A nonzero group sum is a multiple of the lowest bit of its smallest part,
+ * 2^(xmin - 52), while each later part is below 2^(xmin - EXACT_GAP) and all
+ * of them together below 12 * 2^(xmin - EXACT_GAP) < 2^(xmin - 56): they
+ * cannot change its sign.  If the group sums to zero, the next group
+ * decides, and so on.
  */
 static int exact_sign(int n, const double *u, const double *v)
 {
-    double f[8];
-    int x[8];
+    double f[2 * EXACT_TERMS_MAX];
+    int x[2 * EXACT_TERMS_MAX];
     int k = 0;
     for (int i = 0; i < n; i++) {
         if (u[i] == 0 || v[i] == 0)
@@ -122,7 +134,7 @@ static int exact_sign(int n, const double *u, const double *v)
         }
     }
     for (int i = 0; i < k;) {
-        double g[8];
+        double g[2 * EXACT_TERMS_MAX];
         int j = i, top = x[i];
         do {
             g[j - i] = scalbn(f[j], x[j] - top);
@@ -294,17 +306,41 @@ static double face_offset(double p, double t, double r, long cell)
  * The exact DDA.
  */
 
+/* What the ray's current cell is, as far as the DDA cares (it is never a
+ * wall: the ray stops there). */
+enum cell_kind { CELL_FLOOR, CELL_DOOR_WE, CELL_DOOR_NS };
+
+static enum cell_kind kind_of(const struct map *m, long cx, long cy,
+                              unsigned char c)
+{
+    if (c != MAP_DOOR)
+        return CELL_FLOOR;
+    return map_door_we(m, cx, cy) ? CELL_DOOR_WE : CELL_DOOR_NS;
+}
+
+/* One ray, in the mirrored coordinates of first_line(): signs s, absolute
+ * components a, camera q and next grid lines g (gx, gy advance as the ray
+ * crosses them), and the margins of beyond() for max_depth md. */
+struct dda {
+    double px, py, rdx, rdy, md;
+    int sx, sy;
+    double ax, ay, qx, qy, gx, gy;
+    double lim_x[2], lim_y[2];
+};
+
 /*
  * The corner rule.  The ray passes exactly through the corner between cell
  * (cx, cy) and its neighbours across the x line, across the y line and on
  * the diagonal, touching all three at the same t.  The first wall in that
  * order is hit (side SIDE_X, SIDE_Y, SIDE_X).  The hit point is the corner
- * itself, so the offset is exactly 0 or 1.  Returns false (the ray goes on
- * into the diagonal cell) when none is a wall.
+ * itself, so the offset is exactly 0 or 1.  Returns which of the three was
+ * hit (0, 1, 2), or -1 (the ray goes on into the diagonal cell) when none
+ * is a wall.  A door cell is not a wall: touching it at a corner, the ray
+ * never reaches its plane.
  */
-static bool corner_hit(const struct map *m, long cx, long cy, int sx, int sy,
-                       int *steps, long *hx, long *hy, enum ray_side *side,
-                       double *offset)
+static int corner_hit(const struct map *m, long cx, long cy, int sx, int sy,
+                      int *steps, long *hx, long *hy, enum ray_side *side,
+                      double *offset)
 {
     const long nx[3] = {cx + sx, cx, cx + sx};
     const long ny[3] = {cy, cy + sy, cy + sy};
@@ -319,14 +355,112 @@ static bool corner_hit(const struct map *m, long cx, long cy, int sx, int sy,
             *hy = ny[i];
             *side = sd[i];
             *offset = off[i];
-            return true;
+            return i;
         }
     }
-    return false;
+    return -1;
 }
 
-int ray_cast_dda(const struct map *m, double px, double py, double rdx,
-                 double rdy, double max_depth, struct ray_hit *hit)
+/*
+ * Does the door's plane crossing lie in its closed part?  For a door
+ * between walls west and east (plane y = cy + 1/2, in mirrored coordinates
+ * gp = gy - 1/2), the ray crosses it at t = (gp - qy)/ay, at x = px +
+ * t*rdx, and the closed part is x - cx >= f (f = pos/DOOR_STEPS): multiplied
+ * by ay > 0, the sign of
+ *
+ *     S = ay*(px - cx - f) + rdx*(gp - qy)       (>= 0: the door is hit)
+ *
+ * Generally: aP, qP on the plane's axis, pO, cO, rO on the other.
+ *
+ * Filter: e1 = fl(pO - cO), e2 = fl(e1 - f), A = fl(aP*e2), B = fl(rO*fl(gp -
+ * qP)) and d = fl(A + B) each round once (|fl(x) - x| <= u|fl(x)|), so
+ * |d - S| <= u|d| + 2u|A| + 2u|B| + u*aP*|e1| (to first order), plus the
+ * subnormal slack; |d| above 4u(|A| + |B| + aP|e1|) + TINY_SLACK leaves
+ * more than half of |d| to spare, and sign(d) is sign(S) (and S != 0).
+ * Otherwise (near the door's edge, or an overflow to inf or NaN), the five
+ * products are summed exactly by exact_sign().
+ */
+static int door_sign(double aP, double pO, double cO, double f, double rO,
+                     double gp, double qP)
+{
+    double e1 = pO - cO, e2 = e1 - f;
+    double A = aP * e2, B = rO * (gp - qP);
+    double d = A + B;
+    double bound = 4 * U_ROUND * (fabs(A) + fabs(B) + aP * fabs(e1)) +
+                   TINY_SLACK;
+    if (d > bound)
+        return 1;
+    if (d < -bound)
+        return -1;
+    const double u[5] = {aP, -aP, -aP, rO, -rO};
+    const double v[5] = {pO, cO, f, gp, qP};
+    return exact_sign(5, u, v);
+}
+
+/*
+ * The plane of the door in the ray's cell (cx, cy), which the ray has not
+ * met yet.  For a door between walls west and east (we) the plane is
+ * y = cy + 1/2 and lies ahead when sy != 0 and qy <= gp (qy == gp: the
+ * camera is on it, crossed at t = 0); a ray with sy == 0 runs along it and
+ * never crosses it.  The ray meets it before leaving the cell unless the
+ * next x line comes strictly first (first_line() with the plane for the y
+ * line); on a tie the plane comes first (the crossing is then on the cell's
+ * edge, the jamb face).  A door between walls north and south: x and y
+ * swapped.
+ *
+ * Returns 1 with *hit filled in (the closed part is hit), -1 when the
+ * crossing lies beyond max_depth (a miss), 0 when the ray goes on (no
+ * crossing in this cell, or one in the open part).
+ */
+static int door_plane(const struct dda *r, const struct map *m,
+                      const struct door *doors, long cx, long cy, bool we,
+                      int steps, struct ray_hit *hit)
+{
+    int sP = we ? r->sy : r->sx, sO = we ? r->sx : r->sy;
+    double qP = we ? r->qy : r->qx, aP = we ? r->ay : r->ax;
+    double gp = (we ? r->gy : r->gx) - 0.5;
+    if (sP == 0 || qP > gp)
+        return 0;
+    if (sO != 0) {
+        int first = we ? first_line(r->ax, r->ay, r->gx, r->qx, gp, r->qy)
+                       : -first_line(r->ax, r->ay, gp, r->qx, r->gy, r->qy);
+        if (first > 0)
+            return 0; /* out through the jamb face before the plane */
+    }
+    if (beyond(gp, qP, aP, we ? r->lim_y : r->lim_x, r->md))
+        return -1;
+    int id = doors ? map_door_index(m, cx, cy) : -1;
+    int pos = id >= 0 ? doors[id].pos : 0;
+    if (pos >= DOOR_STEPS)
+        return 0; /* fully open: nothing left in the cell */
+    double f = door_fraction(pos > 0 ? pos : 0);
+    double pO = we ? r->px : r->py, rO = we ? r->rdx : r->rdy;
+    double cO = (double)(we ? cx : cy);
+    if (door_sign(aP, pO, cO, f, rO, gp, qP) < 0)
+        return 0; /* through the open part */
+
+    double t = cross_t(gp, qP, aP);
+    t = t < r->md ? t : r->md;
+    double h, l;
+    two_sum(pO, -cO, &h, &l);
+    double off = fma(t, rO, h) + l - f;
+    off = off < 0 ? 0 : off > 1 - f ? 1 - f : off;
+    *hit = (struct ray_hit){
+        .hit = true,
+        .cell_x = (int)cx,
+        .cell_y = (int)cy,
+        .side = we ? SIDE_Y : SIDE_X,
+        .dist = t,
+        .offset = off,
+        .steps = steps,
+        .door = true,
+    };
+    return 1;
+}
+
+int ray_cast_dda(const struct map *m, const struct door *doors, double px,
+                 double py, double rdx, double rdy, double max_depth,
+                 struct ray_hit *hit)
 {
     if (!hit)
         return -1;
@@ -340,59 +474,90 @@ int ray_cast_dda(const struct map *m, double px, double py, double rdx,
     /* In the grid, floor() is a small integer: safe to convert.  A camera
      * exactly on x = 3.0 is in cell 3 (cells are half-open). */
     long cx = (long)floor(px), cy = (long)floor(py);
-    if (map_is_wall(m, cx, cy)) {
+    unsigned char c = (unsigned char)map_get(m, cx, cy);
+    if (map_cell_is_wall(c)) {
         hit_own_cell(px, py, hit);
         return 0;
     }
 
-    int sx = (rdx > 0) - (rdx < 0), sy = (rdy > 0) - (rdy < 0);
-    double ax = fabs(rdx), ay = fabs(rdy);
+    struct dda r = {.px = px, .py = py, .rdx = rdx, .rdy = rdy,
+                    .md = max_depth};
+    int sx = r.sx = (rdx > 0) - (rdx < 0), sy = r.sy = (rdy > 0) - (rdy < 0);
+    r.ax = fabs(rdx);
+    r.ay = fabs(rdy);
     /* Mirrored coordinates (see first_line()).  Moving -x from x = 3.0, the
      * next line is x = 3 itself: gx - qx = 0, crossed at t = 0. */
-    double qx = sx < 0 ? -px : px, gx = sx < 0 ? -(double)cx : cx + 1.0;
-    double qy = sy < 0 ? -py : py, gy = sy < 0 ? -(double)cy : cy + 1.0;
-    double lim_x[2], lim_y[2]; /* see beyond() */
-    depth_limits(max_depth * ax, lim_x);
-    depth_limits(max_depth * ay, lim_y);
+    r.qx = sx < 0 ? -px : px;
+    r.gx = sx < 0 ? -(double)cx : cx + 1.0;
+    r.qy = sy < 0 ? -py : py;
+    r.gy = sy < 0 ? -(double)cy : cy + 1.0;
+    depth_limits(max_depth * r.ax, r.lim_x); /* see beyond() */
+    depth_limits(max_depth * r.ay, r.lim_y);
     int steps = 1;
+    /* the current cell's kind, and whether its door plane is still to be
+     * looked at (once per cell) */
+    enum cell_kind here = kind_of(m, cx, cy, c);
+    bool plane = here != CELL_FLOOR;
 
     /* Every pass moves at least one cell in x or y, so the ray is outside
      * the grid (a wall) after at most w + h - 1 passes. */
     long limit = (long)m->w + m->h + 4;
     for (long pass = 0; pass < limit; pass++) {
-        int line = sy == 0 ? 1 : sx == 0 ? -1
-                                         : first_line(ax, ay, gx, qx, gy, qy);
-        double g = line >= 0 ? gx : gy, q = line >= 0 ? qx : qy;
-        double a = line >= 0 ? ax : ay;
-        if (beyond(g, q, a, line >= 0 ? lim_x : lim_y, max_depth))
+        if (plane) {
+            plane = false;
+            int d = door_plane(&r, m, doors, cx, cy, here == CELL_DOOR_WE,
+                               steps, hit);
+            if (d > 0)
+                return 0;
+            if (d < 0)
+                break;
+        }
+        int line = sy == 0   ? 1
+                   : sx == 0 ? -1
+                             : first_line(r.ax, r.ay, r.gx, r.qx, r.gy, r.qy);
+        double g = line >= 0 ? r.gx : r.gy, q = line >= 0 ? r.qx : r.qy;
+        double a = line >= 0 ? r.ax : r.ay;
+        if (beyond(g, q, a, line >= 0 ? r.lim_x : r.lim_y, max_depth))
             break;
 
         long hx, hy;            /* the cell entered (or hit) */
         enum ray_side side;
         double offset = -1;     /* -1: compute from t below */
+        bool jamb;              /* leaving a door cell through the face of
+                                 * one of its two walls */
         if (line != 0) {
             if (line > 0) {
                 cx += sx;
-                gx += 1;
+                r.gx += 1;
             } else {
                 cy += sy;
-                gy += 1;
+                r.gy += 1;
             }
             steps++;
-            if (!map_is_wall(m, cx, cy))
+            c = (unsigned char)map_get(m, cx, cy);
+            if (!map_cell_is_wall(c)) {
+                here = kind_of(m, cx, cy, c);
+                plane = here != CELL_FLOOR;
                 continue;
+            }
             hx = cx;
             hy = cy;
             side = line > 0 ? SIDE_X : SIDE_Y;
+            jamb = line > 0 ? here == CELL_DOOR_WE : here == CELL_DOOR_NS;
         } else {
-            gx += 1;
-            gy += 1;
-            if (!corner_hit(m, cx, cy, sx, sy, &steps, &hx, &hy, &side,
-                            &offset)) {
+            r.gx += 1;
+            r.gy += 1;
+            int i = corner_hit(m, cx, cy, sx, sy, &steps, &hx, &hy, &side,
+                               &offset);
+            if (i < 0) {
                 cx += sx; /* on into the diagonal cell */
                 cy += sy;
+                here = kind_of(m, cx, cy, (unsigned char)map_get(m, cx, cy));
+                plane = here != CELL_FLOOR;
                 continue;
             }
+            jamb = (i == 0 && here == CELL_DOOR_WE) ||
+                   (i == 1 && here == CELL_DOOR_NS);
         }
 
         /* A wall: t of the crossing, then the hit point along the face. */
@@ -409,6 +574,7 @@ int ray_cast_dda(const struct map *m, double px, double py, double rdx,
             .dist = t,
             .offset = offset,
             .steps = steps,
+            .jamb = jamb,
         };
         return 0;
     }
@@ -420,9 +586,20 @@ int ray_cast_dda(const struct map *m, double px, double py, double rdx,
  * The seed's march.
  */
 
-int ray_cast_march(const struct map *m, double px, double py, double rdx,
-                   double rdy, double max_depth, double step,
-                   struct ray_hit *hit)
+/* Is the sample's cell (fx, fy), in the grid and not a wall, a door cell
+ * (not the camera's own, cx, cy) whose door is not fully open? */
+static bool march_door(const struct map *m, const struct door *doors,
+                       double fx, double fy, double cx, double cy)
+{
+    if (!map_is_door(m, (long)fx, (long)fy) || (fx == cx && fy == cy))
+        return false;
+    int id = doors ? map_door_index(m, (long)fx, (long)fy) : -1;
+    return id < 0 || doors[id].pos < DOOR_STEPS;
+}
+
+int ray_cast_march(const struct map *m, const struct door *doors, double px,
+                   double py, double rdx, double rdy, double max_depth,
+                   double step, struct ray_hit *hit)
 {
     if (!hit)
         return -1;
@@ -447,14 +624,17 @@ int ray_cast_march(const struct map *m, double px, double py, double rdx,
     if (!(kmax <= MARCH_SAMPLES_MAX))
         kmax = MARCH_SAMPLES_MAX;
 
-    double prev_x = floor(px), prev_y = floor(py);
+    double own_x = floor(px), own_y = floor(py);
+    double prev_x = own_x, prev_y = own_y;
     for (long k = 1; k <= (long)kmax; k++) {
         double t = (double)k * dt;
         if (t > max_depth)
             break;
         double x = px + t * rdx, y = py + t * rdy;
         double fx = floor(x), fy = floor(y);
-        if (in_grid(m, x, y) && !map_is_wall(m, (long)fx, (long)fy)) {
+        bool door = false;
+        if (in_grid(m, x, y) && !map_is_wall(m, (long)fx, (long)fy) &&
+            !(door = march_door(m, doors, fx, fy, own_x, own_y))) {
             prev_x = fx;
             prev_y = fy;
             continue;
@@ -478,6 +658,7 @@ int ray_cast_march(const struct map *m, double px, double py, double rdx,
             .dist = t,
             .offset = clamp01(side == SIDE_X ? y - fy : x - fx),
             .steps = (int)k,
+            .door = door,
         };
         return 0;
     }
@@ -485,15 +666,16 @@ int ray_cast_march(const struct map *m, double px, double py, double rdx,
     return 0;
 }
 
-int ray_cast(enum ray_algo algo, const struct map *m, double px, double py,
-             double rdx, double rdy, double max_depth, double step,
-             struct ray_hit *hit)
+int ray_cast(enum ray_algo algo, const struct map *m, const struct door *doors,
+             double px, double py, double rdx, double rdy, double max_depth,
+             double step, struct ray_hit *hit)
 {
     switch (algo) {
     case RAY_DDA:
-        return ray_cast_dda(m, px, py, rdx, rdy, max_depth, hit);
+        return ray_cast_dda(m, doors, px, py, rdx, rdy, max_depth, hit);
     case RAY_MARCH:
-        return ray_cast_march(m, px, py, rdx, rdy, max_depth, step, hit);
+        return ray_cast_march(m, doors, px, py, rdx, rdy, max_depth, step,
+                              hit);
     }
     if (hit)
         *hit = (struct ray_hit){0};

@@ -115,8 +115,8 @@ void render_cast(const struct render_opts *o, const struct map *m,
     for (int c = 0; c < w; c++) {
         struct column *col = &cols[c];
         camera_ray(cam, c, w, &col->ray_dx, &col->ray_dy);
-        ray_cast(o->algo, m, cam->x, cam->y, col->ray_dx, col->ray_dy,
-                 o->max_depth, o->march_step, &col->hit);
+        ray_cast(o->algo, m, o->doors, cam->x, cam->y, col->ray_dx,
+                 col->ray_dy, o->max_depth, o->march_step, &col->hit);
         if (col->hit.hit) {
             col->depth = col->hit.dist;
             wall_span(o, rows1, h, col->hit.dist, &col->top, &col->bottom);

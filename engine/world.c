@@ -281,7 +281,7 @@ static bool line_clear(const struct map *m, double ax, double ay, double bx,
     if (len == 0)
         return !map_is_wall(m, (long)floor(ax), (long)floor(ay));
     struct ray_hit hit;
-    if (ray_cast_dda(m, ax, ay, vx / len, vy / len, len, &hit) < 0)
+    if (ray_cast_dda(m, NULL, ax, ay, vx / len, vy / len, len, &hit) < 0)
         return false;
     return !(hit.hit && hit.dist < len);
 }
@@ -416,7 +416,7 @@ static int spawn_heading(struct world *w, double x, double y)
         angle_dir(h, &dx, &dy);
         struct ray_hit hit;
         double len = spawn_view_dist;
-        if (ray_cast_dda(w->map, x, y, dx, dy, spawn_view_dist, &hit) == 0 &&
+        if (ray_cast_dda(w->map, NULL, x, y, dx, dy, spawn_view_dist, &hit) == 0 &&
             hit.hit)
             len = hit.dist;
         if (len > best_len) {

@@ -66,6 +66,9 @@ struct render_opts {
     double sprite_width; /* a player's billboard, map units (0.5) */
     double sprite_height;/* ... standing on the floor; walls are 1 (0.9) */
     double sprite_near;  /* sprites nearer than this are not drawn (0.1) */
+    const struct door *doors; /* door positions by door number for the ray
+                          * cast (raycast.h), borrowed; NULL: every door
+                          * closed (NULL) */
 };
 
 struct camera {

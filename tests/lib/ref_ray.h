@@ -7,8 +7,12 @@
  * two of them, or a t and max_depth, are too close for long double to be
  * sure, by comparing them as exact GMP rationals), and walks the cells in
  * that order with the corner rule of raycast.h.  The t and the offset of the
- * hit are computed as exact rationals and then rounded to double.  It never
- * calls engine raycast code; it shares only the map type and map_is_wall().
+ * hit are computed as exact rationals and then rounded to double.  Doors:
+ * a door's plane is one more crossing, at cell + 1/2, ordered against the
+ * others the same way (ties go to the plane), and the crossing point is
+ * compared with the door's position as an exact rational.  It never calls
+ * engine raycast code; it shares only the map type and its helpers
+ * (map_get, map_is_wall, map_door_index) and the door positions' type.
  *
  * Memory: a struct ref_ray holds GMP temporaries (ref_ray_init() allocates
  * them, ref_ray_free() releases them) so that a test casting millions of rays
@@ -20,6 +24,7 @@
 #include <gmp.h>
 #include <stdbool.h>
 
+#include "w3d/door.h"
 #include "w3d/map.h"
 #include "w3d/raycast.h"
 
@@ -34,17 +39,18 @@ void ref_ray_free(struct ref_ray *r);
 
 /*
  * The exact answer ray_cast_dda() must give for these inputs: same contract
- * (return 0, or -1 with out->hit false for a non-finite input, r = (0, 0) or
- * max_depth <= 0; a camera in a wall or outside the grid hits its own cell
- * at t = 0, saturated to the int range, side SIDE_X, offset y - floor(y)).
+ * (doors: positions by door number or NULL for all closed; return 0, or -1
+ * with out->hit false for a non-finite input, r = (0, 0) or max_depth <= 0;
+ * a camera in a wall or outside the grid hits its own cell at t = 0,
+ * saturated to the int range, side SIDE_X, offset y - floor(y)).
  * out->dist and out->offset are the exact values rounded toward zero, so
- * within one ulp.  out->steps is the number of crossings processed (not
- * comparable with the engine's count).  Returns -2 if the walk did not end
- * within its bound (a bug).
+ * within one ulp; out->door and out->jamb as raycast.h says.  out->steps is
+ * the number of crossings processed (not comparable with the engine's
+ * count).  Returns -2 if the walk did not end within its bound (a bug).
  */
-int ref_ray_cast(struct ref_ray *r, const struct map *m, double px, double py,
-                 double rdx, double rdy, double max_depth,
-                 struct ray_hit *out);
+int ref_ray_cast(struct ref_ray *r, const struct map *m,
+                 const struct door *doors, double px, double py, double rdx,
+                 double rdy, double max_depth, struct ray_hit *out);
 
 /* After a hit of ref_ray_cast(): |dist - exact t| and |offset - exact
  * offset|, computed exactly and then rounded. */

@@ -29,6 +29,7 @@
 
 #include "../lib/ref_ray.h"
 #include "../lib/rng.h"
+#include "w3d/door.h"
 #include "w3d/map.h"
 #include "w3d/raycast.h"
 
@@ -57,8 +58,7 @@ static void map_new(struct map *m, int w, int h, int x0, int y0)
 
 static void map_done(struct map *m)
 {
-    free(m->cells);
-    *m = (struct map){0};
+    map_free(m); /* cells and door table */
 }
 
 static void set_wall(struct map *m, long gx, long gy)
@@ -75,7 +75,7 @@ static void count_floor(struct map *m)
 {
     m->floor_count = 0;
     for (size_t i = 0; i < (size_t)m->w * (size_t)m->h; i++)
-        m->floor_count += !map_cell_is_wall(m->cells[i]);
+        m->floor_count += map_cell_is_floor(m->cells[i]);
 }
 
 /* Rooms with doors, a checkerboard patch and isolated pairs of walls that
@@ -150,7 +150,11 @@ static bool in_floor(const struct map *m, double x, double y)
 struct checker {
     struct ref_ray ref;
     const char *what;
+    const struct door *doors; /* the door positions the rays see (NULL: all
+                               * closed) */
     long rays, hits, fails;
+    long door_hits, jamb_hits; /* of the hits, on a door, on a jamb */
+    long door_fails;           /* of the fails, a wrong door or jamb flag */
     double max_dist_err; /* in map units, see the file comment */
     double max_off_err;
     double max_dt_unit;  /* raw |dt| over rays with 0.5 <= |r| <= 2 */
@@ -168,9 +172,9 @@ static void checker_init(struct checker *c, const char *what)
 static void print_hit(const char *who, int ret, const struct ray_hit *h)
 {
     fprintf(stderr, "  %s: ret %d hit %d cell (%d,%d) side %d dist %.17g "
-                    "offset %.17g steps %d\n",
+                    "offset %.17g steps %d door %d jamb %d\n",
             who, ret, h->hit, h->cell_x, h->cell_y, (int)h->side, h->dist,
-            h->offset, h->steps);
+            h->offset, h->steps, h->door, h->jamb);
 }
 
 static bool check(struct checker *c, const struct map *m, double px,
@@ -178,8 +182,8 @@ static bool check(struct checker *c, const struct map *m, double px,
 {
     struct ray_hit e, r;
     memset(&e, 0x55, sizeof e); /* no stale field may pass for an answer */
-    int re = ray_cast_dda(m, px, py, rdx, rdy, md, &e);
-    int rr = ref_ray_cast(&c->ref, m, px, py, rdx, rdy, md, &r);
+    int re = ray_cast_dda(m, c->doors, px, py, rdx, rdy, md, &e);
+    int rr = ref_ray_cast(&c->ref, m, c->doors, px, py, rdx, rdy, md, &r);
     c->rays++;
     double len = hypot(rdx, rdy);
     bool ok = re == rr && rr != -2 && isfinite(e.dist) &&
@@ -188,8 +192,19 @@ static bool check(struct checker *c, const struct map *m, double px,
         double dt, oerr;
         ref_ray_errors(&c->ref, e.dist, e.offset, &dt, &oerr);
         double derr = dt * (len < 1 ? len : 1);
-        ok = e.cell_x == r.cell_x && e.cell_y == r.cell_y &&
-             e.side == r.side && derr <= 1e-9 && oerr <= 1e-9 &&
+        if (e.door != r.door || e.jamb != r.jamb)
+            c->door_fails++;
+        c->door_hits += r.door;
+        c->jamb_hits += r.jamb;
+        if (e.door) { /* a door's offset stays on its closed part */
+            int id = map_door_index(m, e.cell_x, e.cell_y);
+            double f = c->doors && id >= 0 ? door_fraction(c->doors[id].pos)
+                                           : 0;
+            ok = ok && e.offset <= 1 - f;
+        }
+        ok = ok && e.cell_x == r.cell_x && e.cell_y == r.cell_y &&
+             e.side == r.side && e.door == r.door && e.jamb == r.jamb &&
+             derr <= 1e-9 && oerr <= 1e-9 &&
              e.dist >= 0 && e.dist <= md && e.offset >= 0 &&
              e.offset <= 1 && e.steps >= 1 &&
              e.steps <= 3 * (m->w + m->h + 4) + 1;
@@ -202,9 +217,9 @@ static bool check(struct checker *c, const struct map *m, double px,
         c->hits++;
     } else if (ok && re == 0) {
         ok = e.dist == md && e.cell_x == 0 && e.cell_y == 0 &&
-             e.offset == 0 && e.steps == 0;
+             e.offset == 0 && e.steps == 0 && !e.door && !e.jamb;
     } else if (ok) {
-        ok = !e.hit && isfinite(e.dist);
+        ok = !e.hit && isfinite(e.dist) && !e.door && !e.jamb;
     }
     if (!ok && ++c->fails <= 8) {
         fprintf(stderr,
@@ -222,11 +237,13 @@ static void checker_done(struct checker *c)
 {
     double secs = (double)(clock() - c->start) / CLOCKS_PER_SEC;
     fprintf(stderr,
-            "raycast [%s]: %ld rays (%ld hits), %ld wrong; max dist err %.3g, "
+            "raycast [%s]: %ld rays (%ld hits, %ld on doors, %ld on jambs), "
+            "%ld wrong (%ld door decisions); max dist err %.3g, "
             "max |dt| (|r|~1) %.3g, max offset err %.3g; %ld exact "
             "(GMP) comparisons in the reference; %.2f s\n",
-            c->what, c->rays, c->hits, c->fails, c->max_dist_err,
-            c->max_dt_unit, c->max_off_err, c->ref.exact_cmps, secs);
+            c->what, c->rays, c->hits, c->door_hits, c->jamb_hits, c->fails,
+            c->door_fails, c->max_dist_err, c->max_dt_unit, c->max_off_err,
+            c->ref.exact_cmps, secs);
     ref_ray_free(&c->ref);
     cr_assert_eq(c->fails, 0, "[%s] %ld of %ld rays wrong", c->what, c->fails,
                  c->rays);
@@ -392,7 +409,7 @@ Test(raycast, max_depth_at_the_wall)
             random_camera(&s, &m, &px, &py);
             random_dir(&s, px, py, &rdx, &rdy);
             struct ray_hit r;
-            if (ref_ray_cast(&c.ref, &m, px, py, rdx, rdy, 1e6, &r) != 0 ||
+            if (ref_ray_cast(&c.ref, &m, NULL, px, py, rdx, rdy, 1e6, &r) != 0 ||
                 !r.hit || r.dist == 0)
                 continue;
             check(&c, &m, px, py, rdx, rdy, r.dist);
@@ -555,7 +572,7 @@ Test(raycast, corner_gaps)
                 if (i % 2 == 0) {
                     /* Exactly through the corner: it never gets past it. */
                     struct ray_hit h;
-                    ray_cast_dda(&m, px, py, rdx, rdy, 40, &h);
+                    ray_cast_dda(&m, NULL, px, py, rdx, rdy, 40, &h);
                     exact_rays++;
                     if (!h.hit || h.dist > 1)
                         leaks++;
@@ -830,8 +847,8 @@ Test(raycast, naive_double_picks_the_wrong_cell)
     cr_assert_eq(naive_first(px, py, rdx, rdy, 4, 4), 1);
 
     struct ray_hit h, r;
-    cr_assert_eq(ray_cast_dda(&m, px, py, rdx, rdy, 20, &h), 0);
-    cr_assert_eq(ref_ray_cast(&ref, &m, px, py, rdx, rdy, 20, &r), 0);
+    cr_assert_eq(ray_cast_dda(&m, NULL, px, py, rdx, rdy, 20, &h), 0);
+    cr_assert_eq(ref_ray_cast(&ref, &m, NULL, px, py, rdx, rdy, 20, &r), 0);
     cr_assert(h.hit && h.cell_x == 3 && h.cell_y == 4 && h.side == SIDE_Y,
               "engine: (%d,%d) side %d", h.cell_x, h.cell_y, (int)h.side);
     cr_assert(r.cell_x == 3 && r.cell_y == 4 && r.side == SIDE_Y);
@@ -864,31 +881,31 @@ Test(raycast, bad_input_is_refused)
                              {2.5, 2.5, 1, 0, v}};
         for (int k = 0; k < 5; k++) {
             double *a = args[k];
-            cr_assert_eq(ray_cast_dda(&m, a[0], a[1], a[2], a[3], a[4], &h), -1);
+            cr_assert_eq(ray_cast_dda(&m, NULL, a[0], a[1], a[2], a[3], a[4], &h), -1);
             cr_assert(!h.hit && hit_finite(&h));
-            cr_assert_eq(ray_cast_march(&m, a[0], a[1], a[2], a[3], a[4], 0.1, &h), -1);
+            cr_assert_eq(ray_cast_march(&m, NULL, a[0], a[1], a[2], a[3], a[4], 0.1, &h), -1);
             cr_assert(!h.hit && hit_finite(&h));
         }
-        cr_assert_eq(ray_cast_march(&m, 2.5, 2.5, 1, 0, 10, v, &h), -1);
+        cr_assert_eq(ray_cast_march(&m, NULL, 2.5, 2.5, 1, 0, 10, v, &h), -1);
     }
-    cr_assert_eq(ray_cast_dda(&m, 2.5, 2.5, 0, 0, 10, &h), -1);
-    cr_assert_eq(ray_cast_dda(&m, 2.5, 2.5, 0.0, -0.0, 10, &h), -1);
-    cr_assert_eq(ray_cast_dda(&m, 2.5, 2.5, 1, 0, 0, &h), -1);
-    cr_assert_eq(ray_cast_dda(&m, 2.5, 2.5, 1, 0, -1, &h), -1);
-    cr_assert_eq(ray_cast_dda(NULL, 2.5, 2.5, 1, 0, 10, &h), -1);
-    cr_assert_eq(ray_cast_dda(&m, 2.5, 2.5, 1, 0, 10, NULL), -1);
-    cr_assert_eq(ray_cast_march(&m, 2.5, 2.5, 1, 0, 10, 0, &h), -1);
-    cr_assert_eq(ray_cast_march(&m, 2.5, 2.5, 1, 0, 10, -0.1, &h), -1);
-    cr_assert_eq(ray_cast_march(&m, 2.5, 2.5, 0, 0, 10, 0.1, &h), -1);
-    cr_assert_eq(ray_cast((enum ray_algo)7, &m, 2.5, 2.5, 1, 0, 10, 0.1, &h), -1);
+    cr_assert_eq(ray_cast_dda(&m, NULL, 2.5, 2.5, 0, 0, 10, &h), -1);
+    cr_assert_eq(ray_cast_dda(&m, NULL, 2.5, 2.5, 0.0, -0.0, 10, &h), -1);
+    cr_assert_eq(ray_cast_dda(&m, NULL, 2.5, 2.5, 1, 0, 0, &h), -1);
+    cr_assert_eq(ray_cast_dda(&m, NULL, 2.5, 2.5, 1, 0, -1, &h), -1);
+    cr_assert_eq(ray_cast_dda(NULL, NULL, 2.5, 2.5, 1, 0, 10, &h), -1);
+    cr_assert_eq(ray_cast_dda(&m, NULL, 2.5, 2.5, 1, 0, 10, NULL), -1);
+    cr_assert_eq(ray_cast_march(&m, NULL, 2.5, 2.5, 1, 0, 10, 0, &h), -1);
+    cr_assert_eq(ray_cast_march(&m, NULL, 2.5, 2.5, 1, 0, 10, -0.1, &h), -1);
+    cr_assert_eq(ray_cast_march(&m, NULL, 2.5, 2.5, 0, 0, 10, 0.1, &h), -1);
+    cr_assert_eq(ray_cast((enum ray_algo)7, &m, NULL, 2.5, 2.5, 1, 0, 10, 0.1, &h), -1);
     cr_assert(!h.hit);
     /* dispatch */
     struct ray_hit a, b;
-    cr_assert_eq(ray_cast(RAY_DDA, &m, 2.5, 2.25, 1, 0.3, 50, 0.1, &a), 0);
-    cr_assert_eq(ray_cast_dda(&m, 2.5, 2.25, 1, 0.3, 50, &b), 0);
+    cr_assert_eq(ray_cast(RAY_DDA, &m, NULL, 2.5, 2.25, 1, 0.3, 50, 0.1, &a), 0);
+    cr_assert_eq(ray_cast_dda(&m, NULL, 2.5, 2.25, 1, 0.3, 50, &b), 0);
     cr_assert(memcmp(&a, &b, sizeof a) == 0 || (a.dist == b.dist && a.cell_x == b.cell_x));
-    cr_assert_eq(ray_cast(RAY_MARCH, &m, 2.5, 2.25, 1, 0.3, 50, 0.1, &a), 0);
-    cr_assert_eq(ray_cast_march(&m, 2.5, 2.25, 1, 0.3, 50, 0.1, &b), 0);
+    cr_assert_eq(ray_cast(RAY_MARCH, &m, NULL, 2.5, 2.25, 1, 0.3, 50, 0.1, &a), 0);
+    cr_assert_eq(ray_cast_march(&m, NULL, 2.5, 2.25, 1, 0.3, 50, 0.1, &b), 0);
     cr_assert(a.dist == b.dist && a.cell_x == b.cell_x && a.steps == b.steps);
     map_done(&m);
 }
@@ -908,7 +925,7 @@ Test(raycast, camera_in_a_wall_or_outside)
     };
     for (size_t i = 0; i < sizeof cams / sizeof cams[0]; i++) {
         for (int algo = 0; algo < 2; algo++) {
-            cr_assert_eq(ray_cast((enum ray_algo)algo, &m, cams[i].x, cams[i].y,
+            cr_assert_eq(ray_cast((enum ray_algo)algo, &m, NULL, cams[i].x, cams[i].y,
                                   -0.6, 0.8, 30, 0.1, &h), 0);
             cr_assert(h.hit && h.dist == 0 && h.cell_x == cams[i].cx &&
                           h.cell_y == cams[i].cy && h.side == SIDE_X &&
@@ -917,7 +934,7 @@ Test(raycast, camera_in_a_wall_or_outside)
                       h.cell_y, h.dist);
         }
     }
-    cr_assert_eq(ray_cast_dda(&m, 12.0, 3.5, -1, 0, 30, &h), 0);
+    cr_assert_eq(ray_cast_dda(&m, NULL, 12.0, 3.5, -1, 0, 30, &h), 0);
     cr_assert_float_eq(h.offset, 0.5, 1e-15);
     map_done(&m);
 }
@@ -932,29 +949,29 @@ Test(raycast, cameras_on_grid_lines)
     for (int y = 0; y < 6; y++)
         set_wall(&m, 2, y), set_wall(&m, 7, y);
     struct ray_hit h;
-    cr_assert_eq(ray_cast_dda(&m, 3.0, 2.5, -1, 0, 10, &h), 0);
+    cr_assert_eq(ray_cast_dda(&m, NULL, 3.0, 2.5, -1, 0, 10, &h), 0);
     cr_assert(h.hit && h.cell_x == 2 && h.cell_y == 2 && h.side == SIDE_X &&
               h.dist == 0 && h.offset == 0.5 && h.steps == 2);
-    cr_assert_eq(ray_cast_dda(&m, 3.0, 2.5, -1, 0.5, 10, &h), 0);
+    cr_assert_eq(ray_cast_dda(&m, NULL, 3.0, 2.5, -1, 0.5, 10, &h), 0);
     cr_assert(h.hit && h.cell_x == 2 && h.dist == 0 && h.offset == 0.5);
-    cr_assert_eq(ray_cast_dda(&m, 3.0, 2.5, 1, 0, 10, &h), 0);
+    cr_assert_eq(ray_cast_dda(&m, NULL, 3.0, 2.5, 1, 0, 10, &h), 0);
     cr_assert(h.hit && h.cell_x == 7 && h.dist == 4.0 && h.steps == 5);
     /* on a corner, moving (-1, -1): x neighbour (2, 1) is a wall, t = 0 */
-    cr_assert_eq(ray_cast_dda(&m, 3.0, 2.0, -1, -1, 10, &h), 0);
+    cr_assert_eq(ray_cast_dda(&m, NULL, 3.0, 2.0, -1, -1, 10, &h), 0);
     cr_assert(h.hit && h.cell_x == 2 && h.cell_y == 2 && h.side == SIDE_X &&
               h.dist == 0 && h.offset == 0);
     /* on the corner (3, 3) moving (-1, -1) with the x neighbour (2, 3)
      * open and the y neighbour (3, 2) floor: the diagonal (2, 2), t = 0 */
     map_set_floor(&m, 2, 3);
-    cr_assert_eq(ray_cast_dda(&m, 3.0, 3.0, -1, -1, 10, &h), 0);
+    cr_assert_eq(ray_cast_dda(&m, NULL, 3.0, 3.0, -1, -1, 10, &h), 0);
     cr_assert(h.hit && h.cell_x == 2 && h.cell_y == 2 && h.side == SIDE_X &&
               h.dist == 0 && h.offset == 1.0 && h.steps == 4,
               "(%d,%d) side %d off %g", h.cell_x, h.cell_y, (int)h.side,
               h.offset);
     /* along the grid line y = 2.0 exactly: stays in row 2, no NaN */
-    cr_assert_eq(ray_cast_dda(&m, 3.0, 2.0, 1, 0, 10, &h), 0);
+    cr_assert_eq(ray_cast_dda(&m, NULL, 3.0, 2.0, 1, 0, 10, &h), 0);
     cr_assert(h.hit && h.cell_x == 7 && h.cell_y == 2 && h.offset == 0);
-    cr_assert_eq(ray_cast_dda(&m, 3.5, 2.0, 1, -0.0, 10, &h), 0);
+    cr_assert_eq(ray_cast_dda(&m, NULL, 3.5, 2.0, 1, -0.0, 10, &h), 0);
     cr_assert(h.hit && h.cell_x == 7 && h.cell_y == 2 && h.dist == 3.5);
     map_done(&m);
 }
@@ -965,20 +982,20 @@ Test(raycast, max_depth_is_inclusive_and_exact)
     rooms_map(&m, 0, 0);
     struct ray_hit h;
     /* from (1.25, 1.5) east, the wall (12, 1) is entered at t = 10.75 */
-    cr_assert_eq(ray_cast_dda(&m, 1.25, 1.5, 1, 0, 10.75, &h), 0);
+    cr_assert_eq(ray_cast_dda(&m, NULL, 1.25, 1.5, 1, 0, 10.75, &h), 0);
     cr_assert(h.hit && h.cell_x == 12 && h.dist == 10.75);
-    cr_assert_eq(ray_cast_dda(&m, 1.25, 1.5, 1, 0, nextafter(10.75, 0), &h), 0);
+    cr_assert_eq(ray_cast_dda(&m, NULL, 1.25, 1.5, 1, 0, nextafter(10.75, 0), &h), 0);
     cr_assert(!h.hit && h.dist == nextafter(10.75, 0) && h.steps == 0);
     /* a long t: direction scaled down by 2^-1000 (t ~ 2^1000) */
-    cr_assert_eq(ray_cast_dda(&m, 1.25, 1.5, 0x1p-1000, 0, 0x1p1010, &h), 0);
+    cr_assert_eq(ray_cast_dda(&m, NULL, 1.25, 1.5, 0x1p-1000, 0, 0x1p1010, &h), 0);
     cr_assert(h.hit && h.cell_x == 12 && h.dist == 10.75 * 0x1p1000);
     /* subnormal direction: the t of the wall overflows double, no inf */
-    cr_assert_eq(ray_cast_dda(&m, 1.25, 1.5, 0x1p-1074, 0, DBL_MAX, &h), 0);
+    cr_assert_eq(ray_cast_dda(&m, NULL, 1.25, 1.5, 0x1p-1074, 0, DBL_MAX, &h), 0);
     cr_assert(!h.hit && h.dist == DBL_MAX);
     /* a huge max_depth still stops at the map's edge */
     struct map big;
     map_new(&big, 4096, 4096, 1000000, 1000000);
-    cr_assert_eq(ray_cast_dda(&big, 1000000.5, 1000000.5, 1, 0.999, 1e300, &h), 0);
+    cr_assert_eq(ray_cast_dda(&big, NULL, 1000000.5, 1000000.5, 1, 0.999, 1e300, &h), 0);
     cr_assert(h.hit && h.cell_x == 1004096 && h.side == SIDE_X && hit_finite(&h));
     cr_assert(h.steps <= 4096 + 4096 + 4);
     map_done(&big);
@@ -994,25 +1011,25 @@ Test(raycast, march_finds_walls_and_overshoots_by_less_than_a_step)
     struct ray_hit h, d;
     /* east from (1.25, 1.5): the wall face is at t = 10.75; with step 0.1
      * the first sample inside is k = 108, t = 10.8 */
-    cr_assert_eq(ray_cast_march(&m, 1.25, 1.5, 1, 0, 30, 0.1, &h), 0);
+    cr_assert_eq(ray_cast_march(&m, NULL, 1.25, 1.5, 1, 0, 30, 0.1, &h), 0);
     cr_assert(h.hit && h.cell_x == 12 && h.cell_y == 1 && h.side == SIDE_X &&
               h.steps == 108);
     cr_assert_float_eq(h.dist, 10.8, 1e-12);
     cr_assert_float_eq(h.offset, 0.5, 1e-12);
     /* step 0.25: sample 43 lands exactly on the face x = 12, which belongs
      * to the wall cell: t = 10.75, no overshoot */
-    cr_assert_eq(ray_cast_march(&m, 1.25, 1.5, 1, 0, 30, 0.25, &h), 0);
+    cr_assert_eq(ray_cast_march(&m, NULL, 1.25, 1.5, 1, 0, 30, 0.25, &h), 0);
     cr_assert(h.hit && h.cell_x == 12 && h.dist == 10.75 && h.steps == 43);
     /* step 0.3: sample 36, t = 10.8 */
-    cr_assert_eq(ray_cast_march(&m, 1.25, 1.5, 1, 0, 30, 0.3, &h), 0);
+    cr_assert_eq(ray_cast_march(&m, NULL, 1.25, 1.5, 1, 0, 30, 0.3, &h), 0);
     cr_assert(h.hit && h.cell_x == 12 && h.steps == 36);
     cr_assert_float_eq(h.dist, 10.8, 1e-12);
     /* the step is Euclidean: a direction of length 2 halves t */
-    cr_assert_eq(ray_cast_march(&m, 1.25, 1.5, 2, 0, 30, 0.25, &h), 0);
+    cr_assert_eq(ray_cast_march(&m, NULL, 1.25, 1.5, 2, 0, 30, 0.25, &h), 0);
     cr_assert(h.hit && h.cell_x == 12 && h.dist == 5.375 && h.steps == 43);
     /* south: a y face */
-    cr_assert_eq(ray_cast_march(&m, 6.5, 1.5, 0, 1, 30, 0.1, &h), 0);
-    cr_assert_eq(ray_cast_dda(&m, 6.5, 1.5, 0, 1, 30, &d), 0);
+    cr_assert_eq(ray_cast_march(&m, NULL, 6.5, 1.5, 0, 1, 30, 0.1, &h), 0);
+    cr_assert_eq(ray_cast_dda(&m, NULL, 6.5, 1.5, 0, 1, 30, &d), 0);
     cr_assert(h.hit && h.cell_x == d.cell_x && h.cell_y == d.cell_y &&
               h.side == SIDE_Y && d.side == SIDE_Y);
     cr_assert_float_eq(h.offset, 0.5, 1e-12);
@@ -1029,8 +1046,8 @@ Test(raycast, march_finds_walls_and_overshoots_by_less_than_a_step)
         while (!in_floor(&m, px, py));
         random_dir(&s, px, py, &rdx, &rdy);
         double step = steps[i % 3], len = hypot(rdx, rdy);
-        ray_cast_dda(&m, px, py, rdx, rdy, 100 / len, &d);
-        ray_cast_march(&m, px, py, rdx, rdy, 100 / len, step, &h);
+        ray_cast_dda(&m, NULL, px, py, rdx, rdy, 100 / len, &d);
+        ray_cast_march(&m, NULL, px, py, rdx, rdy, 100 / len, step, &h);
         cr_assert(hit_finite(&h) && h.offset >= 0 && h.offset <= 1);
         cr_assert(h.hit && d.hit);
         cr_assert_geq(h.dist * len, d.dist * len - 1e-9, "march before the wall");
@@ -1067,20 +1084,20 @@ Test(raycast, march_slips_through_a_corner_gap)
     set_wall(&m, 5, 4);
     set_wall(&m, 4, 5);
     struct ray_hit d, h;
-    cr_assert_eq(ray_cast_dda(&m, 1.5, 1.5, 1, 1, 30, &d), 0);
+    cr_assert_eq(ray_cast_dda(&m, NULL, 1.5, 1.5, 1, 1, 30, &d), 0);
     cr_assert(d.hit && d.cell_x == 5 && d.cell_y == 4 && d.side == SIDE_X &&
               d.dist == 3.5 && d.offset == 1.0);
     const double steps[] = {0.1, 0.05, 0.01, 0.3};
     for (int i = 0; i < 4; i++) {
-        cr_assert_eq(ray_cast_march(&m, 1.5, 1.5, 1, 1, 30, steps[i], &h), 0);
+        cr_assert_eq(ray_cast_march(&m, NULL, 1.5, 1.5, 1, 1, 30, steps[i], &h), 0);
         cr_assert(h.hit && h.dist > 8, "step %g: (%d,%d) at %g", steps[i],
                   h.cell_x, h.cell_y, h.dist);
     }
     /* a unit diagonal direction, as a camera would have, slips too */
     double u = sqrt(0.5);
-    cr_assert_eq(ray_cast_dda(&m, 1.5, 1.5, u, u, 30, &d), 0);
+    cr_assert_eq(ray_cast_dda(&m, NULL, 1.5, 1.5, u, u, 30, &d), 0);
     cr_assert(d.hit && d.cell_x == 5 && d.cell_y == 4);
-    cr_assert_eq(ray_cast_march(&m, 1.5, 1.5, u, u, 30, 0.1, &h), 0);
+    cr_assert_eq(ray_cast_march(&m, NULL, 1.5, 1.5, u, u, 30, 0.1, &h), 0);
     cr_assert(h.hit && h.dist > 8);
     map_done(&m);
 }
@@ -1092,19 +1109,417 @@ Test(raycast, march_is_bounded_for_tiny_and_huge_steps)
     struct ray_hit h;
     clock_t t0 = clock();
     /* 10.75 / 1e-12 samples would be 1e13: the cap (1e8) stops it, no hit */
-    cr_assert_eq(ray_cast_march(&m, 1.25, 1.5, 1, 0, 30, 1e-12, &h), 0);
+    cr_assert_eq(ray_cast_march(&m, NULL, 1.25, 1.5, 1, 0, 30, 1e-12, &h), 0);
     cr_assert(!h.hit && h.dist == 30);
     double secs = (double)(clock() - t0) / CLOCKS_PER_SEC;
     fprintf(stderr, "raycast [march cap]: a capped march (1e8 samples) took "
                     "%.2f s\n", secs);
     /* a step past the map: the first sample is outside, a wall */
-    cr_assert_eq(ray_cast_march(&m, 1.25, 1.5, 1, 0, DBL_MAX, 1e300, &h), 0);
+    cr_assert_eq(ray_cast_march(&m, NULL, 1.25, 1.5, 1, 0, DBL_MAX, 1e300, &h), 0);
     cr_assert(h.hit && h.cell_x == INT_MAX && h.cell_y == 1 && h.dist == 1e300);
     /* a step longer than max_depth: nothing sampled, no hit */
-    cr_assert_eq(ray_cast_march(&m, 1.25, 1.5, 1, 0, 5, 6, &h), 0);
+    cr_assert_eq(ray_cast_march(&m, NULL, 1.25, 1.5, 1, 0, 5, 6, &h), 0);
     cr_assert(!h.hit && h.dist == 5);
     /* subnormal direction: t of the first sample overflows, no hit, no inf */
-    cr_assert_eq(ray_cast_march(&m, 1.25, 1.5, 0x1p-1074, 0, DBL_MAX, 0.1, &h), 0);
+    cr_assert_eq(ray_cast_march(&m, NULL, 1.25, 1.5, 0x1p-1074, 0, DBL_MAX, 0.1, &h), 0);
     cr_assert(!h.hit && h.dist == DBL_MAX);
+    map_done(&m);
+}
+
+/* --- doors ------------------------------------------------------------------ */
+
+/* Whether the floor cell (cx, cy) could be a door: walls on two opposite
+ * sides. */
+static bool door_site(const struct map *m, long cx, long cy)
+{
+    return map_get(m, cx, cy) == MAP_FLOOR &&
+           ((wall_at(m, cx - 1, cy) && wall_at(m, cx + 1, cy)) ||
+            (wall_at(m, cx, cy - 1) && wall_at(m, cx, cy + 1)));
+}
+
+/* Make a fraction `frac` of m's door sites doors (seeded) and number them.
+ * (A door is not a wall, so making one never spoils another site.) */
+static void add_doors(struct map *m, double frac, uint64_t seed)
+{
+    for (long y = 0; y < m->h; y++)
+        for (long x = 0; x < m->w; x++)
+            if (door_site(m, m->x0 + x, m->y0 + y) && rng_unit(&seed) < frac)
+                m->cells[y * m->w + x] = MAP_DOOR;
+    count_floor(m);
+    cr_assert_eq(map_index_doors(m, NULL, NULL), 0);
+}
+
+/* The door table for m's doors, closed. */
+static struct door *doors_new(const struct map *m)
+{
+    struct door *d = calloc((size_t)m->door_count + 1, sizeof *d);
+    cr_assert_not_null(d);
+    return d;
+}
+
+/* Random positions: closed, open, half, one step either end, any. */
+static void random_positions(struct door *d, int n, uint64_t *s)
+{
+    for (int i = 0; i < n; i++) {
+        switch (rng_splitmix64(s) % 8) {
+        case 0: d[i].pos = 0; break;
+        case 1: d[i].pos = DOOR_STEPS; break;
+        case 2: d[i].pos = DOOR_STEPS / 2; break;
+        case 3: d[i].pos = 1; break;
+        case 4: d[i].pos = DOOR_STEPS - 1; break;
+        default: d[i].pos = (int)rng_range(s, 0, DOOR_STEPS); break;
+        }
+    }
+}
+
+/* The door cell of number i, in map coordinates. */
+static void door_cell(const struct map *m, int i, long *cx, long *cy)
+{
+    *cx = m->x0 + (long)(m->doors[i] % (uint32_t)m->w);
+    *cy = m->y0 + (long)(m->doors[i] / (uint32_t)m->w);
+}
+
+Test(raycast_doors, random_rooms_with_doors)
+{
+    struct checker c;
+    checker_init(&c, "doors: random, 40x28 rooms with doors at 0, -20, 1e5, "
+                     "1e6");
+    static const int origin[][2] = {
+        {0, 0}, {-20, -7}, {100000, 100000}, {1000000, 1000000}};
+    uint64_t s = 0xd0025u;
+    for (int o = 0; o < 4; o++) {
+        struct map m;
+        rooms_map(&m, origin[o][0], origin[o][1]);
+        add_doors(&m, 0.8, 0xd00u + (uint64_t)o);
+        cr_assert_gt(m.door_count, 15, "%d doors", m.door_count);
+        struct door *d = doors_new(&m);
+        c.doors = d;
+        for (int batch = 0; batch < 5; batch++) {
+            random_positions(d, m.door_count, &s);
+            random_rays(&c, &m, 25000, 0x5eed0d00u + (uint64_t)(o * 8 + batch),
+                        200);
+        }
+        free(d);
+        map_done(&m);
+    }
+    long doors = c.door_hits, jambs = c.jamb_hits, hits = c.hits;
+    checker_done(&c);
+    cr_assert_gt(doors, hits / 100, "the rays do meet doors");
+    cr_assert_gt(jambs, 1000, "and jambs");
+}
+
+Test(raycast_doors, random_maps_with_doors)
+{
+    struct checker c;
+    checker_init(&c, "doors: random, 64x48 maps with 35% walls and doors");
+    static const int origin[][2] = {{0, 0}, {-30, -30}, {100000, 0},
+                                    {0, 100000}, {1000000, 1000000},
+                                    {-1000000, 1000000}};
+    uint64_t s = 0xd0026u;
+    for (int o = 0; o < 6; o++) {
+        struct map m;
+        random_map(&m, 64, 48, origin[o][0], origin[o][1], 0.35,
+                   0xabd000u + (uint64_t)o);
+        add_doors(&m, 0.7, 0xd01u + (uint64_t)o);
+        cr_assert_gt(m.door_count, 200, "%d doors", m.door_count);
+        struct door *d = doors_new(&m);
+        c.doors = d;
+        for (int batch = 0; batch < 3; batch++) {
+            random_positions(d, m.door_count, &s);
+            random_rays(&c, &m, 20000, 0x5eed0e00u + (uint64_t)(o * 8 + batch),
+                        200);
+        }
+        free(d);
+        map_done(&m);
+    }
+    checker_done(&c);
+}
+
+/* The three points of a door's plane where a decision flips: the end at
+ * the cell's first face (u = 0), the leading edge of the closed part
+ * (u = f) and its end in the wall (u = 1), in map coordinates. */
+static void door_points(const struct map *m, const struct door *d, int i,
+                        double pt[3][2])
+{
+    long cx, cy;
+    door_cell(m, i, &cx, &cy);
+    double f = door_fraction(d[i].pos);
+    const double u[3] = {0, f, 1};
+    bool we = map_door_we(m, cx, cy);
+    for (int k = 0; k < 3; k++) {
+        pt[k][0] = we ? (double)cx + u[k] : (double)cx + 0.5;
+        pt[k][1] = we ? (double)cy + 0.5 : (double)cy + u[k];
+    }
+}
+
+/*
+ * Rays aimed exactly at those points (from dyadic cameras, so that the
+ * direction point - camera is exact and the ray gets there at t = 1) and
+ * one ulp either side of each component.  Exactly at the leading edge or
+ * the far end, a ray that crosses the plane there must stop by t = 1: the
+ * closed part includes both ends (a fully open door leaves the wall's face
+ * at the far end).  Everything is also checked against the reference.
+ */
+Test(raycast_doors, rays_at_door_edges_and_ulps)
+{
+    struct checker c;
+    checker_init(&c, "doors: rays at door edges, exactly and +-1 ulp");
+    static const int origin[][2] = {{0, 0}, {100000, 100000},
+                                    {1000000, 1000000}};
+    uint64_t s = 0xed9e5u;
+    long exact = 0, leaks = 0, edge_hits = 0;
+    for (int o = 0; o < 3; o++) {
+        struct map m;
+        rooms_map(&m, origin[o][0], origin[o][1]);
+        add_doors(&m, 0.6, 0xd02u + (uint64_t)o);
+        struct door *d = doors_new(&m);
+        c.doors = d;
+        for (int batch = 0; batch < 3; batch++) {
+            random_positions(d, m.door_count, &s);
+            for (int i = 0; i < m.door_count; i++) {
+                double pt[3][2];
+                door_points(&m, d, i, pt);
+                long cx, cy;
+                door_cell(&m, i, &cx, &cy);
+                bool we = map_door_we(&m, cx, cy);
+                for (int k = 0; k < 3; k++)
+                    for (int j = 0; j < 12; j++) {
+                        double px, py;
+                        do { /* mostly up or down the passage */
+                            double du = (double)rng_range(&s, -2, 2);
+                            double dv = (double)rng_range(&s, -4, 4);
+                            px = (double)cx + (we ? du : dv);
+                            py = (double)cy + (we ? dv : du);
+                            if (j % 3 != 2) { /* dyadic: exact aim */
+                                px += (double)rng_range(&s, 0, 15) / 16;
+                                py += (double)rng_range(&s, 0, 15) / 16;
+                            } else {
+                                px += rng_unit(&s);
+                                py += rng_unit(&s);
+                            }
+                        } while (wall_at(&m, (long)floor(px),
+                                         (long)floor(py)) ||
+                                 (px == pt[k][0] && py == pt[k][1]));
+                        double rdx = pt[k][0] - px, rdy = pt[k][1] - py;
+                        for (int jx = -1; jx <= 1; jx++)
+                            for (int jy = -1; jy <= 1; jy++) {
+                                double dx = jx ? nextafter(rdx, jx * INFINITY)
+                                               : rdx;
+                                double dy = jy ? nextafter(rdy, jy * INFINITY)
+                                               : rdy;
+                                check(&c, &m, px, py, dx, dy, 30);
+                            }
+                        /* exactly at u = f or u = 1, not along the plane */
+                        bool along = we ? rdy == 0 : rdx == 0;
+                        if (j % 3 == 2 || k == 0 || along)
+                            continue;
+                        struct ray_hit h;
+                        ray_cast_dda(&m, d, px, py, rdx, rdy, 30, &h);
+                        exact++;
+                        if (!h.hit || h.dist > 1)
+                            leaks++;
+                        edge_hits += h.door && h.cell_x == cx &&
+                                     h.cell_y == cy && h.dist == 1;
+                    }
+            }
+        }
+        free(d);
+        map_done(&m);
+    }
+    fprintf(stderr, "raycast [door edges]: %ld rays exactly at a door's "
+                    "leading edge or far end, %ld hit that door there, %ld "
+                    "got past it\n",
+            exact, edge_hits, leaks);
+    cr_expect_eq(leaks, 0);
+    cr_expect_gt(edge_hits, exact / 8);
+    checker_done(&c);
+}
+
+/* Cameras standing in door cells: anywhere, on the plane (in the closed or
+ * the open part, at the leading edge), on the jamb faces and corners. */
+Test(raycast_doors, cameras_in_door_cells)
+{
+    struct checker c;
+    checker_init(&c, "doors: cameras in door cells, on planes and jambs");
+    static const int origin[][2] = {{0, 0}, {1000000, 1000000}};
+    uint64_t s = 0xca3e7u;
+    for (int o = 0; o < 2; o++) {
+        struct map m;
+        random_map(&m, 64, 48, origin[o][0], origin[o][1], 0.35,
+                   0xabd100u + (uint64_t)o);
+        add_doors(&m, 0.7, 0xd03u + (uint64_t)o);
+        struct door *d = doors_new(&m);
+        c.doors = d;
+        for (int batch = 0; batch < 4; batch++) {
+            random_positions(d, m.door_count, &s);
+            for (int i = 0; i < m.door_count; i++) {
+                long cx, cy;
+                door_cell(&m, i, &cx, &cy);
+                bool we = map_door_we(&m, cx, cy);
+                double f = door_fraction(d[i].pos);
+                /* (u along the door, v across it), cell-relative */
+                double cam[8][2] = {
+                    {0.5, 0.5},               /* on the plane */
+                    {rng_unit(&s), 0.5},      /* on the plane, anywhere */
+                    {f, 0.5},                 /* at the leading edge */
+                    {0, rng_unit(&s)},        /* on the first jamb face */
+                    {rng_unit(&s), rng_unit(&s)},
+                    {0, 0},                   /* a corner */
+                    {nextafter(1.0, 0), nextafter(0.5, 1)},
+                    {(double)rng_range(&s, 0, 15) / 16,
+                     (double)rng_range(&s, 0, 15) / 16},
+                };
+                for (int k = 0; k < 8; k++) {
+                    if (cam[k][0] >= 1)
+                        cam[k][0] = nextafter(1.0, 0);
+                    double px = (double)cx + (we ? cam[k][0] : cam[k][1]);
+                    double py = (double)cy + (we ? cam[k][1] : cam[k][0]);
+                    for (int j = 0; j < 6; j++) {
+                        double rdx, rdy;
+                        random_dir(&s, px, py, &rdx, &rdy);
+                        check(&c, &m, px, py, rdx, rdy,
+                              random_depth(&s, rdx, rdy, 100));
+                    }
+                    /* along the plane and across it, both ways */
+                    check(&c, &m, px, py, 1, 0, 20);
+                    check(&c, &m, px, py, -1, 0, 20);
+                    check(&c, &m, px, py, 0, 1, 20);
+                    check(&c, &m, px, py, 0, -1, 20);
+                }
+            }
+        }
+        free(d);
+        map_done(&m);
+    }
+    checker_done(&c);
+}
+
+/*
+ * The worked example of docs/raycasting.md: a door between walls west and
+ * east at (3, 2), half open (its closed part is x in [3.5, 4] on y = 2.5).
+ *
+ *          x=2   x=3   x=4
+ *     y=1   +-----+-----+-----+
+ *           |     |  ^  |     |      A (3.25, 3.5) looking north passes
+ *     y=2   +-----+--|--+-----+      through the open half and hits the
+ *           |#####|  | ====|##|      wall (3, 0) at t = 2.5; B (3.75, 3.5)
+ *           |#####|  A  B  |##|      hits the door at t = 1, offset 0.25;
+ *     y=3   +-----+-----+-----+      A looking north-east meets the jamb
+ *
+ * (not to scale: A and B stand in the cell below the door)
+ */
+Test(raycast_doors, worked_example)
+{
+    static const char *const rows[5] = {"########", "#......#", "###D####",
+                                        "#......#", "########"};
+    struct map m;
+    map_new(&m, 8, 5, 0, 0);
+    for (int y = 0; y < 5; y++)
+        for (int x = 0; x < 8; x++)
+            m.cells[y * 8 + x] = rows[y][x] == '#'   ? MAP_WALL
+                                 : rows[y][x] == 'D' ? MAP_DOOR
+                                                     : MAP_FLOOR;
+    cr_assert_eq(map_index_doors(&m, NULL, NULL), 0);
+    struct door d[1] = {{.pos = DOOR_STEPS / 2}};
+    struct ray_hit h;
+    /* A, north: through the open half */
+    cr_assert_eq(ray_cast_dda(&m, d, 3.25, 3.5, 0, -1, 20, &h), 0);
+    cr_assert(h.hit && !h.door && !h.jamb && h.cell_x == 3 && h.cell_y == 0 &&
+              h.side == SIDE_Y && h.dist == 2.5 && h.offset == 0.25);
+    /* B, north: the door, its texture shifted with it */
+    cr_assert_eq(ray_cast_dda(&m, d, 3.75, 3.5, 0, -1, 20, &h), 0);
+    cr_assert(h.hit && h.door && !h.jamb && h.cell_x == 3 && h.cell_y == 2 &&
+              h.side == SIDE_Y && h.dist == 1 && h.offset == 0.25,
+              "door %d (%d,%d) dist %g offset %g", h.door, h.cell_x,
+              h.cell_y, h.dist, h.offset);
+    /* closed (NULL): B's ray and A's both hit it */
+    cr_assert_eq(ray_cast_dda(&m, NULL, 3.25, 3.5, 0, -1, 20, &h), 0);
+    cr_assert(h.door && h.dist == 1 && h.offset == 0.25);
+    /* max_depth just short of the door: no hit; at it: the door */
+    cr_assert_eq(ray_cast_dda(&m, d, 3.75, 3.5, 0, -1, nextafter(1, 0), &h),
+                 0);
+    cr_assert(!h.hit && !h.door);
+    cr_assert_eq(ray_cast_dda(&m, d, 3.75, 3.5, 0, -1, 1, &h), 0);
+    cr_assert(h.hit && h.door);
+    /* A, north-east: into the door cell at (3.75, 3), out through the face
+     * x = 4 of the wall (4, 2) at t = 0.75, before the plane: a jamb */
+    cr_assert_eq(ray_cast_dda(&m, d, 3.25, 3.5, 1, -1, 20, &h), 0);
+    cr_assert(h.hit && h.jamb && !h.door && h.cell_x == 4 && h.cell_y == 2 &&
+              h.side == SIDE_X && h.dist == 0.75 && h.offset == 0.75);
+    /* exactly at the leading edge (3.5, 2.5): the door, offset 0 */
+    cr_assert_eq(ray_cast_dda(&m, d, 3.25, 3.5, 0.25, -1, 20, &h), 0);
+    cr_assert(h.hit && h.door && h.dist == 1 && h.offset == 0);
+    /* a hair west of it: through, and on to the wall (4, 0)... or (3, 0) */
+    cr_assert_eq(ray_cast_dda(&m, d, 3.25, 3.5, nextafter(0.25, 0), -1, 20,
+                              &h), 0);
+    cr_assert(h.hit && !h.door && h.cell_y == 0);
+    /* a camera on the plane in the closed part hits it at t = 0, unless it
+     * looks along it: then the jamb (4, 2) */
+    cr_assert_eq(ray_cast_dda(&m, d, 3.75, 2.5, 0.3, 1, 20, &h), 0);
+    cr_assert(h.hit && h.door && h.dist == 0 && h.offset == 0.25);
+    cr_assert_eq(ray_cast_dda(&m, d, 3.75, 2.5, 1, 0, 20, &h), 0);
+    cr_assert(h.hit && h.jamb && h.cell_x == 4 && h.dist == 0.25);
+    /* fully open: nothing left, A north-east still meets the jamb */
+    d[0].pos = DOOR_STEPS;
+    cr_assert_eq(ray_cast_dda(&m, d, 3.75, 3.5, 0, -1, 20, &h), 0);
+    cr_assert(h.hit && !h.door && h.cell_y == 0 && h.dist == 2.5);
+    cr_assert_eq(ray_cast_dda(&m, d, 3.25, 3.5, 1, -1, 20, &h), 0);
+    cr_assert(h.jamb && h.cell_x == 4 && h.dist == 0.75);
+    /* the march: a door cell whose door is not fully open is a hit */
+    cr_assert_eq(ray_cast_march(&m, d, 3.25, 3.5, 0, -1, 20, 0.1, &h), 0);
+    cr_assert(h.hit && !h.door && h.cell_y == 0);
+    d[0].pos = DOOR_STEPS - 1;
+    cr_assert_eq(ray_cast_march(&m, d, 3.25, 3.5, 0, -1, 20, 0.1, &h), 0);
+    cr_assert(h.hit && h.door && h.cell_x == 3 && h.cell_y == 2);
+    map_done(&m);
+}
+
+/* NULL doors are closed doors; open doors are floor (but for the jamb
+ * flag): the same answers, bit for bit. */
+Test(raycast_doors, null_is_closed_and_open_is_floor)
+{
+    struct map m, f;
+    random_map(&m, 64, 48, 0, 0, 0.35, 0xabd200u);
+    add_doors(&m, 0.7, 0xd04u);
+    map_new(&f, 64, 48, 0, 0);
+    for (size_t i = 0; i < 64 * 48; i++)
+        f.cells[i] = m.cells[i] == MAP_DOOR ? MAP_FLOOR : m.cells[i];
+    struct door *closed = doors_new(&m), *open = doors_new(&m);
+    for (int i = 0; i < m.door_count; i++)
+        open[i].pos = DOOR_STEPS;
+    uint64_t s = 0x0e11u;
+    long n = 0, doors_hit = 0, jambs = 0;
+    for (int i = 0; i < 100000; i++) {
+        double px, py, rdx, rdy;
+        random_camera(&s, &m, &px, &py);
+        random_dir(&s, px, py, &rdx, &rdy);
+        double md = random_depth(&s, rdx, rdy, 200);
+        struct ray_hit a, b;
+        ray_cast_dda(&m, NULL, px, py, rdx, rdy, md, &a);
+        ray_cast_dda(&m, closed, px, py, rdx, rdy, md, &b);
+        cr_assert(a.hit == b.hit && a.cell_x == b.cell_x &&
+                  a.cell_y == b.cell_y && a.side == b.side &&
+                  a.dist == b.dist && a.offset == b.offset &&
+                  a.door == b.door && a.jamb == b.jamb);
+        doors_hit += a.door;
+        ray_cast_dda(&m, open, px, py, rdx, rdy, md, &a);
+        ray_cast_dda(&f, NULL, px, py, rdx, rdy, md, &b);
+        cr_assert(a.hit == b.hit && a.cell_x == b.cell_x &&
+                      a.cell_y == b.cell_y && a.side == b.side &&
+                      a.dist == b.dist && a.offset == b.offset && !a.door &&
+                      !b.jamb,
+                  "ray %d", i);
+        jambs += a.jamb;
+        n++;
+    }
+    fprintf(stderr, "raycast [doors NULL/closed, open/floor]: %ld rays, "
+                    "%ld on closed doors, %ld on jambs of open ones: "
+                    "identical\n",
+            n, doors_hit, jambs);
+    cr_assert_gt(doors_hit, 1000);
+    cr_assert_gt(jambs, 1000);
+    free(closed);
+    free(open);
+    map_done(&f);
     map_done(&m);
 }
