@@ -33,6 +33,14 @@
  *     ('S' cells, and all floor cells), or a uniform random sample of at
  *     most SPAWN_POOL_MAX of them on huge maps, so that world_join() never
  *     scans a 4096 x 4096 map.
+ *
+ * Doors.  w->doors is a second allocation: map->door_count struct door, then
+ * as many ints, the list of the doors that are not closed (in struct
+ * index: door_active, door_nactive), so that a tick costs nothing for the
+ * doors nobody opened.  The rules of one door are in door.c; here are the
+ * world's parts: who is in a door's cell (the near grid), using a door
+ * (world_use()), walking into one (slide()), and its closed part in
+ * collision (door_first_edge(), door_blocks()).
  */
 #include "w3d/world.h"
 
@@ -82,6 +90,14 @@ static const double bucket_slack = 1e-6;
 
 static const double sqrt1_2 = 0.70710678118654752440; /* 1/sqrt(2) */
 
+/* Door times, seconds (door.h, WL_ACT1.C's 64 tics to open and 300 open
+ * at 70 Hz, rounded), and how far ahead a player reaches to use one, map
+ * units: a door one cell ahead, from the middle of its cell. */
+static const double default_door_open_time = 1.0;
+static const double default_door_wait_time = 4.0;
+static const double default_door_close_time = 1.0;
+static const double default_use_reach = 1.5;
+
 /* --- the private part of the allocation -------------------------------------- */
 
 struct index {
@@ -100,6 +116,9 @@ struct index {
     int spawn_n;
     uint32_t *floor_pool;  /* cell indices of every floor cell */
     int floor_n;
+    int *door_active;      /* the numbers of the doors that are not closed,
+                            * any order (in the door allocation) */
+    int door_nactive;
 };
 
 static struct index *index_of(const struct world *w)
@@ -134,16 +153,27 @@ void world_config_default(struct world_config *c)
     c->turn_step = DEFAULT_TURN_STEP;
     c->queue_max = DEFAULT_QUEUE_MAX;
     c->seed = DEFAULT_SEED;
+    c->tick_hz = WORLD_TICK_HZ_DEFAULT;
+    c->door_open_time = default_door_open_time;
+    c->door_wait_time = default_door_wait_time;
+    c->door_close_time = default_door_close_time;
+    c->use_reach = default_use_reach;
 }
 
 static bool config_ok(const struct world_config *c)
 {
+    struct door_timing t;
     return c->capacity >= WORLD_CAPACITY_MIN &&
            c->capacity <= WORLD_CAPACITY_MAX && isfinite(c->radius) &&
            c->radius > 0 && c->radius < 0.5 && isfinite(c->move_step) &&
            c->move_step > 0 && c->move_step < 1 - 2 * c->radius &&
            c->turn_step >= 1 && c->turn_step < ANGLE_UNITS &&
-           c->queue_max >= 1 && c->queue_max <= UCHAR_MAX;
+           c->queue_max >= 1 && c->queue_max <= UCHAR_MAX &&
+           c->tick_hz >= 1 && c->tick_hz <= WORLD_TICK_HZ_MAX &&
+           door_timing_init(&t, c->tick_hz, c->door_open_time,
+                            c->door_wait_time, c->door_close_time) == 0 &&
+           isfinite(c->use_reach) && c->use_reach > 0 &&
+           c->use_reach <= WORLD_USE_REACH_MAX;
 }
 
 static bool map_ok(const struct map *m)
@@ -219,8 +249,16 @@ int world_init(struct world *w, const struct map *m,
                   4 * (size_t)c.capacity * sizeof(int) + near_n * sizeof(int) +
                   (size_t)(spawn_n + floor_n) * sizeof(uint32_t);
     struct player *players = calloc(1, size);
-    if (!players)
+    /* the doors, all closed (pos 0), then the list of moving ones */
+    size_t ndoors = m->doors ? (size_t)m->door_count : 0;
+    struct door *doors =
+        ndoors ? calloc(1, ndoors * (sizeof(struct door) + sizeof(int)))
+               : NULL;
+    if (!players || (ndoors && !doors)) {
+        free(players);
+        free(doors);
         return -1;
+    }
 
     w->map = m;
     w->cfg = c;
@@ -228,6 +266,10 @@ int world_init(struct world *w, const struct map *m,
     w->count = 0;
     w->tick = 0;
     w->rng = c.seed;
+    w->doors = doors;
+    w->doors_changed = 0;
+    door_timing_init(&w->door_timing, c.tick_hz, c.door_open_time,
+                     c.door_wait_time, c.door_close_time);
 
     /* struct player holds a uint64_t, so the index after the table is
      * aligned; the int and uint32_t arrays after it are too. */
@@ -249,6 +291,9 @@ int world_init(struct world *w, const struct map *m,
     ix->spawn_n = spawn_n;
     ix->floor_pool = ix->spawn_pool + spawn_n;
     ix->floor_n = floor_n;
+    /* struct door holds a uint64_t: the ints after the table are aligned */
+    ix->door_active = doors ? (int *)(void *)(doors + ndoors) : NULL;
+    ix->door_nactive = 0;
     pool_fill(m, true, ix->spawn_pool, spawn_n, &w->rng);
     pool_fill(m, false, ix->floor_pool, floor_n, &w->rng);
     return 0;
@@ -259,6 +304,7 @@ void world_free(struct world *w)
     if (!w)
         return;
     free(w->players);
+    free(w->doors);
     memset(w, 0, sizeof *w);
 }
 
@@ -272,16 +318,18 @@ const struct player *world_player(const struct world *w, int id)
 
 /* --- spawning ------------------------------------------------------------------- */
 
-/* Whether nothing blocks the segment from (ax, ay) to (bx, by). */
-static bool line_clear(const struct map *m, double ax, double ay, double bx,
-                       double by)
+/* Whether nothing blocks the segment from (ax, ay) to (bx, by): no wall and
+ * no door's closed part as the doors stand now. */
+static bool line_clear(const struct world *w, double ax, double ay,
+                       double bx, double by)
 {
     double vx = bx - ax, vy = by - ay;
     double len = sqrt(vx * vx + vy * vy);
     if (len == 0)
-        return !map_is_wall(m, (long)floor(ax), (long)floor(ay));
+        return !map_is_wall(w->map, (long)floor(ax), (long)floor(ay));
     struct ray_hit hit;
-    if (ray_cast_dda(m, NULL, ax, ay, vx / len, vy / len, len, &hit) < 0)
+    if (ray_cast_dda(w->map, w->doors, ax, ay, vx / len, vy / len, len,
+                     &hit) < 0)
         return false;
     return !(hit.hit && hit.dist < len);
 }
@@ -303,7 +351,7 @@ static bool in_sight(const struct world *w, const struct index *ix, double x,
         double dot = hx * vx + hy * vy;
         if (dot <= 0 || dot * dot < spawn_view_cos2 * d2)
             continue;
-        if (line_clear(w->map, p->x, p->y, x, y))
+        if (line_clear(w, p->x, p->y, x, y))
             return true;
     }
     return false;
@@ -416,7 +464,8 @@ static int spawn_heading(struct world *w, double x, double y)
         angle_dir(h, &dx, &dy);
         struct ray_hit hit;
         double len = spawn_view_dist;
-        if (ray_cast_dda(w->map, NULL, x, y, dx, dy, spawn_view_dist, &hit) == 0 &&
+        if (ray_cast_dda(w->map, w->doors, x, y, dx, dy, spawn_view_dist,
+                         &hit) == 0 &&
             hit.hit)
             len = hit.dist;
         if (len > best_len) {
@@ -540,6 +589,8 @@ int world_place(struct world *w, int id, double x, double y, int heading)
         for (long cx = (long)floor(x - r); cx < x + r; cx++)
             if (map_is_wall(m, cx, cy))
                 return -1;
+    if (door_blocks(m, w->doors, x, y, r))
+        return -1;
     const double d = 2 * r;
     for (int j = 0; j < w->cfg.capacity; j++) {
         const struct player *q = &w->players[j];
@@ -714,6 +765,89 @@ static double touch_player_above(double p, double d)
     return v;
 }
 
+/* --- doors ------------------------------------------------------------------------- */
+
+/* Ask door d to open (world_use(), or a player walked into it); a door that
+ * was closed joins the list of moving doors. */
+static void door_wake(struct world *w, int d)
+{
+    if (!w->doors || d < 0 || d >= w->map->door_count)
+        return;
+    struct index *ix = index_of(w);
+    if (door_open(&w->doors[d], &w->door_timing))
+        ix->door_active[ix->door_nactive++] = d;
+}
+
+/* Whether some player's square overlaps cell (cx, cy): strictly, as for
+ * walls (touching is not overlapping).  Uses the near grid, so it must be
+ * up to date (it is rebuilt before the doors move). */
+static bool cell_occupied(const struct world *w, long cx, long cy)
+{
+    const double r = w->cfg.radius;
+    struct world_near it;
+    world_near_begin(w, (double)cx + 0.5, (double)cy + 0.5, 0.5 + r, &it);
+    for (int id; (id = world_near_next(&it)) >= 0;) {
+        const struct player *p = &w->players[id];
+        if (p->x + r > cx && p->x - r < cx + 1 && p->y + r > cy &&
+            p->y - r < cy + 1)
+            return true;
+    }
+    return false;
+}
+
+/* One tick of every door that is not closed; those that close leave the
+ * list.  Each door's step depends on itself and on who is in its cell
+ * only, so the order of the list does not matter. */
+static void doors_step(struct world *w, struct index *ix)
+{
+    const struct map *m = w->map;
+    for (int k = 0; k < ix->door_nactive;) {
+        int d = ix->door_active[k];
+        struct door *door = &w->doors[d];
+        bool occupied = false;
+        if (door->state == DOOR_OPEN || door->state == DOOR_CLOSING) {
+            uint32_t c = m->doors[d];
+            occupied = cell_occupied(w, m->x0 + (long)(c % (uint32_t)m->w),
+                                     m->y0 + (long)(c / (uint32_t)m->w));
+        }
+        door_step(door, &w->door_timing, occupied, w->tick);
+        if (door->changed == w->tick)
+            w->doors_changed = w->tick;
+        if (door->state == DOOR_CLOSED)
+            ix->door_active[k] = ix->door_active[--ix->door_nactive];
+        else
+            k++;
+    }
+}
+
+int world_use(struct world *w, int id)
+{
+    const struct player *p = world_player(w, id);
+    if (!p || !w->doors)
+        return -1;
+    double dx, dy;
+    angle_dir(p->heading, &dx, &dy);
+    /* every door closed: the first door plane ahead, open or not */
+    struct ray_hit hit;
+    if (ray_cast_dda(w->map, NULL, p->x, p->y, dx, dy, w->cfg.use_reach,
+                     &hit) < 0 ||
+        !hit.hit || !hit.door)
+        return -1;
+    int d = map_door_index(w->map, hit.cell_x, hit.cell_y);
+    if (d < 0)
+        return -1;
+    door_wake(w, d);
+    return 0;
+}
+
+const struct door *world_door_at(const struct world *w, long cx, long cy)
+{
+    if (!w || !w->doors)
+        return NULL;
+    int d = map_door_index(w->map, cx, cy);
+    return d >= 0 ? &w->doors[d] : NULL;
+}
+
 /*
  * Move player `self`, at `a` along the axis and `b` across it, by `dist`
  * along the axis; return the new coordinate, shortened so that its square
@@ -724,13 +858,18 @@ static double touch_player_above(double p, double d)
  * ceil(na + r) - 1; the first wall cell c among them stops the square
  * touching it (touch_below).  Going -along, mirrored.
  *
+ * Doors: the closed part of a door is a wall without thickness
+ * (door_first_edge(), door.h): the square stops touching it.  When that is
+ * what stopped the move, the player walked into the door, which is asked
+ * to open (door_wake()).
+ *
  * Players: one in the same band across (|db| < 2r) and ahead stops the
  * square touching it likewise.  Each limit only ever
  * lowers the result and the set of allowed positions is a half-line, so the
  * minimum of all limits is allowed by all of them; and the square never
  * moves backwards (a, where it was, was allowed).
  */
-static double slide(const struct world *w, const struct index *ix, int self,
+static double slide(struct world *w, const struct index *ix, int self,
                     int axis, double a, double b, double dist)
 {
     const struct map *m = w->map;
@@ -755,6 +894,12 @@ static double slide(const struct world *w, const struct index *ix, int self,
             }
         }
     }
+
+    double edge, door_limit = NAN;
+    int door = -1;
+    if (door_first_edge(m, w->doors, axis, a, b, na, r, &edge, &door))
+        na = door_limit = dist > 0 ? touch_below(edge, r)
+                                   : touch_above(edge, r);
 
     /* Players whose centre could be in reach.  The buckets hold positions
      * from the start of the tick; a player has moved at most move_step on
@@ -782,6 +927,8 @@ static double slide(const struct world *w, const struct index *ix, int self,
     }
     if ((dist > 0 && na < a) || (dist < 0 && na > a))
         na = a;
+    if (door >= 0 && na == door_limit)
+        door_wake(w, door); /* walked into it */
     return na;
 }
 
@@ -841,4 +988,5 @@ void world_step(struct world *w)
         if (w->players[i].active)
             player_step(w, ix, i);
     near_build(w, ix);
+    doors_step(w, ix); /* after the players moved, with the near grid */
 }

@@ -13,9 +13,16 @@
  * never overlaps another player: a move that would is shortened to touch, and
  * the part of it along the other axis still happens (sliding along walls).
  *
- * Memory: world_init() allocates the player table (cfg.capacity entries),
- * world_free() releases it.  The world borrows the map: it must outlive the
- * world and must not change.
+ * Doors (door.h): the world keeps the position of every door of the map and
+ * moves them on the tick.  A player opens a door with world_use() or by
+ * walking into it; an open door closes by itself after a while, never onto
+ * a player.  Its closed part blocks like a wall, so a player slides along a
+ * closed door and passes a half-open one where it is open.
+ *
+ * Memory: world_init() allocates the player table (cfg.capacity entries)
+ * and the door table (map->door_count entries), world_free() releases
+ * them.  The world borrows the map: it must outlive the world and must not
+ * change.
  */
 #ifndef W3D_WORLD_H
 #define W3D_WORLD_H
@@ -23,6 +30,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "w3d/door.h"
 #include "w3d/map.h"
 
 /* A command is one key press worth of intent. */
@@ -39,8 +47,13 @@ enum cmd {
 enum {
     WORLD_CAPACITY_MIN = 1,
     WORLD_CAPACITY_DEFAULT = 64,
-    WORLD_CAPACITY_MAX = 65536
+    WORLD_CAPACITY_MAX = 65536,
+    WORLD_TICK_HZ_DEFAULT = 30, /* ticks per second (the server's --tick-hz) */
+    WORLD_TICK_HZ_MAX = 1000
 };
+
+/* The farthest a player may reach to use a door (world_use()), map units. */
+#define WORLD_USE_REACH_MAX 16.0
 
 /* Symbols players are known by, in slot order: slot i shows
  * WORLD_LETTERS[i % (sizeof WORLD_LETTERS - 1)]. */
@@ -55,6 +68,15 @@ struct world_config {
     int queue_max;    /* presses of one command that may wait for later
                        * ticks; more are dropped (3) */
     uint64_t seed;    /* seeds spawn tie-breaks and initial headings */
+    int tick_hz;      /* ticks per second, to turn the times below into
+                       * ticks (30; 1..WORLD_TICK_HZ_MAX) */
+    double door_open_time;  /* seconds a door takes to open (1.0) */
+    double door_wait_time;  /* seconds it stays open before closing, when
+                             * nobody is in its cell (4.0; may be 0) */
+    double door_close_time; /* seconds it takes to close (1.0) */
+    double use_reach; /* how far ahead world_use() finds a door's plane,
+                       * from the player's centre, map units (1.5; at most
+                       * WORLD_USE_REACH_MAX) */
 };
 
 struct player {
@@ -76,6 +98,14 @@ struct world {
     int count;               /* active players */
     uint64_t tick;           /* ticks stepped so far */
     uint64_t rng;            /* private generator state (no global rand) */
+    struct door *doors;      /* map->door_count doors by door number
+                              * (door.h), all closed at first; owned, NULL
+                              * for a map without doors.  Pass it to
+                              * ray_cast_dda() for what players see. */
+    struct door_timing door_timing; /* cfg's door times in ticks */
+    uint64_t doors_changed;  /* last tick at which some door's pos changed
+                              * (0: never); each door's own is its
+                              * `changed` */
 };
 
 /* Fill *c with the defaults above. */
@@ -106,8 +136,24 @@ void world_leave(struct world *w, int id);
 int world_command(struct world *w, int id, enum cmd c);
 
 /* Advance one tick: every active player, in slot order, applies at most one
- * queued press of each command (turns, then moves with collision). */
+ * queued press of each command (turns, then moves with collision; walking
+ * into a door's closed part asks it to open); then every door that is not
+ * closed moves one tick (door_step(), "occupied" when some player's square
+ * overlaps its cell). */
 void world_step(struct world *w);
+
+/*
+ * Player id uses the door it faces: the first door plane straight ahead
+ * along its heading, within cfg.use_reach of its centre, whatever the
+ * door's position (a ray cast as if every door were closed), is asked to
+ * open now (door_open(): closed or closing doors start opening, an open one
+ * waits its full time again).  Returns 0, or -1 if id is not active or no
+ * door is within reach ahead.  The front end calls it for the E key.
+ */
+int world_use(struct world *w, int id);
+
+/* The door at (cx, cy), or NULL if that cell is not a door. */
+const struct door *world_door_at(const struct world *w, long cx, long cy);
 
 /* The player in slot id, or NULL if out of range or inactive. */
 const struct player *world_player(const struct world *w, int id);
@@ -116,7 +162,7 @@ const struct player *world_player(const struct world *w, int id);
  * Put player id at (x, y) facing `heading` (angle units), as if it had
  * walked there: for tests, benchmarks and tools that set up a scene.
  * Returns 0, or -1 (nothing changed) if id is not active or the place is
- * off the map, overlaps a wall or overlaps another player.
+ * off the map, overlaps a wall, a door's closed part or another player.
  */
 int world_place(struct world *w, int id, double x, double y, int heading);
 

@@ -1,8 +1,10 @@
 /*
  * test_world.c - the shared world: joins and leaves, queued commands, the
- * fixed tick, collision (never inside a wall, never outside the map, never
- * overlapping another player, touching exactly), sliding, integer headings,
- * spawn rules and bit-for-bit determinism.
+ * fixed tick, collision (never inside a wall or a door's closed part, never
+ * outside the map, never overlapping another player, touching exactly),
+ * sliding, integer headings, spawn rules, doors (their state machine and
+ * timings, never closing on a player, collision against partly open ones,
+ * use and walking into them) and bit-for-bit determinism.
  */
 #include <criterion/criterion.h>
 
@@ -14,6 +16,7 @@
 
 #include "../lib/rng.h"
 #include "w3d/angle.h"
+#include "w3d/door.h"
 #include "w3d/map.h"
 #include "w3d/world.h"
 
@@ -66,6 +69,24 @@ static char *random_map_text(uint64_t seed, int w, int h)
     return t;
 }
 
+/* Whether the square of half side r at (x, y) overlaps the closed part of
+ * the door at (cx, cy) as the world has it: worked out here from door.h's
+ * definition, not with the engine's helpers. */
+static bool overlaps_door(const struct world *w, long cx, long cy, double x,
+                          double y, double r)
+{
+    const struct map *m = w->map;
+    int id = map_door_index(m, cx, cy);
+    if (id < 0 || w->doors[id].pos >= DOOR_STEPS)
+        return false;
+    double f = (double)w->doors[id].pos / DOOR_STEPS;
+    bool we = map_is_wall(m, cx - 1, cy) && map_is_wall(m, cx + 1, cy);
+    double u = we ? x : y, v = we ? y : x; /* along the door, across it */
+    long cu = we ? cx : cy, cv = we ? cy : cx;
+    return u + r > cu + f && u - r < cu + 1 && v - r < cv + 0.5 &&
+           v + r > cv + 0.5;
+}
+
 /* Every invariant of world.h, checked for every player. */
 static void check_world(const struct world *w, const char *what, long tick)
 {
@@ -97,6 +118,13 @@ static void check_world(const struct world *w, const char *what, long tick)
                     cr_assert_fail("%s tick %ld: player %d at (%.17g, %.17g) "
                                    "overlaps wall (%ld, %ld)", what, tick, i,
                                    p->x, p->y, cx, cy);
+        for (long cy = fy - 1; cy <= fy + 1; cy++)
+            for (long cx = fx - 1; cx <= fx + 1; cx++)
+                if (overlaps_door(w, cx, cy, p->x, p->y, r))
+                    cr_assert_fail("%s tick %ld: player %d at (%.17g, %.17g) "
+                                   "overlaps the door (%ld, %ld) at %d", what,
+                                   tick, i, p->x, p->y, cx, cy,
+                                   world_door_at(w, cx, cy)->pos);
         for (int j = i + 1; j < w->cfg.capacity; j++) {
             const struct player *q = &w->players[j];
             if (q->active && fabs(p->x - q->x) < d && fabs(p->y - q->y) < d)
@@ -120,6 +148,8 @@ static void random_commands(struct world *w, uint64_t *s, unsigned char *mode)
         if (rng_splitmix64(s) % 40 == 0)
             mode[i] = (unsigned char)(rng_splitmix64(s) % 8);
         uint64_t r = rng_splitmix64(s);
+        if (r % 64 == 63)
+            world_use(w, i); /* the E key, now and then */
         switch (mode[i]) {
         case 0: world_command(w, i, CMD_FORWARD); break;
         case 1:
@@ -162,13 +192,14 @@ static void random_walk(const struct map *m, int n, long ticks, uint64_t seed,
     check_world(&w, what, 0);
     unsigned char *mode = calloc((size_t)n, 1);
     uint64_t s = seed ^ 0xabcdef;
-    long moves = 0;
+    long moves = 0, door_ticks = 0;
     for (long t = 1; t <= ticks; t++) {
         random_commands(&w, &s, mode);
         world_step(&w);
         check_world(&w, what, t);
         for (int i = 0; i < n; i++)
             moves += w.players[i].active && w.players[i].moved == w.tick;
+        door_ticks += w.doors_changed == w.tick;
         if (t % 97 == 0) {
             world_leave(&w, (int)(rng_splitmix64(&s) % (uint64_t)n));
             world_join(&w);
@@ -178,6 +209,12 @@ static void random_walk(const struct map *m, int n, long ticks, uint64_t seed,
     /* they did move: at least a third of player-ticks changed something */
     cr_assert_gt(moves, ticks * w.count / 3, "%s: only %ld moves", what,
                  moves);
+    if (m->door_count > 0) {
+        fprintf(stderr, "world [%s]: %d doors moved on %ld of %ld ticks\n",
+                what, m->door_count, door_ticks, ticks);
+        cr_assert_gt(door_ticks, ticks / 10, "%s: the doors hardly moved",
+                     what);
+    }
     free(mode);
     world_free(&w);
 }
@@ -673,6 +710,11 @@ Test(config, bad_values_rejected)
     cr_assert_float_eq(good.move_step, 0.15, 0);
     cr_assert_eq(good.turn_step, 40);
     cr_assert_eq(good.queue_max, 3);
+    cr_assert_eq(good.tick_hz, 30);
+    cr_assert_float_eq(good.door_open_time, 1.0, 0);
+    cr_assert_float_eq(good.door_wait_time, 4.0, 0);
+    cr_assert_float_eq(good.door_close_time, 1.0, 0);
+    cr_assert_float_eq(good.use_reach, 1.5, 0);
     struct world w;
     cr_assert_eq(world_init(&w, &m, &good), 0);
     world_free(&w);
@@ -707,6 +749,17 @@ Test(config, bad_values_rejected)
     BAD(turn_step, ANGLE_UNITS);
     BAD(queue_max, 0);
     BAD(queue_max, 256);
+    BAD(tick_hz, 0);
+    BAD(tick_hz, WORLD_TICK_HZ_MAX + 1);
+    BAD(door_open_time, 0);
+    BAD(door_open_time, NAN);
+    BAD(door_close_time, -1);
+    BAD(door_close_time, INFINITY);
+    BAD(door_wait_time, -0.5);
+    BAD(door_wait_time, DOOR_SECONDS_MAX + 1);
+    BAD(use_reach, 0);
+    BAD(use_reach, NAN);
+    BAD(use_reach, WORLD_USE_REACH_MAX + 1);
 #undef BAD
     c = good;
     c.move_step = 0.59;
@@ -1092,5 +1145,431 @@ Test(near, place_checks_walls_players_and_the_map)
     check_near(&w, 1, 1, 0.6);
     check_near(&w, 1.25, 3.75, 0.01);
     world_free(&w);
+    map_free(&m);
+}
+
+/* --- doors ------------------------------------------------------------------------ */
+
+/* A door between walls west and east at (3, 3): its plane is y = 3.5, its
+ * closed part x in [3 + f, 4]; rooms north and south of it. */
+static const char *door_rooms =
+    "7 7\n"
+    "#######\n"
+    "#.....#\n"
+    "#.....#\n"
+    "###D###\n"
+    "#.....#\n"
+    "#..S..#\n"
+    "#######\n";
+
+/* The same turned a quarter: walls north and south of the door (3, 3),
+ * plane x = 3.5, closed part y in [3 + f, 4]. */
+static const char *door_rooms_ns =
+    "7 7\n"
+    "#######\n"
+    "#..#..#\n"
+    "#..#..#\n"
+    "#.SD..#\n"
+    "#..#..#\n"
+    "#..#..#\n"
+    "#######\n";
+
+static const int north = 3 * ANGLE_QUARTER, east = 0;
+
+/* A world of one player on map m, at (x, y) facing heading. */
+static int one_player(struct world *w, const struct map *m,
+                      const struct world_config *c, double x, double y,
+                      int heading)
+{
+    cr_assert_eq(world_init(w, m, c), 0);
+    int id = world_join(w);
+    cr_assert_eq(id, 0);
+    cr_assert_eq(world_place(w, id, x, y, heading), 0, "place (%g, %g)", x,
+                 y);
+    return id;
+}
+
+/* Step n ticks pressing forward (or not), checking the invariants. */
+static void walk(struct world *w, int id, int n, bool forward)
+{
+    for (int t = 0; t < n; t++) {
+        if (forward)
+            world_command(w, id, CMD_FORWARD);
+        world_step(w);
+        check_world(w, "door", (long)w->tick);
+    }
+}
+
+Test(doors, timing_in_ticks_is_exact)
+{
+    struct door_timing t;
+    /* a travel of n ticks takes n ticks, for every n up to 1024 */
+    for (int n = 1; n <= 1024; n++) {
+        cr_assert_eq(door_timing_init(&t, n, 1.0, 0, 1.0), 0);
+        int ticks = (DOOR_STEPS + t.open_speed - 1) / t.open_speed;
+        cr_assert_eq(ticks, n, "n %d: %d ticks", n, ticks);
+    }
+    /* beyond, at most n^2 / DOOR_STEPS short: up to 10 s at 1000 Hz */
+    for (int n = 1025; n <= 10000; n += 7) {
+        cr_assert_eq(door_timing_init(&t, 1000, n / 1000.0, 4.0, 1.0), 0);
+        int ticks = (DOOR_STEPS + t.open_speed - 1) / t.open_speed;
+        cr_assert(ticks <= n && ticks >= n - (long)n * n / DOOR_STEPS,
+                  "n %d: %d ticks", n, ticks);
+    }
+    cr_assert_eq(t.wait_ticks, 4000);
+    cr_assert_eq((DOOR_STEPS + t.close_speed - 1) / t.close_speed, 1000);
+    /* rounded to whole ticks, at least one */
+    cr_assert_eq(door_timing_init(&t, 30, 0.001, 0.49 / 30, 1.0), 0);
+    cr_assert_eq(t.open_speed, DOOR_STEPS);
+    cr_assert_eq(t.wait_ticks, 0);
+    /* refused */
+    cr_assert_lt(door_timing_init(&t, 0, 1, 4, 1), 0);
+    cr_assert_lt(door_timing_init(&t, 30, 0, 4, 1), 0);
+    cr_assert_lt(door_timing_init(&t, 30, 1, -1, 1), 0);
+    cr_assert_lt(door_timing_init(&t, 30, 1, 4, NAN), 0);
+    cr_assert_lt(door_timing_init(&t, 30, 1, INFINITY, 1), 0);
+    cr_assert_lt(door_timing_init(&t, 30, DOOR_SECONDS_MAX * 2, 4, 1), 0);
+}
+
+/* The whole cycle at 30 and at 60 ticks a second: opening in 1 s, open for
+ * 4 s, closing in 1 s, each tick's position exact. */
+Test(doors, state_machine_and_timings)
+{
+    struct map m = {0};
+    parse(&m, door_rooms);
+    cr_assert_eq(m.door_count, 1);
+    for (int hz = 30; hz <= 60; hz += 30) {
+        struct world_config c;
+        world_config_default(&c);
+        c.tick_hz = hz;
+        struct world w;
+        /* 2 units from the plane: out of reach (1.5) */
+        int id = one_player(&w, &m, &c, 3.5, 5.5, north);
+        const struct door *d = world_door_at(&w, 3, 3);
+        cr_assert_not_null(d);
+        cr_assert_null(world_door_at(&w, 3, 4));
+        cr_assert(d->state == DOOR_CLOSED && d->pos == 0 && d->changed == 0);
+        cr_assert_eq(world_use(&w, id), -1);
+        /* 1 unit: in reach; facing away or sideways: not */
+        cr_assert_eq(world_place(&w, id, 3.5, 4.5, 1 * ANGLE_QUARTER), 0);
+        cr_assert_eq(world_use(&w, id), -1);
+        cr_assert_eq(world_place(&w, id, 3.5, 4.5, east), 0);
+        cr_assert_eq(world_use(&w, id), -1);
+        cr_assert_eq(world_place(&w, id, 3.5, 4.5, north), 0);
+        cr_assert_eq(w.doors_changed, 0);
+        cr_assert_eq(world_use(&w, id), 0);
+        cr_assert_eq(d->state, DOOR_OPENING);
+        cr_assert_eq(d->pos, 0); /* it moves on the ticks */
+        uint64_t used = w.tick;
+        int speed = (DOOR_STEPS + hz - 1) / hz;
+        long opened = -1, closing = -1, closed = -1;
+        for (long t = 1; t <= 8 * hz; t++) {
+            world_step(&w);
+            if (opened < 0) {
+                long want = t * (long)speed;
+                cr_assert_eq(d->pos, want < DOOR_STEPS ? want : DOOR_STEPS,
+                             "tick %ld", t);
+                cr_assert_eq(d->changed, w.tick);
+                cr_assert_eq(w.doors_changed, w.tick);
+                if (d->pos == DOOR_STEPS) {
+                    opened = t;
+                    cr_assert_eq(d->state, DOOR_OPEN);
+                } else {
+                    cr_assert_eq(d->state, DOOR_OPENING);
+                }
+            } else if (closing < 0 && d->pos < DOOR_STEPS) {
+                closing = t;
+                cr_assert_eq(d->state, DOOR_CLOSING);
+            } else if (closing < 0) {
+                cr_assert_eq(d->state, DOOR_OPEN);
+                cr_assert_eq(d->changed, used + (uint64_t)opened);
+            } else if (closed < 0 && d->pos == 0) {
+                closed = t;
+                cr_assert_eq(d->state, DOOR_CLOSED);
+            }
+        }
+        /* opening takes 1 s; open for 4 s; closing 1 s */
+        cr_assert_eq(opened, hz, "hz %d: open after %ld ticks", hz, opened);
+        cr_assert_eq(closing - opened, 4 * hz, "open for %ld ticks",
+                     closing - opened);
+        cr_assert_eq(closed - closing + 1, hz, "closing took %ld ticks",
+                     closed - closing + 1);
+        cr_assert_eq(d->changed, used + (uint64_t)closed);
+        cr_assert_eq(w.doors_changed, d->changed);
+        world_free(&w);
+    }
+    map_free(&m);
+}
+
+Test(doors, using_an_open_door_keeps_it_open)
+{
+    struct map m = {0};
+    parse(&m, door_rooms);
+    struct world w;
+    int id = one_player(&w, &m, NULL, 3.5, 4.5, north);
+    const struct door *d = world_door_at(&w, 3, 3);
+    cr_assert_eq(world_use(&w, id), 0);
+    walk(&w, id, 30 + 100, false);
+    cr_assert(d->state == DOOR_OPEN && d->wait == 20);
+    cr_assert_eq(world_use(&w, id), 0); /* through the open door's cell */
+    cr_assert_eq(d->wait, 120);
+    walk(&w, id, 119, false);
+    cr_assert(d->state == DOOR_OPEN);
+    walk(&w, id, 1, false);
+    cr_assert(d->state == DOOR_CLOSING);
+    /* using a closing door opens it again from where it is */
+    int pos = d->pos;
+    cr_assert_eq(world_use(&w, id), 0);
+    cr_assert_eq(d->state, DOOR_OPENING);
+    walk(&w, id, 1, false);
+    cr_assert_gt(d->pos, pos);
+    world_free(&w);
+    map_free(&m);
+}
+
+/* While a player overlaps the door's cell an open door waits, however long;
+ * touching the cell is not overlapping it. */
+Test(doors, never_closes_on_a_player)
+{
+    struct map m = {0};
+    parse(&m, door_rooms);
+    struct world w;
+    int id = one_player(&w, &m, NULL, 3.5, 4.5, north);
+    const struct door *d = world_door_at(&w, 3, 3);
+    cr_assert_eq(world_use(&w, id), 0);
+    walk(&w, id, 30, false);
+    cr_assert_eq(d->state, DOOR_OPEN);
+    /* on the plane, in the middle of the doorway */
+    cr_assert_eq(world_place(&w, id, 3.5, 3.5, north), 0);
+    walk(&w, id, 600, false);
+    cr_assert(d->state == DOOR_OPEN && d->pos == DOOR_STEPS);
+    /* in the cell but clear of the plane, south half */
+    cr_assert_eq(world_place(&w, id, 3.5, 3.75, north), 0);
+    walk(&w, id, 10, false);
+    cr_assert(d->state == DOOR_OPEN && d->pos == DOOR_STEPS);
+    /* touching the cell from the south: it closes at once (its wait is
+     * long over) */
+    cr_assert_eq(world_place(&w, id, 3.5, 4.2, north), 0);
+    walk(&w, id, 1, false);
+    cr_assert(d->state == DOOR_CLOSING && d->pos < DOOR_STEPS);
+    world_free(&w);
+    map_free(&m);
+}
+
+/* A closing door that someone walks into opens again, before it reaches
+ * them; a closed one that someone walks into opens, and they go through. */
+Test(doors, walking_in_opens_it)
+{
+    struct map m = {0};
+    parse(&m, door_rooms);
+    struct world w;
+    int id = one_player(&w, &m, NULL, 3.5, 5.5, north);
+    const struct player *p = world_player(&w, id);
+    const struct door *d = world_door_at(&w, 3, 3);
+    /* walk north into the closed door: stopped touching its plane, and the
+     * bump opens it */
+    int ticks = 0;
+    while (d->state == DOOR_CLOSED && ticks < 40) {
+        walk(&w, id, 1, true);
+        ticks++;
+    }
+    cr_assert_eq(d->state, DOOR_OPENING, "after %d ticks", ticks);
+    cr_assert(p->y - 0.2 >= 3.5 && nextafter(p->y, 0) - 0.2 < 3.5,
+              "touching the plane: y %.17g", p->y);
+    /* keep walking: through once the doorway is wide enough (the square
+     * [3.3, 3.7] needs f >= 0.7) */
+    for (ticks = 0; p->y > 2.5 && ticks < 100; ticks++)
+        walk(&w, id, 1, true);
+    cr_assert_leq(p->y, 2.5, "stuck at y %.17g", p->y);
+    cr_assert_geq(d->pos, (int)(0.7 * DOOR_STEPS));
+    /* now in the north room; let the door start closing, then walk back
+     * south into it: it opens again, and never closes onto the player */
+    cr_assert_eq(world_place(&w, id, 3.5, 1.5, 1 * ANGLE_QUARTER), 0);
+    while (d->state != DOOR_CLOSING)
+        walk(&w, id, 1, false);
+    walk(&w, id, 5, false);
+    cr_assert_eq(d->state, DOOR_CLOSING);
+    bool reopened = false;
+    for (ticks = 0; p->y < 5 && ticks < 200; ticks++) {
+        walk(&w, id, 1, true);
+        reopened |= d->state == DOOR_OPENING;
+    }
+    cr_assert(reopened);
+    cr_assert_geq(p->y, 5.0, "stuck at y %.17g (door at %d)", p->y, d->pos);
+    world_free(&w);
+    map_free(&m);
+}
+
+/* A door held half open: its closed part blocks like a wall of no
+ * thickness, the open half lets a player through, and a player slides
+ * along the door and along its leading edge. */
+Test(doors, collision_with_a_half_open_door)
+{
+    struct map m = {0};
+    parse(&m, door_rooms);
+    struct world_config c;
+    world_config_default(&c);
+    c.door_wait_time = DOOR_SECONDS_MAX; /* it stays as it is */
+    const double r = 0.2, step = 0.15, diag = 0.15 * sqrt(0.5);
+    struct world w;
+    int id = one_player(&w, &m, &c, 3.25, 4.5, north);
+    const struct player *p = world_player(&w, id);
+    w.doors[0] = (struct door){.state = DOOR_OPEN, .pos = DOOR_STEPS / 2,
+                               .wait = 1 << 30};
+    /* placing: the closed part is x in [3.5, 4] on y = 3.5 */
+    cr_assert_eq(world_place(&w, id, 3.3, 3.5, north), 0); /* touching */
+    cr_assert_eq(world_place(&w, id, nextafter(3.3, 4), 3.5, north), -1);
+    cr_assert_eq(world_place(&w, id, 3.75, 3.3, north), 0);
+    cr_assert_eq(world_place(&w, id, 3.75, nextafter(3.3, 4), north), -1);
+    /* through the open half: every step in full */
+    cr_assert_eq(world_place(&w, id, 3.25, 4.5, north), 0);
+    double y = p->y;
+    for (int t = 0; t < 12; t++) {
+        walk(&w, id, 1, true);
+        y -= step;
+        cr_assert_eq(p->y, y, "tick %d: y %.17g", t, p->y);
+        cr_assert_eq(p->x, 3.25);
+    }
+    cr_assert_lt(p->y, 3.0);
+    /* into the closed half: stops touching the plane */
+    cr_assert_eq(world_place(&w, id, 3.75, 4.5, north), 0);
+    walk(&w, id, 10, true);
+    cr_assert(p->y - r >= 3.5 && nextafter(p->y, 0) - r < 3.5, "y %.17g",
+              p->y);
+    cr_assert_eq(p->x, 3.75);
+    /* diagonally (north-east) into it, from the doorway's recess: y stops
+     * at the door, x slides on in full steps up to the east jamb */
+    cr_assert_eq(world_place(&w, id, 3.25, 3.85, north + ANGLE_UNITS / 8),
+                 0);
+    double x = p->x;
+    bool stopped = false;
+    for (int t = 0; t < 6; t++) {
+        walk(&w, id, 1, true);
+        if (x + diag + r <= 4) {
+            x += diag;
+            cr_assert_eq(p->x, x, "tick %d: x %.17g", t, p->x);
+        }
+        stopped |= p->y - r == 3.5 || nextafter(p->y, 0) - r < 3.5;
+    }
+    cr_assert(stopped && p->y - r >= 3.5, "y %.17g", p->y);
+    cr_assert(p->x + r <= 4 && nextafter(p->x, 5) + r > 4, "x %.17g", p->x);
+    /* straddling the plane in the open half, walking east: stopped by the
+     * leading edge x = 3.5 */
+    cr_assert_eq(world_place(&w, id, 3.25, 3.5, east), 0);
+    walk(&w, id, 3, true);
+    cr_assert(p->x + r <= 3.5 && nextafter(p->x, 4) + r > 3.5, "x %.17g",
+              p->x);
+    cr_assert_eq(p->y, 3.5);
+    /* and north-east from there: x held at the edge, y slides north
+     * along it */
+    cr_assert_eq(world_place(&w, id, 3.25, 3.55, north + ANGLE_UNITS / 8),
+                 0);
+    walk(&w, id, 1, true);
+    cr_assert(p->x + r <= 3.5, "x %.17g", p->x);
+    cr_assert_eq(p->y, 3.55 - diag);
+    world_free(&w);
+    map_free(&m);
+}
+
+/* The same for a door between walls north and south, walked through from
+ * the west: it opens by the bump and lets the player by. */
+Test(doors, north_south_door)
+{
+    struct map m = {0};
+    parse(&m, door_rooms_ns);
+    cr_assert_eq(m.door_count, 1);
+    cr_assert(!map_door_we(&m, 3, 3));
+    struct world w;
+    int id = one_player(&w, &m, NULL, 2.5, 3.5, east);
+    const struct player *p = world_player(&w, id);
+    const struct door *d = world_door_at(&w, 3, 3);
+    for (int t = 0; d->state == DOOR_CLOSED && t < 20; t++)
+        walk(&w, id, 1, true);
+    cr_assert(p->x + 0.2 <= 3.5 && nextafter(p->x, 4) + 0.2 > 3.5,
+              "x %.17g", p->x);
+    cr_assert_eq(d->state, DOOR_OPENING);
+    for (int t = 0; p->x < 4.5 && t < 100; t++)
+        walk(&w, id, 1, true);
+    cr_assert_geq(p->x, 4.5);
+    cr_assert_eq(p->y, 3.5);
+    /* world_use from the east side, facing west */
+    cr_assert_eq(world_place(&w, id, 4.5, 3.5, 2 * ANGLE_QUARTER), 0);
+    while (d->state != DOOR_CLOSED)
+        walk(&w, id, 1, false);
+    cr_assert_eq(world_use(&w, id), 0);
+    cr_assert_eq(d->state, DOOR_OPENING);
+    world_free(&w);
+    map_free(&m);
+}
+
+/* Players crowd a door between two small rooms, walking at random and
+ * using it; every tick the invariants hold (nobody inside a closed part:
+ * so no door ever closed onto anyone), and the door goes round its cycle
+ * many times. */
+Test(doors, crowd_at_a_door)
+{
+    struct map m = {0};
+    parse(&m, "9 9\n"
+              "#########\n"
+              "#S.....S#\n"
+              "#.......#\n"
+              "#...S...#\n"
+              "####D####\n"
+              "#...S...#\n"
+              "#.......#\n"
+              "#S.....S#\n"
+              "#########\n");
+    struct world w;
+    init(&w, &m, 12, 77);
+    for (int i = 0; i < 12; i++)
+        world_join(&w);
+    uint64_t s = 0xc20dull;
+    unsigned char mode[12] = {0};
+    long cycles = 0, crossings = 0;
+    enum door_state last = DOOR_CLOSED;
+    double side[12];
+    for (int i = 0; i < 12; i++)
+        side[i] = w.players[i].y < 4.5 ? -1 : 1;
+    for (long t = 1; t <= 20000; t++) {
+        random_commands(&w, &s, mode);
+        world_step(&w);
+        check_world(&w, "crowd", t);
+        cycles += last != DOOR_CLOSED && w.doors[0].state == DOOR_CLOSED;
+        last = w.doors[0].state;
+        for (int i = 0; i < 12; i++) {
+            double now = w.players[i].y < 4.5 ? -1 : 1;
+            crossings += now != side[i];
+            side[i] = now;
+        }
+    }
+    fprintf(stderr, "world [crowd at a door]: 12 players, 20000 ticks: the "
+                    "door closed %ld times, players went through %ld "
+                    "times\n", cycles, crossings);
+    cr_assert_gt(cycles, 10);
+    cr_assert_gt(crossings, 10);
+    world_free(&w);
+    map_free(&m);
+}
+
+/* The same inputs give the same world, doors included, bit for bit. */
+Test(doors, determinism_with_doors)
+{
+    struct map m = {0};
+    load(&m, "maps/maze.map");
+    cr_assert_gt(m.door_count, 0);
+    struct world a, b;
+    scripted_run(&a, &m, 321, 3000);
+    scripted_run(&b, &m, 321, 3000);
+    cr_assert_eq(a.tick, b.tick);
+    cr_assert_eq(a.doors_changed, b.doors_changed);
+    cr_assert_gt(a.doors_changed, 0, "the doors moved");
+    cr_assert_eq(memcmp(a.players, b.players,
+                        sizeof(struct player) * (size_t)a.cfg.capacity),
+                 0);
+    cr_assert_eq(memcmp(a.doors, b.doors,
+                        sizeof(struct door) * (size_t)m.door_count),
+                 0);
+    world_free(&a);
+    world_free(&b);
     map_free(&m);
 }
