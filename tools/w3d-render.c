@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "w3d/angle.h"
+#include "w3d/door.h"
 #include "w3d/frame.h"
 #include "w3d/map.h"
 #include "w3d/render.h"
@@ -21,6 +22,7 @@
 enum {
     EXIT_USAGE = 2,     /* bad flag or bad map file */
     PLAYERS_MAX = 64,   /* --player flags */
+    DOOR_FLAGS_MAX = 256, /* --door flags */
     DEFAULT_W = 120,    /* the seed's screen */
     DEFAULT_H = 40
 };
@@ -29,7 +31,7 @@ static const char usage[] =
     "usage: w3d-render [--map FILE] --pos X,Y --heading DEG [--size WxH]\n"
     "                  [--fov DEG] [--aspect A] [--depth D]\n"
     "                  [--algo dda|march] [--step S] [--player X,Y[,L]]...\n"
-    "                  [--no-hud] [--rays]\n"
+    "                  [--door X,Y,POS]... [--no-hud] [--rays]\n"
     "\n"
     "Render one frame of a w3d map, seen from X,Y facing DEG, to stdout as\n"
     "plain text (one line per row).\n"
@@ -47,15 +49,21 @@ static const char usage[] =
     "  --step S       march step, map units (0.1)\n"
     "  --player X,Y[,L]  another player at X,Y, drawn as a sprite and on the\n"
     "                 minimap with letter L (default B, C, ...); repeatable\n"
+    "  --door X,Y,POS the door of cell X,Y (integers) is POS open, 0 (closed,\n"
+    "                 every door's default) to 1 (open), rounded to the\n"
+    "                 world's steps of 1/1048576; repeatable\n"
     "  --no-hud       no stats line or minimap\n"
     "  --rays         instead of the frame, print one tab-separated line per\n"
     "                 column after a header line:\n"
     "                   col ray_dx ray_dy cell_x cell_y side perp_dist\n"
-    "                   wall_offset top_row bottom_row\n"
+    "                   wall_offset top_row bottom_row kind\n"
     "                 side is x for a face crossed while stepping in x, else y;\n"
     "                 perp_dist is the distance along the view direction and\n"
     "                 wall_offset the hit's position along the face (0..1);\n"
     "                 top_row and bottom_row are the wall's rows, inclusive;\n"
+    "                 kind is wall, door (a door's closed part; its offset\n"
+    "                 moves with the door) or jamb (a wall's face beside a\n"
+    "                 door, seen from the door's cell);\n"
     "                 floating values are printed with %.17g.  A column whose\n"
     "                 ray meets no wall within the depth prints '-' for every\n"
     "                 field after ray_dy.\n"
@@ -94,17 +102,18 @@ static void pair(const char *s, char sep, char *a, char *b, const char *what)
 static void print_rays(const struct column *cols, int w)
 {
     printf("col\tray_dx\tray_dy\tcell_x\tcell_y\tside\tperp_dist\t"
-           "wall_offset\ttop_row\tbottom_row\n");
+           "wall_offset\ttop_row\tbottom_row\tkind\n");
     for (int c = 0; c < w; c++) {
         const struct column *col = &cols[c];
         printf("%d\t%.17g\t%.17g", c, col->ray_dx, col->ray_dy);
         if (!col->hit.hit) {
-            printf("\t-\t-\t-\t-\t-\t-\t-\n");
+            printf("\t-\t-\t-\t-\t-\t-\t-\t-\n");
             continue;
         }
-        printf("\t%d\t%d\t%c\t%.17g\t%.17g\t%d\t%d\n", col->hit.cell_x,
+        printf("\t%d\t%d\t%c\t%.17g\t%.17g\t%d\t%d\t%s\n", col->hit.cell_x,
                col->hit.cell_y, col->hit.side == SIDE_X ? 'x' : 'y',
-               col->hit.dist, col->hit.offset, col->top, col->bottom);
+               col->hit.dist, col->hit.offset, col->top, col->bottom,
+               col->hit.door ? "door" : col->hit.jamb ? "jamb" : "wall");
     }
 }
 
@@ -144,6 +153,7 @@ int main(int argc, char **argv)
         {"algo", required_argument, 0, 'A'},
         {"step", required_argument, 0, 'S'},
         {"player", required_argument, 0, 'P'},
+        {"door", required_argument, 0, 'D'},
         {"no-hud", no_argument, 0, 'n'},
         {"rays", no_argument, 0, 'r'},
         {"help", no_argument, 0, 'h'},
@@ -158,6 +168,8 @@ int main(int argc, char **argv)
     char a[64], b[64], *end;
     struct sprite players[PLAYERS_MAX];
     int nplayers = 0;
+    struct { long x, y; int pos; } door_flags[DOOR_FLAGS_MAX];
+    int ndoor_flags = 0;
 
     while ((opt = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
         switch (opt) {
@@ -226,6 +238,30 @@ int main(int argc, char **argv)
             nplayers++;
             break;
         }
+        case 'D': {
+            if (ndoor_flags == DOOR_FLAGS_MAX)
+                die_usage("too many --door flags", optarg);
+            char rest[64], c[64];
+            const char *comma = strchr(optarg, ',');
+            if (!comma || !strchr(comma + 1, ','))
+                die_usage("--door wants X,Y,POS", optarg);
+            pair(optarg, ',', a, rest, "--door wants X,Y,POS");
+            pair(rest, ',', b, c, "--door wants X,Y,POS");
+            long dx = strtol(a, &end, 10);
+            if (*end || !*a)
+                die_usage("--door wants integer cell coordinates", optarg);
+            long dy = strtol(b, &end, 10);
+            if (*end || !*b)
+                die_usage("--door wants integer cell coordinates", optarg);
+            double pos = number(c, "--door wants X,Y,POS");
+            if (!(pos >= 0 && pos <= 1))
+                die_usage("--door POS must be between 0 and 1", optarg);
+            door_flags[ndoor_flags].x = dx;
+            door_flags[ndoor_flags].y = dy;
+            door_flags[ndoor_flags].pos = (int)lround(pos * DOOR_STEPS);
+            ndoor_flags++;
+            break;
+        }
         case 'n': hud = 0; break;
         case 'r': rays = 1; break;
         case 'h': fputs(usage, stdout); return 0;
@@ -248,12 +284,25 @@ int main(int argc, char **argv)
         return EXIT_USAGE;
     }
 
+    /* every door closed, but those given */
+    struct door *doors = calloc((size_t)m.door_count + 1, sizeof *doors);
     struct frame f;
     struct column *cols = malloc((size_t)w * sizeof *cols);
-    if (!cols || frame_init(&f, w, h) < 0) {
+    if (!doors || !cols || frame_init(&f, w, h) < 0) {
         perror("w3d-render");
         return 1;
     }
+    for (int i = 0; i < ndoor_flags; i++) {
+        int id = map_door_index(&m, door_flags[i].x, door_flags[i].y);
+        if (id < 0) {
+            fprintf(stderr, "w3d-render: --door: (%ld,%ld) is not a door "
+                            "cell\n(try --help)\n",
+                    door_flags[i].x, door_flags[i].y);
+            return EXIT_USAGE;
+        }
+        doors[id].pos = door_flags[i].pos;
+    }
+    o.doors = doors;
     struct camera cam;
     double dx, dy;
     angle_dir_deg(heading, &dx, &dy);
@@ -276,6 +325,7 @@ int main(int argc, char **argv)
     }
     frame_free(&f);
     free(cols);
+    free(doors);
     map_free(&m);
     return fflush(stdout) == 0 ? 0 : 1;
 }

@@ -14,8 +14,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
 
 #include "w3d/angle.h"
+#include "w3d/door.h"
 #include "w3d/frame.h"
 #include "w3d/map.h"
 #include "w3d/render.h"
@@ -89,6 +91,78 @@ Test(render, golden_frames)
     }
     closedir(dir);
     cr_assert_geq(files, 3, "want at least three golden frames");
+}
+
+/* w3d-render --door: the door (6,10) of the built-in map, 0.6 open, seen
+ * from 1 unit south of its plane: the columns through the open part see
+ * beyond it, the others the door at perp_dist 1 (its offset from 0 at the
+ * leading edge, x = 6.6), the outermost ones the jambs: the faces x = 6
+ * and x = 7 of the walls beside the door. */
+Test(render, w3d_render_door_flag)
+{
+    const char *build = getenv("W3D_BUILD");
+    char cmd[512];
+    snprintf(cmd, sizeof cmd,
+             "%s/w3d-render --pos 6.5,11.5 --heading 270 --size 60x20 "
+             "--no-hud --rays --door 6,10,0.6",
+             build ? build : "build");
+    FILE *out = popen(cmd, "r");
+    cr_assert(out, "cannot run %s", cmd);
+    char line[512];
+    cr_assert(fgets(line, sizeof line, out));
+    cr_assert(strstr(line, "\tkind\n"), "header: %s", line);
+    int doors = 0, jambs = 0, walls = 0, cols = 0;
+    while (fgets(line, sizeof line, out)) {
+        int col, cx, cy, top, bottom;
+        double dx, dy, dist, off;
+        char side, kind[8];
+        cr_assert_eq(sscanf(line, "%d %lf %lf %d %d %c %lf %lf %d %d %7s",
+                            &col, &dx, &dy, &cx, &cy, &side, &dist, &off,
+                            &top, &bottom, kind), 11, "%s", line);
+        cols++;
+        if (strcmp(kind, "door") == 0) {
+            doors++;
+            cr_assert(cx == 6 && cy == 10 && side == 'y' && dist == 1 &&
+                          off >= 0 && off <= 0.4 + 1e-12,
+                      "%s", line);
+            /* offset = x - 6 - f at the plane, x = 6.5 + dx, with f the
+             * position 0.6 rounded to the world's steps */
+            double f = (double)lround(0.6 * DOOR_STEPS) / DOOR_STEPS;
+            cr_assert_float_eq(off, 6.5 + dx - 6 - f, 1e-12, "%s", line);
+        } else if (strcmp(kind, "jamb") == 0) {
+            jambs++;
+            cr_assert((cx == 5 || cx == 7) && cy == 10 && side == 'x', "%s",
+                      line);
+        } else {
+            cr_assert_str_eq(kind, "wall");
+            walls++;
+        }
+    }
+    cr_assert_eq(pclose(out), 0);
+    cr_assert_eq(cols, 60);
+    cr_assert(doors > 10 && jambs > 0 && walls > 5, "%d doors, %d jambs, "
+              "%d walls", doors, jambs, walls);
+    /* a cell that is not a door, a position out of range: usage errors */
+    snprintf(cmd, sizeof cmd,
+             "%s/w3d-render --pos 6.5,11.5 --heading 270 --door 6,11,0.5 "
+             "2>/dev/null",
+             build ? build : "build");
+    out = popen(cmd, "r");
+    cr_assert(out);
+    while (fgets(line, sizeof line, out))
+        ;
+    int st = pclose(out);
+    cr_assert(WIFEXITED(st) && WEXITSTATUS(st) == 2, "status %d", st);
+    snprintf(cmd, sizeof cmd,
+             "%s/w3d-render --pos 6.5,11.5 --heading 270 --door 6,10,1.5 "
+             "2>/dev/null",
+             build ? build : "build");
+    out = popen(cmd, "r");
+    cr_assert(out);
+    while (fgets(line, sizeof line, out))
+        ;
+    st = pclose(out);
+    cr_assert(WIFEXITED(st) && WEXITSTATUS(st) == 2, "status %d", st);
 }
 
 /* --- projection against the formula, worked by hand ----------------------- */
