@@ -144,7 +144,23 @@ static int shifted_copy(struct map *dst, const struct map *src, int origin)
         return -1;
     memcpy(dst->cells, src->cells, n);
     dst->x0 = dst->y0 = origin;
-    return 0;
+    /* its own door table (the copy must not share src's) */
+    dst->doors = NULL;
+    dst->door_count = 0;
+    return map_index_doors(dst, NULL, NULL);
+}
+
+/* The casters compared here know walls only (the textbook DDA and the
+ * bisection have no doors), so the built-in map's doors become floor: the
+ * figures stay those of wall casting. */
+static void doors_to_floor(struct map *m)
+{
+    for (size_t i = 0; i < (size_t)m->w * (size_t)m->h; i++)
+        if (m->cells[i] == MAP_DOOR) {
+            m->cells[i] = MAP_FLOOR;
+            m->floor_count++;
+        }
+    map_index_doors(m, NULL, NULL); /* no doors left: frees the table */
 }
 
 /* The walls that touch wall (cx, cy) only at a corner: diagonal neighbours
@@ -591,8 +607,12 @@ int bench_rays(const struct bench_args *args)
     struct map maps[4];
     const char *names[4] = {"default", "random 1024", "default at 1e5",
                             "default at 1e6"};
-    if (map_load_default(&maps[0], err, sizeof err) != 0 ||
-        random_map(&maps[1], RANDOM_SIDE, 0x5eed1024u) != 0 ||
+    if (map_load_default(&maps[0], err, sizeof err) != 0) {
+        fprintf(stderr, "rays: %s\n", err);
+        return 1;
+    }
+    doors_to_floor(&maps[0]);
+    if (random_map(&maps[1], RANDOM_SIDE, 0x5eed1024u) != 0 ||
         shifted_copy(&maps[2], &maps[0], 100000) != 0 ||
         shifted_copy(&maps[3], &maps[0], 1000000) != 0) {
         fprintf(stderr, "rays: cannot set up the maps\n");

@@ -174,7 +174,7 @@ static int exact_sign(int n, const double *u, const double *v)
  * ax*(hy + ly) - ay*(hx + lx), with both differences split exactly by
  * TwoSum.
  */
-static int first_line(double ax, double ay, double gx, double qx, double gy,
+static inline int first_line(double ax, double ay, double gx, double qx, double gy,
                       double qy)
 {
     double hx = gx - qx, hy = gy - qy;
@@ -209,7 +209,7 @@ static void depth_limits(double ma, double lim[2])
     lim[1] = ma * (1 + 8 * U_ROUND) + TINY_SLACK;
 }
 
-static bool beyond(double g, double q, double a, const double lim[2],
+static inline bool beyond(double g, double q, double a, const double lim[2],
                    double md)
 {
     double h = g - q;
@@ -225,7 +225,7 @@ static bool beyond(double g, double q, double a, const double lim[2],
 /* t = (g - q)/a, nearly correctly rounded: with g - q = h + l exactly,
  * t0 = fl(h/a) and the remainder h - t0*a (exact by fma), t0 is corrected
  * by (remainder + l)/a. */
-static double cross_t(double g, double q, double a)
+static inline double cross_t(double g, double q, double a)
 {
     double h, l;
     two_sum(g, -q, &h, &l);
@@ -306,16 +306,12 @@ static double face_offset(double p, double t, double r, long cell)
  * The exact DDA.
  */
 
-/* What the ray's current cell is, as far as the DDA cares (it is never a
- * wall: the ray stops there). */
-enum cell_kind { CELL_FLOOR, CELL_DOOR_WE, CELL_DOOR_NS };
-
-static enum cell_kind kind_of(const struct map *m, long cx, long cy,
-                              unsigned char c)
+/* Is (cx, cy) a door with its walls west and east (we) or north and south
+ * (!we)?  A wall the ray meets on leaving such a cell, across that axis,
+ * is one of the door's two walls: a jamb. */
+static inline bool door_walls_on(const struct map *m, long cx, long cy, bool we)
 {
-    if (c != MAP_DOOR)
-        return CELL_FLOOR;
-    return map_door_we(m, cx, cy) ? CELL_DOOR_WE : CELL_DOOR_NS;
+    return map_is_door(m, cx, cy) && map_door_we(m, cx, cy) == we;
 }
 
 /* One ray, in the mirrored coordinates of first_line(): signs s, absolute
@@ -412,6 +408,7 @@ static int door_sign(double aP, double pO, double cO, double f, double rO,
  * crossing lies beyond max_depth (a miss), 0 when the ray goes on (no
  * crossing in this cell, or one in the open part).
  */
+__attribute__((noinline)) /* rare: kept out of the DDA's loop */
 static int door_plane(const struct dda *r, const struct map *m,
                       const struct door *doors, long cx, long cy, bool we,
                       int steps, struct ray_hit *hit)
@@ -480,44 +477,36 @@ int ray_cast_dda(const struct map *m, const struct door *doors, double px,
         return 0;
     }
 
-    struct dda r = {.px = px, .py = py, .rdx = rdx, .rdy = rdy,
-                    .md = max_depth};
-    int sx = r.sx = (rdx > 0) - (rdx < 0), sy = r.sy = (rdy > 0) - (rdy < 0);
-    r.ax = fabs(rdx);
-    r.ay = fabs(rdy);
+    int sx = (rdx > 0) - (rdx < 0), sy = (rdy > 0) - (rdy < 0);
+    double ax = fabs(rdx), ay = fabs(rdy);
     /* Mirrored coordinates (see first_line()).  Moving -x from x = 3.0, the
      * next line is x = 3 itself: gx - qx = 0, crossed at t = 0. */
-    r.qx = sx < 0 ? -px : px;
-    r.gx = sx < 0 ? -(double)cx : cx + 1.0;
-    r.qy = sy < 0 ? -py : py;
-    r.gy = sy < 0 ? -(double)cy : cy + 1.0;
-    depth_limits(max_depth * r.ax, r.lim_x); /* see beyond() */
-    depth_limits(max_depth * r.ay, r.lim_y);
+    double qx = sx < 0 ? -px : px, gx = sx < 0 ? -(double)cx : cx + 1.0;
+    double qy = sy < 0 ? -py : py, gy = sy < 0 ? -(double)cy : cy + 1.0;
+    double lim_x[2], lim_y[2]; /* see beyond() */
+    depth_limits(max_depth * ax, lim_x);
+    depth_limits(max_depth * ay, lim_y);
     int steps = 1;
-    /* the current cell's kind, and whether its door plane is still to be
-     * looked at (once per cell) */
-    enum cell_kind here = kind_of(m, cx, cy, c);
-    bool plane = here != CELL_FLOOR;
 
     /* Every pass moves at least one cell in x or y, so the ray is outside
-     * the grid (a wall) after at most w + h - 1 passes. */
+     * the grid (a wall) after at most w + h - 1 passes (one more for a
+     * camera in a door cell, whose first pass only looks at the plane).
+     * Door cells are rare: the pass that enters one ends at door_cell,
+     * below, out of the way of the plain steps (measured: the loop stays
+     * as fast as it was without doors). */
     long limit = (long)m->w + m->h + 4;
+    bool own_door = c == MAP_DOOR; /* the camera stands in a door cell */
     for (long pass = 0; pass < limit; pass++) {
-        if (plane) {
-            plane = false;
-            int d = door_plane(&r, m, doors, cx, cy, here == CELL_DOOR_WE,
-                               steps, hit);
-            if (d > 0)
-                return 0;
-            if (d < 0)
-                break;
+        if (own_door) {
+            own_door = false;
+            goto door_cell;
         }
         int line = sy == 0   ? 1
                    : sx == 0 ? -1
-                             : first_line(r.ax, r.ay, r.gx, r.qx, r.gy, r.qy);
-        double g = line >= 0 ? r.gx : r.gy, q = line >= 0 ? r.qx : r.qy;
-        double a = line >= 0 ? r.ax : r.ay;
-        if (beyond(g, q, a, line >= 0 ? r.lim_x : r.lim_y, max_depth))
+                             : first_line(ax, ay, gx, qx, gy, qy);
+        double g = line >= 0 ? gx : gy, q = line >= 0 ? qx : qy;
+        double a = line >= 0 ? ax : ay;
+        if (beyond(g, q, a, line >= 0 ? lim_x : lim_y, max_depth))
             break;
 
         long hx, hy;            /* the cell entered (or hit) */
@@ -528,36 +517,37 @@ int ray_cast_dda(const struct map *m, const struct door *doors, double px,
         if (line != 0) {
             if (line > 0) {
                 cx += sx;
-                r.gx += 1;
+                gx += 1;
             } else {
                 cy += sy;
-                r.gy += 1;
+                gy += 1;
             }
             steps++;
             c = (unsigned char)map_get(m, cx, cy);
             if (!map_cell_is_wall(c)) {
-                here = kind_of(m, cx, cy, c);
-                plane = here != CELL_FLOOR;
+                if (c == MAP_DOOR)
+                    goto door_cell;
                 continue;
             }
             hx = cx;
             hy = cy;
             side = line > 0 ? SIDE_X : SIDE_Y;
-            jamb = line > 0 ? here == CELL_DOOR_WE : here == CELL_DOOR_NS;
+            /* the cell left: a door whose walls are on this axis? */
+            jamb = line > 0 ? door_walls_on(m, cx - sx, cy, true)
+                            : door_walls_on(m, cx, cy - sy, false);
         } else {
-            r.gx += 1;
-            r.gy += 1;
+            gx += 1;
+            gy += 1;
             int i = corner_hit(m, cx, cy, sx, sy, &steps, &hx, &hy, &side,
                                &offset);
             if (i < 0) {
                 cx += sx; /* on into the diagonal cell */
                 cy += sy;
-                here = kind_of(m, cx, cy, (unsigned char)map_get(m, cx, cy));
-                plane = here != CELL_FLOOR;
+                if (map_get(m, cx, cy) == MAP_DOOR)
+                    goto door_cell;
                 continue;
             }
-            jamb = (i == 0 && here == CELL_DOOR_WE) ||
-                   (i == 1 && here == CELL_DOOR_NS);
+            jamb = i < 2 && door_walls_on(m, cx, cy, i == 0);
         }
 
         /* A wall: t of the crossing, then the hit point along the face. */
@@ -577,6 +567,25 @@ int ray_cast_dda(const struct map *m, const struct door *doors, double px,
             .jamb = jamb,
         };
         return 0;
+
+    door_cell: {
+        /* The ray is in door cell (cx, cy): its plane before the cell's
+         * exit.  (door_plane() gets a copy of the ray's state, so that the
+         * loop's own stays in registers.) */
+        const struct dda r = {
+            .px = px, .py = py, .rdx = rdx, .rdy = rdy, .md = max_depth,
+            .sx = sx, .sy = sy, .ax = ax, .ay = ay, .qx = qx, .qy = qy,
+            .gx = gx, .gy = gy,
+            .lim_x = {lim_x[0], lim_x[1]}, .lim_y = {lim_y[0], lim_y[1]},
+        };
+        int d = door_plane(&r, m, doors, cx, cy, map_door_we(m, cx, cy),
+                           steps, hit);
+        if (d > 0)
+            return 0;
+        if (d < 0)
+            break;
+        /* not met, or through the open part: on to the cell's exit */
+    }
     }
     miss(max_depth, hit);
     return 0;
