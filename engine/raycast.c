@@ -174,8 +174,8 @@ static int exact_sign(int n, const double *u, const double *v)
  * ax*(hy + ly) - ay*(hx + lx), with both differences split exactly by
  * TwoSum.
  */
-static inline int first_line(double ax, double ay, double gx, double qx, double gy,
-                      double qy)
+static inline int first_line(double ax, double ay, double gx, double qx,
+                             double gy, double qy)
 {
     double hx = gx - qx, hy = gy - qy;
     double a1 = ax * hy, a2 = ay * hx;
@@ -210,7 +210,7 @@ static void depth_limits(double ma, double lim[2])
 }
 
 static inline bool beyond(double g, double q, double a, const double lim[2],
-                   double md)
+                          double md)
 {
     double h = g - q;
     if (h > lim[1])
@@ -309,7 +309,8 @@ static double face_offset(double p, double t, double r, long cell)
 /* Is (cx, cy) a door with its walls west and east (we) or north and south
  * (!we)?  A wall the ray meets on leaving such a cell, across that axis,
  * is one of the door's two walls: a jamb. */
-static inline bool door_walls_on(const struct map *m, long cx, long cy, bool we)
+static inline bool door_walls_on(const struct map *m, long cx, long cy,
+                                 bool we)
 {
     return map_is_door(m, cx, cy) && map_door_we(m, cx, cy) == we;
 }
