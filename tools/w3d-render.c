@@ -286,9 +286,7 @@ int main(int argc, char **argv)
 
     /* every door closed, but those given */
     struct door *doors = calloc((size_t)m.door_count + 1, sizeof *doors);
-    struct frame f;
-    struct column *cols = malloc((size_t)w * sizeof *cols);
-    if (!doors || !cols || frame_init(&f, w, h) < 0) {
+    if (!doors) {
         perror("w3d-render");
         return 1;
     }
@@ -298,11 +296,20 @@ int main(int argc, char **argv)
             fprintf(stderr, "w3d-render: --door: (%ld,%ld) is not a door "
                             "cell\n(try --help)\n",
                     door_flags[i].x, door_flags[i].y);
+            free(doors);
+            map_free(&m);
             return EXIT_USAGE;
         }
         doors[id].pos = door_flags[i].pos;
     }
     o.doors = doors;
+
+    struct frame f;
+    struct column *cols = malloc((size_t)w * sizeof *cols);
+    if (!cols || frame_init(&f, w, h) < 0) {
+        perror("w3d-render");
+        return 1;
+    }
     struct camera cam;
     double dx, dy;
     angle_dir_deg(heading, &dx, &dy);
