@@ -144,7 +144,23 @@ static int shifted_copy(struct map *dst, const struct map *src, int origin)
         return -1;
     memcpy(dst->cells, src->cells, n);
     dst->x0 = dst->y0 = origin;
-    return 0;
+    /* its own door table (the copy must not share src's) */
+    dst->doors = NULL;
+    dst->door_count = 0;
+    return map_index_doors(dst, NULL, NULL);
+}
+
+/* The casters compared here know walls only (the textbook DDA and the
+ * bisection have no doors), so the built-in map's doors become floor: the
+ * figures stay those of wall casting. */
+static void doors_to_floor(struct map *m)
+{
+    for (size_t i = 0; i < (size_t)m->w * (size_t)m->h; i++)
+        if (m->cells[i] == MAP_DOOR) {
+            m->cells[i] = MAP_FLOOR;
+            m->floor_count++;
+        }
+    map_index_doors(m, NULL, NULL); /* no doors left: frees the table */
 }
 
 /* The walls that touch wall (cx, cy) only at a corner: diagonal neighbours
@@ -316,8 +332,8 @@ static void aimed_rays(struct rayset *s, const struct map *m, long want,
                                       nextafter(ry, INFINITY)};
                 for (int j = 0; j < 5; j++) {
                     struct ray_hit r;
-                    if (ref_ray_cast(ref, m, px, py, jx[j], jy[j], md, &r) !=
-                            0 ||
+                    if (ref_ray_cast(ref, m, NULL, px, py, jx[j], jy[j], md,
+                                     &r) != 0 ||
                         !r.hit)
                         continue;
                     /* keep it if the exact hit is a wall at this corner */
@@ -345,7 +361,7 @@ static double timed_range(const struct algo *a, const struct map *m,
     switch (a->kind) {
     case K_MARCH:
         for (long i = i0; i < hi; i += st)
-            ray_cast_march(m, s->px[i], s->py[i], s->dx[i], s->dy[i],
+            ray_cast_march(m, NULL, s->px[i], s->py[i], s->dx[i], s->dy[i],
                            s->md[i], a->step, &out[i]);
         break;
     case K_BISECT:
@@ -360,8 +376,8 @@ static double timed_range(const struct algo *a, const struct map *m,
         break;
     case K_DDA:
         for (long i = i0; i < hi; i += st)
-            ray_cast_dda(m, s->px[i], s->py[i], s->dx[i], s->dy[i], s->md[i],
-                         &out[i]);
+            ray_cast_dda(m, NULL, s->px[i], s->py[i], s->dx[i], s->dy[i],
+                         s->md[i], &out[i]);
         break;
     }
     return bench_cpu() - t0;
@@ -414,8 +430,8 @@ static int run_map(const struct map *m, struct rayset *s, int reps,
                    struct score sc[NALGO])
 {
     for (long i = 0; i < s->n; i++) {
-        if (ref_ray_cast(ref, m, s->px[i], s->py[i], s->dx[i], s->dy[i],
-                         s->md[i], &s->ref[i]) != 0) {
+        if (ref_ray_cast(ref, m, NULL, s->px[i], s->py[i], s->dx[i],
+                         s->dy[i], s->md[i], &s->ref[i]) != 0) {
             fprintf(stderr, "rays: the reference failed on ray %ld\n", i);
             return -1;
         }
@@ -449,8 +465,8 @@ static int run_map(const struct map *m, struct rayset *s, int reps,
         const struct ray_hit *r = &s->ref[i];
         bool cam = i < s->n_cam;
         if (cam && r->hit)
-            ref_ray_cast(ref, m, s->px[i], s->py[i], s->dx[i], s->dy[i],
-                         s->md[i], &s->ref[i]); /* exact t for errors */
+            ref_ray_cast(ref, m, NULL, s->px[i], s->py[i], s->dx[i],
+                         s->dy[i], s->md[i], &s->ref[i]); /* exact t */
         bool gap = is_gap_wall(m, r);
         for (int a = 0; a < NALGO; a++) {
             if (cam && i % algos[a].stride != 0)
@@ -591,8 +607,12 @@ int bench_rays(const struct bench_args *args)
     struct map maps[4];
     const char *names[4] = {"default", "random 1024", "default at 1e5",
                             "default at 1e6"};
-    if (map_load_default(&maps[0], err, sizeof err) != 0 ||
-        random_map(&maps[1], RANDOM_SIDE, 0x5eed1024u) != 0 ||
+    if (map_load_default(&maps[0], err, sizeof err) != 0) {
+        fprintf(stderr, "rays: %s\n", err);
+        return 1;
+    }
+    doors_to_floor(&maps[0]);
+    if (random_map(&maps[1], RANDOM_SIDE, 0x5eed1024u) != 0 ||
         shifted_copy(&maps[2], &maps[0], 100000) != 0 ||
         shifted_copy(&maps[3], &maps[0], 1000000) != 0) {
         fprintf(stderr, "rays: cannot set up the maps\n");

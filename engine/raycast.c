@@ -18,8 +18,17 @@
  * docs/raycasting.md, so it never slips between two walls that touch only at
  * that corner.
  *
+ * Doors are one more exact decision of the same kind.  In a door cell the
+ * ray meets the door's plane at the half step (x = cx + 1/2 or y = cy + 1/2,
+ * exact in double): whether it gets there before it leaves the cell is
+ * first_line() with the plane in place of a grid line, and whether the
+ * crossing lies in the door's closed part is the sign of one more sum of
+ * products (door_plane()), filtered in double and settled exactly by the
+ * same exact_sign().
+ *
  * The march is the seed's method, kept for comparison: it samples the ray at
- * fixed Euclidean steps and stops at the first sample inside a wall.
+ * fixed Euclidean steps and stops at the first sample inside a wall (or a
+ * door cell whose door is not fully open).
  *
  * Pure: no globals, no I/O, no allocation.
  */
@@ -36,6 +45,8 @@
 #define TINY_SLACK 0x1p-1000
 /* Exponent gap that separates the groups of exact_sign(); see there. */
 #define EXACT_GAP 60
+/* Most products exact_sign() sums (the door test has five). */
+#define EXACT_TERMS_MAX 6
 /* The march takes at most this many samples (then reports no hit). */
 #define MARCH_SAMPLES_MAX 100000000.0
 
@@ -59,7 +70,7 @@ static void two_sum(double a, double b, double *s, double *e)
  * the sign of such an expansion is the sign of its largest nonzero part. */
 static int expansion_sign(int n, const double *x)
 {
-    double e[8];
+    double e[2 * EXACT_TERMS_MAX];
     int ne = 0;
     for (int i = 0; i < n; i++) {
         double q = x[i];
@@ -74,28 +85,29 @@ static int expansion_sign(int n, const double *x)
 }
 
 /*
- * Sign of u[0]*v[0] + ... + u[n-1]*v[n-1] (n <= 4), exactly, for any finite
- * doubles, subnormal or huge.
+ * Sign of u[0]*v[0] + ... + u[n-1]*v[n-1] (n <= EXACT_TERMS_MAX = 6),
+ * exactly, for any finite doubles, subnormal or huge.
  *
  * Each product is split into a power of two and two doubles near 1: with
  * u = mu * 2^eu and v = mv * 2^ev (mu, mv in [1, 2), exact by ilogb/scalbn),
  * mu * mv = p + q exactly, where p = fl(mu * mv) and q = fma(mu, mv, -p).
  * Neither p nor q can underflow or overflow, whatever eu and ev are.
  *
- * That leaves at most 8 parts f * 2^x with 53-bit f in [1, 2).  Sorted by x,
- * they fall into groups in which neighbours are at most EXACT_GAP binades
- * apart.  Within a group, scaling every part by 2^-(largest x) is exact (the
- * smallest part is at least 2^-(7*EXACT_GAP) and keeps all its bits), so the
- * group sums exactly with expansion_sign().  A nonzero group sum is a
- * multiple of the lowest bit of its smallest part, 2^(xmin - 52), while all
- * later parts together are below 8 * 2^(xmin - EXACT_GAP + 1) <= 2^(xmin -
- * 56): they cannot change its sign.  If the group sums to zero, the next
- * group decides, and so on.
+ * That leaves at most 12 parts f * 2^x with 53-bit f in [1, 2).  Sorted by
+ * x, they fall into groups in which neighbours are at most EXACT_GAP
+ * binades apart.  Within a group, scaling every part by 2^-(largest x) is
+ * exact (the smallest part is at least 2^-(11*EXACT_GAP), a normal double,
+ * and keeps all its bits), so the group sums exactly with expansion_sign().
+ * A nonzero group sum is a multiple of the lowest bit of its smallest part,
+ * 2^(xmin - 52), while each later part is below 2^(xmin - EXACT_GAP) and all
+ * of them together below 12 * 2^(xmin - EXACT_GAP) < 2^(xmin - 56): they
+ * cannot change its sign.  If the group sums to zero, the next group
+ * decides, and so on.
  */
 static int exact_sign(int n, const double *u, const double *v)
 {
-    double f[8];
-    int x[8];
+    double f[2 * EXACT_TERMS_MAX];
+    int x[2 * EXACT_TERMS_MAX];
     int k = 0;
     for (int i = 0; i < n; i++) {
         if (u[i] == 0 || v[i] == 0)
@@ -122,7 +134,7 @@ static int exact_sign(int n, const double *u, const double *v)
         }
     }
     for (int i = 0; i < k;) {
-        double g[8];
+        double g[2 * EXACT_TERMS_MAX];
         int j = i, top = x[i];
         do {
             g[j - i] = scalbn(f[j], x[j] - top);
@@ -162,8 +174,8 @@ static int exact_sign(int n, const double *u, const double *v)
  * ax*(hy + ly) - ay*(hx + lx), with both differences split exactly by
  * TwoSum.
  */
-static int first_line(double ax, double ay, double gx, double qx, double gy,
-                      double qy)
+static inline int first_line(double ax, double ay, double gx, double qx,
+                             double gy, double qy)
 {
     double hx = gx - qx, hy = gy - qy;
     double a1 = ax * hy, a2 = ay * hx;
@@ -197,8 +209,8 @@ static void depth_limits(double ma, double lim[2])
     lim[1] = ma * (1 + 8 * U_ROUND) + TINY_SLACK;
 }
 
-static bool beyond(double g, double q, double a, const double lim[2],
-                   double md)
+static inline bool beyond(double g, double q, double a, const double lim[2],
+                          double md)
 {
     double h = g - q;
     if (h > lim[1])
@@ -213,7 +225,7 @@ static bool beyond(double g, double q, double a, const double lim[2],
 /* t = (g - q)/a, nearly correctly rounded: with g - q = h + l exactly,
  * t0 = fl(h/a) and the remainder h - t0*a (exact by fma), t0 is corrected
  * by (remainder + l)/a. */
-static double cross_t(double g, double q, double a)
+static inline double cross_t(double g, double q, double a)
 {
     double h, l;
     two_sum(g, -q, &h, &l);
@@ -294,17 +306,38 @@ static double face_offset(double p, double t, double r, long cell)
  * The exact DDA.
  */
 
+/* Is (cx, cy) a door with its walls west and east (we) or north and south
+ * (!we)?  A wall the ray meets on leaving such a cell, across that axis,
+ * is one of the door's two walls: a jamb. */
+static inline bool door_walls_on(const struct map *m, long cx, long cy,
+                                 bool we)
+{
+    return map_is_door(m, cx, cy) && map_door_we(m, cx, cy) == we;
+}
+
+/* One ray, in the mirrored coordinates of first_line(): signs s, absolute
+ * components a, camera q and next grid lines g (gx, gy advance as the ray
+ * crosses them), and the margins of beyond() for max_depth md. */
+struct dda {
+    double px, py, rdx, rdy, md;
+    int sx, sy;
+    double ax, ay, qx, qy, gx, gy;
+    double lim_x[2], lim_y[2];
+};
+
 /*
  * The corner rule.  The ray passes exactly through the corner between cell
  * (cx, cy) and its neighbours across the x line, across the y line and on
  * the diagonal, touching all three at the same t.  The first wall in that
  * order is hit (side SIDE_X, SIDE_Y, SIDE_X).  The hit point is the corner
- * itself, so the offset is exactly 0 or 1.  Returns false (the ray goes on
- * into the diagonal cell) when none is a wall.
+ * itself, so the offset is exactly 0 or 1.  Returns which of the three was
+ * hit (0, 1, 2), or -1 (the ray goes on into the diagonal cell) when none
+ * is a wall.  A door cell is not a wall: touching it at a corner, the ray
+ * never reaches its plane.
  */
-static bool corner_hit(const struct map *m, long cx, long cy, int sx, int sy,
-                       int *steps, long *hx, long *hy, enum ray_side *side,
-                       double *offset)
+static int corner_hit(const struct map *m, long cx, long cy, int sx, int sy,
+                      int *steps, long *hx, long *hy, enum ray_side *side,
+                      double *offset)
 {
     const long nx[3] = {cx + sx, cx, cx + sx};
     const long ny[3] = {cy, cy + sy, cy + sy};
@@ -319,14 +352,113 @@ static bool corner_hit(const struct map *m, long cx, long cy, int sx, int sy,
             *hy = ny[i];
             *side = sd[i];
             *offset = off[i];
-            return true;
+            return i;
         }
     }
-    return false;
+    return -1;
 }
 
-int ray_cast_dda(const struct map *m, double px, double py, double rdx,
-                 double rdy, double max_depth, struct ray_hit *hit)
+/*
+ * Does the door's plane crossing lie in its closed part?  For a door
+ * between walls west and east (plane y = cy + 1/2, in mirrored coordinates
+ * gp = gy - 1/2), the ray crosses it at t = (gp - qy)/ay, at x = px +
+ * t*rdx, and the closed part is x - cx >= f (f = pos/DOOR_STEPS): multiplied
+ * by ay > 0, the sign of
+ *
+ *     S = ay*(px - cx - f) + rdx*(gp - qy)       (>= 0: the door is hit)
+ *
+ * Generally: aP, qP on the plane's axis, pO, cO, rO on the other.
+ *
+ * Filter: e1 = fl(pO - cO), e2 = fl(e1 - f), A = fl(aP*e2), B = fl(rO*fl(gp -
+ * qP)) and d = fl(A + B) each round once (|fl(x) - x| <= u|fl(x)|), so
+ * |d - S| <= u|d| + 2u|A| + 2u|B| + u*aP*|e1| (to first order), plus the
+ * subnormal slack; |d| above 4u(|A| + |B| + aP|e1|) + TINY_SLACK leaves
+ * more than half of |d| to spare, and sign(d) is sign(S) (and S != 0).
+ * Otherwise (near the door's edge, or an overflow to inf or NaN), the five
+ * products are summed exactly by exact_sign().
+ */
+static int door_sign(double aP, double pO, double cO, double f, double rO,
+                     double gp, double qP)
+{
+    double e1 = pO - cO, e2 = e1 - f;
+    double A = aP * e2, B = rO * (gp - qP);
+    double d = A + B;
+    double bound = 4 * U_ROUND * (fabs(A) + fabs(B) + aP * fabs(e1)) +
+                   TINY_SLACK;
+    if (d > bound)
+        return 1;
+    if (d < -bound)
+        return -1;
+    const double u[5] = {aP, -aP, -aP, rO, -rO};
+    const double v[5] = {pO, cO, f, gp, qP};
+    return exact_sign(5, u, v);
+}
+
+/*
+ * The plane of the door in the ray's cell (cx, cy), which the ray has not
+ * met yet.  For a door between walls west and east (we) the plane is
+ * y = cy + 1/2 and lies ahead when sy != 0 and qy <= gp (qy == gp: the
+ * camera is on it, crossed at t = 0); a ray with sy == 0 runs along it and
+ * never crosses it.  The ray meets it before leaving the cell unless the
+ * next x line comes strictly first (first_line() with the plane for the y
+ * line); on a tie the plane comes first (the crossing is then on the cell's
+ * edge, the jamb face).  A door between walls north and south: x and y
+ * swapped.
+ *
+ * Returns 1 with *hit filled in (the closed part is hit), -1 when the
+ * crossing lies beyond max_depth (a miss), 0 when the ray goes on (no
+ * crossing in this cell, or one in the open part).
+ */
+__attribute__((noinline)) /* rare: kept out of the DDA's loop */
+static int door_plane(const struct dda *r, const struct map *m,
+                      const struct door *doors, long cx, long cy, bool we,
+                      int steps, struct ray_hit *hit)
+{
+    int sP = we ? r->sy : r->sx, sO = we ? r->sx : r->sy;
+    double qP = we ? r->qy : r->qx, aP = we ? r->ay : r->ax;
+    double gp = (we ? r->gy : r->gx) - 0.5;
+    if (sP == 0 || qP > gp)
+        return 0;
+    if (sO != 0) {
+        int first = we ? first_line(r->ax, r->ay, r->gx, r->qx, gp, r->qy)
+                       : -first_line(r->ax, r->ay, gp, r->qx, r->gy, r->qy);
+        if (first > 0)
+            return 0; /* out through the jamb face before the plane */
+    }
+    if (beyond(gp, qP, aP, we ? r->lim_y : r->lim_x, r->md))
+        return -1;
+    int id = doors ? map_door_index(m, cx, cy) : -1;
+    int pos = id >= 0 ? doors[id].pos : 0;
+    if (pos >= DOOR_STEPS)
+        return 0; /* fully open: nothing left in the cell */
+    double f = door_fraction(pos > 0 ? pos : 0);
+    double pO = we ? r->px : r->py, rO = we ? r->rdx : r->rdy;
+    double cO = (double)(we ? cx : cy);
+    if (door_sign(aP, pO, cO, f, rO, gp, qP) < 0)
+        return 0; /* through the open part */
+
+    double t = cross_t(gp, qP, aP);
+    t = t < r->md ? t : r->md;
+    double h, l;
+    two_sum(pO, -cO, &h, &l);
+    double off = fma(t, rO, h) + l - f;
+    off = off < 0 ? 0 : off > 1 - f ? 1 - f : off;
+    *hit = (struct ray_hit){
+        .hit = true,
+        .cell_x = (int)cx,
+        .cell_y = (int)cy,
+        .side = we ? SIDE_Y : SIDE_X,
+        .dist = t,
+        .offset = off,
+        .steps = steps,
+        .door = true,
+    };
+    return 1;
+}
+
+int ray_cast_dda(const struct map *m, const struct door *doors, double px,
+                 double py, double rdx, double rdy, double max_depth,
+                 struct ray_hit *hit)
 {
     if (!hit)
         return -1;
@@ -340,7 +472,8 @@ int ray_cast_dda(const struct map *m, double px, double py, double rdx,
     /* In the grid, floor() is a small integer: safe to convert.  A camera
      * exactly on x = 3.0 is in cell 3 (cells are half-open). */
     long cx = (long)floor(px), cy = (long)floor(py);
-    if (map_is_wall(m, cx, cy)) {
+    unsigned char c = (unsigned char)map_get(m, cx, cy);
+    if (map_cell_is_wall(c)) {
         hit_own_cell(px, py, hit);
         return 0;
     }
@@ -357,11 +490,21 @@ int ray_cast_dda(const struct map *m, double px, double py, double rdx,
     int steps = 1;
 
     /* Every pass moves at least one cell in x or y, so the ray is outside
-     * the grid (a wall) after at most w + h - 1 passes. */
+     * the grid (a wall) after at most w + h - 1 passes (one more for a
+     * camera in a door cell, whose first pass only looks at the plane).
+     * Door cells are rare: the pass that enters one ends at door_cell,
+     * below, out of the way of the plain steps (measured: the loop stays
+     * as fast as it was without doors). */
     long limit = (long)m->w + m->h + 4;
+    bool own_door = c == MAP_DOOR; /* the camera stands in a door cell */
     for (long pass = 0; pass < limit; pass++) {
-        int line = sy == 0 ? 1 : sx == 0 ? -1
-                                         : first_line(ax, ay, gx, qx, gy, qy);
+        if (own_door) {
+            own_door = false;
+            goto door_cell;
+        }
+        int line = sy == 0   ? 1
+                   : sx == 0 ? -1
+                             : first_line(ax, ay, gx, qx, gy, qy);
         double g = line >= 0 ? gx : gy, q = line >= 0 ? qx : qy;
         double a = line >= 0 ? ax : ay;
         if (beyond(g, q, a, line >= 0 ? lim_x : lim_y, max_depth))
@@ -370,6 +513,8 @@ int ray_cast_dda(const struct map *m, double px, double py, double rdx,
         long hx, hy;            /* the cell entered (or hit) */
         enum ray_side side;
         double offset = -1;     /* -1: compute from t below */
+        bool jamb;              /* leaving a door cell through the face of
+                                 * one of its two walls */
         if (line != 0) {
             if (line > 0) {
                 cx += sx;
@@ -379,20 +524,31 @@ int ray_cast_dda(const struct map *m, double px, double py, double rdx,
                 gy += 1;
             }
             steps++;
-            if (!map_is_wall(m, cx, cy))
+            c = (unsigned char)map_get(m, cx, cy);
+            if (!map_cell_is_wall(c)) {
+                if (c == MAP_DOOR)
+                    goto door_cell;
                 continue;
+            }
             hx = cx;
             hy = cy;
             side = line > 0 ? SIDE_X : SIDE_Y;
+            /* the cell left: a door whose walls are on this axis? */
+            jamb = line > 0 ? door_walls_on(m, cx - sx, cy, true)
+                            : door_walls_on(m, cx, cy - sy, false);
         } else {
             gx += 1;
             gy += 1;
-            if (!corner_hit(m, cx, cy, sx, sy, &steps, &hx, &hy, &side,
-                            &offset)) {
+            int i = corner_hit(m, cx, cy, sx, sy, &steps, &hx, &hy, &side,
+                               &offset);
+            if (i < 0) {
                 cx += sx; /* on into the diagonal cell */
                 cy += sy;
+                if (map_get(m, cx, cy) == MAP_DOOR)
+                    goto door_cell;
                 continue;
             }
+            jamb = i < 2 && door_walls_on(m, cx, cy, i == 0);
         }
 
         /* A wall: t of the crossing, then the hit point along the face. */
@@ -409,8 +565,28 @@ int ray_cast_dda(const struct map *m, double px, double py, double rdx,
             .dist = t,
             .offset = offset,
             .steps = steps,
+            .jamb = jamb,
         };
         return 0;
+
+    door_cell: {
+        /* The ray is in door cell (cx, cy): its plane before the cell's
+         * exit.  (door_plane() gets a copy of the ray's state, so that the
+         * loop's own stays in registers.) */
+        const struct dda r = {
+            .px = px, .py = py, .rdx = rdx, .rdy = rdy, .md = max_depth,
+            .sx = sx, .sy = sy, .ax = ax, .ay = ay, .qx = qx, .qy = qy,
+            .gx = gx, .gy = gy,
+            .lim_x = {lim_x[0], lim_x[1]}, .lim_y = {lim_y[0], lim_y[1]},
+        };
+        int d = door_plane(&r, m, doors, cx, cy, map_door_we(m, cx, cy),
+                           steps, hit);
+        if (d > 0)
+            return 0;
+        if (d < 0)
+            break;
+        /* not met, or through the open part: on to the cell's exit */
+    }
     }
     miss(max_depth, hit);
     return 0;
@@ -420,9 +596,20 @@ int ray_cast_dda(const struct map *m, double px, double py, double rdx,
  * The seed's march.
  */
 
-int ray_cast_march(const struct map *m, double px, double py, double rdx,
-                   double rdy, double max_depth, double step,
-                   struct ray_hit *hit)
+/* Is the sample's cell (fx, fy), in the grid and not a wall, a door cell
+ * (not the camera's own, cx, cy) whose door is not fully open? */
+static bool march_door(const struct map *m, const struct door *doors,
+                       double fx, double fy, double cx, double cy)
+{
+    if (!map_is_door(m, (long)fx, (long)fy) || (fx == cx && fy == cy))
+        return false;
+    int id = doors ? map_door_index(m, (long)fx, (long)fy) : -1;
+    return id < 0 || doors[id].pos < DOOR_STEPS;
+}
+
+int ray_cast_march(const struct map *m, const struct door *doors, double px,
+                   double py, double rdx, double rdy, double max_depth,
+                   double step, struct ray_hit *hit)
 {
     if (!hit)
         return -1;
@@ -447,14 +634,17 @@ int ray_cast_march(const struct map *m, double px, double py, double rdx,
     if (!(kmax <= MARCH_SAMPLES_MAX))
         kmax = MARCH_SAMPLES_MAX;
 
-    double prev_x = floor(px), prev_y = floor(py);
+    double own_x = floor(px), own_y = floor(py);
+    double prev_x = own_x, prev_y = own_y;
     for (long k = 1; k <= (long)kmax; k++) {
         double t = (double)k * dt;
         if (t > max_depth)
             break;
         double x = px + t * rdx, y = py + t * rdy;
         double fx = floor(x), fy = floor(y);
-        if (in_grid(m, x, y) && !map_is_wall(m, (long)fx, (long)fy)) {
+        bool door = false;
+        if (in_grid(m, x, y) && !map_is_wall(m, (long)fx, (long)fy) &&
+            !(door = march_door(m, doors, fx, fy, own_x, own_y))) {
             prev_x = fx;
             prev_y = fy;
             continue;
@@ -478,6 +668,7 @@ int ray_cast_march(const struct map *m, double px, double py, double rdx,
             .dist = t,
             .offset = clamp01(side == SIDE_X ? y - fy : x - fx),
             .steps = (int)k,
+            .door = door,
         };
         return 0;
     }
@@ -485,15 +676,16 @@ int ray_cast_march(const struct map *m, double px, double py, double rdx,
     return 0;
 }
 
-int ray_cast(enum ray_algo algo, const struct map *m, double px, double py,
-             double rdx, double rdy, double max_depth, double step,
-             struct ray_hit *hit)
+int ray_cast(enum ray_algo algo, const struct map *m, const struct door *doors,
+             double px, double py, double rdx, double rdy, double max_depth,
+             double step, struct ray_hit *hit)
 {
     switch (algo) {
     case RAY_DDA:
-        return ray_cast_dda(m, px, py, rdx, rdy, max_depth, hit);
+        return ray_cast_dda(m, doors, px, py, rdx, rdy, max_depth, hit);
     case RAY_MARCH:
-        return ray_cast_march(m, px, py, rdx, rdy, max_depth, step, hit);
+        return ray_cast_march(m, doors, px, py, rdx, rdy, max_depth, step,
+                              hit);
     }
     if (hit)
         *hit = (struct ray_hit){0};

@@ -21,9 +21,16 @@
  * cfg.turn_tap, which divides the spacing of spawn headings (45 degrees):
  * every axis heading can be reached, exactly, from every spawn heading.
  *
- * Memory: world_init() allocates the player table (cfg.capacity entries),
- * world_free() releases it.  The world borrows the map: it must outlive the
- * world and must not change.
+ * Doors (door.h): the world keeps the position of every door of the map and
+ * moves them on the tick.  A player opens a door with world_use() or by
+ * walking into it; an open door closes by itself after a while, never onto
+ * a player.  Its closed part blocks like a wall, so a player slides along a
+ * closed door and passes a half-open one where it is open.
+ *
+ * Memory: world_init() allocates the player table (cfg.capacity entries)
+ * and the door table (map->door_count entries), world_free() releases
+ * them.  The world borrows the map: it must outlive the world and must not
+ * change.
  */
 #ifndef W3D_WORLD_H
 #define W3D_WORLD_H
@@ -31,6 +38,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "w3d/door.h"
 #include "w3d/map.h"
 
 /* What a player can hold a key for. */
@@ -71,6 +79,9 @@ struct player_input {
                                      * INPUT_OFF */
 };
 
+/* The farthest a player may reach to use a door (world_use()), map units. */
+#define WORLD_USE_REACH_MAX 16.0
+
 /* Symbols players are known by, in slot order: slot i shows
  * WORLD_LETTERS[i % (sizeof WORLD_LETTERS - 1)]. */
 #define WORLD_LETTERS "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789"
@@ -102,6 +113,14 @@ struct world_config {
                        * gone as far as if it had moved at full speed from its
                        * press; 0..1 */
     uint64_t seed;    /* seeds spawn tie-breaks and initial headings */
+    /* Doors, timed in seconds (tick_hz turns them into ticks). */
+    double door_open_time;  /* seconds a door takes to open (1.0) */
+    double door_wait_time;  /* seconds it stays open before closing, when
+                             * nobody is in its cell (4.0; may be 0) */
+    double door_close_time; /* seconds it takes to close (1.0) */
+    double use_reach; /* how far ahead world_use() finds a door's plane,
+                       * from the player's centre, map units (1.5; at most
+                       * WORLD_USE_REACH_MAX) */
 };
 
 /* player_action.lease of an input that lasts until the next world_input() */
@@ -142,6 +161,14 @@ struct world {
     int count;               /* active players */
     uint64_t tick;           /* ticks stepped so far */
     uint64_t rng;            /* private generator state (no global rand) */
+    struct door *doors;      /* map->door_count doors by door number
+                              * (door.h), all closed at first; owned, NULL
+                              * for a map without doors.  Pass it to
+                              * ray_cast_dda() for what players see. */
+    struct door_timing door_timing; /* cfg's door times in ticks */
+    uint64_t doors_changed;  /* last tick at which some door's pos changed
+                              * (0: never); each door's own is its
+                              * `changed` */
 };
 
 /* Fill *c with the defaults above. */
@@ -177,8 +204,24 @@ void world_leave(struct world *w, int id);
 int world_input(struct world *w, int id, const struct player_input *in);
 
 /* Advance one tick: every active player, in slot order, turns and then
- * moves (with collision) by what its held commands give this tick. */
+ * moves (with collision; walking into a door's closed part asks it to
+ * open) by what its held commands give this tick; then every door that is
+ * not closed moves one tick (door_step(), "occupied" when some player's
+ * square overlaps its cell). */
 void world_step(struct world *w);
+
+/*
+ * Player id uses the door it faces: the first door plane straight ahead
+ * along its heading, within cfg.use_reach of its centre, whatever the
+ * door's position (a ray cast as if every door were closed), is asked to
+ * open now (door_open(): closed or closing doors start opening, an open one
+ * waits its full time again).  Returns 0, or -1 if id is not active or no
+ * door is within reach ahead.  The front end calls it for the E key.
+ */
+int world_use(struct world *w, int id);
+
+/* The door at (cx, cy), or NULL if that cell is not a door. */
+const struct door *world_door_at(const struct world *w, long cx, long cy);
 
 /* The player in slot id, or NULL if out of range or inactive. */
 const struct player *world_player(const struct world *w, int id);
@@ -187,7 +230,7 @@ const struct player *world_player(const struct world *w, int id);
  * Put player id at (x, y) facing `heading` (angle units), as if it had
  * walked there: for tests, benchmarks and tools that set up a scene.
  * Returns 0, or -1 (nothing changed) if id is not active or the place is
- * off the map, overlaps a wall or overlaps another player.
+ * off the map, overlaps a wall, a door's closed part or another player.
  */
 int world_place(struct world *w, int id, double x, double y, int heading);
 
