@@ -228,24 +228,33 @@ int session_input(struct session *s, struct world *w, const unsigned char *in,
             if (s->player >= 0)
                 moved |= hold_key(&s->hold, (enum cmd)c,
                                   hold_event_of(s, e), now) == 0;
-            if (e->phase == KEYS_RELEASE)
-                continue; /* a release is no key press */
+            if (e->phase != KEYS_RELEASE) {
+                result |= SESSION_KEYS;
+                s->keys_pressed++;
+            }
+            continue;
         }
         if (e->phase == KEYS_RELEASE)
-            continue;
-        result |= SESSION_KEYS;
-        s->keys_pressed++;
-        if (c >= 0)
-            continue;
+            continue; /* a release is no key press */
+        /* Only keys that do something count as a player's activity: a
+         * connection dribbling letters is no player (--idle-timeout). */
+        bool acted = true;
         if (e->key == KEYS_CTRL && e->ch == 'c')
-            return result | SESSION_QUIT; /* later keys no longer matter */
+            return result | SESSION_KEYS | SESSION_QUIT; /* later keys no
+                                                         * longer matter */
         if ((e->key == KEYS_CTRL && e->ch == 'l') ||
             (e->key == KEYS_CHAR && (e->ch == 'r' || e->ch == 'R')))
             s->need_clear = true;
         else if (e->key == KEYS_CHAR && (e->ch == 'q' || e->ch == 'Q'))
-            return result | SESSION_QUIT;
+            return result | SESSION_KEYS | SESSION_QUIT;
         else if (e->key == KEYS_CHAR && (e->ch == 'c' || e->ch == 'C'))
             cycle_look(s);
+        else
+            acted = false;
+        if (acted) {
+            result |= SESSION_KEYS;
+            s->keys_pressed++;
+        }
     }
     if (moved) {
         /* Without key releases the tracker says how long each key counts

@@ -912,9 +912,8 @@ Test(hostile, sigterm_with_200_clients_restores_all, .timeout = 120)
     for (int i = 0; i < N; i++)
         cr_assert_eq(tclient_connect(&c[i], srv.port, TCLIENT_TELNET, 80, 24,
                                      0), 0, "client %d", i);
-    for (int i = 0; i < N; i++)
-        cr_assert(tclient_wait_text(&c[i], "Online=", 10000), "client %d",
-                  i);
+    cr_assert(tclient_wait_all(c, N, "Online=", 30000), "not every client "
+              "got a frame");
     /* Everyone has read what was sent; keep a few of them moving so that
      * frames are in flight when the signal comes. */
     for (int i = 0; i < N; i++)
