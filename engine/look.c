@@ -387,9 +387,9 @@ static void build_rgb(enum look l, struct look_colors *c)
     c->letter_fg = in_look(l, (struct rgb){16, 16, 16});
     c->hud = (struct look_hud){
         .stats_fg = in_look(l, (struct rgb){236, 236, 236}),
-        .stats_bg = in_look(l, (struct rgb){24, 40, 96}),
+        .stats_bg = in_look(l, (struct rgb){0, 0, 95}),
         .msg_fg = in_look(l, (struct rgb){16, 16, 16}),
-        .msg_bg = in_look(l, (struct rgb){236, 200, 64}),
+        .msg_bg = in_look(l, (struct rgb){255, 215, 95}),
         .help_fg = in_look(l, (struct rgb){196, 196, 196}),
         .help_bg = in_look(l, (struct rgb){32, 32, 40}),
         .map_wall = in_look(l, (struct rgb){170, 170, 184}),
@@ -398,7 +398,7 @@ static void build_rgb(enum look l, struct look_colors *c)
         .map_frame = in_look(l, (struct rgb){130, 140, 170}),
         .me = in_look(l, (struct rgb){255, 255, 255}),
         .text_fg = in_look(l, (struct rgb){232, 232, 232}),
-        .panel_bg = in_look(l, (struct rgb){28, 30, 46}),
+        .panel_bg = in_look(l, (struct rgb){0, 0, 95}),
     };
 }
 

@@ -27,6 +27,18 @@
 
 static const struct cell blank = {' ', COLOR_DEFAULT, COLOR_DEFAULT};
 
+/* The kitty keyboard protocol (docs/telnet.md): ask whether the terminal
+ * has it, then push the flags we want, and pop them before leaving.  1
+ * disambiguate, 2 report event types (repeat, release), 8 report every
+ * key as an escape code, 16 with its text. */
+static const char kitty_query[] = "\x1b[?u";
+static const char kitty_push[] = "\x1b[>27u";
+static const char kitty_pop[] = "\x1b[<u";
+
+/* A lone Escape is one the decoder still holds this long after the last
+ * byte, seconds (an escape sequence's bytes come together). */
+static const double escape_wait = 0.05;
+
 /* How long the first frame waits for the UTF-8 probe's answers, seconds:
  * a few round trips on a slow link.  A terminal that has not answered by
  * then is taken not to know UTF-8. */
@@ -182,6 +194,27 @@ static void cycle_look(struct session *s)
     s->need_clear = true;
 }
 
+/* Queue control bytes for the next frame (dropped if they do not fit:
+ * they are small and come once). */
+static void ctl_put(struct session *s, const char *p)
+{
+    size_t n = strlen(p);
+    if (s->ctl_len + n <= sizeof s->ctl) {
+        memcpy(s->ctl + s->ctl_len, p, n);
+        s->ctl_len += n;
+    }
+}
+
+/* The terminal answered the kitty query: it reports releases; ask for
+ * them. */
+static void got_kitty(struct session *s)
+{
+    if (s->kitty)
+        return;
+    s->kitty = true;
+    ctl_put(s, kitty_push);
+}
+
 /* A cursor position report: the UTF-8 probe's answer. */
 static void got_position(struct session *s, const struct keys_event *e)
 {
@@ -219,6 +252,10 @@ int session_input(struct session *s, struct world *w, const unsigned char *in,
         const struct keys_event *e = &evs[i];
         if (e->kind == KEYS_EV_CPR) {
             got_position(s, e);
+            continue;
+        }
+        if (e->kind == KEYS_EV_KITTY_FLAGS) {
+            got_kitty(s);
             continue;
         }
         if (e->kind != KEYS_EV_KEY)
@@ -266,6 +303,54 @@ int session_input(struct session *s, struct world *w, const unsigned char *in,
     return result;
 }
 
+size_t session_frame_max(int w, int h)
+{
+    return encode_max_bytes(w, h) + CAPS_PROBE_LEN + sizeof kitty_query +
+           SESSION_CTL_MAX;
+}
+
+int session_tick(struct session *s, struct world *w, double now)
+{
+    if (!keys_pending(&s->keys) || now - s->last_input < escape_wait)
+        return 0;
+    struct keys_event e;
+    if (keys_flush(&s->keys, &e, 1) == 0)
+        return 0;
+    (void)w; /* (an Escape closes overlays: issue 10) */
+    return 0;
+}
+
+int session_restore(const struct session *s, struct buf *out)
+{
+    size_t before = out->len;
+    struct term t = s->term;
+    if ((s->kitty && buf_str(out, kitty_pop) < 0) ||
+        (s->entered && encode_leave(&t, out) < 0)) {
+        out->len = before;
+        return -1;
+    }
+    return 0;
+}
+
+int session_suspend(struct session *s, struct buf *out)
+{
+    if (session_restore(s, out) < 0)
+        return -1;
+    encode_term_unknown(&s->term); /* whatever the shell does meanwhile */
+    return 0;
+}
+
+void session_resume(struct session *s)
+{
+    if (!s->entered)
+        return;
+    s->entered = false;   /* the next frame enters and redraws all */
+    s->need_clear = false;
+    encode_term_unknown(&s->term);
+    if (s->kitty)
+        ctl_put(s, kitty_push);
+}
+
 /* Room in s->drawn for n players (grown by doubling: it holds only the
  * players near enough to be drawn); 0, or -1 (out of memory, nothing
  * lost). */
@@ -309,7 +394,7 @@ bool session_dirty(const struct session *s, const struct session_env *env)
         return false;
     if (s->state != SESSION_PLAYING)
         return start_due(s, env);
-    if (!s->rendered || s->need_clear)
+    if (!s->rendered || s->need_clear || !s->entered || s->ctl_len > 0)
         return true;
     /* (Players online changes only with the roster.) */
     if (me->x != s->key.x || me->y != s->key.y ||
@@ -361,6 +446,8 @@ static bool start(struct session *s, const struct session_env *env,
         frame_fill(&s->shown, blank);
         s->entered = true;
     }
+    if (caps_look(&s->caps) >= LOOK_256)
+        buf_str(out, kitty_query); /* answered by terminals that have it */
     if (wants_probe(s)) {
         caps_probe_start(&s->probe, out);
         /* The probe moved the cursor and left a glyph on row 2: the
@@ -380,10 +467,12 @@ int session_frame(struct session *s, const struct session_env *env,
 {
     const struct world *w = env->world;
     const struct player *me = world_player(w, s->player);
-    if (!me || buf_room(out) < encode_max_bytes(s->next.w, s->next.h))
+    if (!me || buf_room(out) < session_frame_max(s->next.w, s->next.h))
         return -1;
     if (s->state != SESSION_PLAYING && !start(s, env, out))
         return 0;
+    if (s->ctl_len > 0 && buf_put(out, s->ctl, s->ctl_len) == 0)
+        s->ctl_len = 0;
 
     struct hud hud = {
         .fps = fps, .online = w->count, .message = env->message,
@@ -428,8 +517,8 @@ int session_frame(struct session *s, const struct session_env *env,
 int session_goodbye(struct session *s, const char *line, struct buf *out)
 {
     size_t before = out->len;
-    if ((s->entered && encode_leave(&s->term, out) < 0) ||
-        buf_str(out, line) < 0 || buf_str(out, "\r\n") < 0) {
+    if (session_restore(s, out) < 0 || buf_str(out, line) < 0 ||
+        buf_str(out, "\r\n") < 0) {
         out->len = before;
         return -1;
     }

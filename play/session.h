@@ -55,7 +55,10 @@ enum {
     SESSION_W_DEFAULT = 80, /* until the size is known */
     SESSION_H_DEFAULT = 24,
     /* Bytes one session_input() may take. */
-    SESSION_READ_MAX = 4096
+    SESSION_READ_MAX = 4096,
+    /* Bytes of terminal control (the kitty keyboard protocol's push) that
+     * may wait for the next frame. */
+    SESSION_CTL_MAX = 16
 };
 
 /* What every session sees alike during one tick. */
@@ -88,8 +91,11 @@ enum session_state {
 struct session {
     struct keys keys;
     struct hold hold;     /* which movement keys are held */
-    bool kitty;           /* the terminal reports key releases */
+    bool kitty;           /* the terminal reports key releases (kitty
+                           * keyboard protocol, pushed by us) */
     double last_input;    /* when bytes last came */
+    unsigned char ctl[SESSION_CTL_MAX]; /* control bytes for the next */
+    size_t ctl_len;       /* session_frame() */
     struct term term;
     struct caps caps;     /* what the terminal said it shows */
     struct caps_probe probe;
@@ -160,6 +166,31 @@ void session_ready(struct session *s);
 int session_input(struct session *s, struct world *w, const unsigned char *in,
                   size_t n, double now);
 
+/*
+ * Once per tick, before the world steps: a lone Escape the decoder holds
+ * (ESC also starts every escape sequence) counts once input has paused.
+ * Returns the SESSION_* bits, as session_input().
+ */
+int session_tick(struct session *s, struct world *w, double now);
+
+/*
+ * The local program's Ctrl-Z: append what gives the terminal back (as
+ * session_goodbye() does, without a line); after session_resume() the next
+ * frame enters the game screen again and redraws it whole.  Returns 0 or
+ * -1 (no room).
+ */
+int session_suspend(struct session *s, struct buf *out);
+void session_resume(struct session *s);
+
+/* What session_goodbye() would send before its line: the bytes a front end
+ * keeps ready to restore the terminal from a signal handler.  Returns 0 or
+ * -1 (no room). */
+int session_restore(const struct session *s, struct buf *out);
+
+/* The most bytes one session_frame() of a w x h session appends: a frame
+ * (encode_max_bytes()) and the start's probes and control bytes. */
+size_t session_frame_max(int w, int h);
+
 /* The current frame size. */
 static inline int session_w(const struct session *s) { return s->next.w; }
 static inline int session_h(const struct session *s) { return s->next.h; }
@@ -176,7 +207,7 @@ bool session_dirty(const struct session *s, const struct session_env *env);
  * first, after a resize, a look change or the redraw key).  Appends nothing
  * when the frames are equal or the start is still waiting.  `fps` is the
  * delivered rate shown on the stats line.  out must have
- * encode_max_bytes(w, h) bytes free.  Returns 0, or -1 if out lacked room
+ * session_frame_max(w, h) bytes free.  Returns 0, or -1 if out lacked room
  * or the session has not joined (nothing appended).
  */
 int session_frame(struct session *s, const struct session_env *env,

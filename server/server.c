@@ -281,7 +281,7 @@ static int out_put(struct client *c, const void *p, size_t n)
  * its size and --output-cap bytes of telnet replies and such. */
 static size_t out_limit(const struct client *c)
 {
-    return encode_max_bytes(session_w(&c->s), session_h(&c->s)) +
+    return session_frame_max(session_w(&c->s), session_h(&c->s)) +
            (size_t)c->srv->cfg->output_cap;
 }
 
@@ -1045,6 +1045,16 @@ static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
     (void)revents;
     struct server *srv = w->data;
     double now = ev_now(loop);
+    for (struct client *c = srv->clients, *n; c; c = n) {
+        n = c->next;
+        if (c->closing)
+            continue;
+        int r = session_tick(&c->s, &srv->world, now);
+        if (r & SESSION_KEYS)
+            c->last_key = now;
+        if (r & SESSION_QUIT)
+            client_finish(c, "quit", "Thanks for playing w3d. Goodbye!");
+    }
     world_step(&srv->world);
     refuse_log_roll(srv, now);
     if (srv->message[0] && now > srv->message_until) {
@@ -1267,7 +1277,7 @@ int server_run(const struct config *cfg, const struct map *m,
     srv.ropts.fov_deg = cfg->fov_deg;
     srv.sprites = calloc((size_t)cfg->max_clients, sizeof *srv.sprites);
     srv.connects = calloc(CONNECT_SLOTS, sizeof *srv.connects);
-    srv.scratch_cap = encode_max_bytes(SESSION_W_MAX, SESSION_H_MAX);
+    srv.scratch_cap = session_frame_max(SESSION_W_MAX, SESSION_H_MAX);
     srv.scratch = malloc(srv.scratch_cap);
     if (!srv.sprites || !srv.connects || !srv.scratch) {
         log_msg(log, LOG_ERROR, "out of memory");
