@@ -132,8 +132,9 @@ static void run_job(struct job *j, const struct map *m, struct world *world,
     double t2 = bench_cpu();
     for (int i = 0; i < np; i++) {
         place_others(world, &p[i]);
-        nspr[i] = render_others(&j->o, world, 0, j->w, j->h, p[i].cam.x,
-                                p[i].cam.y, spr[i]);
+        nspr[i] = render_others(&j->o, world, 0, j->w, j->h,
+                                HUD_MINIMAP_SMALL, p[i].cam.x, p[i].cam.y,
+                                spr[i]);
         render_sprites(&j->o, &j->st, &p[i].cam, j->cols + (size_t)i * j->w,
                        spr[i], nspr[i], &j->f);
     }
@@ -196,8 +197,8 @@ static int crowd_row(const struct map *big, int n, int viewers, int reps,
         for (int p = 0; p < CROWD_PASSES; p++)
             for (int v = 0; v < viewers; v++) {
                 struct sprite *sv = spr + (size_t)v * (size_t)(n + 1);
-                nspr[v] = render_others(&o, &w, v, 80, 24, cam[v].x,
-                                        cam[v].y, sv);
+                nspr[v] = render_others(&o, &w, v, 80, 24, HUD_MINIMAP_SMALL,
+                                        cam[v].x, cam[v].y, sv);
                 drawn += render_sprites(&o, &st, &cam[v],
                                         cols + (size_t)v * 80, sv, nspr[v],
                                         &f);

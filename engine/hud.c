@@ -1,15 +1,24 @@
 /*
  * hud.c - what is drawn over the 3D view: the stats line, the minimap, the
- * message line and the help line.
+ * pointer to the nearest player, the message stack, the help line and the
+ * overlays (help, the quit question, the player list).
  *
  * Layout on a W x H frame:
  *
- *     row 0      stats line (reverse video, the whole width)
- *     rows 1..   minimap at the left: a window of map cells centred on the
- *                viewer, at most MINIMAP_MAX_W x MINIMAP_MAX_H, shrunk (and
- *                kept odd, so the viewer sits in the middle) on small frames
- *     row H-2    message line, centred ("B joined")
+ *     row 0      stats line (a bar the whole width)
+ *     rows 1..   minimap at the left, in a frame: map cells around the
+ *                viewer, two columns per cell so that a cell is about
+ *                square on screen; the pointer and the notice at the right
+ *     above      the message stack, newest lowest, centred
  *     row H-1    help line, centred (the keys)
+ *     centre     an overlay, in a frame, over everything
+ *
+ * The minimap has its own glyphs, so it never reads as part of the view:
+ * walls are solid (a '#' in reverse video in the seed look, a background
+ * colour in the others), floor is blank, doors are '=' or '|', the viewer an arrow
+ * in 8 directions and other players their letters in their colours.  Its
+ * box is drawn whole (cells off the map are walls), so what lies outside
+ * the box is exactly the view.
  *
  * Everything is clipped: a 1x1 frame gets the first character of the stats
  * line and nothing else.  The minimap is only drawn where it fits whole.
@@ -22,14 +31,28 @@
 #include <string.h>
 
 enum {
-    MINIMAP_MAX_W = 21, /* columns, odd */
-    MINIMAP_MAX_H = 11, /* rows, odd */
-    MINIMAP_MIN_W = 5,
-    MINIMAP_MIN_H = 3,
-    MINIMAP_X = 0,      /* left column */
-    MINIMAP_Y = 1,      /* top row: just below the stats line */
-    HUD_BOTTOM_ROWS = 2, /* message and help lines */
-    STATS_MAX = 160      /* longest stats text, bytes */
+    MINIMAP_X = 0,       /* left column of the box */
+    MINIMAP_Y = 1,       /* top row: just below the stats line */
+    MINIMAP_CELL_COLS = 2, /* screen columns per map cell */
+    MINIMAP_MIN_CELLS = 3, /* smallest window, cells across and down */
+    HUD_BOTTOM_ROWS = 2, /* at least the help line and one message */
+    MESSAGES_MAX = 4,    /* message lines shown at once */
+    STATS_MAX = 160,     /* longest stats text, bytes */
+    LINE_MAX_CHARS = 160 /* longest overlay or message line, bytes */
+};
+
+/* Map cells shown across and down in each mode, odd (the viewer sits in
+ * the middle). */
+static const int mode_cells[HUD_MINIMAP_MODES][2] = {
+    {7, 7},   /* small */
+    {15, 11}, /* large */
+    {0, 0},   /* off */
+};
+
+/* Glyphs, UTF-8 and ASCII. */
+enum {
+    BOX_H = 0x2500, BOX_V = 0x2502, BOX_TL = 0x250c, BOX_TR = 0x2510,
+    BOX_BL = 0x2514, BOX_BR = 0x2518
 };
 
 static int odd_at_most(int v, int max)
@@ -39,13 +62,19 @@ static int odd_at_most(int v, int max)
     return v % 2 ? v : v - 1;
 }
 
-void render_minimap_rect(int fw, int fh, struct rect *r)
+void render_minimap_rect(int fw, int fh, enum hud_minimap m, struct rect *r)
 {
-    int w = odd_at_most(fw / 3, MINIMAP_MAX_W);
-    int h = odd_at_most(fh - MINIMAP_Y - HUD_BOTTOM_ROWS, MINIMAP_MAX_H);
-    if (w < MINIMAP_MIN_W || h < MINIMAP_MIN_H)
-        w = h = 0;
-    *r = (struct rect){MINIMAP_X, MINIMAP_Y, w, h};
+    *r = (struct rect){MINIMAP_X, MINIMAP_Y, 0, 0};
+    if ((unsigned)m >= HUD_MINIMAP_MODES || m == HUD_MINIMAP_OFF)
+        return;
+    /* At most a third of the width and what the rows leave free. */
+    int cw = odd_at_most((fw / 3 - 2) / MINIMAP_CELL_COLS, mode_cells[m][0]);
+    int ch = odd_at_most(fh - MINIMAP_Y - HUD_BOTTOM_ROWS - 2,
+                         mode_cells[m][1]);
+    if (cw < MINIMAP_MIN_CELLS || ch < MINIMAP_MIN_CELLS)
+        return;
+    r->w = cw * MINIMAP_CELL_COLS + 2;
+    r->h = ch + 2;
 }
 
 /* Map cell of a coordinate, safe for any double (the HUD may be given a pose
@@ -60,10 +89,15 @@ static long cell_of(double v)
     return (long)f;
 }
 
-void render_minimap_window(int fw, int fh, double px, double py,
-                           struct minimap_window *mw)
+void render_minimap_window(int fw, int fh, enum hud_minimap m, double px,
+                           double py, struct minimap_window *mw)
 {
-    render_minimap_rect(fw, fh, &mw->r);
+    render_minimap_rect(fw, fh, m, &mw->r);
+    const struct rect *r = &mw->r;
+    mw->in = (struct rect){r->x + 1, r->y + 1, r->w ? r->w - 2 : 0,
+                           r->h ? r->h - 2 : 0};
+    mw->cells_w = mw->in.w / MINIMAP_CELL_COLS;
+    mw->cells_h = mw->in.h;
     mw->cx = cell_of(px);
     mw->cy = cell_of(py);
 }
@@ -71,92 +105,39 @@ void render_minimap_window(int fw, int fh, double px, double py,
 bool render_minimap_at(const struct minimap_window *mw, double x, double y,
                        int *sx, int *sy)
 {
-    const struct rect *r = &mw->r;
     long dx = cell_of(x) - mw->cx, dy = cell_of(y) - mw->cy;
-    if (r->w == 0 || labs(dx) > r->w / 2 || labs(dy) > r->h / 2)
+    if (mw->r.w == 0 || labs(dx) > mw->cells_w / 2 ||
+        labs(dy) > mw->cells_h / 2)
         return false;
     if (sx && sy) {
-        *sx = r->x + r->w / 2 + (int)dx;
-        *sy = r->y + r->h / 2 + (int)dy;
+        *sx = mw->in.x + (mw->cells_w / 2 + (int)dx) * MINIMAP_CELL_COLS;
+        *sy = mw->in.y + mw->cells_h / 2 + (int)dy;
     }
     return true;
 }
 
-bool render_minimap_shows(int fw, int fh, double px, double py, double ox,
-                          double oy)
+bool render_minimap_shows(int fw, int fh, enum hud_minimap m, double px,
+                          double py, double ox, double oy)
 {
     struct minimap_window mw;
-    render_minimap_window(fw, fh, px, py, &mw);
+    render_minimap_window(fw, fh, m, px, py, &mw);
     return render_minimap_at(&mw, ox, oy, NULL, NULL);
 }
 
-/* The colour a player's letter has on the minimap in look lc (the seed's:
- * none, as it always was). */
-static uint32_t letter_colour(const struct style *st,
-                              const struct look_colors *lc, int colour)
-{
-    return st->look == LOOK_SEED
-               ? COLOR_DEFAULT
-               : lc->player_solid[colour % LOOK_PLAYER_COLOURS];
-}
+/* --- small drawing helpers -------------------------------------------------- */
 
-/* A player's letter on the window, never over the viewer's own arrow (the
- * middle). */
-static void mark(const struct style *st, const struct look_colors *lc,
-                 const struct minimap_window *mw, struct sprite *p,
-                 struct frame *f)
+/* A cell, if it is on the frame. */
+static void put(struct frame *f, int x, int y, struct cell c)
 {
-    int sx, sy;
-    p->on_minimap = render_minimap_at(mw, p->x, p->y, &sx, &sy);
-    if (p->on_minimap &&
-        (sx != mw->r.x + mw->r.w / 2 || sy != mw->r.y + mw->r.h / 2))
-        *frame_at(f, sx, sy) =
-            cell_make((unsigned char)p->letter, ATTR_BOLD,
-                      letter_colour(st, lc, p->colour), lc->hud.map_bg);
-}
-
-/* The viewer's arrow: the nearest of the four axis directions
- * (0 degrees is east, 90 south, as on the map). */
-static char arrow(double heading_deg)
-{
-    static const char arrows[4] = {'>', 'v', '<', '^'};
-    double q = floor(fmod(heading_deg + 45.0, 360.0) / 90.0);
-    int i = (int)q;
-    return arrows[(i % 4 + 4) % 4];
-}
-
-static void draw_minimap(const struct style *st, const struct look_colors *lc,
-                         const struct map *m, const struct hud *hud,
-                         struct sprite *others, int n, struct frame *f)
-{
-    const struct look_hud *hc = &lc->hud;
-    struct minimap_window mw;
-    render_minimap_window(f->w, f->h, hud->x, hud->y, &mw);
-    const struct rect *r = &mw.r;
-    if (r->w == 0)
-        return;
-    for (int y = 0; y < r->h; y++)
-        for (int x = 0; x < r->w; x++) {
-            long mx = mw.cx + x - r->w / 2, my = mw.cy + y - r->h / 2;
-            long ix = mx - m->x0, iy = my - m->y0;
-            bool inside = ix >= 0 && iy >= 0 && ix < m->w && iy < m->h;
-            bool wall = inside && map_is_wall(m, mx, my);
-            *frame_at(f, r->x + x, r->y + y) =
-                cell_make(!inside ? ' ' : wall ? '#' : '.', 0,
-                          wall ? hc->map_wall : hc->map_floor, hc->map_bg);
-        }
-    *frame_at(f, r->x + r->w / 2, r->y + r->h / 2) = cell_make(
-        (unsigned char)arrow(hud->heading_deg), ATTR_BOLD,
-        st->look == LOOK_SEED ? COLOR_DEFAULT : hc->me, hc->map_bg);
-    for (int i = 0; i < n; i++)
-        mark(st, lc, &mw, &others[i], f);
+    if (x >= 0 && y >= 0 && x < f->w && y < f->h)
+        *frame_at(f, x, y) = c;
 }
 
 static void blank_row(struct frame *f, int y, unsigned attr, uint32_t fg,
                       uint32_t bg)
 {
     for (int x = 0; x < f->w; x++)
-        *frame_at(f, x, y) = cell_make(' ', attr, fg, bg);
+        put(f, x, y, cell_make(' ', attr, fg, bg));
 }
 
 static void centred(struct frame *f, int y, const char *s, unsigned attr,
@@ -166,11 +147,126 @@ static void centred(struct frame *f, int y, const char *s, unsigned attr,
     frame_text(f, n < f->w ? (f->w - n) / 2 : 0, y, s, attr, fg, bg);
 }
 
-/* Attributes the seed's HUD used where the colour looks use colours. */
+/* Attributes the seed's HUD uses where the colour looks use colours. */
 static unsigned seed_only(const struct style *st, unsigned attr)
 {
     return st->look == LOOK_SEED ? attr : 0;
 }
+
+/* A player's colour in a look (the seed's: none, as it always was). */
+static uint32_t player_colour(const struct style *st,
+                              const struct look_colors *lc, int colour)
+{
+    return st->look == LOOK_SEED || colour < 0
+               ? COLOR_DEFAULT
+               : lc->player_solid[colour % LOOK_PLAYER_COLOURS];
+}
+
+/* A frame around rectangle r (its border cells), in UTF-8 box drawing or
+ * ASCII. */
+static void box(const struct style *st, struct frame *f, const struct rect *r,
+                uint32_t fg, uint32_t bg)
+{
+    bool u = st->utf8;
+    uint32_t h = u ? BOX_H : '-', v = u ? BOX_V : '|';
+    uint32_t tl = u ? BOX_TL : '+', tr = u ? BOX_TR : '+';
+    uint32_t bl = u ? BOX_BL : '+', br = u ? BOX_BR : '+';
+    int x1 = r->x + r->w - 1, y1 = r->y + r->h - 1;
+    for (int x = r->x + 1; x < x1; x++) {
+        put(f, x, r->y, cell_make(h, 0, fg, bg));
+        put(f, x, y1, cell_make(h, 0, fg, bg));
+    }
+    for (int y = r->y + 1; y < y1; y++) {
+        put(f, r->x, y, cell_make(v, 0, fg, bg));
+        put(f, x1, y, cell_make(v, 0, fg, bg));
+    }
+    put(f, r->x, r->y, cell_make(tl, 0, fg, bg));
+    put(f, x1, r->y, cell_make(tr, 0, fg, bg));
+    put(f, r->x, y1, cell_make(bl, 0, fg, bg));
+    put(f, x1, y1, cell_make(br, 0, fg, bg));
+}
+
+/* The arrow for a direction, 0 = east, clockwise (y grows south), in
+ * eighths of a turn: UTF-8 arrows or ASCII. */
+static uint32_t arrow8(double deg, bool utf8)
+{
+    static const uint32_t u[8] = {0x2192, 0x2198, 0x2193, 0x2199,
+                                  0x2190, 0x2196, 0x2191, 0x2197};
+    static const char a[8] = {'>', '\\', 'v', '/', '<', '\\', '^', '/'};
+    double q = floor(fmod(fmod(deg, 360.0) + 360.0 + 22.5, 360.0) / 45.0);
+    int i = ((int)q % 8 + 8) % 8;
+    return utf8 ? u[i] : (uint32_t)(unsigned char)a[i];
+}
+
+/* --- the minimap ---------------------------------------------------------- */
+
+/* A player's letter in its cell: the left column if free, else the right
+ * one (the viewer's arrow is always in the left column of its cell). */
+static void mark(const struct style *st, const struct look_colors *lc,
+                 const struct minimap_window *mw, struct sprite *p,
+                 struct frame *f)
+{
+    int sx, sy;
+    p->on_minimap = render_minimap_at(mw, p->x, p->y, &sx, &sy);
+    if (!p->on_minimap)
+        return;
+    struct cell *left = frame_at(f, sx, sy);
+    bool taken = cell_ch(left) != ' ';
+    *frame_at(f, sx + (taken ? 1 : 0), sy) =
+        cell_make((unsigned char)p->letter, ATTR_BOLD,
+                  player_colour(st, lc, p->colour), lc->hud.map_floor_bg);
+}
+
+static void draw_minimap(const struct render_opts *o, const struct style *st,
+                         const struct look_colors *lc, const struct map *m,
+                         const struct hud *hud, struct sprite *others, int n,
+                         struct frame *f)
+{
+    const struct look_hud *hc = &lc->hud;
+    struct minimap_window mw;
+    render_minimap_window(f->w, f->h, hud->minimap, hud->x, hud->y, &mw);
+    if (mw.r.w == 0)
+        return;
+    box(st, f, &mw.r, hc->map_frame, hc->map_bg);
+    for (int y = 0; y < mw.cells_h; y++)
+        for (int x = 0; x < mw.cells_w; x++) {
+            long mx = mw.cx + x - mw.cells_w / 2, my = mw.cy + y - mw.cells_h / 2;
+            struct cell c;
+            if (map_is_door(m, mx, my)) {
+                const struct door *d = NULL;
+                int k = map_door_index(m, mx, my);
+                if (o->doors && k >= 0)
+                    d = &o->doors[k];
+                bool open = d && d->pos > 0;
+                uint32_t g = open ? ' ' : map_door_we(m, mx, my) ? '=' : '|';
+                c = cell_make(g, ATTR_BOLD, hc->map_door, hc->map_floor_bg);
+            } else if (map_is_wall(m, mx, my)) {
+                /* solid: in the seed look a '#' in reverse video (a block
+                 * that still reads as a wall as plain text), else a
+                 * space on the wall colour */
+                c = st->look == LOOK_SEED
+                        ? cell_make('#', ATTR_REVERSE, COLOR_DEFAULT,
+                                    COLOR_DEFAULT)
+                        : cell_make(' ', 0, hc->map_wall, hc->map_wall_bg);
+            } else {
+                c = cell_make(' ', 0, hc->map_floor, hc->map_floor_bg);
+            }
+            int sx = mw.in.x + x * MINIMAP_CELL_COLS;
+            for (int k = 0; k < MINIMAP_CELL_COLS; k++)
+                *frame_at(f, sx + k, mw.in.y + y) = c;
+        }
+    int mx, my;
+    render_minimap_at(&mw, hud->x, hud->y, &mx, &my);
+    *frame_at(f, mx, my) = cell_make(arrow8(hud->heading_deg, st->utf8),
+                                     ATTR_BOLD,
+                                     st->look == LOOK_SEED ? COLOR_DEFAULT
+                                                           : hc->me,
+                                     hc->map_floor_bg);
+    for (int i = 0; i < n; i++)
+        mark(st, lc, &mw, &others[i], f);
+}
+
+/* --- the stats line, the pointer, the notice ----------------------------------- */
 
 static void draw_stats(const struct style *st, const struct look_hud *hc,
                        const struct hud *hud, struct frame *f)
@@ -185,10 +281,227 @@ static void draw_stats(const struct style *st, const struct look_hud *hc,
     if (hud->fps >= 0 && n < (int)sizeof s)
         n += snprintf(s + n, sizeof s - (size_t)n, " | FPS=%.0f", hud->fps);
     if (hud->online >= 0 && n < (int)sizeof s)
-        snprintf(s + n, sizeof s - (size_t)n, " | Online=%d", hud->online);
+        n += snprintf(s + n, sizeof s - (size_t)n, " | Online=%d",
+                      hud->online);
+    if (hud->rtt_ms > 0 && n < (int)sizeof s)
+        snprintf(s + n, sizeof s - (size_t)n, " | RTT=%.0fms", hud->rtt_ms);
     unsigned attr = seed_only(st, ATTR_REVERSE);
     blank_row(f, 0, attr, hc->stats_fg, hc->stats_bg);
     frame_text(f, 1, 0, s, attr, hc->stats_fg, hc->stats_bg);
+}
+
+/* Where the nearest player is when none is in sight: "B 12 ->" at the
+ * right of row 1, its letter in its colour, the arrow relative to the
+ * viewer's heading (up is ahead). */
+static void draw_pointer(const struct style *st, const struct look_colors *lc,
+                         const struct hud *hud, struct frame *f)
+{
+    if (!hud->pointer || f->h < 3)
+        return;
+    const struct look_hud *hc = &lc->hud;
+    char s[32];
+    double d = hud->pointer_dist;
+    snprintf(s, sizeof s, " %c %.0f ", hud->pointer_letter,
+             d < 0 ? 0 : d > 9999 ? 9999 : d);
+    int n = (int)strlen(s);
+    int x = f->w - n - 2;
+    if (x < 0)
+        return;
+    unsigned attr = ATTR_BOLD | seed_only(st, ATTR_REVERSE);
+    frame_text(f, x, 1, s, attr, hc->msg_fg, hc->msg_bg);
+    put(f, x + 1, 1, cell_make((unsigned char)hud->pointer_letter, attr,
+                               st->look == LOOK_SEED
+                                   ? COLOR_DEFAULT
+                                   : player_colour(st, lc,
+                                                   hud->pointer_colour),
+                               hc->msg_bg));
+    /* bearing 0 is ahead: up on screen, which arrow8() calls 270 */
+    put(f, x + n, 1, cell_make(arrow8(hud->pointer_bearing - 90, st->utf8),
+                               attr, hc->msg_fg, hc->msg_bg));
+    put(f, x + n + 1, 1, cell_make(' ', attr, hc->msg_fg, hc->msg_bg));
+}
+
+static void draw_notice(const struct style *st, const struct look_hud *hc,
+                        const struct hud *hud, struct frame *f)
+{
+    if (!hud->notice || !hud->notice[0] || f->h < 4)
+        return;
+    char s[LINE_MAX_CHARS];
+    snprintf(s, sizeof s, " %s ", hud->notice);
+    centred(f, 2, s, ATTR_BOLD | seed_only(st, ATTR_REVERSE), hc->msg_fg,
+            hc->msg_bg);
+}
+
+/* --- the bottom lines ------------------------------------------------------------ */
+
+/* The help line from hints: as many as fit, dropping the lowest rank
+ * first, never rank 0. */
+static void draw_hints(const struct look_hud *hc, const struct hud *hud,
+                       struct frame *f)
+{
+    enum { HINTS_MAX = 16, HINT_GAP = 2 };
+    int n = hud->n_hints < HINTS_MAX ? hud->n_hints : HINTS_MAX;
+    bool keep[HINTS_MAX];
+    int width = 0, kept = 0;
+    for (int i = 0; i < n; i++) {
+        keep[i] = true;
+        width += (int)strlen(hud->hints[i].text) + (kept++ ? HINT_GAP : 0);
+    }
+    while (width > f->w) {
+        int worst = -1;
+        for (int i = 0; i < n; i++)
+            if (keep[i] && hud->hints[i].rank > 0 &&
+                (worst < 0 || hud->hints[i].rank > hud->hints[worst].rank))
+                worst = i;
+        if (worst < 0)
+            break;
+        keep[worst] = false;
+        width -= (int)strlen(hud->hints[worst].text) + (--kept ? HINT_GAP : 0);
+    }
+    char s[LINE_MAX_CHARS];
+    size_t len = 0;
+    for (int i = 0; i < n; i++) {
+        if (!keep[i])
+            continue;
+        int k = snprintf(s + len, sizeof s - len, "%s%s", len ? "  " : "",
+                         hud->hints[i].text);
+        if (k < 0 || (size_t)k >= sizeof s - len)
+            break;
+        len += (size_t)k;
+    }
+    s[len] = 0;
+    centred(f, f->h - 1, s, 0, hc->help_fg, hc->help_bg);
+}
+
+static void draw_messages(const struct style *st, const struct look_colors *lc,
+                          const struct hud *hud, struct frame *f)
+{
+    const struct look_hud *hc = &lc->hud;
+    struct hud_message one = {hud->message, -1};
+    const struct hud_message *m = hud->messages;
+    int n = hud->n_messages;
+    if (n <= 0 && hud->message && hud->message[0]) {
+        m = &one;
+        n = 1;
+    }
+    /* Newest lowest, just above the help line; never over the stats line
+     * or the minimap's rows. */
+    int first = n > MESSAGES_MAX ? n - MESSAGES_MAX : 0;
+    for (int i = n - 1, y = f->h - 2; i >= first && y >= 3; i--, y--) {
+        if (!m[i].text || !m[i].text[0])
+            continue;
+        char s[LINE_MAX_CHARS];
+        snprintf(s, sizeof s, " %s ", m[i].text);
+        uint32_t fg = m[i].colour >= 0 && st->look != LOOK_SEED
+                          ? player_colour(st, lc, m[i].colour)
+                          : hc->msg_fg;
+        uint32_t bg = m[i].colour >= 0 && st->look != LOOK_SEED
+                          ? hc->panel_bg
+                          : hc->msg_bg;
+        centred(f, y, s, ATTR_BOLD | seed_only(st, ATTR_REVERSE), fg, bg);
+    }
+}
+
+/* --- overlays ---------------------------------------------------------------------- */
+
+/* A panel of n lines centred on the frame, in a frame. */
+static void panel(const struct style *st, const struct look_hud *hc,
+                  const char *const *lines, int n, struct frame *f)
+{
+    int w = 0;
+    for (int i = 0; i < n; i++) {
+        int k = (int)strlen(lines[i]);
+        w = k > w ? k : w;
+    }
+    struct rect r = {0, 0, w + 4, n + 2};
+    if (r.w > f->w)
+        r.w = f->w;
+    if (r.h > f->h)
+        r.h = f->h;
+    r.x = (f->w - r.w) / 2;
+    r.y = (f->h - r.h) / 2;
+    for (int y = r.y; y < r.y + r.h; y++)
+        for (int x = r.x; x < r.x + r.w; x++)
+            put(f, x, y, cell_make(' ', seed_only(st, ATTR_REVERSE),
+                                   hc->text_fg, hc->panel_bg));
+    box(st, f, &r, hc->map_frame, hc->panel_bg);
+    for (int i = 0; i < n && 1 + i < r.h - 1; i++)
+        frame_text(f, r.x + 2, r.y + 1 + i, lines[i],
+                   seed_only(st, ATTR_REVERSE), hc->text_fg, hc->panel_bg);
+}
+
+/* The compass word for a bearing relative to the viewer. */
+static const char *relative(double bearing)
+{
+    static const char *const w[8] = {"ahead", "ahead right", "right",
+                                     "behind right", "behind", "behind left",
+                                     "left", "ahead left"};
+    double q = floor(fmod(fmod(bearing, 360.0) + 360.0 + 22.5, 360.0) / 45.0);
+    return w[((int)q % 8 + 8) % 8];
+}
+
+static void draw_list(const struct style *st, const struct look_colors *lc,
+                      const struct hud *hud, struct frame *f)
+{
+    enum { LIST_ROWS_MAX = 40 };
+    char text[LIST_ROWS_MAX + 1][LINE_MAX_CHARS];
+    const char *lines[LIST_ROWS_MAX + 1];
+    int n = 0;
+    snprintf(text[n++], LINE_MAX_CHARS, "%-3s %-16s %5s %4s %4s  %-12s %6s",
+             "", "player", "score", "hits", "dead", "where", "online");
+    for (int i = 0; i < hud->n_list && n <= LIST_ROWS_MAX; i++) {
+        const struct hud_entry *e = &hud->list[i];
+        char where[32];
+        if (e->dist < 0)
+            snprintf(where, sizeof where, "(you)");
+        else
+            snprintf(where, sizeof where, "%.0f %s", e->dist,
+                     relative(e->bearing));
+        long sec = e->seconds > 0 && e->seconds < 1e7 ? (long)e->seconds : 0;
+        snprintf(text[n++], LINE_MAX_CHARS,
+                 "%c   %-16.16s %5d %4d %4d  %-12.12s %3ld:%02ld", e->letter,
+                 e->name ? e->name : "", e->score, e->hits, e->deaths, where,
+                 sec / 60, sec % 60);
+    }
+    for (int i = 0; i < n; i++)
+        lines[i] = text[i];
+    panel(st, &lc->hud, lines, n, f);
+    /* the letters in their colours */
+    int w = 0;
+    for (int i = 0; i < n; i++) {
+        int k = (int)strlen(lines[i]);
+        w = k > w ? k : w;
+    }
+    int x0 = (f->w - (w + 4 > f->w ? f->w : w + 4)) / 2 + 2;
+    int y0 = (f->h - (n + 2 > f->h ? f->h : n + 2)) / 2 + 1;
+    for (int i = 1; i < n; i++) {
+        const struct hud_entry *e = &hud->list[i - 1];
+        if (y0 + i < f->h && x0 < f->w && st->look != LOOK_SEED)
+            put(f, x0, y0 + i,
+                cell_make((unsigned char)e->letter, ATTR_BOLD,
+                          player_colour(st, lc, e->colour),
+                          lc->hud.panel_bg));
+    }
+}
+
+static void draw_overlay(const struct style *st, const struct look_colors *lc,
+                         const struct hud *hud, struct frame *f)
+{
+    static const char *const quit[] = {"Quit? (y/n)"};
+    switch (hud->overlay) {
+    case HUD_OVERLAY_HELP:
+        if (hud->n_help_lines > 0)
+            panel(st, &lc->hud, hud->help_lines, hud->n_help_lines, f);
+        break;
+    case HUD_OVERLAY_QUIT:
+        panel(st, &lc->hud, quit, 1, f);
+        break;
+    case HUD_OVERLAY_LIST:
+        draw_list(st, lc, hud, f);
+        break;
+    default:
+        break;
+    }
 }
 
 void render_hud(const struct render_opts *o, const struct style *st,
@@ -200,15 +513,17 @@ void render_hud(const struct render_opts *o, const struct style *st,
     for (int i = 0; i < n; i++)
         others[i].on_minimap = false;
     draw_stats(st, hc, hud, f);
-    draw_minimap(st, lc, m, hud, others, n, f);
-    if (hud->help && f->h >= 3) {
+    draw_minimap(o, st, lc, m, hud, others, n, f);
+    draw_pointer(st, lc, hud, f);
+    draw_notice(st, hc, hud, f);
+    if (f->h >= 3 && (hud->help || hud->n_hints > 0)) {
         blank_row(f, f->h - 1, 0, hc->help_fg, hc->help_bg);
-        centred(f, f->h - 1, hud->help, 0, hc->help_fg, hc->help_bg);
+        if (hud->n_hints > 0)
+            draw_hints(hc, hud, f);
+        else
+            centred(f, f->h - 1, hud->help, 0, hc->help_fg, hc->help_bg);
     }
-    if (hud->message && hud->message[0] && f->h >= 4) {
-        char s[STATS_MAX];
-        snprintf(s, sizeof s, " %s ", hud->message);
-        centred(f, f->h - 2, s, ATTR_BOLD | seed_only(st, ATTR_REVERSE),
-                hc->msg_fg, hc->msg_bg);
-    }
+    if (f->h >= 4)
+        draw_messages(st, lc, hud, f);
+    draw_overlay(st, lc, hud, f);
 }

@@ -51,6 +51,16 @@ void render_opts_default(struct render_opts *o)
     look_build(&o->looks);
 }
 
+double render_view_depth(const struct map *m)
+{
+    struct render_opts d;
+    d.max_depth = 16.0; /* render_opts_default()'s, without its tables */
+    double side = m->w > m->h ? m->w : m->h;
+    return side < d.max_depth ? d.max_depth
+           : side > VIEW_DEPTH_MAX ? VIEW_DEPTH_MAX
+                                   : side;
+}
+
 static double half_fov_tan(double fov_deg)
 {
     return tan(fov_deg * (3.14159265358979323846 / 360.0));

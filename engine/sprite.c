@@ -154,6 +154,21 @@ static struct cell letter_cell(const struct look_colors *lc,
                      lc->player_solid[s->colour % LOOK_PLAYER_COLOURS]);
 }
 
+/* The letter alone, for a figure too small to carry it on its chest. */
+static struct cell small_letter(const struct look_colors *lc,
+                                const struct style *st,
+                                const struct sprite *s, double depth,
+                                uint32_t bg)
+{
+    if (st->look == LOOK_SEED)
+        return cell_make((unsigned char)s->letter, ATTR_BOLD,
+                         COLOR_INDEX(1 + s->colour % 7), COLOR_DEFAULT);
+    return cell_make((unsigned char)s->letter, ATTR_BOLD,
+                     lc->player[s->colour % LOOK_PLAYER_COLOURS]
+                               [look_band(depth)][LOOK_PART_HEAD],
+                     bg);
+}
+
 /* Draw sprite s (projected as b, in rows of 1/vscale cell) into f, or with
  * f NULL only find out whether any cell would be drawn: one loop serves
  * both, so "visible" and "drawn" can never disagree. */
@@ -191,13 +206,21 @@ static bool draw_one(const struct render_opts *o, const struct style *st,
             *c = pixel_pair(px[0], px[1], false);
         }
     }
-    /* The letter on the chest, for figures big enough to carry it. */
+    /* The letter on the chest, for figures big enough to carry it; a
+     * smaller one is all letter, at its middle, so that a player can be
+     * told wherever it is drawn. */
     int lx = (int)floor((b->left + b->right) / 2);
-    int ly = (int)floor(b->top + chest_v * height) / vs;
-    if (drawn && b->x1 - b->x0 + 1 >= LETTER_MIN_W &&
-        (b->y1 - b->y0 + 1) / vs >= LETTER_MIN_H && lx >= 0 && lx < f->w &&
-        ly >= 0 && ly < f->h && cols[lx].depth > b->depth)
-        *frame_at(f, lx, ly) = letter_cell(lc, st, s);
+    bool big = b->x1 - b->x0 + 1 >= LETTER_MIN_W &&
+               (b->y1 - b->y0 + 1) / vs >= LETTER_MIN_H;
+    int ly = (int)floor(big ? b->top + chest_v * height
+                            : (b->y0 + b->y1 + 1) / 2.0) / vs;
+    if (drawn && lx >= 0 && lx < f->w && ly >= 0 && ly < f->h &&
+        cols[lx].depth > b->depth)
+        *frame_at(f, lx, ly) =
+            big ? letter_cell(lc, st, s)
+                : small_letter(lc, st, s, b->depth,
+                               vs > 1 ? frame_at(f, lx, ly)->bg
+                                      : COLOR_DEFAULT);
     return drawn;
 }
 

@@ -16,23 +16,24 @@
 /* How far from the viewer, on either axis, another player can possibly be
  * seen: as a sprite, the view depth along the edge of the field of view plus
  * a figure's width; on the minimap, its half window plus one cell. */
-static double reach(const struct render_opts *o, int fw, int fh)
+static double reach(const struct render_opts *o, int fw, int fh,
+                    enum hud_minimap m)
 {
     double half = o->fov_deg * (3.14159265358979323846 / 360.0);
     double r = o->max_depth / cos(half) + o->sprite_width;
-    struct rect mm;
-    render_minimap_rect(fw, fh, &mm);
-    double mx = mm.w / 2 + 1.0, my = mm.h / 2 + 1.0;
+    struct minimap_window mw;
+    render_minimap_window(fw, fh, m, 0, 0, &mw);
+    double mx = mw.cells_w / 2 + 1.0, my = mw.cells_h / 2 + 1.0;
     r = r > mx ? r : mx;
     return r > my ? r : my;
 }
 
 int render_others(const struct render_opts *o, const struct world *w,
-                  int self, int fw, int fh, double x, double y,
-                  struct sprite *out)
+                  int self, int fw, int fh, enum hud_minimap m, double x,
+                  double y, struct sprite *out)
 {
     struct world_near it;
-    world_near_begin(w, x, y, reach(o, fw, fh), &it);
+    world_near_begin(w, x, y, reach(o, fw, fh, m), &it);
     int n = 0;
     for (int i; (i = world_near_next(&it)) >= 0;) {
         const struct player *q = &w->players[i];
@@ -57,7 +58,8 @@ int render_player(const struct render_opts *o, const struct style *st,
     angle_dir(me->heading, &dx, &dy);
     camera_init(cam, me->x, me->y, dx, dy, o->fov_deg);
     render_view(o, st, m, cam, cols, f);
-    int n = render_others(o, w, self, f->w, f->h, me->x, me->y, others);
+    int n = render_others(o, w, self, f->w, f->h, hud->minimap, me->x, me->y,
+                          others);
     render_sprites(o, st, cam, cols, others, n, f);
     hud->x = me->x;
     hud->y = me->y;

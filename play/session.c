@@ -15,13 +15,27 @@
  * that may take UTF-8 and a look that wants it, the UTF-8 probe (PROBING,
  * until both answers or PROBE_WAIT), then PLAYING.
  *
+ * Keys mean what the player's mode says: in play, movement (held, through
+ * the tracker of hold.h), E doors, M the minimap's size, Tab the player
+ * list, C the look, ? or h the help, Q the quit question; with the question
+ * open, y quits and any other key resumes; Escape closes any overlay;
+ * Ctrl-C quits at once.
+ *
  * Frames are swapped, not copied.  session_dirty() is the "skip what the
  * view does not need" rule: a frame is rendered only when one of its inputs
  * changed since the shown frame was made, and other players count only if
- * they moved since then and the view can show them (or showed them).
+ * they moved since then and the view can show them (or showed them); a
+ * door only if it moved since then and its cell can be on the view or the
+ * minimap.  What the HUD shows that changes on its own (FPS, RTT, the
+ * pointer to the nearest player) is refreshed at most once a second, by
+ * session_refresh(), and a value that did not change costs nothing.
  */
 #include "session.h"
 
+#include "w3d/angle.h"
+
+#include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -43,6 +57,33 @@ static const double escape_wait = 0.05;
  * a few round trips on a slow link.  A terminal that has not answered by
  * then is taken not to know UTF-8. */
 static const double probe_wait = 0.6;
+
+static const double degrees_per_radian = 57.295779513082320876798;
+
+/* How long a notice ("look: 256") stays, seconds. */
+static const double notice_seconds = 2.0;
+
+/* The help line, by importance (rank 0 never goes; higher ranks go first
+ * when the line is narrow). */
+static const struct hud_hint hints[] = {
+    {"W/S move", 1}, {"A/D turn", 2}, {",/. strafe", 5}, {"E door", 6},
+    {"M map", 7},    {"Tab players", 4}, {"? help", 3}, {"Q quit", 0},
+};
+
+/* The help overlay. */
+static const char *const help_lines[] = {
+    "w3d - keys",
+    "",
+    "W or Up      walk forward     S or Down    walk back",
+    "A or Left    turn left        D or Right   turn right",
+    ", or <       strafe left      . or >       strafe right",
+    "E            open a door      M            minimap size",
+    "Tab          players online   C            look (colours)",
+    "R or Ctrl-L  redraw           ? or h       this help",
+    "Q            quit (asks)      Ctrl-C       quit at once",
+    "",
+    "Hold a key to keep moving.  Esc closes this.",
+};
 
 static int clamp(int v, int lo, int hi)
 {
@@ -112,12 +153,20 @@ int session_join(struct session *s, struct world *w)
 
 int session_resize(struct session *s, int w, int h)
 {
-    int fw = clamp(w, SESSION_W_MIN, SESSION_W_MAX);
-    int fh = clamp(h, SESSION_H_MIN, SESSION_H_MAX);
-    if (fw == s->next.w && fh == s->next.h)
+    /* A window below the minimum gets a frame of its own size that says
+     * so (session_frame()), and the game back when it grows. */
+    bool small = w < SESSION_W_MIN || h < SESSION_H_MIN;
+    int fw = small ? clamp(w, 1, SESSION_W_MIN) : clamp(w, SESSION_W_MIN,
+                                                        SESSION_W_MAX);
+    int fh = small ? clamp(h, 1, SESSION_H_MIN) : clamp(h, SESSION_H_MIN,
+                                                        SESSION_H_MAX);
+    s->win_w = w;
+    s->win_h = h;
+    if (fw == s->next.w && fh == s->next.h && small == s->too_small)
         return 0;
     if (resize(s, fw, fh) < 0)
         return -2;
+    s->too_small = small;
     s->need_clear = true;
     return 1;
 }
@@ -155,9 +204,29 @@ void session_close(struct session *s, struct world *w)
     s->drawn = NULL;
 }
 
-/* The world command of a movement key in play, or -1: WASD (ZQSD's Z
- * too is W's place on AZERTY, but Q there is turn left... we keep the
- * seed's keys), the arrows, ',' '<' '.' '>' for strafing. */
+/* Queue control bytes for the next frame (dropped if they do not fit:
+ * they are small and come once). */
+static void ctl_put(struct session *s, const char *p)
+{
+    size_t n = strlen(p);
+    if (s->ctl_len + n <= sizeof s->ctl) {
+        memcpy(s->ctl + s->ctl_len, p, n);
+        s->ctl_len += n;
+    }
+}
+
+/* The terminal answered the kitty query: it reports releases; ask for
+ * them. */
+static void got_kitty(struct session *s)
+{
+    if (s->kitty)
+        return;
+    s->kitty = true;
+    ctl_put(s, kitty_push);
+}
+
+/* The world command of a movement key in play, or -1: WASD, the arrows,
+ * ',' '<' '.' '>' for strafing. */
 static int command_of(const struct keys_event *e)
 {
     if (e->key == KEYS_UP)
@@ -181,9 +250,30 @@ static int command_of(const struct keys_event *e)
     }
 }
 
+/* Something the HUD shows changed: the next frame is due. */
+static void ui_changed(struct session *s)
+{
+    s->ui_seq++;
+}
+
+static void set_overlay(struct session *s, enum hud_overlay o)
+{
+    if (s->overlay != o) {
+        s->overlay = o;
+        ui_changed(s);
+    }
+}
+
+static void notice(struct session *s, const char *text, double now)
+{
+    snprintf(s->notice, sizeof s->notice, "%s", text);
+    s->notice_until = now + notice_seconds;
+    ui_changed(s);
+}
+
 /* The next look the terminal can show, after the current one (wrapping
- * round to the seed's). */
-static void cycle_look(struct session *s)
+ * round to the seed's); the HUD names it for a moment. */
+static void cycle_look(struct session *s, double now)
 {
     enum look best = caps_look(&s->caps);
     if (best > s->look_max)
@@ -192,27 +282,9 @@ static void cycle_look(struct session *s)
     s->style.look = l;
     s->term.caps = caps_encode(&s->caps, l);
     s->need_clear = true;
-}
-
-/* Queue control bytes for the next frame (dropped if they do not fit:
- * they are small and come once). */
-static void ctl_put(struct session *s, const char *p)
-{
-    size_t n = strlen(p);
-    if (s->ctl_len + n <= sizeof s->ctl) {
-        memcpy(s->ctl + s->ctl_len, p, n);
-        s->ctl_len += n;
-    }
-}
-
-/* The terminal answered the kitty query: it reports releases; ask for
- * them. */
-static void got_kitty(struct session *s)
-{
-    if (s->kitty)
-        return;
-    s->kitty = true;
-    ctl_put(s, kitty_push);
+    char text[32];
+    snprintf(text, sizeof text, "look: %s", look_name(l));
+    notice(s, text, now);
 }
 
 /* A cursor position report: the UTF-8 probe's answer. */
@@ -234,6 +306,55 @@ static enum hold_event hold_event_of(const struct session *s,
     return e->phase == KEYS_RELEASE ? HOLD_RELEASE
            : e->phase == KEYS_REPEAT ? HOLD_REPEAT
                                      : HOLD_PRESS;
+}
+
+static bool is_char(const struct keys_event *e, char lower)
+{
+    return e->key == KEYS_CHAR &&
+           (e->ch == lower || e->ch == lower - 'a' + 'A');
+}
+
+/* One key that is not movement, in the current mode.  Returns the
+ * SESSION_* bits it causes, with SESSION_KEYS when it did something (a
+ * key that does nothing is no activity: a connection dribbling letters
+ * is no player). */
+static int key(struct session *s, struct world *w, const struct keys_event *e,
+               double now)
+{
+    if (e->key == KEYS_CTRL && e->ch == 'c')
+        return SESSION_KEYS | SESSION_QUIT; /* at once, in every mode */
+    if (s->overlay == HUD_OVERLAY_QUIT) {
+        set_overlay(s, HUD_OVERLAY_NONE);
+        return SESSION_KEYS | (is_char(e, 'y') ? SESSION_QUIT : 0);
+    }
+    if (e->key == KEYS_ESCAPE) {
+        if (s->overlay == HUD_OVERLAY_NONE)
+            return 0;
+        set_overlay(s, HUD_OVERLAY_NONE);
+        return SESSION_KEYS;
+    }
+    if ((e->key == KEYS_CTRL && e->ch == 'l') || is_char(e, 'r')) {
+        s->need_clear = true;
+    } else if (is_char(e, 'q')) {
+        set_overlay(s, HUD_OVERLAY_QUIT);
+    } else if (is_char(e, 'h') || (e->key == KEYS_CHAR && e->ch == '?')) {
+        set_overlay(s, s->overlay == HUD_OVERLAY_HELP ? HUD_OVERLAY_NONE
+                                                      : HUD_OVERLAY_HELP);
+    } else if (e->key == KEYS_TAB) {
+        set_overlay(s, s->overlay == HUD_OVERLAY_LIST ? HUD_OVERLAY_NONE
+                                                      : HUD_OVERLAY_LIST);
+    } else if (is_char(e, 'm')) {
+        s->minimap = (enum hud_minimap)((s->minimap + 1) % HUD_MINIMAP_MODES);
+        ui_changed(s);
+    } else if (is_char(e, 'c')) {
+        cycle_look(s, now);
+    } else if (is_char(e, 'e')) {
+        if (s->player >= 0)
+            world_use(w, s->player);
+    } else {
+        return 0;
+    }
+    return SESSION_KEYS;
 }
 
 int session_input(struct session *s, struct world *w, const unsigned char *in,
@@ -261,38 +382,23 @@ int session_input(struct session *s, struct world *w, const unsigned char *in,
         if (e->kind != KEYS_EV_KEY)
             continue;
         int c = command_of(e);
-        if (c >= 0) {
+        if (c >= 0 && s->overlay != HUD_OVERLAY_QUIT) {
             if (s->player >= 0)
                 moved |= hold_key(&s->hold, (enum cmd)c,
                                   hold_event_of(s, e), now) == 0;
-            if (e->phase != KEYS_RELEASE) {
+            if (e->phase != KEYS_RELEASE)
                 result |= SESSION_KEYS;
-                s->keys_pressed++;
-            }
             continue;
         }
         if (e->phase == KEYS_RELEASE)
             continue; /* a release is no key press */
-        /* Only keys that do something count as a player's activity: a
-         * connection dribbling letters is no player (--idle-timeout). */
-        bool acted = true;
-        if (e->key == KEYS_CTRL && e->ch == 'c')
-            return result | SESSION_KEYS | SESSION_QUIT; /* later keys no
-                                                         * longer matter */
-        if ((e->key == KEYS_CTRL && e->ch == 'l') ||
-            (e->key == KEYS_CHAR && (e->ch == 'r' || e->ch == 'R')))
-            s->need_clear = true;
-        else if (e->key == KEYS_CHAR && (e->ch == 'q' || e->ch == 'Q'))
-            return result | SESSION_KEYS | SESSION_QUIT;
-        else if (e->key == KEYS_CHAR && (e->ch == 'c' || e->ch == 'C'))
-            cycle_look(s);
-        else
-            acted = false;
-        if (acted) {
-            result |= SESSION_KEYS;
-            s->keys_pressed++;
-        }
+        int r = key(s, w, e, now);
+        result |= r;
+        if (r & SESSION_QUIT)
+            break; /* later keys no longer matter */
     }
+    if (result & SESSION_KEYS)
+        s->keys_pressed++;
     if (moved) {
         /* Without key releases the tracker says how long each key counts
          * as held, and the world lets it go by itself then. */
@@ -314,10 +420,9 @@ int session_tick(struct session *s, struct world *w, double now)
     if (!keys_pending(&s->keys) || now - s->last_input < escape_wait)
         return 0;
     struct keys_event e;
-    if (keys_flush(&s->keys, &e, 1) == 0)
+    if (keys_flush(&s->keys, &e, 1) == 0 || e.kind != KEYS_EV_KEY)
         return 0;
-    (void)w; /* (an Escape closes overlays: issue 10) */
-    return 0;
+    return key(s, w, &e, now);
 }
 
 int session_restore(const struct session *s, struct buf *out)
@@ -386,6 +491,31 @@ static bool start_due(const struct session *s, const struct session_env *env)
            (s->state == SESSION_PROBING && env->now - s->probe_at > probe_wait);
 }
 
+/* Can door number d of the map appear on the shown frame?  Its cell is
+ * within the view depth and the field of view (a disc round the cell's
+ * centre of half its diagonal, as a sprite of that size would be), or on
+ * the minimap window.  Conservative: a door hidden behind a wall counts. */
+static bool door_shows(const struct session *s, const struct session_env *env,
+                       const struct minimap_window *mw, int d)
+{
+    const struct map *m = env->map;
+    uint32_t c = m->doors[d];
+    double x = m->x0 + (double)(c % (uint32_t)m->w) + 0.5;
+    double y = m->y0 + (double)(c / (uint32_t)m->w) + 0.5;
+    if (render_minimap_at(mw, x, y, NULL, NULL))
+        return true;
+    const double r = 0.7072; /* half a cell's diagonal, rounded up */
+    const struct camera *cam = &s->cam;
+    double rx = x - cam->x, ry = y - cam->y;
+    double depth = rx * cam->dir_x + ry * cam->dir_y;
+    if (depth < -r || depth > env->ropts->max_depth + r)
+        return false;
+    double side = rx * -cam->dir_y + ry * cam->dir_x;
+    double tan_half = hypot(cam->plane_x, cam->plane_y);
+    return fabs(side) <= (depth + r) * tan_half + r * sqrt(1 + tan_half *
+                                                                  tan_half);
+}
+
 bool session_dirty(const struct session *s, const struct session_env *env)
 {
     const struct world *w = env->world;
@@ -396,12 +526,15 @@ bool session_dirty(const struct session *s, const struct session_env *env)
         return start_due(s, env);
     if (!s->rendered || s->need_clear || !s->entered || s->ctl_len > 0)
         return true;
-    /* (Players online changes only with the roster.) */
     if (me->x != s->key.x || me->y != s->key.y ||
         me->heading != s->key.heading ||
         env->message_seq != s->key.message_seq ||
-        env->roster_seq != s->key.roster_seq)
+        env->roster_seq != s->key.roster_seq ||
+        s->ui_seq != s->key.ui_seq || s->hud_seq != s->key.hud_seq ||
+        (s->key.notice && env->now >= s->notice_until))
         return true;
+    if (s->too_small)
+        return false; /* it shows nothing of the world */
     /* Other players matter only if they moved since the shown frame was
      * made (turning does not count: a figure faces every viewer).  One on
      * the shown frame that left or moved needs a new frame. */
@@ -410,19 +543,98 @@ bool session_dirty(const struct session *s, const struct session_env *env)
         if (!q->active || q->walked > s->key.tick)
             return true;
     }
+    struct minimap_window mw;
+    render_minimap_window(s->next.w, s->next.h, s->minimap, me->x, me->y,
+                          &mw);
+    /* A door that moved, where the view or the minimap can show it. */
+    if (w->doors_changed > s->key.tick)
+        for (int d = 0; d < env->map->door_count; d++)
+            if (w->doors[d].changed > s->key.tick && door_shows(s, env, &mw, d))
+                return true;
     /* So does one that moved to where the view can show it: it is among
      * the players near enough to be drawn at all, those a render looks at,
      * so that players far away cost nothing here either. */
     int n = render_others(env->ropts, w, s->player, s->next.w, s->next.h,
-                          me->x, me->y, env->sprites);
-    struct minimap_window mw;
-    render_minimap_window(s->next.w, s->next.h, me->x, me->y, &mw);
+                          s->minimap, me->x, me->y, env->sprites);
     for (int k = 0; k < n; k++) {
         const struct player *q = &w->players[env->sprites[k].id];
         if (q->walked > s->key.tick && shows(s, env, &mw, q))
             return true;
     }
     return false;
+}
+
+/* The nearest other player: its slot and distance, -1 if alone.  Looks in
+ * growing squares of the world's near grid, so a crowd costs little. */
+static int nearest(const struct world *w, int self, double x, double y,
+                   double *dist)
+{
+    for (double r = 8; r < 4 * MAP_SIDE_MAX; r *= 2) {
+        struct world_near it;
+        world_near_begin(w, x, y, r, &it);
+        int best = -1;
+        double bd = INFINITY;
+        for (int id; (id = world_near_next(&it)) >= 0;) {
+            if (id == self)
+                continue;
+            const struct player *q = &w->players[id];
+            double d = hypot(q->x - x, q->y - y);
+            if (d < bd) {
+                bd = d;
+                best = id;
+            }
+        }
+        /* a player found within r on both axes is the nearest only if
+         * nobody outside the square could be nearer: within r of the
+         * centre */
+        if (best >= 0 && bd <= r) {
+            *dist = bd;
+            return best;
+        }
+        if (w->count <= 1)
+            break;
+    }
+    return -1;
+}
+
+void session_refresh(struct session *s, const struct session_env *env,
+                     double fps, double rtt_ms)
+{
+    /* FPS settles at 0 when nothing moves, so a change of it is worth a
+     * frame; the round trip wanders all the time and only rides along on
+     * frames made for other reasons (else an idle screen would never be
+     * left alone). */
+    double f = floor(fps + 0.5);
+    s->rtt_ms = rtt_ms < 0 ? -1 : floor(rtt_ms + 0.5);
+    if (f != s->fps) {
+        s->fps = f;
+        s->hud_seq++;
+    }
+    const struct world *w = env->world;
+    const struct player *me = world_player(w, s->player);
+    if (!me)
+        return;
+    double d = 0;
+    int id = s->n_drawn == 0 ? nearest(w, s->player, me->x, me->y, &d) : -1;
+    bool on = id >= 0;
+    int dist = 0, bearing = 0;
+    if (on) {
+        const struct player *q = &w->players[id];
+        double hd = angle_degrees(me->heading);
+        double to = atan2(q->y - me->y, q->x - me->x) * degrees_per_radian;
+        double rel = fmod(to - hd + 720.0, 360.0);
+        bearing = (int)floor(rel / 45.0 + 0.5) % 8;
+        dist = (int)floor(d + 0.5);
+    }
+    if (on != s->pointer.on ||
+        (on && (id != s->pointer.id || dist != s->pointer.dist ||
+                bearing != s->pointer.bearing))) {
+        s->pointer.on = on;
+        s->pointer.id = id;
+        s->pointer.dist = dist;
+        s->pointer.bearing = bearing;
+        s->hud_seq++;
+    }
 }
 
 /* The start: enter, then the probe or straight to play; a probe that
@@ -462,9 +674,50 @@ static bool start(struct session *s, const struct session_env *env,
     return true;
 }
 
-int session_frame(struct session *s, const struct session_env *env,
-                  double fps, struct buf *out)
+/* The frame of a window below the minimum: what it needs, centred. */
+static void too_small_frame(struct session *s)
 {
+    char text[64];
+    snprintf(text, sizeof text, "window too small: %dx%d, need %dx%d",
+             s->win_w, s->win_h, SESSION_W_MIN, SESSION_H_MIN);
+    frame_fill(&s->next, blank);
+    int n = (int)strlen(text);
+    int x = n < s->next.w ? (s->next.w - n) / 2 : 0;
+    frame_text(&s->next, x, s->next.h / 2, text, 0, COLOR_DEFAULT,
+               COLOR_DEFAULT);
+}
+
+/* The players online for the Tab list, self first, then by slot. */
+static int list_players(const struct session *s, const struct world *w,
+                        double now_tick_seconds, struct hud_entry *out,
+                        int cap)
+{
+    const struct player *me = world_player(w, s->player);
+    int n = 0;
+    for (int pass = 0; pass < 2; pass++)
+        for (int i = 0; i < w->cfg.capacity && n < cap; i++) {
+            const struct player *q = &w->players[i];
+            if (!q->active || (pass == 0) != (i == s->player))
+                continue;
+            double rel = 0, d = -1;
+            if (i != s->player) {
+                d = hypot(q->x - me->x, q->y - me->y);
+                double to = atan2(q->y - me->y, q->x - me->x) * degrees_per_radian;
+                rel = fmod(to - angle_degrees(me->heading) + 720.0, 360.0);
+            }
+            out[n++] = (struct hud_entry){
+                .letter = q->letter, .colour = i, .dist = d, .bearing = rel,
+                .seconds = now_tick_seconds -
+                           (double)q->joined / w->cfg.tick_hz,
+            };
+        }
+    return n;
+}
+
+int session_frame(struct session *s, const struct session_env *env,
+                  struct buf *out)
+{
+    enum { LIST_MAX = 40 };
     const struct world *w = env->world;
     const struct player *me = world_player(w, s->player);
     if (!me || buf_room(out) < session_frame_max(s->next.w, s->next.h))
@@ -474,12 +727,45 @@ int session_frame(struct session *s, const struct session_env *env,
     if (s->ctl_len > 0 && buf_put(out, s->ctl, s->ctl_len) == 0)
         s->ctl_len = 0;
 
+    bool notice_on = s->notice[0] && env->now < s->notice_until;
+    /* Made only because refreshed HUD values changed?  (Other players
+     * moving in the same tick are not looked at again: such a frame then
+     * goes uncounted, a rare and harmless undercount.) */
+    s->counts = !(s->hud_seq != s->key.hud_seq && s->rendered &&
+                  !s->need_clear && me->x == s->key.x && me->y == s->key.y &&
+                  me->heading == s->key.heading &&
+                  env->message_seq == s->key.message_seq &&
+                  env->roster_seq == s->key.roster_seq &&
+                  s->ui_seq == s->key.ui_seq &&
+                  notice_on == s->key.notice);
+    struct hud_entry list[LIST_MAX];
     struct hud hud = {
-        .fps = fps, .online = w->count, .message = env->message,
-        .help = KEYS_HELP,
+        .fps = s->fps, .online = env->online, .rtt_ms = s->rtt_ms,
+        .messages = env->messages, .n_messages = env->n_messages,
+        .hints = hints, .n_hints = (int)(sizeof hints / sizeof hints[0]),
+        .minimap = s->minimap, .overlay = s->overlay,
+        .help_lines = help_lines,
+        .n_help_lines = (int)(sizeof help_lines / sizeof help_lines[0]),
+        .notice = notice_on ? s->notice : NULL,
     };
-    int n = render_player(env->ropts, &s->style, env->map, w, s->player,
-                          &hud, env->sprites, &s->cam, s->cols, &s->next);
+    if (s->overlay == HUD_OVERLAY_LIST)
+        hud.n_list = list_players(s, w, (double)w->tick / w->cfg.tick_hz,
+                                  list, LIST_MAX);
+    hud.list = list;
+    if (s->pointer.on && world_player(w, s->pointer.id)) {
+        const struct player *q = world_player(w, s->pointer.id);
+        hud.pointer = true;
+        hud.pointer_letter = q->letter;
+        hud.pointer_colour = s->pointer.id;
+        hud.pointer_dist = s->pointer.dist;
+        hud.pointer_bearing = s->pointer.bearing * 45.0;
+    }
+    int n = 0;
+    if (s->too_small)
+        too_small_frame(s);
+    else
+        n = render_player(env->ropts, &s->style, env->map, w, s->player, &hud,
+                          env->sprites, &s->cam, s->cols, &s->next);
     /* Out of memory for the list, the frame is simply made again next
      * time (rendered stays false). */
     bool listed = reserve_drawn(s, n) == 0;
@@ -494,6 +780,9 @@ int session_frame(struct session *s, const struct session_env *env,
     s->key.heading = me->heading;
     s->key.message_seq = env->message_seq;
     s->key.roster_seq = env->roster_seq;
+    s->key.ui_seq = s->ui_seq;
+    s->key.hud_seq = s->hud_seq;
+    s->key.notice = notice_on;
     s->key.tick = w->tick;
     s->rendered = listed;
 

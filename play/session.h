@@ -66,9 +66,12 @@ struct session_env {
     struct world *world;
     const struct map *map;
     const struct render_opts *ropts;
-    const char *message;  /* the message line ("B joined"), or NULL */
-    unsigned message_seq; /* changes whenever message does */
-    unsigned roster_seq;  /* changes whenever a player joins or leaves */
+    const struct hud_message *messages; /* the message stack, oldest first */
+    int n_messages;
+    unsigned message_seq; /* changes whenever the stack does */
+    int online;           /* players online, as shown (the front end may
+                           * update it at most once a second) */
+    unsigned roster_seq;  /* changes whenever online does */
     struct sprite *sprites; /* scratch for render_player() and
                              * session_dirty(): one per world slot, shared
                              * by the sessions of one thread */
@@ -103,6 +106,28 @@ struct session {
     struct style style;   /* the look its frames are drawn in */
     enum session_state state;
     bool ready;           /* session_ready() was called */
+    /* What the player sees besides the world (the HUD's state). */
+    enum hud_minimap minimap;
+    enum hud_overlay overlay;
+    char notice[32];      /* a note for a moment ("look: 256"), or "" */
+    double notice_until;
+    unsigned ui_seq;      /* changes whenever any of these does */
+    unsigned hud_seq;     /* changes when session_refresh() changed what
+                           * the HUD shows */
+    bool counts;          /* the last frame showed more than refreshed HUD
+                           * values: it counts as a frame delivered for
+                           * FPS (a frame that only updates the FPS figure
+                           * must not keep it from ever settling) */
+    bool too_small;       /* the window is below the minimum */
+    int win_w, win_h;     /* the window's size as the terminal said */
+    double fps, rtt_ms;   /* shown on the stats line (session_refresh()) */
+    struct {              /* the pointer to the nearest player, shown when
+                           * none is in sight (session_refresh()) */
+        bool on;
+        int id;           /* its slot */
+        int dist;         /* map units, rounded */
+        int bearing;      /* eighths of a turn, 0 ahead, clockwise */
+    } pointer;
     double probe_at;      /* when the probe went out */
     int player;           /* world slot, -1 until session_join() */
     struct frame shown;   /* what the client's screen shows */
@@ -119,7 +144,8 @@ struct session {
     struct {              /* what the shown frame was made from */
         double x, y;
         int heading;
-        unsigned message_seq, roster_seq;
+        unsigned message_seq, roster_seq, ui_seq, hud_seq;
+        bool notice;      /* a notice was on it */
         uint64_t tick;    /* world tick it was made in */
     } key;
     uint64_t renders;     /* frames rendered */
@@ -167,6 +193,16 @@ int session_input(struct session *s, struct world *w, const unsigned char *in,
                   size_t n, double now);
 
 /*
+ * At most once a second: the HUD's values that change by themselves: the
+ * frames per second delivered (fps) and the round trip (rtt_ms, negative
+ * if unknown), and the pointer to the nearest player (shown while no
+ * other player is on the shown frame).  The next frame comes only if what
+ * is shown changes.
+ */
+void session_refresh(struct session *s, const struct session_env *env,
+                     double fps, double rtt_ms);
+
+/*
  * Once per tick, before the world steps: a lone Escape the decoder holds
  * (ESC also starts every escape sequence) counts once input has paused.
  * Returns the SESSION_* bits, as session_input().
@@ -191,6 +227,13 @@ int session_restore(const struct session *s, struct buf *out);
  * (encode_max_bytes()) and the start's probes and control bytes. */
 size_t session_frame_max(int w, int h);
 
+/* Whether the last session_frame() showed more than refreshed HUD values
+ * (the front end counts only those frames in its FPS figure). */
+static inline bool session_frame_counts(const struct session *s)
+{
+    return s->counts;
+}
+
 /* The current frame size. */
 static inline int session_w(const struct session *s) { return s->next.w; }
 static inline int session_h(const struct session *s) { return s->next.h; }
@@ -205,13 +248,12 @@ bool session_dirty(const struct session *s, const struct session_env *env);
  * start, the enter sequence and the UTF-8 probe; then the next frame,
  * rendered and encoded as the difference to the shown frame (a clear
  * first, after a resize, a look change or the redraw key).  Appends nothing
- * when the frames are equal or the start is still waiting.  `fps` is the
- * delivered rate shown on the stats line.  out must have
+ * when the frames are equal or the start is still waiting.  out must have
  * session_frame_max(w, h) bytes free.  Returns 0, or -1 if out lacked room
  * or the session has not joined (nothing appended).
  */
 int session_frame(struct session *s, const struct session_env *env,
-                  double fps, struct buf *out);
+                  struct buf *out);
 
 /*
  * Append what ends the session on the client: the terminal restored

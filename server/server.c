@@ -76,7 +76,9 @@ enum {
     OUTQ_READY_MAX = 64 * 1024, /* kernel bytes unacknowledged, at most, for
                                  * a client to get its next frame */
     PEER_MAX = INET6_ADDRSTRLEN + 8,
-    MESSAGE_MAX = 64,
+    MESSAGE_MAX = 96,           /* bytes of one message line */
+    MESSAGES_MAX = 4,           /* message lines on screen at once */
+    ROSTER_NAMES_MAX = 3,       /* letters named in one join/leave line */
     LINE_MAX_BYTES = 256,
     ACCEPT_BATCH = 64,          /* accepts per wakeup, so that a connection
                                  * flood cannot starve the tick */
@@ -102,6 +104,14 @@ static const double close_linger = 2.0;       /* s a closing client may take
                                                 * to drain its goodbye */
 static const double shutdown_linger = 0.5;    /* s to drain at shutdown */
 static const double message_seconds = 4.0;    /* "B joined" stays this long */
+static const double roster_every = 1.0;       /* s between join/leave lines
+                                                * and changes of Online=:
+                                                * connection churn costs a
+                                                * viewer at most one HUD
+                                                * update a second */
+static const double refresh_every = 1.0;      /* s between updates of a
+                                                * client's FPS, RTT and
+                                                * pointer */
 static const double rate_log_every = 10.0;    /* s between "input-rate" lines
                                                 * for one client */
 static const double ttype_grace = 0.5;        /* s to wait for the terminal
@@ -144,6 +154,7 @@ struct client {
     unsigned asked_w, asked_h; /* window size the client last asked for */
     bool reading;            /* read watcher active */
     bool frame_pending;      /* a frame is in out, not yet fully sent */
+    bool frame_counts;       /* ... and it counts for the FPS figure */
     bool blocked;            /* frames held back: the kernel queue is long */
     size_t last_queued;      /* kernel queue when last looked at */
     size_t queue_bound;      /* the kernel queue is at most this: what it
@@ -155,6 +166,7 @@ struct client {
     uint64_t bytes_in, bytes_out, frames_sent;
     double sent_at[FPS_RING]; /* when recent frames were fully sent */
     int sent_head, sent_n;
+    double refresh_at;       /* next session_refresh() */
 };
 
 struct server {
@@ -176,9 +188,20 @@ struct server {
     struct client *clients;
     int nclients;
     bool stopping;
-    char message[MESSAGE_MAX];
-    double message_until;
+    /* The message stack, oldest first, and what every viewer's HUD counts
+     * as players online: both change at most once per roster_every for
+     * joins and leaves, however fast connections come and go. */
+    char msg_text[MESSAGES_MAX][MESSAGE_MAX];
+    double msg_until[MESSAGES_MAX];
+    struct hud_message msgs[MESSAGES_MAX];
+    int n_msgs;
     unsigned message_seq, roster_seq;
+    int online;              /* as shown */
+    struct roster_news {     /* joins or leaves not announced yet */
+        char letters[ROSTER_NAMES_MAX];
+        int n;
+    } joined, left;
+    double roster_at;        /* when the roster was last announced */
     struct connect_slot *connects; /* CONNECT_SLOTS, by hash of the key */
     double refuse_window;    /* start of the current second of refusals */
     int refuse_logged;       /* refusal lines logged in it */
@@ -198,6 +221,18 @@ static size_t kernel_queued(const struct client *c)
     if (ioctl(c->fd, SIOCOUTQ, &n) < 0 || n < 0)
         return 0;
     return (size_t)n;
+}
+
+/* The connection's smoothed round trip, milliseconds (the kernel's
+ * TCP_INFO), or -1 if unknown. */
+static double rtt_ms(const struct client *c)
+{
+    struct tcp_info ti;
+    socklen_t len = sizeof ti;
+    if (getsockopt(c->fd, IPPROTO_TCP, TCP_INFO, &ti, &len) != 0 ||
+        len < sizeof ti)
+        return -1;
+    return ti.tcpi_rtt / 1000.0;
 }
 
 /* Bytes the client sent that the kernel holds, not yet read by us. */
@@ -226,21 +261,107 @@ static double delivered_fps(const struct client *c, double now)
     return n;
 }
 
+/* A frame has been sent whole: one more in the FPS figure, if it showed
+ * more than the figures themselves (session_frame_counts()). */
 static void note_delivery(struct client *c, double now)
 {
-    c->sent_at[c->sent_head] = now;
-    c->sent_head = (c->sent_head + 1) % FPS_RING;
-    if (c->sent_n < FPS_RING)
-        c->sent_n++;
+    if (c->frame_counts) {
+        c->sent_at[c->sent_head] = now;
+        c->sent_head = (c->sent_head + 1) % FPS_RING;
+        if (c->sent_n < FPS_RING)
+            c->sent_n++;
+    }
     c->frames_sent++;
     c->frame_pending = false;
 }
 
-static void set_message(struct server *srv, const char *text)
+/* Push a line onto the message stack (the oldest goes when it is full). */
+static void push_message(struct server *srv, const char *text, double now)
 {
-    snprintf(srv->message, sizeof srv->message, "%s", text);
-    srv->message_until = ev_now(srv->loop) + message_seconds;
+    if (srv->n_msgs == MESSAGES_MAX) {
+        memmove(srv->msg_text[0], srv->msg_text[1],
+                sizeof srv->msg_text[0] * (MESSAGES_MAX - 1));
+        memmove(srv->msg_until, srv->msg_until + 1,
+                sizeof srv->msg_until[0] * (MESSAGES_MAX - 1));
+        srv->n_msgs--;
+    }
+    snprintf(srv->msg_text[srv->n_msgs], MESSAGE_MAX, "%s", text);
+    srv->msg_until[srv->n_msgs++] = now + message_seconds;
     srv->message_seq++;
+}
+
+/* Drop the messages whose time is up. */
+static void expire_messages(struct server *srv, double now)
+{
+    int k = 0;
+    for (int i = 0; i < srv->n_msgs; i++)
+        if (srv->msg_until[i] > now) {
+            if (k != i) {
+                memcpy(srv->msg_text[k], srv->msg_text[i], MESSAGE_MAX);
+                srv->msg_until[k] = srv->msg_until[i];
+            }
+            k++;
+        }
+    if (k != srv->n_msgs) {
+        srv->n_msgs = k;
+        srv->message_seq++;
+    }
+    for (int i = 0; i < srv->n_msgs; i++)
+        srv->msgs[i] = (struct hud_message){srv->msg_text[i], -1};
+}
+
+/* Note a join or a leave for the next roster announcement. */
+static void roster_note(struct roster_news *r, char letter)
+{
+    if (r->n < ROSTER_NAMES_MAX)
+        r->letters[r->n] = letter;
+    r->n++;
+}
+
+/* "B joined", "B, C and D joined", "B, C, D and 5 more joined". */
+static void roster_line(const struct roster_news *r, const char *what,
+                        char *out, size_t n)
+{
+    size_t k = 0;
+    int named = r->n < ROSTER_NAMES_MAX ? r->n : ROSTER_NAMES_MAX;
+    for (int i = 0; i < named && k + 8 < n; i++) {
+        const char *sep = i == 0 ? "" : i == named - 1 && r->n == named
+                                            ? " and " : ", ";
+        k += (size_t)snprintf(out + k, n - k, "%s%c", sep, r->letters[i]);
+    }
+    if (r->n > named)
+        snprintf(out + k, n - k, " and %d more %s", r->n - named, what);
+    else
+        snprintf(out + k, n - k, " %s", what);
+}
+
+/* At most once per roster_every: announce who joined and left since, and
+ * update the players online that every HUD shows. */
+static void roster_announce(struct server *srv, double now)
+{
+    if (now - srv->roster_at < roster_every)
+        return;
+    char text[MESSAGE_MAX];
+    bool any = false;
+    if (srv->joined.n > 0) {
+        roster_line(&srv->joined, "joined", text, sizeof text);
+        push_message(srv, text, now);
+        srv->joined.n = 0;
+        any = true;
+    }
+    if (srv->left.n > 0) {
+        roster_line(&srv->left, "left", text, sizeof text);
+        push_message(srv, text, now);
+        srv->left.n = 0;
+        any = true;
+    }
+    if (srv->online != srv->world.count) {
+        srv->online = srv->world.count;
+        srv->roster_seq++;
+        any = true;
+    }
+    if (any)
+        srv->roster_at = now;
 }
 
 /* --- the output buffer ---------------------------------------------------- */
@@ -315,8 +436,6 @@ static void client_free(struct client *c, const char *reason)
     if (c->next)
         c->next->prev = c->prev;
     srv->nclients--;
-    if (p)
-        srv->roster_seq++;
     log_msg(srv->log, LOG_INFO,
             "disconnect %s player=%c reason=\"%s\" seconds=%.1f bytes_in=%llu "
             "bytes_out=%llu frames=%llu renders=%llu clients=%d",
@@ -324,11 +443,8 @@ static void client_free(struct client *c, const char *reason)
             (unsigned long long)c->bytes_in, (unsigned long long)c->bytes_out,
             (unsigned long long)c->frames_sent,
             (unsigned long long)c->s.renders, srv->nclients);
-    if (!srv->stopping && p) {
-        char text[MESSAGE_MAX];
-        snprintf(text, sizeof text, "%c left", who);
-        set_message(srv, text);
-    }
+    if (!srv->stopping && p)
+        roster_note(&srv->left, who);
     srv->freed += c->cap + (size_t)session_w(&c->s) * (size_t)session_h(&c->s) *
                               2 * sizeof(struct cell);
     free(c->out);
@@ -460,13 +576,10 @@ static bool join(struct client *c)
                              "w3d: the server is full right now, please try "
                              "again later.");
     }
-    srv->roster_seq++;
     const struct player *p = world_player(&srv->world, c->s.player);
     log_msg(srv->log, LOG_INFO, "join %s player=%c x=%.2f y=%.2f players=%d",
             c->peer, p->letter, p->x, p->y, srv->world.count);
-    char text[MESSAGE_MAX];
-    snprintf(text, sizeof text, "%c joined", p->letter);
-    set_message(srv, text);
+    roster_note(&srv->joined, p->letter);
     return true;
 }
 
@@ -1012,6 +1125,7 @@ static bool send_frame(struct client *c, const unsigned char *p, size_t n)
     struct server *srv = c->srv;
     size_t sent = 0;
     c->frame_pending = true;
+    c->frame_counts = session_frame_counts(&c->s);
     while (sent < n) {
         ssize_t k = send(c->fd, p + sent, n - sent, MSG_NOSIGNAL);
         if (k > 0) {
@@ -1057,17 +1171,17 @@ static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
     }
     world_step(&srv->world);
     refuse_log_roll(srv, now);
-    if (srv->message[0] && now > srv->message_until) {
-        srv->message[0] = 0;
-        srv->message_seq++;
-    }
+    roster_announce(srv, now);
+    expire_messages(srv, now);
     struct session_env env = {
         .world = &srv->world,
         .map = srv->map,
         .ropts = &srv->ropts,
         .sprites = srv->sprites,
-        .message = srv->message[0] ? srv->message : NULL,
+        .messages = srv->msgs,
+        .n_messages = srv->n_msgs,
         .message_seq = srv->message_seq,
+        .online = srv->online,
         .roster_seq = srv->roster_seq,
         .now = now,
     };
@@ -1076,6 +1190,10 @@ static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
         next = c->next;
         if (!housekeeping(c, now))
             continue;
+        if (now >= c->refresh_at && session_joined(&c->s)) {
+            c->refresh_at = now + refresh_every;
+            session_refresh(&c->s, &env, delivered_fps(c, now), rtt_ms(c));
+        }
         /* Latest frame wins: a frame only once the previous one has left
          * our buffer, and only if something it shows changed. */
         if (c->closing || pending(c) > 0 || !session_dirty(&c->s, &env))
@@ -1086,7 +1204,7 @@ static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
         if (c->blocked)
             continue;
         struct buf b = buf_over(srv->scratch, srv->scratch_cap);
-        if (session_frame(&c->s, &env, delivered_fps(c, now), &b) < 0 ||
+        if (session_frame(&c->s, &env, &b) < 0 ||
             b.len == 0)
             continue;
         send_frame(c, b.data, b.len);
@@ -1275,6 +1393,8 @@ int server_run(const struct config *cfg, const struct map *m,
     }
     render_opts_default(&srv.ropts);
     srv.ropts.fov_deg = cfg->fov_deg;
+    srv.ropts.max_depth = render_view_depth(m);
+    srv.ropts.doors = srv.world.doors;
     srv.sprites = calloc((size_t)cfg->max_clients, sizeof *srv.sprites);
     srv.connects = calloc(CONNECT_SLOTS, sizeof *srv.connects);
     srv.scratch_cap = session_frame_max(SESSION_W_MAX, SESSION_H_MAX);

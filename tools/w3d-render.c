@@ -279,7 +279,8 @@ int main(int argc, char **argv)
     double x = NAN, y = NAN, heading = NAN;
     int w = DEFAULT_W, h = DEFAULT_H;
     int hud = 1, rays = 0, ansi = 0, cells = 0, opt;
-    struct style st = {LOOK_SEED, true, true};
+    struct style st = {LOOK_SEED, false, true};
+    bool ascii = false;
     char a[64], b[64], *end;
     struct sprite players[PLAYERS_MAX];
     int nplayers = 0;
@@ -384,7 +385,7 @@ int main(int argc, char **argv)
                 die_usage("--look wants seed, ansi16, 256 or truecolor", optarg);
             break;
         case 'T': st.textures = false; break;
-        case 'U': st.utf8 = false; break;
+        case 'U': ascii = true; break;
         case 'E': ansi = 1; break;
         case 'C': cells = 1; break;
         case 'h': fputs(usage, stdout); return 0;
@@ -394,6 +395,9 @@ int main(int argc, char **argv)
     }
     if (optind < argc)
         die_usage("unexpected argument", argv[optind]);
+    /* The seed look is for terminals of unknown kind: ASCII; the others
+     * take UTF-8 unless --ascii says the terminal does not. */
+    st.utf8 = st.look != LOOK_SEED && !ascii;
     if (isnan(x) || isnan(heading)) {
         fputs("w3d-render: --pos and --heading are required\n(try --help)\n",
               stderr);

@@ -88,9 +88,12 @@ struct look_hud {
     uint32_t stats_fg, stats_bg;     /* the stats line */
     uint32_t msg_fg, msg_bg;         /* a message */
     uint32_t help_fg, help_bg;       /* the help line */
-    uint32_t map_wall, map_floor;    /* minimap cells (fg of the glyph, on
-                                      * map_bg) */
-    uint32_t map_bg, map_frame;      /* minimap background and frame */
+    uint32_t map_wall, map_wall_bg;  /* minimap walls: solid, in the
+                                      * background colour */
+    uint32_t map_floor, map_floor_bg; /* minimap floor (and the letters on
+                                       * it) */
+    uint32_t map_door;               /* a door's glyph */
+    uint32_t map_bg, map_frame;      /* minimap frame */
     uint32_t me;                     /* the viewer's arrow */
     uint32_t text_fg, panel_bg;      /* overlays: help, player list */
 };

@@ -106,6 +106,40 @@ struct rect {
     int x, y, w, h;
 };
 
+/* The minimap's sizes, in the order the M key cycles them (the zero value,
+ * small, is the default). */
+enum hud_minimap { HUD_MINIMAP_SMALL, HUD_MINIMAP_LARGE, HUD_MINIMAP_OFF,
+                   HUD_MINIMAP_MODES };
+
+/* What is shown over the view, if anything. */
+enum hud_overlay { HUD_OVERLAY_NONE, HUD_OVERLAY_HELP, HUD_OVERLAY_QUIT,
+                   HUD_OVERLAY_LIST };
+
+/* One line of the message stack. */
+struct hud_message {
+    const char *text;  /* printable ASCII */
+    int colour;        /* a player's colour number for the text, or -1 for
+                        * the message colour */
+};
+
+/* One key hint of the help line: shown left to right in array order; when
+ * the line is too narrow the lowest `rank` goes first (rank 0 never). */
+struct hud_hint {
+    const char *text;
+    int rank;
+};
+
+/* One player of the Tab list. */
+struct hud_entry {
+    char letter;
+    int colour;           /* colour number */
+    const char *name;     /* or NULL */
+    double dist;          /* map units from the viewer, -1 for the viewer */
+    double bearing;       /* degrees, 0 ahead, 90 to the right */
+    double seconds;       /* online for */
+    int score, hits, deaths;
+};
+
 struct hud {
     double x, y;         /* own position, for the stats line and minimap */
     double heading_deg;  /* own heading, degrees [0, 360) */
@@ -114,8 +148,28 @@ struct hud {
     double fps;          /* frames per second delivered, as the caller
                           * measured it; negative hides the field */
     int online;          /* players online; negative hides the field */
-    const char *message; /* message line (e.g. "B joined"), or NULL */
+    double rtt_ms;       /* round trip to the client, ms; 0 or less hides
+                          * it */
+    const char *message; /* one message line (e.g. "B joined"), or NULL:
+                          * drawn as a stack of one when messages is empty */
+    const struct hud_message *messages; /* the message stack, oldest first */
+    int n_messages;
     const char *help;    /* help line with the keys, or NULL */
+    const struct hud_hint *hints; /* or the help line as hints (n_hints) */
+    int n_hints;
+    enum hud_minimap minimap;
+    enum hud_overlay overlay;
+    const char *const *help_lines; /* the help overlay's text */
+    int n_help_lines;
+    const struct hud_entry *list;  /* the Tab overlay's players */
+    int n_list;
+    const char *notice;  /* a short note for this player (e.g. "look:
+                          * 256"), or NULL */
+    bool pointer;        /* draw the pointer to the nearest player: */
+    char pointer_letter; /* ... its letter and colour number, */
+    int pointer_colour;
+    double pointer_dist; /* ... its distance, map units, */
+    double pointer_bearing; /* ... and where: degrees, 0 ahead, 90 right */
 };
 
 /*
@@ -145,6 +199,11 @@ struct sprite_box {
     double top, bottom;   /* vertical extent in row units, unclipped */
     int x0, x1, y0, y1;   /* cells covered, clipped to the screen */
 };
+
+/* How far a view sees on map m, map units: at least the default 16, as far
+ * as the map's longer side on open maps, at most VIEW_DEPTH_MAX. */
+enum { VIEW_DEPTH_MAX = 48 };
+double render_view_depth(const struct map *m);
 
 /* Fill *o with the defaults listed above (and build the looks' tables). */
 void render_opts_default(struct render_opts *o);
@@ -206,35 +265,43 @@ int render_sprites(const struct render_opts *o, const struct style *st,
                    const struct camera *cam, const struct column *cols,
                    struct sprite *s, int n, struct frame *f);
 
-/* The minimap's place on a fw x fh frame (w or h 0 when it does not fit). */
-void render_minimap_rect(int fw, int fh, struct rect *r);
-
-/* The minimap of one viewer: where it sits and which map cells it shows. */
+/* The minimap of one viewer: its box on the frame and the map cells it
+ * shows, two columns per cell (a cell is then about square). */
 struct minimap_window {
-    struct rect r;   /* on the frame (r.w == 0: no minimap) */
+    struct rect r;   /* the box, frame included (r.w == 0: no minimap) */
+    struct rect in;  /* inside the frame */
+    int cells_w, cells_h; /* map cells shown, odd */
     long cx, cy;     /* the viewer's cell, shown in the middle */
 };
 
+/* The minimap's box on a fw x fh frame in mode m (w or h 0 when it does
+ * not fit, or is off). */
+void render_minimap_rect(int fw, int fh, enum hud_minimap m, struct rect *r);
+
 /* The minimap window of a viewer at (px, py) on a fw x fh frame. */
-void render_minimap_window(int fw, int fh, double px, double py,
-                           struct minimap_window *mw);
+void render_minimap_window(int fw, int fh, enum hud_minimap m, double px,
+                           double py, struct minimap_window *mw);
 
 /* Whether a point (x, y) falls on that window; if so and sx, sy are not
- * NULL, the frame cell it is drawn at.  Cheap: two floors and compares. */
+ * NULL, the frame cell of the left of its cell's two columns.  Cheap: two
+ * floors and compares. */
 bool render_minimap_at(const struct minimap_window *mw, double x, double y,
                        int *sx, int *sy);
 
-/* Whether a point (ox, oy) shows on the minimap of a viewer at (px, py) on a
- * fw x fh frame (the two calls above in one). */
-bool render_minimap_shows(int fw, int fh, double px, double py, double ox,
-                          double oy);
+/* Whether a point (ox, oy) shows on the minimap of a viewer at (px, py) on
+ * a fw x fh frame in mode m (the two calls above in one). */
+bool render_minimap_shows(int fw, int fh, enum hud_minimap m, double px,
+                          double py, double ox, double oy);
 
 /*
  * Draw the HUD over f: the stats line (top row), the minimap (below it, at
- * the left: map cells around the viewer, the viewer as an arrow for its
- * heading, the n players of others[] by letter, setting their on_minimap),
- * and at the bottom the message and help lines.  Everything is clipped to
- * small frames.  others may be NULL when n is 0.
+ * the left, in a frame: map cells around the viewer, the viewer as an arrow
+ * for its heading in 8 directions, the n players of others[] by letter in
+ * their colour, setting their on_minimap), the pointer to the nearest
+ * player (top right), the player's notice, at the bottom the message stack
+ * and the help line, and the overlay (help, quit question, player list)
+ * over all.  Everything is clipped to small frames.  others may be NULL
+ * when n is 0.
  */
 void render_hud(const struct render_opts *o, const struct style *st,
                 const struct map *m, const struct hud *hud,
@@ -242,15 +309,15 @@ void render_hud(const struct render_opts *o, const struct style *st,
 
 /*
  * The players of world w, other than slot self, that a viewer at (x, y) on
- * a fw x fh frame might see: near enough to be a sprite (the view depth
- * along the edge of the field of view, plus a figure's width) or to be on
- * its minimap window.  Writes them to out[] (room for w->count entries) as
+ * a fw x fh frame with minimap mode m might see: near enough to be a sprite
+ * (the view depth along the edge of the field of view, plus a figure's
+ * width) or to be on its minimap window.  Writes them to out[] (room for w->count entries) as
  * sprites: position, letter, colour = id = slot.  Returns how many.
  * Far players cost nothing: they come from the world's near grid.
  */
 int render_others(const struct render_opts *o, const struct world *w,
-                  int self, int fw, int fh, double x, double y,
-                  struct sprite *out);
+                  int self, int fw, int fh, enum hud_minimap m, double x,
+                  double y, struct sprite *out);
 
 /*
  * Everything player `self` of w sees, into f, in style st: the 3D view from its pose

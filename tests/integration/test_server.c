@@ -60,7 +60,7 @@ static void join(struct tclient *c, enum tclient_mode mode, int w, int h,
 static void minimap(const struct tclient *c, char *out)
 {
     struct rect r;
-    render_minimap_rect(c->w, c->h, &r);
+    render_minimap_rect(c->w, c->h, HUD_MINIMAP_SMALL, &r);
     size_t n = 0;
     for (int y = r.y; y < r.y + r.h; y++) {
         char row[512];
@@ -85,10 +85,18 @@ Test(server, negotiates_and_shows_view_stats_and_minimap, .timeout = 30)
     cr_assert(strpbrk(row, "#Xx."), "no wall on the horizon row: '%s'", row);
     tclient_row(&c, 27, row, sizeof row);
     cr_assert(strchr(row, '_'), "no floor near the bottom: '%s'", row);
-    /* The minimap: walls of the room around an arrow for the heading. */
+    /* The minimap: in its frame, walls of the room (solid: reverse video
+     * or a background colour) around an arrow for the heading. */
     minimap(&c, map);
-    cr_assert(strpbrk(map, "^>v<"), "no arrow on the minimap: '%s'", map);
-    cr_assert(strchr(map, '#') && strchr(map, '.'), "minimap: '%s'", map);
+    cr_assert(strpbrk(map, "^>v</\\"), "no arrow on the minimap: '%s'", map);
+    cr_assert(map[0] == '+' && strchr(map, '|'), "no frame: '%s'", map);
+    struct rect mr;
+    render_minimap_rect(c.w, c.h, HUD_MINIMAP_SMALL, &mr);
+    int walls = 0;
+    for (int y = mr.y + 1; y < mr.y + mr.h - 1; y++)
+        for (int x = mr.x + 1; x < mr.x + mr.w - 1; x++)
+            walls += bar_at(&c, x, y);
+    cr_assert_gt(walls, 0, "no walls on the minimap");
     /* The frame is 100x30, as NAWS said: the help line is the last row. */
     cr_assert(tclient_row_has(&c, 29, "Q quit"));
     tclient_close(&c);
@@ -140,6 +148,8 @@ Test(server, q_restores_the_terminal_and_closes, .timeout = 30)
     struct tclient c;
     join(&c, TCLIENT_TELNET, 80, 24, "Online=1");
     tclient_send_str(&c, "q");
+    cr_assert(tclient_wait_text(&c, "Quit? (y/n)", 3000), "no question");
+    tclient_send_str(&c, "y");
     cr_assert(tclient_wait_closed(&c, 3000), "server kept the connection");
     cr_assert_not(vt_altscreen(c.vt), "still on the alternate screen");
     cr_assert(vt_cursor_visible(c.vt), "cursor still hidden");
@@ -171,10 +181,12 @@ Test(server, naws_resize_changes_the_frame_size, .timeout = 30)
                   w - 1);
         char row[512];
         tclient_row(&c, h - 1, row, sizeof row);
-        int col = (int)(strstr(row, "W/S") - row);
-        int len = (int)strlen("W/S move  A/D turn  ,/. strafe  R redraw  "
-                              "Q quit");
-        cr_assert_eq(col, (w - len) / 2, "help line not centred in %d", w);
+        int first = (int)strspn(row, " "), last = (int)strlen(row) - 1;
+        while (last > 0 && row[last] == ' ')
+            last--;
+        int left = first, right = w - 1 - last;
+        cr_assert(abs(left - right) <= 1, "help line not centred in %d: "
+                  "%d and %d columns free", w, left, right);
     }
     tclient_close(&c);
     stop_clean();
@@ -251,7 +263,9 @@ Test(server, idle_client_in_an_unchanging_scene_gets_no_bytes, .timeout = 40)
     /* The "A joined" message goes away after a few seconds; from then on
      * nothing this client's frame depends on changes. */
     cr_assert(tclient_wait_gone(&c, "A joined", 10000));
-    tclient_pump(&c, 500);
+    /* The FPS figure settles at 0 within two of its updates (once a
+     * second) after the last frame. */
+    tclient_pump(&c, 2500);
     uint64_t before = c.bytes;
     tclient_pump(&c, 3000);
     cr_assert_eq(c.bytes, before, "%llu bytes sent to an idle client",

@@ -25,7 +25,7 @@ static struct tserver srv;
 static int view_column(const struct tclient *c, char letter)
 {
     struct rect r;
-    render_minimap_rect(c->w, c->h, &r);
+    render_minimap_rect(c->w, c->h, HUD_MINIMAP_SMALL, &r);
     for (int y = 1; y < c->h - 2; y++) {
         char row[512];
         tclient_row(c, y, row, sizeof row);
@@ -98,7 +98,8 @@ Test(sprites, players_see_each_other_and_far_ones_cost_nothing,
     double cx, cy, ch;
     cr_assert(tclient_pose(&c, &cx, &cy, &ch));
     cr_assert_gt(cx, 26, "C did not spawn in the east room (x=%.2f)", cx);
-    tclient_pump(&a, 300);
+    /* A's FPS figure settles (it is updated once a second) */
+    tclient_pump(&a, 2500);
 
     long renders = renders_of('A');
     uint64_t bytes = a.bytes;
@@ -118,7 +119,7 @@ Test(sprites, players_see_each_other_and_far_ones_cost_nothing,
     cr_assert_eq(renders_of('A'), renders, "A was re-rendered");
 
     /* C leaves: the others see it go, then the message goes too. */
-    tclient_send_str(&c, "q");
+    tclient_send_str(&c, "\x03"); /* Ctrl-C: quits at once */
     cr_assert(tclient_wait_closed(&c, 3000));
     cr_assert(tclient_wait_text(&a, "C left", 3000));
     cr_assert(tclient_wait_text(&b, "C left", 3000));

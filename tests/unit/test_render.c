@@ -360,7 +360,8 @@ static void guarded(const struct style *st, const struct map *m,
     int k = 0;
     if (world) {
         cr_assert_lt(world->count, 16);
-        k = render_others(&o, world, 0, w, h, x, y, others);
+        k = render_others(&o, world, 0, w, h, HUD_MINIMAP_SMALL, x, y,
+                          others);
         struct camera cam;
         double dx, dy;
         angle_dir_deg(deg, &dx, &dy);
@@ -381,8 +382,11 @@ static void guarded(const struct style *st, const struct map *m,
         const struct cell *c = &f.cells[i];
         uint32_t g = cell_ch(c);
         bool ascii = g >= 0x20 && g < 0x7f;
-        cr_assert(ascii || (st->utf8 && (g == GLYPH_UPPER_HALF ||
-                                         g == GLYPH_LOWER_HALF)),
+        /* beyond ASCII: half blocks, box drawing and arrows, to UTF-8
+         * terminals only */
+        bool wide = g == GLYPH_UPPER_HALF || g == GLYPH_LOWER_HALF ||
+                    (g >= 0x2500 && g <= 0x257f) || (g >= 0x2190 && g <= 0x21ff);
+        cr_assert(ascii || (st->utf8 && wide),
                   "bad glyph U+%04X at %zu in %dx%d (%s)", g, i, w, h,
                   look_name(st->look));
         cr_assert_eq(c->ch >> CELL_ATTR_SHIFT & ~ATTR_MASK, 0u,
@@ -477,48 +481,231 @@ Test(render, hud_stats_minimap_and_lines)
     struct world_config cfg;
     world_config_default(&cfg);
     cr_assert_eq(world_init(&world, &m, &cfg), 0);
-    int a = world_join(&world), b = world_join(&world);
-    cr_assert(a >= 0 && b >= 0);
+    int a = world_join(&world), b = world_join(&world), c = world_join(&world);
+    cr_assert(a >= 0 && b >= 0 && c >= 0);
     cr_assert_eq(world_place(&world, a, 2.5, 3.5, 900), 0);
-    cr_assert_eq(world_place(&world, b, 5.5, 2.5, 0), 0);
+    cr_assert_eq(world_place(&world, b, 4.5, 2.5, 0), 0);
+    /* C shares A's cell: its letter goes beside A's arrow */
+    cr_assert_eq(world_place(&world, c, 2.95, 3.95, 0), 0);
     struct frame f;
     cr_assert_eq(frame_init(&f, 80, 24), 0);
+    struct hud_message msgs[] = {{"B joined", -1}, {"C joined", -1}};
+    struct hud_hint help[] = {{"W/S move", 1}, {"Q quit", 0}};
     struct hud hud = {.x = 2.5, .y = 3.5, .heading_deg = 90, .letter = 'A',
-                      .fps = 29.6, .online = 2, .message = "B joined",
-                      .help = "Q quit"};
-    struct sprite others[2];
+                      .fps = 29.6, .online = 3, .messages = msgs,
+                      .n_messages = 2, .hints = help, .n_hints = 2};
+    struct sprite others[3];
     struct render_opts o;
     render_opts_default(&o);
-    int k = render_others(&o, &world, a, 80, 24, 2.5, 3.5, others);
-    cr_assert_eq(k, 1);
+    int k = render_others(&o, &world, a, 80, 24, HUD_MINIMAP_SMALL, 2.5, 3.5,
+                          others);
+    cr_assert_eq(k, 2);
     render_hud(&o, &SEED, &m, &hud, others, k, &f);
-    cr_assert(others[0].on_minimap);
+    cr_assert(others[0].on_minimap && others[1].on_minimap);
     char buf[81];
     cr_assert(strstr(row_text(&f, 0, buf),
                      "Player A | X=2.50 Y=3.50 Heading=90.0 | FPS=30 | "
-                     "Online=2"),
+                     "Online=3"),
               "stats: '%s'", buf);
     cr_assert_eq(cell_attr(frame_at(&f, 0, 0)), ATTR_REVERSE);
-    struct rect r;
-    render_minimap_rect(80, 24, &r);
-    cr_assert_eq(r.w, 21);
-    cr_assert_eq(r.h, 11);
-    int cx = r.x + r.w / 2, cy = r.y + r.h / 2;
-    cr_assert_eq(ch_at(&f, cx, cy), 'v', "heading 90 faces south");
-    cr_assert_eq(ch_at(&f, cx + 3, cy - 1), 'B');
-    cr_assert_eq(ch_at(&f, cx - 2, cy), '#', "west wall of the room");
-    cr_assert_eq(ch_at(&f, cx - 3, cy), ' ', "outside the map");
-    cr_assert(render_minimap_shows(80, 24, 2.5, 3.5, 5.5, 2.5));
-    cr_assert_not(render_minimap_shows(80, 24, 2.5, 3.5, 13.5, 3.5));
-    cr_assert_not(render_minimap_shows(80, 24, 2.5, 3.5, 2.5, 9.5));
-    cr_assert(strstr(row_text(&f, 22, buf), " B joined "));
-    cr_assert(strstr(row_text(&f, 23, buf), "Q quit"));
+    struct minimap_window mw;
+    render_minimap_window(80, 24, HUD_MINIMAP_SMALL, 2.5, 3.5, &mw);
+    cr_assert_eq(mw.cells_w, 7);
+    cr_assert_eq(mw.cells_h, 7);
+    cr_assert_eq(mw.r.w, 7 * 2 + 2, "two columns a cell, and the frame");
+    cr_assert_eq(mw.r.h, 7 + 2);
+    /* the frame, in ASCII for the seed look */
+    cr_assert_eq(ch_at(&f, mw.r.x, mw.r.y), '+');
+    cr_assert_eq(ch_at(&f, mw.r.x + 1, mw.r.y), '-');
+    cr_assert_eq(ch_at(&f, mw.r.x, mw.r.y + 1), '|');
+    cr_assert_eq(ch_at(&f, mw.r.x + mw.r.w - 1, mw.r.y + mw.r.h - 1), '+');
+    int ax, ay;
+    cr_assert(render_minimap_at(&mw, 2.5, 3.5, &ax, &ay));
+    cr_assert_eq(ch_at(&f, ax, ay), 'v', "heading 90 faces south");
+    cr_assert_eq(ch_at(&f, ax + 1, ay), 'C', "C in A's cell, beside it");
+    int bx, by;
+    cr_assert(render_minimap_at(&mw, 4.5, 2.5, &bx, &by));
+    cr_assert_eq(bx, ax + 4);
+    cr_assert_eq(by, ay - 1);
+    cr_assert_eq(ch_at(&f, bx, by), 'B');
+    /* walls solid ('#' in reverse video), floor blank; off the map too */
+    cr_assert(cell_attr(frame_at(&f, ax - 4, ay)) & ATTR_REVERSE,
+              "the west wall");
+    cr_assert(cell_attr(frame_at(&f, ax - 6, ay)) & ATTR_REVERSE,
+              "off the map counts as wall");
+    cr_assert_not(cell_attr(frame_at(&f, ax - 2, ay)) & ATTR_REVERSE);
+    cr_assert(render_minimap_shows(80, 24, HUD_MINIMAP_SMALL, 2.5, 3.5, 5.5,
+                                   2.5));
+    cr_assert_not(render_minimap_shows(80, 24, HUD_MINIMAP_SMALL, 2.5, 3.5,
+                                       6.5, 3.5));
+    cr_assert(render_minimap_shows(80, 24, HUD_MINIMAP_LARGE, 2.5, 3.5, 6.5,
+                                   3.5));
+    cr_assert_not(render_minimap_shows(80, 24, HUD_MINIMAP_OFF, 2.5, 3.5,
+                                       2.5, 3.5));
+    /* the message stack: newest lowest, above the help line */
+    cr_assert(strstr(row_text(&f, 22, buf), " C joined "));
+    cr_assert(strstr(row_text(&f, 21, buf), " B joined "));
+    cr_assert(strstr(row_text(&f, 23, buf), "W/S move  Q quit"));
     /* Too small for a minimap: nothing drawn there, and no crash. */
-    render_minimap_rect(12, 5, &r);
+    struct rect r;
+    render_minimap_rect(12, 5, HUD_MINIMAP_SMALL, &r);
     cr_assert_eq(r.w, 0);
     world_free(&world);
     frame_free(&f);
     free(m.cells);
+}
+
+/* The minimap is drawn in its box and nowhere else: outside the box the
+ * frame is exactly the frame without a minimap, in every look and mode,
+ * near the map's edge too. */
+Test(render, minimap_touches_only_its_box)
+{
+    struct map m;
+    char err[MAP_ERR_MAX];
+    cr_assert_eq(map_load_default(&m, err, sizeof err), 0, "%s", err);
+    struct render_opts o;
+    render_opts_default(&o);
+    const double poses[][3] = {{1.5, 1.5, 45}, {38.5, 26.5, 200},
+                               {20.5, 13.5, 90}};
+    for (int k = 0; k < NSTYLES; k++)
+        for (int p = 0; p < 3; p++)
+            for (int mode = HUD_MINIMAP_SMALL; mode <= HUD_MINIMAP_LARGE;
+                 mode++) {
+                struct frame with, without;
+                struct column cols[100];
+                cr_assert_eq(frame_init(&with, 100, 30), 0);
+                cr_assert_eq(frame_init(&without, 100, 30), 0);
+                view_in(&o, &STYLES[k], &m, poses[p][0], poses[p][1],
+                        poses[p][2], &with, cols);
+                frame_copy(&without, &with);
+                struct hud h = {.x = poses[p][0], .y = poses[p][1],
+                                .heading_deg = poses[p][2], .fps = -1,
+                                .online = -1, .minimap = mode};
+                struct hud h_off = h;
+                h_off.minimap = HUD_MINIMAP_OFF;
+                render_hud(&o, &STYLES[k], &m, &h, NULL, 0, &with);
+                render_hud(&o, &STYLES[k], &m, &h_off, NULL, 0, &without);
+                struct rect r;
+                render_minimap_rect(100, 30, mode, &r);
+                cr_assert_gt(r.w, 0);
+                int inside = 0;
+                for (int y = 0; y < 30; y++)
+                    for (int x = 0; x < 100; x++) {
+                        bool in = x >= r.x && x < r.x + r.w && y >= r.y &&
+                                  y < r.y + r.h;
+                        const struct cell *a = frame_at(&with, x, y),
+                                          *b = frame_at(&without, x, y);
+                        if (in)
+                            inside += !cell_equal(a, b);
+                        else
+                            cr_assert(cell_equal(a, b),
+                                      "style %d pose %d mode %d: (%d,%d) "
+                                      "outside the box changed", k, p, mode,
+                                      x, y);
+                    }
+                cr_assert_gt(inside, 0, "nothing drawn in the box");
+                frame_free(&with);
+                frame_free(&without);
+            }
+    map_free(&m);
+}
+
+/* The arrow points in 8 directions (ASCII and UTF-8). */
+Test(render, minimap_arrow_in_eight_directions)
+{
+    struct map m = grid(5, 5,
+                        "#####"
+                        "#...#"
+                        "#...#"
+                        "#...#"
+                        "#####");
+    struct render_opts o;
+    render_opts_default(&o);
+    const char ascii[8] = {'>', '\\', 'v', '/', '<', '\\', '^', '/'};
+    const uint32_t utf8[8] = {0x2192, 0x2198, 0x2193, 0x2199,
+                              0x2190, 0x2196, 0x2191, 0x2197};
+    for (int i = 0; i < 16; i++) {
+        double deg = i * 22.5 + 0.1; /* 0, 22.5 ...: rounds to i / 2 */
+        int want = ((i + 1) / 2) % 8;
+        for (int u = 0; u < 2; u++) {
+            struct style st = {u ? LOOK_256 : LOOK_SEED, u == 1, true};
+            struct frame f;
+            cr_assert_eq(frame_init(&f, 80, 24), 0);
+            struct hud h = {.x = 2.5, .y = 2.5, .heading_deg = deg,
+                            .fps = -1, .online = -1};
+            render_hud(&o, &st, &m, &h, NULL, 0, &f);
+            struct minimap_window mw;
+            render_minimap_window(80, 24, HUD_MINIMAP_SMALL, 2.5, 2.5, &mw);
+            int x, y;
+            cr_assert(render_minimap_at(&mw, 2.5, 2.5, &x, &y));
+            uint32_t got = cell_ch(frame_at(&f, x, y));
+            uint32_t exp = u ? utf8[want] : (uint32_t)(unsigned char)ascii[want];
+            cr_assert_eq(got, exp, "%g degrees: U+%04X, want U+%04X", deg, got,
+                         exp);
+            frame_free(&f);
+        }
+    }
+    free(m.cells);
+}
+
+/* The help line drops its least important hints first and never its
+ * quit key, down to the narrowest frame. */
+Test(render, help_line_keeps_quit)
+{
+    struct map m = grid(5, 5,
+                        "#####"
+                        "#...#"
+                        "#...#"
+                        "#...#"
+                        "#####");
+    struct render_opts o;
+    render_opts_default(&o);
+    const struct hud_hint help[] = {
+        {"W/S move", 1}, {"A/D turn", 2}, {",/. strafe", 5},
+        {"? help", 3},   {"Q quit", 0},
+    };
+    for (int w = 6; w <= 80; w++) {
+        struct frame f;
+        cr_assert_eq(frame_init(&f, w, 12), 0);
+        struct hud h = {.x = 2.5, .y = 2.5, .fps = -1, .online = -1,
+                        .hints = help, .n_hints = 5};
+        render_hud(&o, &SEED, &m, &h, NULL, 0, &f);
+        char buf[81];
+        row_text(&f, 11, buf);
+        cr_assert(strstr(buf, "Q quit"), "%d columns: '%s'", w, buf);
+        if (w >= 48)
+            cr_assert(strstr(buf, "W/S move  A/D turn  ,/. strafe  ? help  Q quit"),
+                      "%d columns: '%s'", w, buf);
+        if (w < 30)
+            cr_assert_null(strstr(buf, "strafe"), "%d columns", w);
+        frame_free(&f);
+    }
+    free(m.cells);
+}
+
+/* The pointer to the nearest player: its letter, distance and an arrow
+ * relative to the heading, at the right of row 1. */
+Test(render, pointer_to_the_nearest_player)
+{
+    struct map m = grid(5, 5,
+                        "#####"
+                        "#...#"
+                        "#...#"
+                        "#...#"
+                        "#####");
+    struct render_opts o;
+    render_opts_default(&o);
+    struct frame f;
+    cr_assert_eq(frame_init(&f, 80, 24), 0);
+    struct hud h = {.x = 2.5, .y = 2.5, .fps = -1, .online = -1,
+                    .pointer = true, .pointer_letter = 'B',
+                    .pointer_dist = 23, .pointer_bearing = 90};
+    render_hud(&o, &SEED, &m, &h, NULL, 0, &f);
+    char buf[81];
+    row_text(&f, 1, buf);
+    cr_assert(strstr(buf, " B 23 > "), "'%s'", buf);
+    free(m.cells);
+    frame_free(&f);
 }
 
 /* --- sprites ------------------------------------------------------------------ */
@@ -596,7 +783,8 @@ static bool has_letter(const struct frame *f, char letter)
  * wall's height tall as projection says, and each nearer one taller than the
  * farther.  By hand at 120x40: a wall at z covers 51.96/z rows, the figure
  * 46.8/z rows and 51.96/z columns: at 15 units 3.1 rows, too small (under 4)
- * to carry its letter; at 10 units 4.7 rows and 5.2 columns, enough.
+ * to carry its letter on the chest, so it is drawn as its letter; at 10
+ * units 4.7 rows and 5.2 columns, enough.
  */
 Test(render, sprite_straight_ahead_at_2_5_and_10_units)
 {
@@ -626,8 +814,9 @@ Test(render, sprite_straight_ahead_at_2_5_and_10_units)
         cr_assert_lt(h, last_rows, "%g units: %d rows, nearer had %d",
                      dists[i], h, last_rows);
         last_rows = h;
-        cr_assert_eq(has_letter(&s.f, 'B'), dists[i] < 15,
-                     "letter at %g units", dists[i]);
+        /* the letter wherever the figure is drawn: on its chest, or the
+         * whole figure when it is too small for that */
+        cr_assert(has_letter(&s.f, 'B'), "no letter at %g units", dists[i]);
         frame_free(&bare.f);
         frame_free(&s.f);
     }

@@ -60,7 +60,7 @@ Test(session, a_player_walking_into_view_makes_the_frame_dirty)
         .world = &w, .map = &m, .ropts = &o, .sprites = sprites};
     cr_assert(session_dirty(&a, &env), "no frame yet");
     out.len = 0;
-    cr_assert_eq(session_frame(&a, &env, 30, &out), 0);
+    cr_assert_eq(session_frame(&a, &env, &out), 0);
     cr_assert_gt(out.len, 0, "no first frame");
     cr_assert_not(session_dirty(&a, &env));
 
@@ -85,7 +85,7 @@ Test(session, a_player_walking_into_view_makes_the_frame_dirty)
     cr_assert_gt(far_steps, 100);
     cr_assert_geq(seen_at, 0, "B walked up to A and A's frame never changed");
     out.len = 0;
-    cr_assert_eq(session_frame(&a, &env, 30, &out), 0);
+    cr_assert_eq(session_frame(&a, &env, &out), 0);
     cr_assert_gt(out.len, 0, "B came into view and nothing was sent");
     session_close(&a, &w);
     world_free(&w);
