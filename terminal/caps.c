@@ -26,6 +26,9 @@ void caps_init(struct caps *c)
 {
     c->depth = COLOR_DEPTH_8;
     c->utf8 = CAPS_UTF8_UNKNOWN;
+    c->rep = false;
+    c->ich_dch = false;
+    c->names = 0;
 }
 
 static void at_least(struct caps *c, enum color_depth d)
@@ -54,12 +57,47 @@ static bool ends(const char *s, const char *p)
     return n >= k && strcmp(s + n - k, p) == 0;
 }
 
+/* The optional controls of terminal type u (upper case), caps.h's table.
+ * A prefix ends in '-' or matches the whole name ("XTERM", "XTERM-...").
+ *
+ * Why so few get REP: xterm has had it since 1997, but many terminals that
+ * call themselves xterm (PuTTY, macOS Terminal, JetBrains' terminal, older
+ * VTE, Konsole and iTerm2 builds) did not or do not, and tmux before 3.5
+ * repeats no character beyond ASCII, so a name only says REP where it
+ * names one terminal known to have it.  ICH and DCH are VT220 controls
+ * that every terminal behind the names of the second row implements. */
+static void add_controls(struct caps *c, const char *u)
+{
+    static const struct {
+        const char *name;
+        bool rep;
+    } known[] = {
+        {"XTERM-KITTY", true}, {"ALACRITTY", true}, {"XTERM", false},
+        {"TMUX", false},       {"SCREEN", false},   {"LINUX", false},
+        {"PUTTY", false},      {"RXVT", false},     {"VTE", false},
+        {"KONSOLE", false},    {"GNOME", false},    {"FOOT", false},
+        {"WEZTERM", false},    {"ST", false},       {"MINTTY", false},
+        {"ITERM2", false},     {"VT220", false},    {"VT320", false},
+        {"VT420", false},      {"VT520", false},
+    };
+    for (size_t i = 0; i < sizeof known / sizeof known[0]; i++) {
+        size_t k = strlen(known[i].name);
+        if (strncmp(u, known[i].name, k) == 0 && (u[k] == 0 || u[k] == '-')) {
+            c->rep = known[i].rep;
+            c->ich_dch = true;
+            return;
+        }
+    }
+}
+
 void caps_add_name(struct caps *c, const char *name)
 {
     if (!name)
         return;
     char u[NAME_MAX_CHARS + 1];
     upper(name, u);
+    if (c->names++ == 0)
+        add_controls(c, u);
     if (starts(u, "MTTS ")) {
         char *end;
         long bits = strtol(u + 5, &end, 10);
@@ -126,7 +164,8 @@ struct encode_caps caps_encode(const struct caps *c, enum look l)
     static const enum color_depth depth[LOOK_COUNT] = {
         COLOR_DEPTH_8, COLOR_DEPTH_16, COLOR_DEPTH_256, COLOR_DEPTH_RGB};
     enum color_depth d = depth[l] < c->depth ? depth[l] : c->depth;
-    return (struct encode_caps){d, c->utf8 == CAPS_UTF8_YES};
+    return (struct encode_caps){d, c->utf8 == CAPS_UTF8_YES, c->rep,
+                                c->ich_dch};
 }
 
 int caps_probe_start(struct caps_probe *p, struct buf *out)

@@ -19,6 +19,23 @@
  * Several names (a telnet client cycles through them) give the most any of
  * them says.  Names compare without regard to case.
  *
+ * The optional controls (REP, ICH/DCH: encode.h) come from the first name
+ * alone, the terminal the client itself says it is (later names are
+ * fallbacks, a MUD client's second name is the terminal it emulates for
+ * others), and only for names that every terminal sending them
+ * implements them under:
+ *
+ *   name                                        REP   ICH/DCH
+ *   XTERM-KITTY (kitty), ALACRITTY              yes   yes
+ *   other XTERM..., TMUX..., SCREEN..., LINUX,   no    yes
+ *     PUTTY..., RXVT..., VTE..., KONSOLE...,
+ *     GNOME..., FOOT..., WEZTERM, ST..., MINTTY,
+ *     ITERM2, VT220..VT520
+ *   anything else (ANSI, VT100, MUD clients,     no    no
+ *     MTTS, unknown), or no name
+ *
+ * docs/telnet.md has the reasons.
+ *
  * No telnet client says whether it takes UTF-8 (only MTTS can): otherwise
  * UTF-8 stays unknown and the server probes it (caps_probe_*).  The local
  * program reads it from the locale.
@@ -41,6 +58,9 @@ enum caps_utf8 { CAPS_UTF8_UNKNOWN, CAPS_UTF8_NO, CAPS_UTF8_YES };
 struct caps {
     enum color_depth depth; /* colours it shows */
     enum caps_utf8 utf8;    /* takes UTF-8 (half blocks, box drawing) */
+    bool rep;               /* implements REP (encode.h), UTF-8 included */
+    bool ich_dch;           /* implements ICH and DCH */
+    int names;              /* names added so far */
 };
 
 /* Nothing known: the seed's terminal, UTF-8 unknown. */

@@ -107,8 +107,10 @@ enum {
     SGR_MAX = 44,   /* ESC[0;1;4;7;38;2;255;255;255;48;2;255;255;255m */
     GLYPH_MAX = 3,  /* UTF-8 bytes of the widest glyph sent (the BMP) */
     CELL_MAX = SGR_MAX + GLYPH_MAX,
+    SHIFT_OP_MAX = 6, /* ESC[999P: an ICH or DCH of up to 999 cells */
     SEQ_MAX = 48,   /* room for the longest single sequence built below */
-    REPLACEMENT = '?'
+    REPLACEMENT = '?',
+    REPLACEMENT_NONE = 0x110000 /* no glyph: never equal to one sent */
 };
 
 _Static_assert(sizeof(struct cell) == 12, "cells compare as 12 bytes");
@@ -678,6 +680,263 @@ static void emit_cell(struct wr *w, struct term *t, const struct cell *row,
     advance(t, r, c, width);
 }
 
+/* --- rows ----------------------------------------------------------------- */
+
+/* Must cell x of a row be written?  It differs from what the screen shows
+ * (ref), or lies in [f0, f1), cells a shift left blank in a colour that
+ * is not known. */
+static inline bool to_write(const struct cell *ref, const struct cell *nr,
+                            int x, int f0, int f1)
+{
+    return (x >= f0 && x < f1) || !cell_equal(&ref[x], &nr[x]);
+}
+
+/* The first column in [c, end) to write, or end. */
+static inline int next_write(const struct cell *ref, const struct cell *nr,
+                             int c, int end, int f0, int f1)
+{
+    if (c >= f0 && c < f1)
+        return c;
+    int n = next_change(ref, nr, c, end);
+    return c < f0 && f0 < n ? f0 : n;
+}
+
+/* ESC[nb: REP n. */
+static inline int rep_cost(int n)
+{
+    return 3 + ndigits(n);
+}
+
+/* Write the cells of columns [c, end) of row r that must be written (see
+ * to_write), left to right.  A run of such cells that print with one pen
+ * is copied in a tight loop: only its first cell needs a move or an SGR.
+ * Within it, with REP, a stretch of cells equal to the one just printed
+ * (it may take in unchanged equal cells between changed ones) is one REP
+ * when that is shorter; never up to the last column, whose write leaves
+ * the cursor in the pending-wrap state (emit_cell() handles it), nor up
+ * to the column before it (see rep_end). */
+static void encode_row(struct wr *wr, struct term *t, const struct cell *ref,
+                       const struct cell *nr, int r, int w, int c, int end,
+                       int f0, int f1)
+{
+    const int last = end < w - 1 ? end : w - 1; /* tight loop stops here */
+    /* and a REP before the last column: libvterm (0.1.4) enters the
+     * pending-wrap state when a REP leaves the cursor there */
+    const int rep_end = end < w - 2 ? end : w - 2;
+    c = next_write(ref, nr, c, end, f0, f1);
+    while (c < end) {
+        emit_cell(wr, t, nr, r, c, w);
+        uint32_t prev_glyph = sendable(&t->caps, cell_ch(&nr[c]));
+        int e = ++c;
+        while (e < last) {
+            /* an unchanged cell may start a REP that reaches changed ones */
+            bool must = to_write(ref, nr, e, f0, f1);
+            bool rep = t->caps.rep && e < rep_end;
+            if (!must && !rep)
+                break;
+            uint32_t g = sendable(&t->caps, cell_ch(&nr[e]));
+            if (!pen_equal(t, pen_of(t, &nr[e], g)))
+                break;
+            if (rep && g == prev_glyph) {
+                int f = e + 1;
+                while (f < rep_end && sendable(&t->caps, cell_ch(&nr[f])) == g &&
+                       pen_equal(t, pen_of(t, &nr[f], g)))
+                    f++;
+                while (f > e && !to_write(ref, nr, f - 1, f0, f1))
+                    f--; /* no unchanged cells at its end */
+                int k = f - e;
+                if (k > 0 && rep_cost(k) < k * glyph_len(g)) {
+                    char s[SEQ_MAX];
+                    wr_put(wr, s, (size_t)count_build(s, k, 'b'));
+                    /* a REP right after a REP is not one terminals
+                     * agree on: the next glyph differs or the run ends */
+                    prev_glyph = REPLACEMENT_NONE;
+                    e = f;
+                    continue;
+                }
+            }
+            if (!must)
+                break;
+            wr_glyph(wr, g);
+            prev_glyph = g;
+            e++;
+        }
+        if (e > c) {
+            t->col = e;
+            c = e;
+        }
+        c = next_write(ref, nr, c, end, f0, f1);
+    }
+}
+
+/*
+ * Row shifts (ICH/DCH).  When a player turns or strafes, the content of a
+ * row moves sideways: next[x] == prev[x + s] over most of it.  A DCH of s
+ * at column `at` (s > 0), or an ICH of -s (s < 0), makes the screen show
+ * prev shifted so from `at` to the end of the row, with s blank cells at
+ * the row's end (DCH) or at `at` (ICH), and then only the cells that still
+ * differ are written.
+ *
+ * The blanks: a terminal fills them with spaces in the background colour
+ * of the pen (back-colour erase) or in the default background, and
+ * terminals differ in which; with the pen's background the default and
+ * neither underline nor reverse on, all of them show a plain space there.
+ * Otherwise the blanks count as unknown: they are written whatever they
+ * should show.
+ *
+ * Which s: shift_estimate() tries every s up to SHIFT_MAX on a few probe
+ * rows, on a sample of their columns, once per frame (a turn moves every
+ * row by about the same amount); plan_shift() then decides per row, from
+ * a rough cost in bytes (cells to write and the runs they form, the op
+ * itself), whether the shift at that s pays.
+ */
+enum {
+    SHIFT_MIN_W = 16,     /* narrower frames are not worth it, cells */
+    SHIFT_MAX = 64,       /* largest shift tried, cells (and at most w/4) */
+    SHIFT_PROBES = 3,     /* probe rows of the estimate */
+    SHIFT_SAMPLE = 3,     /* the estimate compares every 3rd column */
+    SHIFT_MATCH = 4,      /* equal cells in a row that mark where a shifted
+                           * stretch starts */
+    COST_CELL = 2,        /* rough bytes of a written cell (glyph, a share
+                           * of SGRs) */
+    COST_RUN = 5          /* rough bytes of a move to a run of writes */
+};
+
+/* Matches of next[x] == prev[x + s] over sampled columns of row y. */
+static int shift_matches(const struct frame *prev, const struct frame *next,
+                         int y, int s)
+{
+    const struct cell *pr = prev->cells + (size_t)y * (size_t)prev->w;
+    const struct cell *nr = next->cells + (size_t)y * (size_t)next->w;
+    int x0 = s < 0 ? -s : 0, x1 = s > 0 ? next->w - s : next->w, m = 0;
+    for (int x = x0; x < x1; x += SHIFT_SAMPLE)
+        m += cell_equal(&nr[x], &pr[x + s]);
+    return m;
+}
+
+/* The shift s (next[x] == prev[x + s]) that matches the most sampled
+ * cells of a few changed rows near the middle, if it beats no shift; else
+ * 0. */
+static int shift_estimate(const struct frame *prev, const struct frame *next)
+{
+    const int w = next->w, h = next->h;
+    if (w < SHIFT_MIN_W)
+        return 0;
+    int smax = w / 4 < SHIFT_MAX ? w / 4 : SHIFT_MAX;
+    int rows[SHIFT_PROBES], nrows = 0;
+    const size_t row_bytes = (size_t)w * sizeof *next->cells;
+    for (int i = 0; i < h && nrows < SHIFT_PROBES; i++) {
+        /* from the middle outwards, every h/8th row */
+        int step = h / 8 > 1 ? h / 8 : 1, k = (i + 1) / 2 * step;
+        int y = h / 2 + (i & 1 ? -k : k);
+        if (y < 0 || y >= h)
+            continue;
+        if (memcmp(prev->cells + (size_t)y * (size_t)w,
+                   next->cells + (size_t)y * (size_t)w, row_bytes) != 0)
+            rows[nrows++] = y;
+    }
+    int best = 0, best_m = 0;
+    for (int i = 0; i < nrows; i++)
+        best_m += shift_matches(prev, next, rows[i], 0);
+    for (int d = 1; d <= smax; d++)
+        for (int sign = -1; sign <= 1; sign += 2) {
+            int m = 0;
+            for (int i = 0; i < nrows; i++)
+                m += shift_matches(prev, next, rows[i], sign * d);
+            if (m > best_m) {
+                best_m = m;
+                best = sign * d;
+            }
+        }
+    return best;
+}
+
+/* A row's shift: n cells at column `at`, DCH for n > 0, ICH of -n for
+ * n < 0, none for 0; it leaves blanks in [blank0, blank1). */
+struct shift {
+    int n, at, blank0, blank1;
+};
+
+/* Do blanks made now show a plain space on every terminal? */
+static inline bool blanks_plain(const struct term *t)
+{
+    return pen_known(t) && t->bg == COLOR_DEFAULT &&
+           !(t->attr & (ATTR_UNDERLINE | ATTR_REVERSE));
+}
+
+/* Rough bytes of writing columns [c, w) of nr over ref (see COST_*). */
+static int row_cost(const struct cell *ref, const struct cell *nr, int c,
+                    int w, int f0, int f1)
+{
+    int cost = 0, gap = 4;
+    for (int x = c; x < w; x++) {
+        if (to_write(ref, nr, x, f0, f1)) {
+            cost += COST_CELL + (gap > 3 ? COST_RUN : gap);
+            gap = 0;
+        } else {
+            gap++;
+        }
+    }
+    return cost;
+}
+
+/* Whether shifting row pr by s pays, and where; if so, what the row shows
+ * after the shift goes to out[at..w-1]. */
+static struct shift plan_shift(const struct term *t, const struct cell *pr,
+                               const struct cell *nr, int w, int s,
+                               struct cell *out)
+{
+    struct shift none = {0, w, w, w};
+    int first = next_change(pr, nr, 0, w);
+    /* where the shifted stretch starts: SHIFT_MATCH cells in a row with
+     * next[x] == prev[x + s] */
+    int x = first, run = 0;
+    for (; x < w && run < SHIFT_MATCH; x++) {
+        int src = x + s;
+        run = src >= 0 && src < w && cell_equal(&nr[x], &pr[src]) ? run + 1
+                                                                  : 0;
+    }
+    if (run < SHIFT_MATCH)
+        return none;
+    x -= SHIFT_MATCH;
+    int at = s > 0 ? x : x + s;
+    if (at < first)
+        at = first;
+    int n = s > 0 ? s : -s;
+    if (n >= w - at - SHIFT_MATCH)
+        return none;
+    /* the row after the shift: prev[x + s] where the shift brings it,
+     * blanks elsewhere */
+    const struct cell blank = cell_make(' ', 0, COLOR_DEFAULT, COLOR_DEFAULT);
+    int b0 = s > 0 ? w - n : at, b1 = s > 0 ? w : at + n;
+    for (int i = at; i < w; i++)
+        out[i] = i >= b0 && i < b1 ? blank : pr[i + s];
+    struct shift sh = {s, at, b0, b1};
+    bool plain = blanks_plain(t);
+    int with = rep_cost(n) + row_cost(out, nr, at, w, plain ? w : b0,
+                                      plain ? w : b1);
+    int without = row_cost(pr, nr, at, w, w, w);
+    return with < without ? sh : none;
+}
+
+/* Move to (r, sh.at) and send the ICH or DCH.  Returns whether its
+ * blanks show plain spaces (else they must be written). */
+static bool emit_shift(struct wr *w, struct term *t, const struct cell *row,
+                       int r, struct shift sh)
+{
+    if (t->row != r || t->col != sh.at) {
+        struct pen keep = {t->attr, t->fg, t->bg};
+        emit_move(w, t, plan_move(t, row, r, sh.at, keep), row, r, sh.at,
+                  NULL, 0);
+    }
+    char s[SEQ_MAX];
+    wr_put(w, s, (size_t)count_build(s, sh.n > 0 ? sh.n : -sh.n,
+                                     sh.n > 0 ? 'P' : '@'));
+    t->row = r;
+    t->col = sh.at;
+    return blanks_plain(t);
+}
+
 /* Forget what cannot be right for a w x h screen. */
 static void term_sanitize(struct term *t, int w, int h)
 {
@@ -716,7 +975,7 @@ size_t encode_max_bytes(int w, int h)
         return 0;
     size_t row_move = (size_t)(4 + ndigits(h) + ndigits(w)); /* worst CUP */
     return ENCODE_SESSION_MAX + SYNC_BYTES +
-           (size_t)h * (row_move + (size_t)w * CELL_MAX);
+           (size_t)h * (row_move + SHIFT_OP_MAX + (size_t)w * CELL_MAX);
 }
 
 /* Append a session sequence; afterwards the cursor is at cell (pos, pos)
@@ -760,32 +1019,28 @@ int encode_diff(struct term *t, const struct frame *prev,
     const size_t row_bytes = (size_t)w * sizeof *next->cells;
     struct wr wr = wr_over(out);
     term_sanitize(t, w, h);
+    int s = t->caps.ich_dch ? shift_estimate(prev, next) : 0;
+    struct cell shifted[FRAME_SIDE_MAX]; /* a row as a shift leaves it */
     wr_put(&wr, SYNC_ON, sizeof SYNC_ON - 1);
     for (int r = 0; r < h && !wr.full; r++) {
         const struct cell *pr = prev->cells + (size_t)r * (size_t)w;
         const struct cell *nr = next->cells + (size_t)r * (size_t)w;
         if (memcmp(pr, nr, row_bytes) == 0)
             continue;
-        int c = next_change(pr, nr, 0, w);
-        while (c < w) {
-            emit_cell(&wr, t, nr, r, c, w);
-            /* The common case, in a tight loop: the run goes on with
-             * changed cells that print with the same pen, short of the
-             * last column, so the cursor and the pen are already right. */
-            int e = ++c;
-            while (e < w - 1 && !cell_equal(&pr[e], &nr[e])) {
-                uint32_t g = sendable(&t->caps, cell_ch(&nr[e]));
-                if (!pen_equal(t, pen_of(t, &nr[e], g)))
-                    break;
-                wr_glyph(&wr, g);
-                e++;
-            }
-            if (e > c) {
-                t->col = e;
-                c = e;
-            }
-            c = next_change(pr, nr, c, w);
+        struct shift sh = {0, w, w, w};
+        if (s != 0)
+            sh = plan_shift(t, pr, nr, w, s, shifted);
+        if (sh.n == 0) {
+            encode_row(&wr, t, pr, nr, r, w, 0, w, w, w);
+            continue;
         }
+        /* The changed cells before the shift, the shift, the rest over
+         * what the shift leaves. */
+        encode_row(&wr, t, pr, nr, r, w, 0, sh.at, w, w);
+        if (emit_shift(&wr, t, nr, r, sh))
+            sh.blank0 = sh.blank1 = w;
+        encode_row(&wr, t, shifted, nr, r, w, sh.at, w, sh.blank0,
+                   sh.blank1);
     }
     wr_put(&wr, SYNC_OFF, sizeof SYNC_OFF - 1);
     return wr_done(&wr, out, t, &saved);

@@ -41,11 +41,20 @@ enum {
     ENCODE_SESSION_MAX = 32
 };
 
-/* What a terminal can show. */
+/* What a terminal can show, and the optional controls it is known to
+ * implement (caps.h decides from its names; both off for a terminal that
+ * is not known to have them). */
 struct encode_caps {
     enum color_depth depth; /* colours (frame.h); COLOR_DEPTH_8 is the
                              * seed's: SGR 30..37 and nothing else */
     bool utf8;              /* takes UTF-8 (else ASCII only) */
+    bool rep;               /* REP, CSI n b: repeats the graphic character
+                             * just printed (any glyph sent, UTF-8 too) n
+                             * times, as if printed n more times */
+    bool ich_dch;           /* ICH, CSI n @ and DCH, CSI n P: insert n
+                             * blank cells at the cursor / delete n cells
+                             * there, shifting the rest of the line right /
+                             * left; the cursor stays */
 };
 
 /* What the encoder knows of one client's terminal. */
@@ -92,6 +101,9 @@ int encode_clear(struct term *t, struct buf *out);
 
 /* Bring a terminal that shows `prev` to show `next` (same size), sending
  * only the changed cells, inside synchronized output (CSI ?2026h ... l).
+ * With t->caps.rep, runs of equal cells may be sent as one cell and a REP;
+ * with t->caps.ich_dch, a row whose content moved sideways (turning,
+ * strafing) may first be shifted with one ICH or DCH.
  * Equal frames produce no bytes at all.  *t must describe the terminal
  * (position fields beyond the frame are treated as unknown) and is updated.
  * Returns 0; -1 if out lacks room; -2 if the sizes differ (nothing written,

@@ -224,7 +224,7 @@ static int print_ansi(const struct frame *f, const struct style *st)
     static const enum color_depth depth[LOOK_COUNT] = {
         COLOR_DEPTH_8, COLOR_DEPTH_16, COLOR_DEPTH_256, COLOR_DEPTH_RGB};
     struct term t;
-    encode_term_init(&t, (struct encode_caps){depth[st->look], st->utf8});
+    encode_term_init(&t, (struct encode_caps){.depth = depth[st->look], .utf8 = st->utf8});
     size_t cap = encode_max_bytes(f->w, f->h);
     unsigned char *mem = malloc(cap);
     if (!mem)

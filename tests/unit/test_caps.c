@@ -141,3 +141,44 @@ Test(caps, utf8_probe)
     cr_assert(caps_probe_answer(&p, &c, CAPS_PROBE_ROW, 3));
     cr_assert_eq(c.utf8, CAPS_UTF8_NO);
 }
+
+/* REP and ICH/DCH: from the first name only, and only for names whose
+ * terminals all have them (caps.h, docs/telnet.md). */
+Test(caps, optional_controls)
+{
+    const struct {
+        const char *name;
+        bool rep, ich_dch;
+    } rows[] = {
+        {"XTERM-KITTY", true, true},     {"xterm-kitty", true, true},
+        {"ALACRITTY", true, true},       {"XTERM-256COLOR", false, true},
+        {"XTERM", false, true},          {"XTERM-DIRECT", false, true},
+        {"TMUX-256COLOR", false, true},  {"SCREEN-256COLOR", false, true},
+        {"SCREEN", false, true},         {"LINUX", false, true},
+        {"PUTTY", false, true},          {"PUTTY-256COLOR", false, true},
+        {"RXVT-UNICODE-256COLOR", false, true}, {"VTE-256COLOR", false, true},
+        {"KONSOLE-256COLOR", false, true}, {"ST-256COLOR", false, true},
+        {"VT220", false, true},          {"VT100", false, false},
+        {"ANSI", false, false},          {"DUMB", false, false},
+        {"TINTIN++", false, false},      {"MUDLET", false, false},
+        {"MTTS 2825", false, false},     {"UNKNOWN", false, false},
+        {"", false, false},              {"XTERMINATOR", false, false},
+        {"STERM", false, false},         {"SCREEN.XTERM-256COLOR", false, false},
+    };
+    for (size_t i = 0; i < sizeof rows / sizeof rows[0]; i++) {
+        struct caps c = CAPS_OF(rows[i].name);
+        cr_assert_eq(c.rep, rows[i].rep, "%s: rep", rows[i].name);
+        cr_assert_eq(c.ich_dch, rows[i].ich_dch, "%s: ich/dch", rows[i].name);
+        struct encode_caps e = caps_encode(&c, LOOK_256);
+        cr_assert(e.rep == c.rep && e.ich_dch == c.ich_dch, "%s",
+                  rows[i].name);
+    }
+    struct caps none;
+    caps_init(&none);
+    cr_assert(!none.rep && !none.ich_dch, "no name: none");
+    /* the first name decides: a MUD client's second name adds nothing */
+    struct caps c = CAPS_OF("TINTIN++", "XTERM-KITTY", "MTTS 2825");
+    cr_assert(!c.rep && !c.ich_dch);
+    c = CAPS_OF("XTERM-KITTY", "XTERM", "VT100");
+    cr_assert(c.rep && c.ich_dch);
+}

@@ -51,15 +51,27 @@ static bool rnd_chance(struct rng *r, double p)
 
 /* What a test client can show: the seed's terminal (8 colours, ASCII)
  * unless a test says otherwise. */
-static const struct encode_caps SEED_CAPS = {COLOR_DEPTH_8, false};
+static const struct encode_caps SEED_CAPS = {COLOR_DEPTH_8, false, false,
+                                             false};
 static const struct encode_caps CAPS[] = {
-    {COLOR_DEPTH_8, false},   {COLOR_DEPTH_16, false}, {COLOR_DEPTH_256, true},
-    {COLOR_DEPTH_RGB, true},  {COLOR_DEPTH_RGB, false}, {COLOR_DEPTH_16, true},
+    {COLOR_DEPTH_8, false, false, false},   {COLOR_DEPTH_16, false, false, false},
+    {COLOR_DEPTH_256, true, false, false},  {COLOR_DEPTH_RGB, true, false, false},
+    {COLOR_DEPTH_RGB, false, false, false}, {COLOR_DEPTH_16, true, false, false},
 };
-enum { NCAPS = sizeof CAPS / sizeof CAPS[0] };
+enum { NCAPS = sizeof CAPS / sizeof CAPS[0], NCONTROLS = 4 };
+
+/* CAPS[k] with the optional controls of combination f (0..NCONTROLS-1):
+ * bit 0 REP, bit 1 ICH/DCH. */
+static struct encode_caps caps_with(int k, int f)
+{
+    struct encode_caps c = CAPS[k];
+    c.rep = f & 1;
+    c.ich_dch = f & 2;
+    return c;
+}
 
 /* The caps random frames are drawn for (tests set it before drawing). */
-static struct encode_caps g_caps = {COLOR_DEPTH_8, false};
+static struct encode_caps g_caps = {COLOR_DEPTH_8, false, false, false};
 
 static unsigned rnd_attr(struct rng *r)
 {
@@ -146,6 +158,42 @@ static void mutate(struct frame *f, struct rng *r, double p)
             default: *c = with_glyph(*c, cell_ch(&n)); break;
             }
         }
+}
+
+/* Rows y0..y1-1 of f moved sideways by s cells (f[x] = old f[x + s]) from
+ * column x0 on, as a turn moves a view; the cells that come in are random
+ * or, with `runs`, stretches of one cell. */
+static void shift_rows(struct frame *f, struct rng *r, int y0, int y1,
+                       int x0, int s)
+{
+    int w = f->w;
+    for (int y = y0; y < y1; y++) {
+        struct cell *row = frame_at(f, 0, y);
+        if (s > 0)
+            memmove(row + x0, row + x0 + s,
+                    (size_t)(w - x0 - s) * sizeof *row);
+        else
+            memmove(row + x0 - s, row + x0,
+                    (size_t)(w - x0 + s) * sizeof *row);
+        int a = s > 0 ? w - s : x0, b = s > 0 ? w : x0 - s;
+        struct cell fill = rnd_cell(r);
+        for (int x = a; x < b; x++)
+            row[x] = rnd_chance(r, 0.5) ? fill : rnd_cell(r);
+    }
+}
+
+/* Stretches of equal cells (what REP is for), now and then with one
+ * unchanged or different cell inside. */
+static void make_runs(struct frame *f, struct rng *r)
+{
+    for (int k = 0; k < 1 + f->h; k++) {
+        int y = rnd_below(r, f->h), x = rnd_below(r, f->w);
+        int n = 1 + rnd_below(r, f->w - x);
+        struct cell c = rnd_cell(r);
+        for (int i = x; i < x + n; i++)
+            if (!rnd_chance(r, 0.05))
+                *frame_at(f, i, y) = c;
+    }
 }
 
 /* A client: the emulator, what the encoder knows of it, what it shows. */
@@ -275,6 +323,21 @@ static void check_bytes(const struct buf *b, const struct encode_caps *caps)
         }
         cr_assert(cp >= 0xa0 && (cp < 0xd800 || cp > 0xdfff),
                   "U+%04X sent", cp);
+    }
+    /* REP, ICH and DCH only to a client that has them */
+    for (size_t i = 0; i + 1 < b->len; i++) {
+        if (b->data[i] != 0x1b || b->data[i + 1] != '[')
+            continue;
+        size_t j = i + 2;
+        while (j < b->len && b->data[j] >= 0x30 && b->data[j] <= 0x3f)
+            j++;
+        cr_assert_lt(j, b->len, "CSI cut at the end");
+        unsigned char f = b->data[j];
+        if (f == 'b')
+            cr_assert(caps->rep, "REP at %zu to a client without it", i);
+        if (f == '@' || f == 'P')
+            cr_assert(caps->ich_dch, "ICH/DCH at %zu to a client without "
+                                     "it", i);
     }
 }
 
@@ -587,6 +650,132 @@ Test(encode, exact_bytes_of_the_cheapest_moves)
     frame_free(&f);
 }
 
+/* The bytes of one diff of a w x 2 screen (blank at first, the client
+ * with caps) to a frame whose row 0 is `prev_row`, then to one whose row
+ * 0 is `next_row` (ASCII, plain, both w long), between the synchronized-
+ * output brackets; each checked in libvterm as usual. */
+static void second_diff(struct encode_caps caps, const char *prev_row,
+                        const char *next_row, char *got, size_t n)
+{
+    int w = (int)strlen(prev_row);
+    struct frame f;
+    new_frame(&f, w, 2);
+    struct client c;
+    client_start_caps(&c, &f, caps);
+    frame_text(&f, 0, 0, prev_row, 0, COLOR_DEFAULT, COLOR_DEFAULT);
+    client_step(&c, &f);
+    frame_text(&f, 0, 0, next_row, 0, COLOR_DEFAULT, COLOR_DEFAULT);
+    client_step(&c, &f);
+    visible(got, n, c.out.data + WRAP_BYTES / 2,
+            c.out.len > WRAP_BYTES ? c.out.len - WRAP_BYTES : 0);
+    client_free(&c);
+    frame_free(&f);
+}
+
+Test(encode, rep_for_runs_of_one_cell)
+{
+    struct encode_caps rep = caps_with(0, 1);
+    struct frame f;
+    new_frame(&f, 20, 2);
+    struct client c;
+    client_start_caps(&c, &f, rep);
+    c.t.row = c.t.col = 0;
+    const char home[] = "\x1b[H";
+    vt_feed(c.vt, home, sizeof home - 1);
+    static const struct {
+        const char *row;  /* row 0 after the step */
+        const char *want; /* between the brackets */
+    } step[] = {
+        /* from home: one 'a', REP 9 (5 bytes for 9) */
+        {"aaaaaaaaaa          ", "a\x1b[9b"},
+        /* CR, 'b', REP 17: a REP stops short of the last two columns
+         * (libvterm is in the pending-wrap state after a REP that ends
+         * next to the last), then 'b' twice */
+        {"bbbbbbbbbbbbbbbbbbbb", "\rb\x1b[17bbb"},
+        /* too short to pay: 4 'c' cost 4, REP 3 after one would too */
+        {"ccccbbbbbbbbbbbbbbbb", "\x1b[Hcccc"},
+        /* CR, 'd', REP 5, the unchanged 'b' re-printed, 'd' */
+        {"ddddddbdbbbbbbbbbbbb", "\rd\x1b[5bbd"},
+        /* an unchanged cell equal to the run joins it: BS BS, 'd', REP 5
+         * over columns 7 (unchanged) to 11 */
+        {"ddddddddddddbbbbbbbb", "\b\bd\x1b[5b"},
+    };
+    for (size_t i = 0; i < sizeof step / sizeof step[0]; i++) {
+        frame_text(&f, 0, 0, step[i].row, 0, COLOR_DEFAULT, COLOR_DEFAULT);
+        client_step(&c, &f);
+        size_t n = strlen(step[i].want);
+        char got[128];
+        visible(got, sizeof got, c.out.data + WRAP_BYTES / 2,
+                c.out.len > WRAP_BYTES ? c.out.len - WRAP_BYTES : 0);
+        cr_assert(c.out.len == n + WRAP_BYTES &&
+                      memcmp(c.out.data + WRAP_BYTES / 2, step[i].want, n) == 0,
+                  "step %zu: got %s", i, got);
+    }
+    /* half blocks: three bytes each, REP pays from 2 on */
+    for (int x = 0; x < 8; x++)
+        *frame_at(&f, x, 1) = cell_make(GLYPH_UPPER_HALF, 0, COLOR_DEFAULT,
+                                        COLOR_DEFAULT);
+    c.caps.utf8 = true;
+    c.t.caps.utf8 = true;
+    client_step(&c, &f);
+    cr_assert(count_of(&c.out, "\xe2\x96\x80\x1b[7b") == 1);
+    client_free(&c);
+    frame_free(&f);
+}
+
+Test(encode, rows_moved_sideways_are_shifted)
+{
+    const struct encode_caps shift = caps_with(0, 2), none = caps_with(0, 0);
+    const char *row = "abcdefghijklmnopqrstuvwxyz0123456789";
+    char got[256];
+    /* content moved 3 to the left, 3 cells come in on the right: DCH 3 at
+     * column 1, then CUF to them (after the first diff the cursor is at
+     * the unknown pending-wrap position: CUP first) */
+    second_diff(shift, row, "abcghijklmnopqrstuvwxyz0123456789XYZ", got,
+                sizeof got);
+    cr_assert_str_eq(got, "\\e[1;4H\\e[3P\\e[30CXYZ");
+    /* moved 2 to the right from column 5: ICH 2 there, the two new cells */
+    second_diff(shift, row, "abcde12fghijklmnopqrstuvwxyz01234567", got,
+                sizeof got);
+    cr_assert_str_eq(got, "\\e[1;6H\\e[2@12");
+    /* without the capability: every moved cell again */
+    second_diff(none, row, "abcghijklmnopqrstuvwxyz0123456789XYZ", got,
+                sizeof got);
+    cr_assert_eq(strlen(got), strlen("\\e[1;4H") + 33, "%s", got);
+    /* a change that is no shift is not shifted */
+    second_diff(shift, row, "abcdefghijklmnopqrstuvwxyz01234567__", got,
+                sizeof got);
+    cr_assert_str_eq(got, "\\e[1;35H__");
+}
+
+/* The blanks a shift leaves show the pen's background on some terminals
+ * and the default one on others: with a coloured pen they are written
+ * over, whatever the row needs there. */
+Test(encode, shift_blanks_under_a_coloured_pen_are_written)
+{
+    struct encode_caps caps = caps_with(2, 2);
+    struct frame f;
+    new_frame(&f, 40, 3);
+    for (int x = 0; x < 40; x++)
+        for (int y = 0; y < 3; y++)
+            *frame_at(&f, x, y) = cell_make('a' + x % 26, 0, COLOR_INDEX(7),
+                                            COLOR_INDEX(17 + x));
+    struct client c;
+    client_start_caps(&c, &f, caps);
+    for (int i = 0; i < 10; i++) {
+        shift_rows(&f, &(struct rng){100 + (uint64_t)i}, 0, 3, 0,
+                   i & 1 ? 4 : -4);
+        /* the cells that came in: spaces on the default background, what
+         * a non-BCE terminal's blanks would show */
+        for (int y = 0; y < 3; y++)
+            for (int x = 0; x < 4; x++)
+                *frame_at(&f, i & 1 ? 36 + x : x, y) = cell_ascii(' ', 0);
+        client_step(&c, &f);
+    }
+    client_free(&c);
+    frame_free(&f);
+}
+
 /* Glyphs a client cannot show never leave the encoder: '?' instead. */
 static void sanitized(struct encode_caps caps, const uint32_t *bad, int nbad,
                       const uint32_t *good, int ngood)
@@ -650,8 +839,8 @@ Test(encode, bad_glyphs_become_question_marks)
 Test(encode, colours_beyond_the_depth_are_reduced)
 {
     struct rng r = {21};
-    for (int k = 0; k < NCAPS; k++) {
-        struct encode_caps caps = CAPS[k];
+    for (int k = 0; k < NCAPS * NCONTROLS; k++) {
+        struct encode_caps caps = caps_with(k % NCAPS, k / NCAPS);
         struct frame prev, next, want;
         new_frame(&prev, 40, 10);
         new_frame(&next, 40, 10);
@@ -685,7 +874,8 @@ Test(encode, colours_beyond_the_depth_are_reduced)
 /* --- round trips -------------------------------------------------------------- */
 
 /* A chain of `n` random frames at w x h, mixing sparse, dense, full and
- * edge (last row / last column) changes, for a client of the caps g_caps. */
+ * edge (last row / last column) changes, rows moved sideways and runs of
+ * equal cells, for a client of the caps g_caps. */
 static void chain1(int w, int h, int n, uint64_t seed)
 {
     struct rng r = {seed};
@@ -695,7 +885,21 @@ static void chain1(int w, int h, int n, uint64_t seed)
     struct client c;
     client_start(&c, &f);
     for (int i = 0; i < n; i++) {
-        switch (rnd_below(&r, 8)) {
+        switch (rnd_below(&r, 10)) {
+        case 8: { /* rows moved sideways, some cells changed after */
+            int s = 1 + rnd_below(&r, w > 8 ? w / 4 : 2);
+            if (s >= w)
+                break;
+            if (rnd_chance(&r, 0.5))
+                s = -s;
+            int x0 = rnd_chance(&r, 0.5) ? 0 : rnd_below(&r, w - (s > 0 ? s : -s));
+            int y0 = rnd_below(&r, h), y1 = y0 + 1 + rnd_below(&r, h - y0);
+            shift_rows(&f, &r, y0, y1, x0, s);
+            if (rnd_chance(&r, 0.5))
+                mutate(&f, &r, 0.01);
+            break;
+        }
+        case 9: make_runs(&f, &r); break;
         case 0: mutate(&f, &r, 0.002); break;
         case 1: mutate(&f, &r, 0.02); break;
         case 2: mutate(&f, &r, 0.2); break;
@@ -721,13 +925,15 @@ static void chain1(int w, int h, int n, uint64_t seed)
     frame_free(&f);
 }
 
-/* ... for a client of every kind. */
+/* ... for a client of every kind: each depth and UTF-8 combination, with
+ * each combination of the optional controls. */
 static void chain(int w, int h, int n, uint64_t seed)
 {
-    for (int k = 0; k < NCAPS; k++) {
-        g_caps = CAPS[k];
-        chain1(w, h, n, seed + (uint64_t)k);
-    }
+    for (int k = 0; k < NCAPS; k++)
+        for (int f = 0; f < NCONTROLS; f++) {
+            g_caps = caps_with(k, f);
+            chain1(w, h, n, seed + (uint64_t)(k * NCONTROLS + f));
+        }
     g_caps = SEED_CAPS;
 }
 
@@ -742,20 +948,20 @@ Test(encode, round_trip_tiny)
 
 Test(encode, round_trip_long_chain)
 {
-    chain(40, 12, 3000, 6);
+    chain(40, 12, 1500, 6);
 }
 
 Test(encode, round_trip_common_sizes)
 {
-    chain(80, 24, 300, 7);
-    chain(120, 40, 200, 8);
-    chain(200, 60, 60, 9);
+    chain(80, 24, 150, 7);
+    chain(120, 40, 100, 8);
+    chain(200, 60, 30, 9);
 }
 
 Test(encode, round_trip_odd_sizes)
 {
     struct rng r = {10};
-    for (int i = 0; i < 40; i++)
+    for (int i = 0; i < 20; i++)
         chain(1 + rnd_below(&r, 200), 1 + rnd_below(&r, 60), 20, rnd(&r));
 }
 
@@ -990,7 +1196,7 @@ static struct cell max_cell(uint32_t g)
 Test(encode, output_never_exceeds_max_bytes)
 {
     struct rng r = {15};
-    g_caps = CAPS[3];
+    g_caps = caps_with(3, NCONTROLS - 1);
     const int sizes[][2] = {{1, 1}, {2, 1}, {1, 2}, {7, 3}, {120, 40},
                             {999, 2}, {3, 999}, {1000, 1000}};
     const uint32_t A = GLYPH_UPPER_HALF, B = GLYPH_LOWER_HALF;
@@ -1067,8 +1273,8 @@ Test(encode, output_never_exceeds_max_bytes)
 /* The round-trip check of those worst cases, at a size vterm reads fast. */
 Test(encode, worst_cases_round_trip)
 {
-    for (int k = 0; k < NCAPS; k++) {
-        g_caps = CAPS[k];
+    for (int k = 0; k < NCAPS * NCONTROLS; k++) {
+        g_caps = caps_with(k % NCAPS, k / NCAPS);
         struct frame a;
         new_frame(&a, 33, 9);
         struct client c;
