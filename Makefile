@@ -26,6 +26,7 @@ ALL_LDFLAGS = $(LDFLAGS) $(SANFLAGS)
 # Only what a test or benchmark links asks for these (expanded when used).
 TEST_LIBS = $(shell pkg-config --libs criterion vterm 2>/dev/null || echo -lcriterion -lvterm) -lgmp
 VTERM_LIBS = $(shell pkg-config --libs vterm 2>/dev/null || echo -lvterm)
+CURSES_LIBS = $(shell pkg-config --libs ncursesw 2>/dev/null || echo -lncursesw)
 
 # --- sources --------------------------------------------------------------
 ENGINE_SRC  := $(wildcard engine/*.c)
@@ -105,11 +106,11 @@ $(SERVER): $(call obj,$(SERVER_SRC)) $(LIBNET) $(LIBPLAY) $(LIBTERM) $(LIBW3D)
 	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lev -lm -pthread
 
 # w3d-bench may use the tests' exact ray reference, libvterm screen and
-# key-timing simulation.
+# key-timing simulation; its byte benchmark has ncurses as a peer.
 $(BENCH): $(call obj,$(BENCH_SRC)) $(BUILD)/obj/tests/lib/ref_ray.o \
 	  $(BUILD)/obj/tests/lib/vt.o $(BUILD)/obj/tests/lib/holdsim.o \
 	  $(LIBPLAY) $(LIBTERM) $(LIBW3D)
-	$(CC) $(ALL_LDFLAGS) -o $@ $^ $(VTERM_LIBS) -lgmp -lm
+	$(CC) $(ALL_LDFLAGS) -o $@ $^ $(VTERM_LIBS) $(CURSES_LIBS) -lgmp -lm
 
 $(LOADGEN): $(call obj,bench/loadgen.c bench/common.c)
 	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lev -lm

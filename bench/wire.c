@@ -37,6 +37,7 @@
 
 #include "../tests/lib/vt.h"
 #include "bench.h"
+#include "peer.h"
 #include "buf.h"
 #include "encode.h"
 #include "keys.h"
@@ -59,6 +60,11 @@ enum {
 
 static const char *const enc_names[NENC] = {"diff", "full/cell",
                                             "full/change"};
+
+/* The scenario table's client: the seed look, no optional controls. */
+static const struct style SEED_STYLE = {LOOK_SEED, false, false};
+static const struct encode_caps SEED_CAPS = {COLOR_DEPTH_8, false, false,
+                                             false};
 
 enum scenario {
     SC_IDLE,
@@ -199,21 +205,22 @@ static void script_tick(struct world *w, struct script *s, int tick)
 /* A's frame, drawn as session_frame() draws it (render_player), with the
  * FPS figure fixed at the tick rate. */
 static void draw(const struct map *m, const struct world *w,
-                 const struct render_opts *o, struct column *cols,
-                 struct frame *f)
+                 const struct render_opts *o, const struct style *st,
+                 struct column *cols, struct frame *f)
 {
     struct sprite spr[CAPACITY];
     struct camera cam;
     struct hud hud = {.fps = TICK_HZ, .online = w->count, .help = KEYS_HELP};
-    const struct style st = {LOOK_SEED, false, false};
-    render_player(o, &st, m, w, 0, &hud, spr, &cam, cols, f);
+    render_player(o, st, m, w, 0, &hud, spr, &cam, cols, f);
 }
 
 /* Simulate scenario sc for n ticks into frames[0..n-1] and what changed on
  * each into ch[].  Returns 0 or -1. */
-static int simulate(enum scenario sc, const struct map *m, int n,
-                    struct frame *frames, enum change *ch)
+static int simulate(enum scenario sc, const struct map *m,
+                    const struct style *st, int n, struct frame *frames,
+                    enum change *ch)
 {
+    const int fw = frames[0].w;
     struct world w;
     struct world_config wc;
     world_config_default(&wc);
@@ -230,7 +237,7 @@ static int simulate(enum scenario sc, const struct map *m, int n,
         b_join(&w, &s, b_hidden_x, b_hidden_y);
     struct render_opts o;
     render_opts_default(&o);
-    struct column *cols = malloc(VIEW_W * sizeof *cols);
+    struct column *cols = malloc((size_t)fw * sizeof *cols);
     if (!cols) {
         world_free(&w);
         return -1;
@@ -242,7 +249,7 @@ static int simulate(enum scenario sc, const struct map *m, int n,
             script_tick(&w, &s, i);
             world_step(&w);
         }
-        draw(m, &w, &o, cols, &frames[i]);
+        draw(m, &w, &o, st, cols, &frames[i]);
         const struct player *a = world_player(&w, 0);
         bool moved = a->x != px || a->y != py, turned = a->heading != ph;
         ch[i] = turned ? CH_TURN : moved ? CH_STEP : CH_OTHER;
@@ -287,7 +294,7 @@ static int verify(int e, const struct frame *frames, int n, struct buf *b,
     if (!vt)
         return -1;
     struct term t;
-    encode_term_unknown(&t);
+    encode_term_init(&t, SEED_CAPS);
     b->len = 0;
     encode_enter(&t, b);
     vt_feed(vt, b->data, b->len);
@@ -324,7 +331,7 @@ static double time_pass(int e, const struct frame *frames, int n,
                         struct buf *b, const struct frame *blank)
 {
     struct term t;
-    encode_term_unknown(&t);
+    encode_term_init(&t, SEED_CAPS);
     b->len = 0;
     encode_enter(&t, b);
     double t0 = bench_cpu();
@@ -342,6 +349,310 @@ static double median_of(const long *bytes, const enum change *ch, int n,
         if (ch[i] == kind)
             tmp[k++] = (double)bytes[i];
     return k == 0 ? -1 : bench_median_sorting(tmp, k);
+}
+
+/* --- bytes per look, motion and size, against ncurses ---------------------- */
+
+enum {
+    MX_TICKS_FULL = 20 * TICK_HZ, /* frames of each motion */
+    MX_TICKS_SMOKE = 8,
+    MX_LOOKS = 5,
+    MX_MOTIONS = 3,
+    MX_SIZES = 3,
+    MX_SIZE_TARGET = 1,            /* 120x40: issue 16's targets */
+};
+
+/* The encoders compared: w3d without and with its optional controls, a
+ * full redraw, ncurses. */
+enum mx_enc { MX_W3D, MX_REP, MX_ICH, MX_BOTH, MX_FULL, MX_NCURSES, MX_NENC };
+
+static const char *const mx_enc_names[MX_NENC] = {
+    "w3d", "w3d+REP", "w3d+ICH/DCH", "w3d+REP+ICH/DCH", "full", "ncurses"};
+
+static const struct {
+    const char *name;
+    struct style st;
+    enum color_depth depth;
+} mx_looks[MX_LOOKS] = {
+    {"seed", {LOOK_SEED, false, false}, COLOR_DEPTH_8},
+    {"ansi16", {LOOK_ANSI16, false, false}, COLOR_DEPTH_16},
+    {"256", {LOOK_256, true, true}, COLOR_DEPTH_256},
+    {"truecolor", {LOOK_TRUECOLOR, true, true}, COLOR_DEPTH_RGB},
+    {"256 flat", {LOOK_256, true, false}, COLOR_DEPTH_256},
+};
+
+static const struct {
+    const char *name;
+    enum scenario sc;
+    enum change kind; /* the frames that count */
+} mx_motions[MX_MOTIONS] = {
+    {"walking", SC_WALK, CH_STEP},
+    {"turning", SC_TURN, CH_TURN},
+    {"strafing", SC_STRAFE, CH_STEP},
+};
+
+static const int mx_sizes[MX_SIZES][2] = {{80, 24}, {120, 40}, {200, 60}};
+
+/* One cell of the matrix. */
+struct mx_res {
+    double bytes[MX_NENC];    /* mean bytes per frame of the motion's kind */
+    double us[MX_NENC];       /* encode time per frame (w3d encoders) */
+    int frames;               /* frames of that kind */
+};
+
+static struct encode_caps mx_caps(int look, enum mx_enc e)
+{
+    struct encode_caps c = {mx_looks[look].depth, mx_looks[look].st.utf8,
+                            e == MX_REP || e == MX_BOTH,
+                            e == MX_ICH || e == MX_BOTH};
+    return c;
+}
+
+/* The bytes of frames[0..n-1] through encoder e, each stream checked
+ * frame by frame in libvterm; bytes[i] per frame.  Returns 0 or -1. */
+static int mx_stream(int look, enum mx_enc e, const struct frame *frames,
+                     int n, struct buf *b, const struct frame *blank,
+                     struct frame *view, long *bytes, const char *what)
+{
+    int w = frames[0].w, h = frames[0].h, status = 0;
+    struct vt *vt = vt_new(w, h);
+    struct peer *p = NULL;
+    if (!vt)
+        return -1;
+    struct term t;
+    encode_term_init(&t, mx_caps(look, e));
+    if (e == MX_NCURSES) {
+        if (!(p = peer_new(w, h, mx_looks[look].depth))) {
+            vt_free(vt);
+            return -1;
+        }
+    } else {
+        b->len = 0;
+        encode_enter(&t, b);
+        vt_feed(vt, b->data, b->len);
+    }
+    for (int i = 0; i < n && status == 0; i++) {
+        const struct frame *want = &frames[i];
+        if (e == MX_NCURSES) {
+            const unsigned char *out;
+            size_t len;
+            if (peer_frame(p, &frames[i], &out, &len) != 0) {
+                status = -1;
+                break;
+            }
+            vt_feed(vt, out, len);
+            bytes[i] = (long)len;
+            peer_view(p, &frames[i], view);
+            want = view;
+        } else {
+            b->len = 0;
+            int rc = e == MX_FULL ? encode_full(&t, &frames[i], false, b)
+                                  : encode_diff(&t, i ? &frames[i - 1] : blank,
+                                                &frames[i], b);
+            if (rc != 0) {
+                fprintf(stderr, "wire: %s: %s: encoder error\n", what,
+                        mx_enc_names[e]);
+                status = -1;
+                break;
+            }
+            vt_feed(vt, b->data, b->len);
+            bytes[i] = (long)b->len;
+        }
+        char msg[200];
+        if (!vt_equals(vt, want, msg, sizeof msg)) {
+            fprintf(stderr, "wire: %s: %s: frame %d differs in libvterm: "
+                            "%s\n", what, mx_enc_names[e], i, msg);
+            status = -1;
+        }
+    }
+    peer_free(p);
+    vt_free(vt);
+    return status;
+}
+
+/* Mean encode time per frame (microseconds) of a w3d encoder, one pass. */
+static double mx_time(int look, enum mx_enc e, const struct frame *frames,
+                      int n, struct buf *b, const struct frame *blank)
+{
+    struct term t;
+    encode_term_init(&t, mx_caps(look, e));
+    b->len = 0;
+    encode_enter(&t, b);
+    double t0 = bench_cpu();
+    for (int i = 0; i < n; i++) {
+        b->len = 0;
+        if (e == MX_FULL)
+            encode_full(&t, &frames[i], false, b);
+        else
+            encode_diff(&t, i ? &frames[i - 1] : blank, &frames[i], b);
+    }
+    return (bench_cpu() - t0) * 1e6 / n;
+}
+
+/* Runs every look, motion and size; prints the table and the targets,
+ * appends to csv.  Returns 0, or 1 on a failed check. */
+static int wire_matrix(const struct bench_args *args, const struct map *m,
+                       int reps, FILE *csv)
+{
+    int n = args->smoke ? MX_TICKS_SMOKE : MX_TICKS_FULL;
+    int nsizes = args->smoke ? 1 : MX_SIZES;
+    static struct mx_res res[MX_LOOKS][MX_MOTIONS][MX_SIZES];
+    struct frame *frames = calloc((size_t)n, sizeof *frames);
+    enum change *ch = calloc((size_t)n, sizeof *ch);
+    long *bytes = calloc((size_t)n, sizeof *bytes);
+    double *tmp = calloc((size_t)n, sizeof *tmp);
+    if (!frames || !ch || !bytes || !tmp) {
+        fprintf(stderr, "wire: out of memory\n");
+        return 1;
+    }
+    int status = 0;
+    for (int z = 0; z < nsizes && status == 0; z++) {
+        int w = mx_sizes[z][0], h = mx_sizes[z][1];
+        size_t cap = encode_max_bytes(w, h);
+        unsigned char *mem = malloc(cap);
+        struct frame blank, view;
+        if (!mem || frame_init(&blank, w, h) || frame_init(&view, w, h)) {
+            fprintf(stderr, "wire: out of memory\n");
+            return 1;
+        }
+        for (int i = 0; i < n; i++)
+            if (frame_init(&frames[i], w, h) != 0) {
+                fprintf(stderr, "wire: out of memory\n");
+                return 1;
+            }
+        struct buf b = buf_over(mem, cap);
+        for (int l = 0; l < MX_LOOKS && status == 0; l++)
+            for (int mo = 0; mo < MX_MOTIONS && status == 0; mo++) {
+                struct mx_res *r = &res[l][mo][z];
+                char what[80];
+                snprintf(what, sizeof what, "%s %s %dx%d", mx_looks[l].name,
+                         mx_motions[mo].name, w, h);
+                if (simulate(mx_motions[mo].sc, m, &mx_looks[l].st, n, frames,
+                             ch) != 0) {
+                    fprintf(stderr, "wire: %s: cannot set up the world\n",
+                            what);
+                    status = 1;
+                    break;
+                }
+                for (int e = 0; e < MX_NENC && status == 0; e++) {
+                    if (mx_stream(l, (enum mx_enc)e, frames, n, &b, &blank,
+                                  &view, bytes, what) != 0) {
+                        status = 1;
+                        break;
+                    }
+                    double sum = 0;
+                    int k = 0;
+                    for (int i = 1; i < n; i++)
+                        if (ch[i] == mx_motions[mo].kind) {
+                            sum += (double)bytes[i];
+                            k++;
+                        }
+                    r->bytes[e] = k ? sum / k : 0;
+                    r->frames = k;
+                }
+                for (int e = 0; e < MX_NCURSES && status == 0; e++) {
+                    for (int rep = 0; rep < reps; rep++)
+                        tmp[rep] = mx_time(l, (enum mx_enc)e, frames, n, &b,
+                                           &blank);
+                    r->us[e] = bench_median(tmp, reps);
+                }
+            }
+        for (int i = 0; i < n; i++)
+            frame_free(&frames[i]);
+        frame_free(&blank);
+        frame_free(&view);
+        free(mem);
+    }
+    if (status == 0) {
+        printf("\n### Bytes per look, motion and size, against ncurses\n\n"
+               "Mean bytes per frame over the frames of each motion (%d "
+               "ticks of it; walking and strafing frames where the player "
+               "moved, turning frames where it turned), the synchronized-"
+               "output wrapper included for w3d.  ncurses "
+               "(%s, TERM xterm-256color, xterm-direct2 for "
+               "truecolor: REP, ICH/DCH, ECH and back-colour erase there) "
+               "draws the same frames; full is a redraw of every cell, SGR "
+               "on change.  Every stream verified frame by frame in "
+               "libvterm.  Ratios are w3d / ncurses.\n\n",
+               n - 1, peer_version());
+        printf("| look | motion | size | w3d | +REP | +ICH/DCH | "
+               "+REP+ICH/DCH | ncurses | full | w3d / ncurses | "
+               "+REP+ICH/DCH / ncurses | encode us: w3d, +REP+ICH/DCH |\n");
+        printf("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
+        for (int l = 0; l < MX_LOOKS; l++)
+            for (int mo = 0; mo < MX_MOTIONS; mo++)
+                for (int z = 0; z < nsizes; z++) {
+                    const struct mx_res *r = &res[l][mo][z];
+                    double nc = r->bytes[MX_NCURSES] > 0 ? r->bytes[MX_NCURSES]
+                                                         : 1;
+                    printf("| %s | %s | %dx%d | %.0f | %.0f | %.0f | %.0f | "
+                           "%.0f | %.0f | %.2f | %.2f | %.1f, %.1f |\n",
+                           mx_looks[l].name, mx_motions[mo].name,
+                           mx_sizes[z][0], mx_sizes[z][1], r->bytes[MX_W3D],
+                           r->bytes[MX_REP], r->bytes[MX_ICH],
+                           r->bytes[MX_BOTH], r->bytes[MX_NCURSES],
+                           r->bytes[MX_FULL], r->bytes[MX_W3D] / nc,
+                           r->bytes[MX_BOTH] / nc, r->us[MX_W3D],
+                           r->us[MX_BOTH]);
+                    if (csv)
+                        for (int e = 0; e < MX_NENC; e++)
+                            fprintf(csv, "matrix,%s,%s,%dx%d,%s,%d,%.1f,%.3f\n",
+                                    mx_looks[l].name, mx_motions[mo].name,
+                                    mx_sizes[z][0], mx_sizes[z][1],
+                                    mx_enc_names[e], r->frames, r->bytes[e],
+                                    e < MX_NCURSES ? r->us[e] : 0.0);
+                }
+        printf("\n### Targets against ncurses\n\n");
+        int miss11 = 0, miss16 = 0;
+        for (int l = 0; l < MX_LOOKS; l++)
+            for (int mo = 0; mo < MX_MOTIONS; mo++)
+                for (int z = 0; z < nsizes; z++) {
+                    const struct mx_res *r = &res[l][mo][z];
+                    double q = r->bytes[MX_W3D] / r->bytes[MX_NCURSES];
+                    if (q > 0.9) {
+                        printf("- issue 11 MISSED: %s %s %dx%d: w3d %.2fx "
+                               "ncurses (target <= 0.9)\n", mx_looks[l].name,
+                               mx_motions[mo].name, mx_sizes[z][0],
+                               mx_sizes[z][1], q);
+                        miss11++;
+                    }
+                }
+        printf("- issue 11, w3d without REP or ICH/DCH at most 0.9x "
+               "ncurses for every look, motion and size: %s (%d missed)\n",
+               miss11 ? "MISSED" : "met", miss11);
+        int zt = nsizes > MX_SIZE_TARGET ? MX_SIZE_TARGET : 0;
+        for (int l = 0; l < MX_LOOKS; l++)
+            for (int mo = 0; mo < MX_MOTIONS; mo++) {
+                const struct mx_res *r = &res[l][mo][zt];
+                double q = r->bytes[MX_BOTH] / r->bytes[MX_NCURSES];
+                double lim = mx_motions[mo].sc == SC_TURN ? 0.75 : 0.8;
+                if (q > lim) {
+                    printf("- issue 16 MISSED: %s %s %dx%d: w3d+REP+ICH/DCH "
+                           "%.2fx ncurses (target <= %.2f)\n",
+                           mx_looks[l].name, mx_motions[mo].name,
+                           mx_sizes[zt][0], mx_sizes[zt][1], q, lim);
+                    miss16++;
+                }
+            }
+        printf("- issue 16, w3d with REP and ICH/DCH at %dx%d at most 0.75x "
+               "ncurses turning and 0.8x walking or strafing, every look: "
+               "%s (%d missed)\n", mx_sizes[zt][0], mx_sizes[zt][1],
+               miss16 ? "MISSED" : "met", miss16);
+        const struct mx_res *flat = &res[4][0][zt], *seed = &res[0][0][zt];
+        for (int e = MX_W3D; e <= MX_BOTH; e += MX_BOTH - MX_W3D) {
+            double q = flat->bytes[e] / seed->bytes[e];
+            printf("- 256 flat walking at %dx%d, %s: %.0f bytes a frame, "
+                   "%.2fx the seed look's %.0f (target <= 1.5): %s\n",
+                   mx_sizes[zt][0], mx_sizes[zt][1], mx_enc_names[e],
+                   flat->bytes[e], q, seed->bytes[e],
+                   q <= 1.5 ? "met" : "MISSED");
+        }
+    }
+    free(frames);
+    free(ch);
+    free(bytes);
+    free(tmp);
+    return status;
 }
 
 int bench_wire(const struct bench_args *args)
@@ -383,7 +694,7 @@ int bench_wire(const struct bench_args *args)
     bench_machine(stdout);
     double step_diff = -1, step_full = -1;
     for (int s = 0; s < NSCEN && status == 0; s++) {
-        if (simulate((enum scenario)s, &m, n, frames, ch) != 0) {
+        if (simulate((enum scenario)s, &m, &SEED_STYLE, n, frames, ch) != 0) {
             fprintf(stderr, "wire: %s: cannot set up the world\n", sc_names[s]);
             status = 1;
             break;
@@ -455,19 +766,22 @@ int bench_wire(const struct bench_args *args)
     }
     FILE *csv = status == 0 ? bench_csv_open(args) : NULL;
     if (csv) {
-        fprintf(csv, "scenario,encoder,frames,first_bytes,total_bytes,"
-                     "bytes_per_frame,bytes_per_s,max_bytes,frames_sent,"
-                     "encode_us_per_frame\n");
+        /* one header for both tables: a scenario's row has the seed look
+         * at 120x40 and its scenario as the motion */
+        fprintf(csv, "table,look,motion,size,encoder,frames,"
+                     "bytes_per_frame,encode_us_per_frame\n");
         for (int s = 0; s < NSCEN; s++)
             for (int e = 0; e < NENC; e++) {
                 const struct wire *r = &res[s][e];
-                fprintf(csv, "%s,%s,%d,%ld,%ld,%.1f,%.1f,%ld,%ld,%.3f\n",
-                        sc_names[s], enc_names[e], n - 1, r->first, r->total,
-                        (double)r->total / (n - 1), r->total / seconds, r->max,
-                        r->nonzero, r->us_median);
+                fprintf(csv, "scenario,seed,%s,%dx%d,%s,%d,%.1f,%.3f\n",
+                        sc_names[s], VIEW_W, VIEW_H, enc_names[e], n - 1,
+                        (double)r->total / (n - 1), r->us_median);
             }
-        fclose(csv);
     }
+    if (status == 0 && wire_matrix(args, &m, reps, csv) != 0)
+        status = 1;
+    if (csv)
+        fclose(csv);
     for (int s = 0; s < NSCEN; s++)
         for (int e = 0; e < NENC; e++)
             free(res[s][e].bytes);

@@ -12,7 +12,7 @@
 set -eu
 RUN="build-essential libev-dev"
 TEST="pkg-config libcriterion-dev libvterm-dev libgmp-dev inetutils-telnet tmux
-gnuplot-nox clang libclang-rt-14-dev valgrind"
+gnuplot-nox clang libclang-rt-14-dev valgrind libncurses-dev ncurses-term"
 
 case "${1:-all}" in
 run) want="$RUN" ;;
