@@ -15,7 +15,10 @@
  *   HUD      render_hud(): stats line, minimap with the same players,
  *            message and help lines
  *
- * A second table shows what the other players on the map cost per frame,
+ * A second table has the same stages per look at 120x40 (seed, ansi16,
+ * 256 and truecolor textured, 256 flat-shaded), on the same poses.
+ *
+ * A third table shows what the other players on the map cost per frame,
  * wherever they are: the sprite and HUD stages at 80x24 on maps/big.map
  * (256x256) with 0, 10, 100 and 1000 players spread over it by world_join(),
  * each frame seen by one of them.  render_others() takes the players near
@@ -43,6 +46,9 @@ enum {
     OTHERS = 4,     /* other players in view of every pose */
     NSIZE = 4,
     NCASTER = 2,
+    NLOOK = 5,      /* the look table: */
+    LOOK_W = 120,
+    LOOK_H = 40,
     NSTAGE = 4,     /* rays, fill, sprites, HUD */
     NCROWD = 4,     /* the crowd table: */
     CROWD_VIEWERS_FULL = 50,
@@ -54,6 +60,18 @@ static const int crowds[NCROWD] = {0, 10, 100, 1000};
 
 static const int sizes[NSIZE][2] = {{80, 24}, {120, 40}, {200, 60}, {400, 120}};
 static const char *const caster_names[NCASTER] = {"DDA", "march 0.1"};
+
+/* The looks, as the byte benchmark (bench/wire.c) draws them. */
+static const struct {
+    const char *name;
+    struct style st;
+} looks[NLOOK] = {
+    {"seed", {LOOK_SEED, false, false}},
+    {"ansi16", {LOOK_ANSI16, false, false}},
+    {"256", {LOOK_256, true, true}},
+    {"truecolor", {LOOK_TRUECOLOR, true, true}},
+    {"256 flat", {LOOK_256, true, false}},
+};
 
 struct pose {
     struct camera cam;
@@ -249,7 +267,18 @@ int bench_frame(const struct bench_args *args)
     make_poses(&m, poses, np, 0xf4a3e);
 
     struct job jobs[NSIZE][NCASTER];
+    struct job ljobs[NLOOK];
     int status = 0;
+    for (int l = 0; l < NLOOK; l++) {
+        struct job *j = &ljobs[l];
+        j->w = LOOK_W;
+        j->h = LOOK_H;
+        render_opts_default(&j->o);
+        j->st = looks[l].st;
+        j->cols = malloc((size_t)np * (size_t)j->w * sizeof *j->cols);
+        if (!j->cols || frame_init(&j->f, j->w, j->h) != 0)
+            status = 1;
+    }
     for (int s = 0; s < NSIZE; s++)
         for (int c = 0; c < NCASTER; c++) {
             struct job *j = &jobs[s][c];
@@ -268,10 +297,13 @@ int bench_frame(const struct bench_args *args)
         return 1;
     }
     /* One untimed warm-up round, then the timed ones. */
-    for (int r = -1; r < reps; r++)
+    for (int r = -1; r < reps; r++) {
         for (int s = 0; s < NSIZE; s++)
             for (int c = 0; c < NCASTER; c++)
                 run_job(&jobs[s][c], &m, &world, poses, np, r < 0 ? 0 : r);
+        for (int l = 0; l < NLOOK; l++)
+            run_job(&ljobs[l], &m, &world, poses, np, r < 0 ? 0 : r);
+    }
 
     printf("## w3d-bench frame%s\n\n", args->smoke ? " (smoke)" : "");
     bench_machine(stdout);
@@ -306,6 +338,36 @@ int bench_frame(const struct bench_args *args)
                         med[2], med[3], total);
         }
     }
+    printf("\nPer look at %dx%d (the exact DDA), microseconds per frame, "
+           "median of %d runs over the same poses; the half-block looks "
+           "draw two pixels per cell (%d rows of pixels), the textured ones "
+           "look up a texel per pixel.\n\n", LOOK_W, LOOK_H, reps,
+           2 * LOOK_H);
+    printf("| look | rays | fill | sprites | HUD | total | total / seed "
+           "total |\n|---|---:|---:|---:|---:|---:|---:|\n");
+    double seed_total = 0, look_total[NLOOK];
+    for (int l = 0; l < NLOOK; l++) {
+        struct job *j = &ljobs[l];
+        double med[NSTAGE], total = 0;
+        for (int k = 0; k < NSTAGE; k++) {
+            med[k] = bench_median(j->t[k], reps);
+            total += med[k];
+        }
+        if (l == 0)
+            seed_total = total;
+        look_total[l] = total;
+        printf("| %s | %.1f | %.1f | %.1f | %.1f | %.1f | %.2f |\n",
+               looks[l].name, med[0], med[1], med[2], med[3], total,
+               total / seed_total);
+        if (csv)
+            fprintf(csv, "look,%d,%dx%d,%s,%.3f,%.3f,%.3f,%.3f,%.3f\n",
+                    OTHERS, LOOK_W, LOOK_H, looks[l].name, med[0], med[1],
+                    med[2], med[3], total);
+    }
+    double q = look_total[3] / seed_total;
+    printf("\ntruecolor textured: %.1f us against the seed look's %.1f = "
+           "%.2fx (target <= 4): %s\n", look_total[3], seed_total, q,
+           q <= 4 ? "met" : "MISSED");
     int viewers = args->smoke ? CROWD_VIEWERS_SMOKE : CROWD_VIEWERS_FULL;
     struct map big;
     if (map_load(&big, "maps/big.map", err, sizeof err) != 0) {
@@ -331,6 +393,10 @@ int bench_frame(const struct bench_args *args)
             free(jobs[s][c].cols);
             frame_free(&jobs[s][c].f);
         }
+    for (int l = 0; l < NLOOK; l++) {
+        free(ljobs[l].cols);
+        frame_free(&ljobs[l].f);
+    }
     free(poses);
     world_free(&world);
     map_free(&m);
