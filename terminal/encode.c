@@ -108,6 +108,7 @@ enum {
     GLYPH_MAX = 3,  /* UTF-8 bytes of the widest glyph sent (the BMP) */
     CELL_MAX = SGR_MAX + GLYPH_MAX,
     SHIFT_OP_MAX = 6, /* ESC[999P: an ICH or DCH of up to 999 cells */
+    REP_BRIDGE = 4,   /* unchanged cells in a row a REP may take in */
     SEQ_MAX = 48,   /* room for the longest single sequence built below */
     REPLACEMENT = '?',
     REPLACEMENT_NONE = 0x110000 /* no glyph: never equal to one sent */
@@ -738,10 +739,13 @@ static void encode_row(struct wr *wr, struct term *t, const struct cell *ref,
             if (!pen_equal(t, pen_of(t, &nr[e], g)))
                 break;
             if (rep && g == prev_glyph) {
-                int f = e + 1;
-                while (f < rep_end && sendable(&t->caps, cell_ch(&nr[f])) == g &&
-                       pen_equal(t, pen_of(t, &nr[f], g)))
+                int f = e + 1, idle = must ? 0 : 1;
+                while (f < rep_end && idle <= REP_BRIDGE &&
+                       sendable(&t->caps, cell_ch(&nr[f])) == g &&
+                       pen_equal(t, pen_of(t, &nr[f], g))) {
+                    idle = to_write(ref, nr, f, f0, f1) ? 0 : idle + 1;
                     f++;
+                }
                 while (f > e && !to_write(ref, nr, f - 1, f0, f1))
                     f--; /* no unchanged cells at its end */
                 int k = f - e;
@@ -786,15 +790,20 @@ static void encode_row(struct wr *wr, struct term *t, const struct cell *ref,
  *
  * Which s: shift_estimate() tries every s up to SHIFT_MAX on a few probe
  * rows, on a sample of their columns, once per frame (a turn moves every
- * row by about the same amount); plan_shift() then decides per row, from
+ * row by about the same amount), and gives up on the frame unless a shift
+ * matches clearly more than none; plan_shift() then decides per row, from
  * a rough cost in bytes (cells to write and the runs they form, the op
- * itself), whether the shift at that s pays.
+ * itself), whether a shift by s - 1, s or s + 1 pays, and which.
  */
 enum {
     SHIFT_MIN_W = 16,     /* narrower frames are not worth it, cells */
-    SHIFT_MAX = 64,       /* largest shift tried, cells (and at most w/4) */
+    SHIFT_MAX = 64,       /* largest shift tried, cells (and at most w/8:
+                           * a turn of 120 degrees/s moves a 120-column
+                           * view 8 columns a tick at 30 Hz) */
     SHIFT_PROBES = 3,     /* probe rows of the estimate */
-    SHIFT_SAMPLE = 3,     /* the estimate compares every 3rd column */
+    SHIFT_SAMPLE = 4,     /* the estimate compares every 4th column */
+    SHIFT_GAIN = 64,      /* ... and needs 1/64 of its samples more to
+                           * match than without a shift */
     SHIFT_MATCH = 4,      /* equal cells in a row that mark where a shifted
                            * stretch starts */
     COST_CELL = 2,        /* rough bytes of a written cell (glyph, a share
@@ -822,7 +831,7 @@ static int shift_estimate(const struct frame *prev, const struct frame *next)
     const int w = next->w, h = next->h;
     if (w < SHIFT_MIN_W)
         return 0;
-    int smax = w / 4 < SHIFT_MAX ? w / 4 : SHIFT_MAX;
+    int smax = w / 8 < SHIFT_MAX ? w / 8 : SHIFT_MAX;
     int rows[SHIFT_PROBES], nrows = 0;
     const size_t row_bytes = (size_t)w * sizeof *next->cells;
     for (int i = 0; i < h && nrows < SHIFT_PROBES; i++) {
@@ -835,9 +844,10 @@ static int shift_estimate(const struct frame *prev, const struct frame *next)
                    next->cells + (size_t)y * (size_t)w, row_bytes) != 0)
             rows[nrows++] = y;
     }
-    int best = 0, best_m = 0;
+    int best = 0, best_m = 0, none_m, samples = nrows * (w / SHIFT_SAMPLE);
     for (int i = 0; i < nrows; i++)
         best_m += shift_matches(prev, next, rows[i], 0);
+    none_m = best_m;
     for (int d = 1; d <= smax; d++)
         for (int sign = -1; sign <= 1; sign += 2) {
             int m = 0;
@@ -848,7 +858,9 @@ static int shift_estimate(const struct frame *prev, const struct frame *next)
                 best = sign * d;
             }
         }
-    return best;
+    /* a shift that matches only a few more samples than none (walking:
+     * the two halves of the view move apart) is not worth a try per row */
+    return best_m - none_m >= 1 + samples / SHIFT_GAIN ? best : 0;
 }
 
 /* A row's shift: n cells at column `at`, DCH for n > 0, ICH of -n for
@@ -880,14 +892,34 @@ static int row_cost(const struct cell *ref, const struct cell *nr, int c,
     return cost;
 }
 
-/* Whether shifting row pr by s pays, and where; if so, what the row shows
- * after the shift goes to out[at..w-1]. */
-static struct shift plan_shift(const struct term *t, const struct cell *pr,
-                               const struct cell *nr, int w, int s,
-                               struct cell *out)
+/* Rough bytes of writing columns [at, w) of nr over row pr shifted by s
+ * at `at` (see plan_shift), the blanks [b0, b1) written whatever unless
+ * they show plain spaces. */
+static int shifted_cost(const struct cell *pr, const struct cell *nr, int at,
+                        int w, int s, int b0, int b1, bool plain)
+{
+    const struct cell blank = cell_make(' ', 0, COLOR_DEFAULT, COLOR_DEFAULT);
+    int cost = 0, gap = 4;
+    for (int x = at; x < w; x++) {
+        bool in_blank = x >= b0 && x < b1;
+        bool write = in_blank ? !plain || !cell_equal(&blank, &nr[x])
+                              : !cell_equal(&pr[x + s], &nr[x]);
+        if (write) {
+            cost += COST_CELL + (gap > 3 ? COST_RUN : gap);
+            gap = 0;
+        } else {
+            gap++;
+        }
+    }
+    return cost;
+}
+
+/* The shift of row pr by s: where it starts (at) and its blanks, or none
+ * if no stretch of the row matches it. */
+static struct shift shift_at(const struct cell *pr, const struct cell *nr,
+                             int w, int s, int first)
 {
     struct shift none = {0, w, w, w};
-    int first = next_change(pr, nr, 0, w);
     /* where the shifted stretch starts: SHIFT_MATCH cells in a row with
      * next[x] == prev[x + s] */
     int x = first, run = 0;
@@ -905,18 +937,53 @@ static struct shift plan_shift(const struct term *t, const struct cell *pr,
     int n = s > 0 ? s : -s;
     if (n >= w - at - SHIFT_MATCH)
         return none;
-    /* the row after the shift: prev[x + s] where the shift brings it,
-     * blanks elsewhere */
-    const struct cell blank = cell_make(' ', 0, COLOR_DEFAULT, COLOR_DEFAULT);
-    int b0 = s > 0 ? w - n : at, b1 = s > 0 ? w : at + n;
-    for (int i = at; i < w; i++)
-        out[i] = i >= b0 && i < b1 ? blank : pr[i + s];
-    struct shift sh = {s, at, b0, b1};
+    struct shift sh = {s, at, s > 0 ? w - n : at, s > 0 ? w : at + n};
+    return sh;
+}
+
+/* Whether shifting row pr by about s (s - 1, s or s + 1: a turn moves the
+ * middle of the view further than its sides) pays, and by which, from
+ * where; if so, what the row shows after the shift goes to out[at..w-1]:
+ * prev[x + s] where the shift brings it, blanks elsewhere. */
+static struct shift plan_shift(const struct term *t, const struct cell *pr,
+                               const struct cell *nr, int w, int s,
+                               struct cell *out)
+{
+    struct shift best = {0, w, w, w};
+    int first = next_change(pr, nr, 0, w);
+    /* a quick look first, as shift_estimate() does: a row where the shift
+     * matches no more sampled cells than none is left as it is */
+    int with_s = 0, without = 0;
+    for (int x = first; x < w; x += SHIFT_SAMPLE) {
+        without += cell_equal(&nr[x], &pr[x]);
+        with_s += x + s >= 0 && x + s < w && cell_equal(&nr[x], &pr[x + s]);
+    }
+    if (with_s <= without)
+        return best;
     bool plain = blanks_plain(t);
-    int with = rep_cost(n) + row_cost(out, nr, at, w, plain ? w : b0,
-                                      plain ? w : b1);
-    int without = row_cost(pr, nr, at, w, w, w);
-    return with < without ? sh : none;
+    int best_cost = -1;
+    for (int d = -1; d <= 1; d++) {
+        int c = s + d;
+        if (c == 0)
+            continue;
+        struct shift sh = shift_at(pr, nr, w, c, first);
+        if (sh.n == 0)
+            continue;
+        int cost = rep_cost(c > 0 ? c : -c) +
+                   shifted_cost(pr, nr, sh.at, w, c, sh.blank0, sh.blank1,
+                                plain);
+        if (best_cost < 0 || cost < best_cost) {
+            best = sh;
+            best_cost = cost;
+        }
+    }
+    if (best.n == 0 ||
+        best_cost >= row_cost(pr, nr, best.at, w, w, w))
+        return (struct shift){0, w, w, w};
+    const struct cell blank = cell_make(' ', 0, COLOR_DEFAULT, COLOR_DEFAULT);
+    for (int i = best.at; i < w; i++)
+        out[i] = i >= best.blank0 && i < best.blank1 ? blank : pr[i + best.n];
+    return best;
 }
 
 /* Move to (r, sh.at) and send the ICH or DCH.  Returns whether its
