@@ -10,12 +10,17 @@
  * the screen, a bare LF, a scroll, a clear with attributes set, a 0xFF, a
  * byte above 0x7e to an ASCII client or anything but whole UTF-8 of a
  * one-column character to a UTF-8 one, an SGR code beyond the client's
- * colours, an unbalanced synchronized-output wrapper.
+ * colours, an unbalanced synchronized-output wrapper; REP, ICH or DCH to
+ * a client without them, a REP not right after a printed character or
+ * reaching the last two columns, an ICH or DCH beyond the line, and any
+ * reliance on what ICH/DCH put in their blank cells under a pen with a
+ * background colour (terminals differ: back-colour erase or not).
  *
  * Input: w and h (1..40 x 1..16, or with a flag 1..1000 each and at most
  * CELLS_MAX cells: 1000x4, 4x1000), a mode byte (whose top two bits and
  * the low bits of byte 2 choose what the client shows: its colour depth
- * and UTF-8), a buffer-size byte pair, then bytes that make the two frames
+ * and UTF-8; bits 1 and 2 of byte 2 give it REP and ICH/DCH), a
+ * buffer-size byte pair, then bytes that make the two frames
  * `prev` and
  * `next` (the first half fills prev cyclically, the second half patches
  * next from prev, or fills it independently, or shifts its rows).  Modes:
@@ -61,6 +66,8 @@ struct scr {
     int sync;       /* ?2026h depth */
     bool alt, cursor_on;
     unsigned char last; /* previous byte (a LF must follow a CR) */
+    bool can_rep;   /* the last thing received was a printed character */
+    uint32_t last_char; /* ... this one */
     /* parser */
     int state;      /* 0 ground, 1 after ESC, 2 in CSI */
     bool priv;
@@ -74,8 +81,62 @@ NO_COVERAGE static long param(const struct scr *s, int i, long dflt)
     return i < s->np && s->pset[i] ? s->p[i] : dflt;
 }
 
+NO_COVERAGE static void print_char(struct scr *s, uint32_t c);
+
+/* What ICH and DCH leave in the cells they blank: a terminal with back-
+ * colour erase gives them the pen's background, one without the default
+ * one, so they are known only under a plain pen; else a cell that shows
+ * no frame's cell. */
+NO_COVERAGE static struct cell blank_cell(const struct scr *s)
+{
+    if (s->bg == COLOR_DEFAULT && !(s->pen & (ATTR_UNDERLINE | ATTR_REVERSE)))
+        return cell_ascii(' ', 0);
+    return cell_ascii('\x02', 0);
+}
+
+/* REP, ICH, DCH, as a terminal that has them does them, for a client that
+ * has them, and only where terminals agree. */
+NO_COVERAGE static void csi_optional(struct scr *s, unsigned char f)
+{
+    CHECK(s->np <= 1, "'%c' with %d parameters", f, s->np);
+    long n = param(s, 0, 1);
+    CHECK(n >= 1, "'%c' of %ld", f, n);
+    if (f == 'b') {
+        CHECK(s->caps.rep, "REP to a client without it");
+        /* ECMA-48 leaves REP after anything but a graphic character
+         * undefined, tmux ignores it, others repeat an older one */
+        CHECK(s->can_rep, "REP not right after a printed character");
+        /* terminals clamp REP to the line (VTE, tmux, libvterm) or wrap
+         * (xterm), and libvterm enters the pending-wrap state when it
+         * stops next to the last column */
+        CHECK(s->col + n <= s->w - 2, "REP %ld from column %d of %d", n,
+              s->col, s->w);
+        for (long i = 0; i < n; i++)
+            print_char(s, s->last_char);
+        return;
+    }
+    CHECK(s->caps.ich_dch, "ICH/DCH to a client without it");
+    CHECK(!s->wrap, "'%c' in the pending-wrap state", f);
+    /* beyond the line, terminals clamp: never needed */
+    CHECK(s->col + n < s->w, "'%c' %ld from column %d of %d", f, n, s->col,
+          s->w);
+    struct cell *row = s->cells + s->row * s->w;
+    int k = (int)n, keep = s->w - s->col - k;
+    if (f == '@') {
+        memmove(row + s->col + k, row + s->col, (size_t)keep * sizeof *row);
+        for (int i = 0; i < k; i++)
+            row[s->col + i] = blank_cell(s);
+    } else {
+        memmove(row + s->col, row + s->col + k, (size_t)keep * sizeof *row);
+        for (int i = 0; i < k; i++)
+            row[s->w - k + i] = blank_cell(s);
+    }
+}
+
 NO_COVERAGE static void csi_final(struct scr *s, unsigned char f)
 {
+    bool could_rep = s->can_rep;
+    s->can_rep = false; /* only a REP right after a character repeats */
     /* An empty parameter is only allowed as the whole list ("ESC[H"). */
     if (s->np > 1)
         for (int i = 0; i < s->np; i++)
@@ -100,6 +161,11 @@ NO_COVERAGE static void csi_final(struct scr *s, unsigned char f)
     }
     long n;
     switch (f) {
+    case 'b': case '@': case 'P':
+        s->can_rep = could_rep;
+        csi_optional(s, f);
+        s->can_rep = false;
+        return;
     case 'H': {
         long r = param(s, 0, 1), c = param(s, 1, 1);
         CHECK(s->np <= 2, "CUP with %d parameters", s->np);
@@ -216,6 +282,8 @@ NO_COVERAGE static bool allowed(uint32_t c)
 NO_COVERAGE static void print_char(struct scr *s, uint32_t c)
 {
     CHECK(!s->wrap, "U+%04X printed in the pending-wrap state", c);
+    s->can_rep = true;
+    s->last_char = c;
     s->cells[s->row * s->w + s->col] = cell_make(c, (unsigned)s->pen, s->fg,
                                                  s->bg);
     if (s->col == s->w - 1)
@@ -291,6 +359,8 @@ NO_COVERAGE static void scr_byte(struct scr *s, unsigned char b)
         print_char(s, b);
         return;
     }
+    if (b != 0x1b)
+        s->can_rep = false; /* a control: REP after it is undefined */
     switch (b) {
     case 0x1b:
         s->state = 1;
@@ -438,7 +508,7 @@ NO_COVERAGE static void make_next(struct frame *next, const struct frame *prev, 
         }
         break;
     default: { /* rows shifted by a few rows and columns, then patches */
-        int dy = n ? 1 + p[0] % 3 : 1, dx = n > 1 ? p[1] % 5 - 2 : 0;
+        int dy = n ? p[0] % 3 : 1, dx = n > 1 ? p[1] % 9 - 4 : 0;
         for (int y = 0; y < next->h; y++)
             for (int x = 0; x < next->w; x++) {
                 int sy = y + dy, sx = x + dx;
@@ -575,7 +645,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 
     static const enum color_depth depths[4] = {
         COLOR_DEPTH_8, COLOR_DEPTH_16, COLOR_DEPTH_256, COLOR_DEPTH_RGB};
-    struct encode_caps caps = {depths[data[3] >> 6], data[2] & 1};
+    struct encode_caps caps = {depths[data[3] >> 6], data[2] & 1,
+                               data[2] >> 1 & 1, data[2] >> 2 & 1};
     struct scr s = {.w = w, .h = h, .caps = caps, .cursor_on = true};
     s.cells = malloc((size_t)w * (size_t)h * sizeof *s.cells);
     CHECK(s.cells != NULL, "out of memory");
