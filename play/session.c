@@ -286,6 +286,8 @@ int session_input(struct session *s, struct world *w, const unsigned char *in,
             return result | SESSION_KEYS | SESSION_QUIT;
         else if (e->key == KEYS_CHAR && (e->ch == 'c' || e->ch == 'C'))
             cycle_look(s);
+        else if (e->key == KEYS_CTRL && e->ch == 'z')
+            result |= SESSION_SUSPEND;
         else
             acted = false;
         if (acted) {
@@ -471,9 +473,6 @@ int session_frame(struct session *s, const struct session_env *env,
         return -1;
     if (s->state != SESSION_PLAYING && !start(s, env, out))
         return 0;
-    if (s->ctl_len > 0 && buf_put(out, s->ctl, s->ctl_len) == 0)
-        s->ctl_len = 0;
-
     struct hud hud = {
         .fps = fps, .online = w->count, .message = env->message,
         .help = KEYS_HELP,
@@ -507,6 +506,11 @@ int session_frame(struct session *s, const struct session_env *env,
         s->entered = true;
         s->need_clear = false;
     }
+    /* After the enter: the kitty keyboard protocol keeps one stack of
+     * flags per screen, so a push must reach the alternate screen (the one
+     * the pop at the end leaves from). */
+    if (s->ctl_len > 0 && buf_put(out, s->ctl, s->ctl_len) == 0)
+        s->ctl_len = 0;
     encode_diff(&s->term, &s->shown, &s->next, out);
     struct frame t = s->shown;
     s->shown = s->next;

@@ -77,8 +77,11 @@ struct session_env {
 
 /* Result bits of session_input(). */
 enum {
-    SESSION_QUIT = 1u << 1, /* the player pressed Q */
-    SESSION_KEYS = 1u << 2  /* at least one key was pressed */
+    SESSION_QUIT = 1u << 1,   /* the player pressed Q */
+    SESSION_KEYS = 1u << 2,   /* at least one key was pressed */
+    SESSION_SUSPEND = 1u << 3 /* the player pressed Ctrl-Z: a front end
+                               * with job control (the local program)
+                               * suspends; the server ignores it */
 };
 
 /* Where a session is in its start. */
