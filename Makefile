@@ -1,9 +1,11 @@
 # w3d - build, test and run.  Every output goes under $(BUILD) (build/).
 #
-#   make            engine library, server and w3d-render: needs only the
+#   make            engine library, server, w3d and w3d-render: needs only the
 #                   packages of `tools/deps.sh run` (a compiler, libev)
 #   make run        install those packages (as root), build, serve on port
 #                   $(PORT) (make run PORT=N); Ctrl-C stops it, exit 0
+#   make play       install those packages (as root), build, play in this
+#                   terminal on the built-in map (make play ARGS='--map F')
 #   make check      unit, integration and end-to-end tests (they and the
 #                   benchmark programs need the packages of `deps.sh all`)
 #   make test       check, then all of it again built with ASan + UBSan
@@ -19,7 +21,7 @@ ifeq ($(SAN),1)
 SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 endif
 W3D_CFLAGS := -std=c11 -Wall -Wextra -Werror -D_POSIX_C_SOURCE=200809L \
-	-Iinclude -Iterminal -Iplay -Iserver -MMD -MP
+	-Iinclude -Iterminal -Iplay -Iserver -Ilocal -MMD -MP
 ALL_CFLAGS  = $(W3D_CFLAGS) $(CFLAGS) $(SANFLAGS)
 ALL_LDFLAGS = $(LDFLAGS) $(SANFLAGS)
 
@@ -33,6 +35,7 @@ TERM_SRC    := $(wildcard terminal/*.c)
 PLAY_SRC    := $(wildcard play/*.c)
 NET_SRC     := $(wildcard server/telnet.c server/proxy.c)
 SERVER_SRC  := $(filter-out $(NET_SRC),$(wildcard server/*.c))
+LOCAL_SRC   := $(wildcard local/*.c)
 TESTLIB_SRC := $(wildcard tests/lib/*.c)
 UNIT_SRC    := $(wildcard tests/unit/*.c)
 INTEG_SRC   := $(wildcard tests/integration/*.c)
@@ -46,6 +49,7 @@ LIBPLAY   := $(BUILD)/libw3dplay.a
 LIBNET    := $(BUILD)/libw3dnet.a
 RENDER    := $(BUILD)/w3d-render
 SERVER    := $(BUILD)/w3d-server
+LOCAL     := $(BUILD)/w3d
 BENCH     := $(BUILD)/w3d-bench
 LOADGEN   := $(BUILD)/w3d-loadgen
 
@@ -54,12 +58,12 @@ LOADGEN   := $(BUILD)/w3d-loadgen
 # and the integration tests.
 PROGRAMS := $(LIBW3D) $(LIBTERM) $(LIBPLAY) $(LIBNET) \
 	$(if $(wildcard tools/w3d-render.c),$(RENDER)) \
-	$(if $(SERVER_SRC),$(SERVER))
+	$(if $(SERVER_SRC),$(SERVER)) $(if $(LOCAL_SRC),$(LOCAL))
 BENCH_PROGRAMS := $(if $(BENCH_SRC),$(BENCH)) \
 	$(if $(wildcard bench/loadgen.c),$(LOADGEN))
 
 .SECONDARY:
-.PHONY: all run deps golden test check test-unit test-integration test-e2e test-san \
+.PHONY: all run play deps golden test check test-unit test-integration test-e2e test-san \
 	bench test-bench fuzz test-fuzz test-valgrind clean
 all: $(PROGRAMS)
 
@@ -104,6 +108,11 @@ $(RENDER): $(call obj,tools/w3d-render.c) $(LIBTERM) $(LIBW3D)
 $(SERVER): $(call obj,$(SERVER_SRC)) $(LIBNET) $(LIBPLAY) $(LIBTERM) $(LIBW3D)
 	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lev -lm -pthread
 
+# The local program: the session, the terminal modules and the engine,
+# never the server's code.
+$(LOCAL): $(call obj,$(LOCAL_SRC)) $(LIBPLAY) $(LIBTERM) $(LIBW3D)
+	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lev -lm
+
 # w3d-bench may use the tests' exact ray reference, libvterm screen and
 # key-timing simulation.
 $(BENCH): $(call obj,$(BENCH_SRC)) $(BUILD)/obj/tests/lib/ref_ray.o \
@@ -131,8 +140,10 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(TESTLIB_OBJ) $(LIBNET) $(LIBPLAY) \
 	$(CC) $(ALL_LDFLAGS) -o $@ $(filter %.o,$^) $(filter %.a,$^) $(TEST_LIBS) -lm \
 	  -pthread
 
-# The log's unit test links the server's log module directly.
+# The log's unit test links the server's log module directly, the
+# terminal's the local program's pure choices.
 $(BUILD)/tests/unit/test_log: $(call obj,server/log.c)
+$(BUILD)/tests/unit/test_tty: $(call obj,local/tty.c)
 
 # `make test` = the suite (check), then the suite again under sanitizers.
 test: check test-san
@@ -287,6 +298,13 @@ run:
 	@sh tools/deps.sh run
 	@$(MAKE) --no-print-directory $(SERVER)
 	@sh tools/run.sh $(SERVER) --port $(PORT)
+
+# w3d needs no run.sh: in raw mode Ctrl-C is a key (it quits the game), so
+# make gets no SIGINT; Ctrl-Z stops the whole job, make too, until fg.
+play:
+	@sh tools/deps.sh run
+	@$(MAKE) --no-print-directory $(LOCAL)
+	@$(LOCAL) $(ARGS)
 
 clean:
 	rm -rf $(BUILD)

@@ -1,6 +1,6 @@
 /*
  * test_cli.c - the command lines of the built programs, run as a user runs
- * them: $W3D_BUILD/w3d-server, w3d-render, w3d-bench and w3d-loadgen
+ * them: $W3D_BUILD/w3d-server, w3d, w3d-render, w3d-bench and w3d-loadgen
  * (build/ by default).
  *
  * Every program answers -h, --help and --version; a number is anything
@@ -147,8 +147,9 @@ static void remove_fifo(const char *dir, const char *path)
     rmdir(dir);
 }
 
-/* Both programs refuse `map` with exit status 2 and "map: why", within
- * REFUSE_MS. */
+/* Every program that takes a map refuses `map` with exit status 2 and
+ * "map: why", within REFUSE_MS (w3d before it sees that its standard input,
+ * /dev/null here, is no terminal). */
 static void refused_at_once(const char *map, const char *why)
 {
     char want[600];
@@ -157,6 +158,11 @@ static void refused_at_once(const char *map, const char *why)
     run(&r, "w3d-server", ARGS("--bind", "127.0.0.1", "--port", "0",
                                "--map", map), REFUSE_MS);
     cr_assert_eq(r.status, 2, "w3d-server --map %s: status %d after %lld ms "
+                 "(-1: still running, killed):\n%s", map, r.status,
+                 (long long)r.ms, r.out);
+    cr_assert(strstr(r.out, want), "no '%s' in:\n%s", want, r.out);
+    run(&r, "w3d", ARGS("--map", map), REFUSE_MS);
+    cr_assert_eq(r.status, 2, "w3d --map %s: status %d after %lld ms "
                  "(-1: still running, killed):\n%s", map, r.status,
                  (long long)r.ms, r.out);
     cr_assert(strstr(r.out, want), "no '%s' in:\n%s", want, r.out);
@@ -191,7 +197,7 @@ Test(map, a_missing_file_is_named, .timeout = 20)
 
 Test(flags, every_program_has_help_and_version, .timeout = 30)
 {
-    static const char *const progs[] = {"w3d-server", "w3d-render",
+    static const char *const progs[] = {"w3d-server", "w3d", "w3d-render",
                                         "w3d-bench", "w3d-loadgen"};
     for (size_t i = 0; i < sizeof progs / sizeof progs[0]; i++) {
         char usage[64], version[64];
@@ -263,4 +269,19 @@ Test(flags, loadgen_takes_any_number_strtod_reads, .timeout = 30)
     expect("w3d-loadgen", ARGS("--seconds", "2e0", "--key-hz", "0x1p4",
                                "--help"), 0, "usage: w3d-loadgen");
     expect("w3d-loadgen", ARGS("--seconds", "nan"), 2, "--seconds");
+}
+
+Test(flags, w3d_takes_the_game_flags_and_wants_a_terminal, .timeout = 30)
+{
+    expect("w3d", ARGS("--fov", "5e-324", "--tick-hz", "1000", "--look",
+                       "256", "--seed", "7", "--help"), 0, "usage: w3d");
+    expect("w3d", ARGS("--fov", "nan"), 2, "--fov");
+    expect("w3d", ARGS("--fov", "180"), 2, "--fov");
+    expect("w3d", ARGS("--tick-hz", "9"), 2, "--tick-hz");
+    expect("w3d", ARGS("--look", "sepia"), 2, "--look");
+    expect("w3d", ARGS("--seed", "-1"), 2, "--seed");
+    expect("w3d", ARGS("--port", "2323"), 2, "unknown flag");
+    /* stdin is /dev/null: said so, exit status 2 */
+    expect("w3d", ARGS("--seed", "1"), 2,
+           "w3d: standard input is not a terminal");
 }
