@@ -45,6 +45,7 @@ wait_until() {
     done
 }
 is_flags() { [ "$(flags)" = "$1" ]; }
+at_prompt() { screen | grep -v '^$' | tail -n 1 | grep -q '^e2e\$ *$'; }
 restored() { is_flags "0 1" && [ "$(modes)" = "$before" ]; }
 # The termios of a game: what tty.c asks for, seen by stty.
 is_raw() {
@@ -83,6 +84,9 @@ start() {
 ended() {
     wait_until restored || fail "$1: terminal not restored (flags $(flags); \
 termios $(modes), was $before)"
+    # (typed only once the shell is back at its prompt: typed earlier, the
+    # terminal echoes the line before the prompt and the output joins it)
+    wait_until at_prompt || fail "$1: no shell prompt"
     t send-keys -t e2e "echo status \$?" Enter
     wait_for "^status $2\$" || fail "$1: exit status not $2"
     echo "e2e: $1 restores the terminal, exit status $2"
@@ -138,8 +142,7 @@ echo "e2e: the frame follows resize-window: 100x30 -> 80x24 -> 90x28"
 t send-keys -t e2e C-z
 wait_for 'Stopped' || fail "Ctrl-Z: the shell did not report a stopped job"
 wait_until restored || fail "Ctrl-Z: terminal not restored (flags $(flags))"
-screen | grep -v '^$' | tail -n 1 | grep -q '^e2e\$' ||
-    fail "Ctrl-Z: no shell prompt"
+wait_until at_prompt || fail "Ctrl-Z: no shell prompt"
 echo "e2e: Ctrl-Z shows the shell prompt, terminal restored"
 t resize-window -t e2e -x 100 -y 30 # while stopped
 t send-keys -t e2e "fg" Enter
