@@ -323,6 +323,8 @@ static int key(struct session *s, struct world *w, const struct keys_event *e,
 {
     if (e->key == KEYS_CTRL && e->ch == 'c')
         return SESSION_KEYS | SESSION_QUIT; /* at once, in every mode */
+    if (e->key == KEYS_CTRL && e->ch == 'z')
+        return SESSION_SUSPEND; /* not the player's activity */
     if (s->overlay == HUD_OVERLAY_QUIT) {
         set_overlay(s, HUD_OVERLAY_NONE);
         return SESSION_KEYS | (is_char(e, 'y') ? SESSION_QUIT : 0);
@@ -597,14 +599,40 @@ static int nearest(const struct world *w, int self, double x, double y,
     return -1;
 }
 
+void session_sent(struct session *s, double now)
+{
+    if (!s->counts)
+        return;
+    s->sent_at[s->sent_head] = now;
+    s->sent_head = (s->sent_head + 1) % SESSION_FPS_RING;
+    if (s->sent_n < SESSION_FPS_RING)
+        s->sent_n++;
+}
+
+double session_fps(const struct session *s, double now)
+{
+    int n = 0;
+    double oldest = now;
+    for (int i = 0; i < s->sent_n; i++) {
+        int k = (s->sent_head - 1 - i + SESSION_FPS_RING) % SESSION_FPS_RING;
+        if (now - s->sent_at[k] > 1.0)
+            break;
+        oldest = s->sent_at[k];
+        n++;
+    }
+    if (n == SESSION_FPS_RING && now > oldest) /* more than the ring holds */
+        return (n - 1) / (now - oldest);
+    return n;
+}
+
 void session_refresh(struct session *s, const struct session_env *env,
-                     double fps, double rtt_ms)
+                     double rtt_ms)
 {
     /* FPS settles at 0 when nothing moves, so a change of it is worth a
      * frame; the round trip wanders all the time and only rides along on
      * frames made for other reasons (else an idle screen would never be
      * left alone). */
-    double f = floor(fps + 0.5);
+    double f = floor(session_fps(s, env->now) + 0.5);
     s->rtt_ms = rtt_ms < 0 ? -1 : floor(rtt_ms + 0.5);
     if (f != s->fps) {
         s->fps = f;
@@ -724,9 +752,6 @@ int session_frame(struct session *s, const struct session_env *env,
         return -1;
     if (s->state != SESSION_PLAYING && !start(s, env, out))
         return 0;
-    if (s->ctl_len > 0 && buf_put(out, s->ctl, s->ctl_len) == 0)
-        s->ctl_len = 0;
-
     bool notice_on = s->notice[0] && env->now < s->notice_until;
     /* Made only because refreshed HUD values changed?  (Other players
      * moving in the same tick are not looked at again: such a frame then
@@ -796,6 +821,11 @@ int session_frame(struct session *s, const struct session_env *env,
         s->entered = true;
         s->need_clear = false;
     }
+    /* After the enter: the kitty keyboard protocol keeps one stack of
+     * flags per screen, so a push must reach the alternate screen (the one
+     * the pop at the end leaves from). */
+    if (s->ctl_len > 0 && buf_put(out, s->ctl, s->ctl_len) == 0)
+        s->ctl_len = 0;
     encode_diff(&s->term, &s->shown, &s->next, out);
     struct frame t = s->shown;
     s->shown = s->next;

@@ -58,7 +58,9 @@ enum {
     SESSION_READ_MAX = 4096,
     /* Bytes of terminal control (the kitty keyboard protocol's push) that
      * may wait for the next frame. */
-    SESSION_CTL_MAX = 16
+    SESSION_CTL_MAX = 16,
+    /* Send times kept for the FPS figure. */
+    SESSION_FPS_RING = 64
 };
 
 /* What every session sees alike during one tick. */
@@ -80,8 +82,11 @@ struct session_env {
 
 /* Result bits of session_input(). */
 enum {
-    SESSION_QUIT = 1u << 1, /* the player pressed Q */
-    SESSION_KEYS = 1u << 2  /* at least one key was pressed */
+    SESSION_QUIT = 1u << 1,   /* the player pressed Q */
+    SESSION_KEYS = 1u << 2,   /* at least one key was pressed */
+    SESSION_SUSPEND = 1u << 3 /* the player pressed Ctrl-Z: a front end
+                               * with job control (the local program)
+                               * suspends; the server ignores it */
 };
 
 /* Where a session is in its start. */
@@ -115,9 +120,9 @@ struct session {
     unsigned hud_seq;     /* changes when session_refresh() changed what
                            * the HUD shows */
     bool counts;          /* the last frame showed more than refreshed HUD
-                           * values: it counts as a frame delivered for
-                           * FPS (a frame that only updates the FPS figure
-                           * must not keep it from ever settling) */
+                           * values (session_sent()) */
+    double sent_at[SESSION_FPS_RING]; /* when counted frames were sent */
+    int sent_head, sent_n;
     bool too_small;       /* the window is below the minimum */
     int win_w, win_h;     /* the window's size as the terminal said */
     double fps, rtt_ms;   /* shown on the stats line (session_refresh()) */
@@ -200,7 +205,18 @@ int session_input(struct session *s, struct world *w, const unsigned char *in,
  * is shown changes.
  */
 void session_refresh(struct session *s, const struct session_env *env,
-                     double fps, double rtt_ms);
+                     double rtt_ms);
+
+/*
+ * The front end wrote the last frame session_frame() made out in full, at
+ * time now.  It counts for the FPS figure if it showed more than the
+ * refreshed figures themselves (else a frame that only updates the FPS
+ * figure would keep it from ever settling).
+ */
+void session_sent(struct session *s, double now);
+
+/* Frames per second sent in full over the last second. */
+double session_fps(const struct session *s, double now);
 
 /*
  * Once per tick, before the world steps: a lone Escape the decoder holds
@@ -226,13 +242,6 @@ int session_restore(const struct session *s, struct buf *out);
 /* The most bytes one session_frame() of a w x h session appends: a frame
  * (encode_max_bytes()) and the start's probes and control bytes. */
 size_t session_frame_max(int w, int h);
-
-/* Whether the last session_frame() showed more than refreshed HUD values
- * (the front end counts only those frames in its FPS figure). */
-static inline bool session_frame_counts(const struct session *s)
-{
-    return s->counts;
-}
 
 /* The current frame size. */
 static inline int session_w(const struct session *s) { return s->next.w; }

@@ -72,7 +72,6 @@
 #include "w3d/world.h"
 
 enum {
-    FPS_RING = 64,              /* delivery times kept per client */
     OUTQ_READY_MAX = 64 * 1024, /* kernel bytes unacknowledged, at most, for
                                  * a client to get its next frame */
     PEER_MAX = INET6_ADDRSTRLEN + 8,
@@ -154,7 +153,6 @@ struct client {
     unsigned asked_w, asked_h; /* window size the client last asked for */
     bool reading;            /* read watcher active */
     bool frame_pending;      /* a frame is in out, not yet fully sent */
-    bool frame_counts;       /* ... and it counts for the FPS figure */
     bool blocked;            /* frames held back: the kernel queue is long */
     size_t last_queued;      /* kernel queue when last looked at */
     size_t queue_bound;      /* the kernel queue is at most this: what it
@@ -164,8 +162,6 @@ struct client {
     double close_by;
     const char *close_reason;
     uint64_t bytes_in, bytes_out, frames_sent;
-    double sent_at[FPS_RING]; /* when recent frames were fully sent */
-    int sent_head, sent_n;
     double refresh_at;       /* next session_refresh() */
 };
 
@@ -244,33 +240,10 @@ static size_t kernel_unread(const struct client *c)
     return (size_t)n;
 }
 
-/* Frames per second actually sent to c over the last second. */
-static double delivered_fps(const struct client *c, double now)
-{
-    int n = 0;
-    double oldest = now;
-    for (int i = 0; i < c->sent_n; i++) {
-        double t = c->sent_at[(c->sent_head - 1 - i + FPS_RING) % FPS_RING];
-        if (now - t > 1.0)
-            break;
-        oldest = t;
-        n++;
-    }
-    if (n == FPS_RING && now > oldest) /* more than the ring holds */
-        return (n - 1) / (now - oldest);
-    return n;
-}
-
-/* A frame has been sent whole: one more in the FPS figure, if it showed
- * more than the figures themselves (session_frame_counts()). */
+/* A frame has been sent whole. */
 static void note_delivery(struct client *c, double now)
 {
-    if (c->frame_counts) {
-        c->sent_at[c->sent_head] = now;
-        c->sent_head = (c->sent_head + 1) % FPS_RING;
-        if (c->sent_n < FPS_RING)
-            c->sent_n++;
-    }
+    session_sent(&c->s, now);
     c->frames_sent++;
     c->frame_pending = false;
 }
@@ -1125,7 +1098,6 @@ static bool send_frame(struct client *c, const unsigned char *p, size_t n)
     struct server *srv = c->srv;
     size_t sent = 0;
     c->frame_pending = true;
-    c->frame_counts = session_frame_counts(&c->s);
     while (sent < n) {
         ssize_t k = send(c->fd, p + sent, n - sent, MSG_NOSIGNAL);
         if (k > 0) {
@@ -1192,7 +1164,7 @@ static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
             continue;
         if (now >= c->refresh_at && session_joined(&c->s)) {
             c->refresh_at = now + refresh_every;
-            session_refresh(&c->s, &env, delivered_fps(c, now), rtt_ms(c));
+            session_refresh(&c->s, &env, rtt_ms(c));
         }
         /* Latest frame wins: a frame only once the previous one has left
          * our buffer, and only if something it shows changed. */
@@ -1264,7 +1236,7 @@ static void on_stats(struct ev_loop *loop, ev_signal *w, int revents)
                 (unsigned long long)c->s.renders,
                 (unsigned long long)c->frames_sent,
                 (unsigned long long)c->bytes_in,
-                (unsigned long long)c->bytes_out, delivered_fps(c, now),
+                (unsigned long long)c->bytes_out, session_fps(&c->s, now),
                 session_w(&c->s), session_h(&c->s));
     }
 }
