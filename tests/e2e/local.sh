@@ -124,8 +124,9 @@ before=$(modes)
 # --- the game: view, stats line, minimap; W; a resize ------------------------------
 start
 screen | grep -Eq 'Online=1' || fail "no players-online field"
-screen | grep -Eq '^ *#\.{14}#' || fail "no minimap (the room's floor)"
-screen | grep -Eq '^ *#\.*[<>^v]\.*#' || fail "no arrow on the minimap"
+# (the 7x7 cells around the player, 2 columns each, in a box; UTF-8 here)
+wait_for '^┌──────────────┐' || fail "no minimap"
+wait_for '^│ *(↑|↗|→|↘|↓|↙|←|↖) *│' || fail "no arrow on the minimap"
 wait_until frame_is 100 30 || fail "the frame is not 100x30"
 before_w=$(stats)
 moved() { [ "$(stats | cut -d' ' -f1,2)" != "$(echo "$before_w" | cut -d' ' -f1,2)" ]; }
@@ -150,7 +151,7 @@ wait_until is_flags "1 0" || fail "fg: not back on the game screen"
 wait_until is_raw || fail "fg: not in raw mode"
 wait_for 'Player A \| X=' || fail "fg: no stats line"
 wait_until frame_is 100 30 || fail "fg: the whole frame (100x30) not redrawn"
-screen | grep -Eq '^ *#\.{14}#' || fail "fg: no minimap"
+wait_for '^┌──────────────┐' || fail "fg: no minimap"
 echo "e2e: fg brings the game back, redrawn at the new size"
 
 # --- every way out ----------------------------------------------------------------
