@@ -457,12 +457,15 @@ Test(hostile, naws_extremes_are_clamped, .timeout = 60)
     cr_assert_eq(hostile_open_count(&x.h), 4, "a NAWS client was closed");
     tserver_read_log(&srv);
     const char *log = srv.log + mark;
-    cr_assert(strstr(log, "asked 1x1, sending 20x10"), "1x1:\n%s", log);
+    /* A window below the minimum gets a frame its own size that says so
+     * (session_resize), not a clamped one the terminal would wrap. */
+    cr_assert(strstr(log, "resize 127.0.0.1") && !strstr(log, "asked 1x1"),
+              "1x1:\n%s", log);
     cr_assert(strstr(log, "asked 1000x1000, sending 400x200"), "65535:\n%s",
               log);
     cr_assert(strstr(log, "asked 80x1000, sending 80x200"), "0x65535:\n%s",
               log);
-    cr_assert_eq(tserver_count_log(&srv, "size-clamped", mark), 3,
+    cr_assert_eq(tserver_count_log(&srv, "size-clamped", mark), 2,
                  "0x0 is no size:\n%s", log);
     /* Each got frames, and the 400x200 client its big ones. */
     cr_assert_gt(x.h.received, 200 * 400, "the clamped clients got %llu "

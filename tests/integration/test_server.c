@@ -265,9 +265,9 @@ Test(server, idle_client_in_an_unchanging_scene_gets_no_bytes, .timeout = 40)
     cr_assert(tclient_wait_gone(&c, "A joined", 10000));
     /* The FPS figure settles at 0 within two of its updates (once a
      * second) after the last frame. */
-    tclient_pump(&c, 2500);
+    tclient_pump_for(&c, 2500);
     uint64_t before = c.bytes;
-    tclient_pump(&c, 3000);
+    tclient_pump_for(&c, 3000);
     cr_assert_eq(c.bytes, before, "%llu bytes sent to an idle client",
                  (unsigned long long)(c.bytes - before));
     tclient_close(&c);

@@ -99,7 +99,7 @@ Test(sprites, players_see_each_other_and_far_ones_cost_nothing,
     cr_assert(tclient_pose(&c, &cx, &cy, &ch));
     cr_assert_gt(cx, 26, "C did not spawn in the east room (x=%.2f)", cx);
     /* A's FPS figure settles (it is updated once a second) */
-    tclient_pump(&a, 2500);
+    tclient_pump_for(&a, 2500);
 
     long renders = renders_of('A');
     uint64_t bytes = a.bytes;

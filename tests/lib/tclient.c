@@ -414,6 +414,19 @@ static void process(struct tclient *c, const unsigned char *in, size_t n)
     vt_feed(c->vt, data, d);
 }
 
+long tclient_pump_for(struct tclient *c, int ms)
+{
+    long total = 0;
+    int64_t end = tclient_now_ms() + ms;
+    for (int64_t left = ms; left > 0; left = end - tclient_now_ms()) {
+        long n = tclient_pump(c, (int)left);
+        if (n < 0)
+            return total > 0 ? total : -1;
+        total += n;
+    }
+    return total;
+}
+
 long tclient_pump(struct tclient *c, int timeout_ms)
 {
     if (c->closed)

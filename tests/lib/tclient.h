@@ -133,6 +133,10 @@ bool tclient_wait_all(struct tclient *cs, int n, const char *needle,
  * bytes read, or -1 once closed. */
 long tclient_pump(struct tclient *c, int timeout_ms);
 
+/* Read and process everything that arrives over the whole of ms (however
+ * quiet it goes in between).  Returns the bytes read, or -1 once closed. */
+long tclient_pump_for(struct tclient *c, int ms);
+
 /* Pump until the screen shows `needle` somewhere; true if it did. */
 bool tclient_wait_text(struct tclient *c, const char *needle, int timeout_ms);
 
