@@ -41,7 +41,10 @@
  * up.  Window sizes are clamped (session.h), and a client is resized at
  * most once per tick (reads pause after a resize).  Each limit logs a line when
  * it triggers; refusals are logged at most REFUSE_LOG_MAX per second, with
- * a count of the rest, so a connection flood cannot flood the log too.
+ * a count of the rest, so a connection flood cannot flood the log too, and
+ * the lines one client can cause again and again (size-clamped, input-rate,
+ * resize) go through a limiter per client and kind (log.h), so neither
+ * can a client.
  */
 #define _GNU_SOURCE /* accept4, SIOCOUTQ */
 #include "server.h"
@@ -102,8 +105,6 @@ static const double close_linger = 2.0;       /* s a closing client may take
                                                 * to drain its goodbye */
 static const double shutdown_linger = 0.5;    /* s to drain at shutdown */
 static const double message_seconds = 4.0;    /* "B joined" stays this long */
-static const double rate_log_every = 10.0;    /* s between "input-rate" lines
-                                                * for one client */
 static const double ttype_grace = 0.5;        /* s to wait for the terminal
                                                 * type cycle before the
                                                 * first frame */
@@ -140,7 +141,13 @@ struct client {
     double connected, last_key, last_progress;
     double tokens, tokens_at; /* input rate limit: token bucket */
     bool flooding;           /* reads paused with input still waiting */
-    double flood_since, rate_logged;
+    double flood_since;
+    /* The log lines a client can cause again and again, each kind held to
+     * a few per interval (log.h); the once-per-connection ones (connect,
+     * a timeout, disconnect) need none. */
+    struct log_limit log_size;   /* size-clamped */
+    struct log_limit log_resize; /* resize (debug) */
+    struct log_limit log_rate;   /* input-rate */
     unsigned asked_w, asked_h; /* window size the client last asked for */
     bool reading;            /* read watcher active */
     bool frame_pending;      /* a frame is in out, not yet fully sent */
@@ -152,7 +159,7 @@ struct client {
     bool closing;            /* goodbye queued: close once drained */
     double close_by;
     const char *close_reason;
-    uint64_t bytes_in, bytes_out, frames_sent;
+    uint64_t bytes_in, bytes_out, frames_sent, resizes;
     double sent_at[FPS_RING]; /* when recent frames were fully sent */
     int sent_head, sent_n;
 };
@@ -317,10 +324,14 @@ static void client_free(struct client *c, const char *reason)
     srv->nclients--;
     if (p)
         srv->roster_seq++;
+    double now = ev_now(srv->loop);
+    log_limit_end(srv->log, &c->log_size, now);
+    log_limit_end(srv->log, &c->log_resize, now);
+    log_limit_end(srv->log, &c->log_rate, now);
     log_msg(srv->log, LOG_INFO,
             "disconnect %s player=%c reason=\"%s\" seconds=%.1f bytes_in=%llu "
             "bytes_out=%llu frames=%llu renders=%llu clients=%d",
-            c->peer, who, reason, ev_now(srv->loop) - c->connected,
+            c->peer, who, reason, now - c->connected,
             (unsigned long long)c->bytes_in, (unsigned long long)c->bytes_out,
             (unsigned long long)c->frames_sent,
             (unsigned long long)c->s.renders, srv->nclients);
@@ -415,8 +426,10 @@ static void on_writable(struct ev_loop *loop, ev_io *w, int revents)
 /* --- input ------------------------------------------------------------------- */
 
 /* Log when the window size a client asks for is clamped to the frame
- * limits (once per size asked). */
-static void note_size_asked(struct client *c)
+ * limits (once per size asked, and no more than its limiter lets through:
+ * sizes that all clamp to one frame size cost no resize and so do not
+ * pause reading, and would otherwise be a line per read). */
+static void note_size_asked(struct client *c, double now)
 {
     unsigned w = telnet_width(&c->tn), h = telnet_height(&c->tn);
     if (w == c->asked_w && h == c->asked_h)
@@ -424,11 +437,11 @@ static void note_size_asked(struct client *c)
     c->asked_w = w;
     c->asked_h = h;
     if ((int)w != session_w(&c->s) || (int)h != session_h(&c->s))
-        log_msg(c->srv->log, LOG_INFO,
-                "size-clamped %s: asked %ux%u, sending %dx%d (limits "
-                "%dx%d..%dx%d)", c->peer, w, h, session_w(&c->s),
-                session_h(&c->s), SESSION_W_MIN, SESSION_H_MIN,
-                SESSION_W_MAX, SESSION_H_MAX);
+        log_limited(c->srv->log, &c->log_size, now, LOG_INFO,
+                    "size-clamped %s: asked %ux%u, sending %dx%d (limits "
+                    "%dx%d..%dx%d)", c->peer, w, h, session_w(&c->s),
+                    session_h(&c->s), SESSION_W_MIN, SESSION_H_MIN,
+                    SESSION_W_MAX, SESSION_H_MAX);
 }
 
 /* Has the client shown it is a terminal: a key, a window size or a
@@ -448,14 +461,16 @@ static void refill_tokens(struct client *c, double now)
     c->tokens_at = now;
 }
 
+static void refuse_log(struct server *srv, const char *peer,
+                       const char *why);
+
 /* The client sent its first byte: it becomes a player.  Returns false if
  * c was closed (no room on the map). */
 static bool join(struct client *c)
 {
     struct server *srv = c->srv;
     if (session_join(&c->s, &srv->world) < 0) {
-        log_msg(srv->log, LOG_WARN, "refuse %s reason=\"no free place on "
-                "the map\" clients=%d", c->peer, srv->nclients);
+        refuse_log(srv, c->peer, "no free place on the map");
         return client_finish(c, "no free place",
                              "w3d: the server is full right now, please try "
                              "again later.");
@@ -471,7 +486,7 @@ static bool join(struct client *c)
 }
 
 /* What telnet told: a window size, terminal type names. */
-static bool telnet_events(struct client *c, unsigned events)
+static bool telnet_events(struct client *c, unsigned events, double now)
 {
     if (events & TELNET_EV_NAWS)
         c->size_known = true;
@@ -483,8 +498,10 @@ static bool telnet_events(struct client *c, unsigned events)
             return false;
         }
         if (r > 0) {
-            log_msg(c->srv->log, LOG_DEBUG, "resize %s %dx%d", c->peer,
-                    session_w(&c->s), session_h(&c->s));
+            c->resizes++;
+            log_limited(c->srv->log, &c->log_resize, now, LOG_DEBUG,
+                        "resize %s %dx%d", c->peer, session_w(&c->s),
+                        session_h(&c->s));
             /* A resize reallocates the frames: at most one per tick, so
              * that a client alternating sizes in small packets cannot make
              * the server spend its time allocating.  The tick resumes
@@ -493,7 +510,7 @@ static bool telnet_events(struct client *c, unsigned events)
             ev_io_stop(c->srv->loop, &c->rio);
             c->reading = false;
         }
-        note_size_asked(c);
+        note_size_asked(c, now);
     }
     if (events & TELNET_EV_TTYPE) {
         const char (*names)[TELNET_TTYPE_MAX + 1];
@@ -522,12 +539,9 @@ static void on_readable(struct ev_loop *loop, ev_io *w, int revents)
         if (!c->flooding) {
             c->flooding = true;
             c->flood_since = now;
-            if (now - c->rate_logged >= rate_log_every) {
-                c->rate_logged = now;
-                log_msg(srv->log, LOG_WARN,
+            log_limited(srv->log, &c->log_rate, now, LOG_WARN,
                         "input-rate %s: over %d bytes/s, reads paused",
                         c->peer, srv->cfg->input_rate);
-            }
         }
         return;
     }
@@ -591,7 +605,7 @@ static void on_readable(struct ev_loop *loop, ev_io *w, int revents)
             return;
         }
     }
-    if (!telnet_events(c, events))
+    if (!telnet_events(c, events, now))
         return;
     if (first && !join(c))
         return;
@@ -622,12 +636,9 @@ static void refuse_log_roll(struct server *srv, double now)
     srv->refuse_quiet = 0;
 }
 
-static void refuse(struct server *srv, int fd, const char *peer,
-                   const char *why, const char *line)
+/* A "refuse" line, within REFUSE_LOG_MAX per second. */
+static void refuse_log(struct server *srv, const char *peer, const char *why)
 {
-    ssize_t n = send(fd, line, strlen(line), MSG_NOSIGNAL | MSG_DONTWAIT);
-    (void)n; /* best effort: the connection is closed either way */
-    close(fd);
     refuse_log_roll(srv, ev_now(srv->loop));
     if (srv->refuse_logged < REFUSE_LOG_MAX) {
         srv->refuse_logged++;
@@ -636,6 +647,15 @@ static void refuse(struct server *srv, int fd, const char *peer,
     } else {
         srv->refuse_quiet++;
     }
+}
+
+static void refuse(struct server *srv, int fd, const char *peer,
+                   const char *why, const char *line)
+{
+    ssize_t n = send(fd, line, strlen(line), MSG_NOSIGNAL | MSG_DONTWAIT);
+    (void)n; /* best effort: the connection is closed either way */
+    close(fd);
+    refuse_log(srv, peer, why);
 }
 
 static void format_peer(const struct sockaddr_storage *sa, char *ip,
@@ -801,7 +821,9 @@ static void add_client(struct server *srv, int fd,
     double now = ev_now(srv->loop);
     c->connected = c->last_key = c->last_progress = c->tokens_at = now;
     c->tokens = cfg->input_rate;
-    c->rate_logged = now - rate_log_every;
+    log_limit_init(&c->log_size, "size-clamped", c->peer);
+    log_limit_init(&c->log_resize, "resize", c->peer);
+    log_limit_init(&c->log_rate, "input-rate", c->peer);
     c->asked_w = TELNET_DEFAULT_WIDTH;
     c->asked_h = TELNET_DEFAULT_HEIGHT;
     ev_io_init(&c->rio, on_readable, fd, EV_READ);
@@ -920,6 +942,11 @@ static bool housekeeping(struct client *c, double now)
 {
     const struct config *cfg = c->srv->cfg;
     char line[LINE_MAX_BYTES];
+    /* Held-back lines are counted in the log once their interval ends,
+     * not only at the client's next line of that kind. */
+    log_limit_roll(c->srv->log, &c->log_size, now);
+    log_limit_roll(c->srv->log, &c->log_resize, now);
+    log_limit_roll(c->srv->log, &c->log_rate, now);
     if (c->closing) {
         if (now > c->close_by) {
             client_free(c, c->close_reason);
@@ -1141,13 +1168,14 @@ static void on_stats(struct ev_loop *loop, ev_signal *w, int revents)
         const struct player *p = world_player(&srv->world, c->s.player);
         log_msg(srv->log, LOG_INFO,
                 "stats %s player=%c renders=%llu frames=%llu bytes_in=%llu "
-                "bytes_out=%llu fps=%.1f size=%dx%d",
+                "bytes_out=%llu fps=%.1f size=%dx%d resizes=%llu",
                 c->peer, p ? p->letter : '?',
                 (unsigned long long)c->s.renders,
                 (unsigned long long)c->frames_sent,
                 (unsigned long long)c->bytes_in,
                 (unsigned long long)c->bytes_out, delivered_fps(c, now),
-                session_w(&c->s), session_h(&c->s));
+                session_w(&c->s), session_h(&c->s),
+                (unsigned long long)c->resizes);
     }
 }
 

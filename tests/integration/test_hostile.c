@@ -502,7 +502,6 @@ Test(hostile, resize_flood_costs_one_resize_per_tick, .timeout = 60)
     struct usage u0;
     uint64_t alone = join_and_measure(&a, &u0);
 
-    size_t mark = srv.log_len;
     struct hostile h;
     memset(&h, 0, sizeof h);
     for (int i = 0; i < 4; i++) {
@@ -515,9 +514,17 @@ Test(hostile, resize_flood_costs_one_resize_per_tick, .timeout = 60)
     double seconds = (double)(tclient_now_ms() - t0) / 1000.0;
     assert_rate_held(alone, attacked, "resize flood");
     /* The server resized each of them at most once per tick (30 Hz),
-     * however many reports it was sent. */
-    tserver_read_log(&srv);
-    int resizes = tserver_count_log(&srv, "debug resize ", mark);
+     * however many reports it was sent: the count of every client's
+     * resizes in the stats lines (the log holds only a few "resize" lines
+     * per client). */
+    size_t at = srv.log_len;
+    kill(srv.pid, SIGUSR1);
+    cr_assert(wait_log_count(&a, " resizes=", at, 5, 3000),
+              "no stats lines:\n%s", srv.log + at);
+    int resizes = 0;
+    for (const char *p = srv.log + at; (p = strstr(p, " resizes=")); p++)
+        resizes += atoi(p + 9);
+    cr_log_info("%d resizes for 4 clients in %.1f s", resizes, seconds);
     cr_assert_leq(resizes, (int)(4 * 30 * (seconds + 0.5)),
                   "%d resizes for 4 clients in %.1f s", resizes, seconds);
     cr_assert_gt(resizes, 4, "no resizes at all");

@@ -28,6 +28,7 @@
 #include <unistd.h>
 
 #include "../lib/tclient.h"
+#include "log.h" /* the log's documented bounds */
 
 #define ROOM "tests/integration/maps/room.map"
 
@@ -129,5 +130,175 @@ Test(reliability, a_client_that_read_everything_is_not_stalled,
     pump_for(&v, 1000);
     cr_assert_gt(v.frames, f0, "no frame after a turn");
     tclient_close(&v);
+    stop_clean();
+}
+
+/* --- 2. no client can flood the log ------------------------------------------- */
+
+/* Bare sockets for clients that need no screen. */
+struct crowd {
+    int fd[64];
+    int port[64]; /* each one's own port, as the log names it */
+    int n;
+};
+
+static void crowd_open(struct crowd *c, int n)
+{
+    cr_assert_leq(n, 64);
+    for (c->n = 0; c->n < n; c->n++) {
+        int fd = tclient_socket(srv.port, 0);
+        cr_assert_geq(fd, 0, "connect: %s", strerror(errno));
+        int one = 1;
+        setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+        struct sockaddr_in sa;
+        socklen_t len = sizeof sa;
+        getsockname(fd, (struct sockaddr *)&sa, &len);
+        c->fd[c->n] = fd;
+        c->port[c->n] = ntohs(sa.sin_port);
+    }
+}
+
+/* Read and forget what came for connection i; false once it is closed. */
+static bool crowd_drain(struct crowd *c, int i)
+{
+    if (c->fd[i] < 0)
+        return false;
+    for (;;) {
+        unsigned char buf[65536];
+        ssize_t n = recv(c->fd[i], buf, sizeof buf, 0);
+        if (n > 0)
+            continue;
+        if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK))
+            return true;
+        if (n < 0 && errno == EINTR)
+            continue;
+        close(c->fd[i]);
+        c->fd[i] = -1;
+        return false;
+    }
+}
+
+static void crowd_send(struct crowd *c, int i, const void *p, size_t n)
+{
+    if (c->fd[i] >= 0)
+        (void)send(c->fd[i], p, n, MSG_NOSIGNAL | MSG_DONTWAIT);
+}
+
+static int crowd_open_count(const struct crowd *c)
+{
+    int k = 0;
+    for (int i = 0; i < c->n; i++)
+        k += c->fd[i] >= 0;
+    return k;
+}
+
+static void crowd_close(struct crowd *c)
+{
+    for (int i = 0; i < c->n; i++)
+        if (c->fd[i] >= 0)
+            close(c->fd[i]);
+    c->n = 0;
+}
+
+static void crowd_naws(struct crowd *c, int i, unsigned w, unsigned h)
+{
+    unsigned char m[TCLIENT_NAWS_MAX];
+    crowd_send(c, i, m, tclient_naws_bytes(w, h, m));
+}
+
+/* Lines in the log read so far, from byte `from`. */
+static int log_lines(size_t from)
+{
+    int n = 0;
+    for (size_t i = from; i < srv.log_len; i++)
+        n += srv.log[i] == '\n';
+    return n;
+}
+
+/*
+ * The audit: NAWS alternating 401x200 and 402x201 both clamp to 400x200,
+ * so the frame does not change, reads never pause (a resize pauses them
+ * until the next tick), and b35be7a logged "size-clamped" for every read:
+ * 32 clients from one address wrote 11,586 lines a second.  Here 32
+ * clients (the default --max-per-ip) send such reports, each in its own
+ * segment, at about 3 KB/s each (under --input-rate: nothing pauses), for
+ * 5 s; a quarter of them alternate 1x1 and 999x999 instead, which clamp
+ * to 20x10 and 400x200 and so really resize (at most once per tick).  The
+ * log may take, over those T seconds, only what docs/operations.md ("Log
+ * volume") promises: at most LOG_LIMIT_LINES lines per client and kind
+ * per LOG_LIMIT_SECONDS, and all client-caused lines together at most
+ * LOG_LIMITED_BURST + LOG_LIMITED_RATE x T, plus one "lines dropped" line
+ * a second.
+ */
+Test(reliability, clamped_window_sizes_cannot_flood_the_log, .timeout = 60)
+{
+    enum { CLIENTS = 32, FLOOD_MS = 5000, STEP_MS = 3 };
+    start(NULL);
+    struct crowd c;
+    crowd_open(&c, CLIENTS);
+    for (int i = 0; i < CLIENTS; i++)
+        crowd_naws(&c, i, 401, 200); /* the first byte: a player */
+    cr_assert(tserver_wait_log(&srv, "clients=32", 0, 5000),
+              "not all connected:\n%s", srv.log);
+    for (int k = 0; k < 50; k++) { /* their first frames */
+        for (int i = 0; i < CLIENTS; i++)
+            crowd_drain(&c, i);
+        pause_ms(10);
+    }
+    tserver_read_log(&srv);
+    size_t mark = srv.log_len;
+    int64_t t0 = tclient_now_ms();
+    uint64_t reports = 0;
+    for (int step = 0; tclient_now_ms() - t0 < FLOOD_MS; step++) {
+        for (int i = 0; i < CLIENTS; i++) {
+            bool odd = step % 2;
+            if (i % 4 == 3)
+                crowd_naws(&c, i, odd ? 999 : 1, odd ? 999 : 1);
+            else
+                crowd_naws(&c, i, odd ? 402 : 401, odd ? 201 : 200);
+            crowd_drain(&c, i);
+            reports++;
+        }
+        tserver_read_log(&srv);
+        pause_ms(STEP_MS);
+    }
+    tserver_read_log(&srv);
+    double t = (double)(tclient_now_ms() - t0) / 1000.0;
+    int lines = log_lines(mark);
+    cr_log_info("%llu window sizes sent in %.1f s: %d log lines (%.0f/s)",
+                (unsigned long long)reports, t, lines, lines / t);
+    cr_assert_eq(crowd_open_count(&c), CLIENTS, "a client was closed:\n%s",
+                 srv.log + mark);
+    /* The flood was one: the server read (and b35be7a logged) more than
+     * a thousand lines' worth. */
+    cr_assert_gt(reports, 1000 * t, "only %llu reports sent",
+                 (unsigned long long)reports);
+    int bound = LOG_LIMITED_BURST + (int)(LOG_LIMITED_RATE * (t + 1)) +
+                (int)t + 1;
+    cr_assert_leq(lines, bound, "%d lines in %.1f s, the bound is %d; "
+                  "the first of them:\n%.4000s", lines, t, bound,
+                  srv.log + mark);
+    /* ... and each client got at most its few lines of each kind. */
+    for (int i = 0; i < CLIENTS; i++) {
+        char needle[64];
+        snprintf(needle, sizeof needle, "size-clamped 127.0.0.1 %d:",
+                 c.port[i]);
+        int n = tserver_count_log(&srv, needle, 0);
+        cr_assert_leq(n, LOG_LIMIT_LINES, "client %d: %d size-clamped "
+                      "lines", i, n);
+        snprintf(needle, sizeof needle, "resize 127.0.0.1 %d ", c.port[i]);
+        n = tserver_count_log(&srv, needle, 0);
+        cr_assert_leq(n, LOG_LIMIT_LINES, "client %d: %d resize lines", i,
+                      n);
+    }
+    /* What was held back is counted, once each client goes. */
+    size_t before_close = srv.log_len;
+    crowd_close(&c);
+    cr_assert(tserver_wait_log(&srv, "clients=0", before_close, 5000),
+              "the clients did not go:\n%s", srv.log + before_close);
+    tserver_read_log(&srv);
+    cr_assert(strstr(srv.log + mark, "more size-clamped lines suppressed"),
+              "no count of the suppressed lines:\n%s",
+              srv.log + before_close);
     stop_clean();
 }
