@@ -131,6 +131,16 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(TESTLIB_OBJ) $(LIBNET) $(LIBPLAY) \
 	$(CC) $(ALL_LDFLAGS) -o $@ $(filter %.o,$^) $(filter %.a,$^) $(TEST_LIBS) -lm \
 	  -pthread
 
+# The LD_PRELOAD shims the integration tests run the server with
+# (tests/preload/: small kernel send buffers).  Built without sanitizers:
+# they are loaded into a server that may have them.
+PRELOAD_SRC := $(wildcard tests/preload/*.c)
+PRELOADS    := $(patsubst tests/%.c,$(BUILD)/tests/%.so,$(PRELOAD_SRC))
+
+$(BUILD)/tests/preload/%.so: tests/preload/%.c
+	@mkdir -p $(@D)
+	$(CC) -std=c11 -Wall -Wextra -Werror $(CFLAGS) -fPIC -shared -o $@ $< -ldl
+
 # The log's unit test links the server's log module directly.
 $(BUILD)/tests/unit/test_log: $(call obj,server/log.c)
 
@@ -145,7 +155,7 @@ test-unit: $(UNIT_BINS) $(RENDER)
 	  W3D_BUILD=$(BUILD) $$t --jobs 2 || exit 1; done
 
 # test_cli runs every program, the benchmark ones too.
-test-integration: $(INTEG_BINS) all $(BENCH_PROGRAMS)
+test-integration: $(INTEG_BINS) $(PRELOADS) all $(BENCH_PROGRAMS)
 	@for t in $(INTEG_BINS); do echo "integration: $$t"; \
 	  W3D_BUILD=$(BUILD) $$t --jobs 2 || exit 1; done
 

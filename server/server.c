@@ -151,6 +151,8 @@ struct client {
     unsigned asked_w, asked_h; /* window size the client last asked for */
     bool reading;            /* read watcher active */
     bool frame_pending;      /* a frame is in out, not yet fully sent */
+    size_t frame_queued;     /* bytes of that frame the kernel did not take
+                              * at once: they lead out (0: none) */
     bool blocked;            /* frames held back: the kernel queue is long */
     size_t last_queued;      /* kernel queue when last looked at */
     size_t queue_bound;      /* the kernel queue is at most this: what it
@@ -241,6 +243,7 @@ static void note_delivery(struct client *c, double now)
         c->sent_n++;
     c->frames_sent++;
     c->frame_pending = false;
+    c->frame_queued = 0;
 }
 
 static void set_message(struct server *srv, const char *text)
@@ -284,12 +287,13 @@ static int out_put(struct client *c, const void *p, size_t n)
     return 0;
 }
 
-/* The most a client may have pending apart from its goodbye: one frame of
- * its size and --output-cap bytes of telnet replies and such. */
+/* The most a client may have pending apart from its goodbye: the frame in
+ * flight and --output-cap bytes of telnet replies and such.  The frame as
+ * it was made: a window that shrank since does not shrink it (the bound
+ * of the new size would close a client for its own earlier frame). */
 static size_t out_limit(const struct client *c)
 {
-    return session_frame_max(session_w(&c->s), session_h(&c->s)) +
-           (size_t)c->srv->cfg->output_cap;
+    return c->frame_queued + (size_t)c->srv->cfg->output_cap;
 }
 
 /* The output buffer is empty: give it back if it grew large. */
@@ -1063,6 +1067,7 @@ static bool send_frame(struct client *c, const unsigned char *p, size_t n)
         client_free(c, "out of memory");
         return false;
     }
+    c->frame_queued = n - sent;
     ev_io_start(srv->loop, &c->wio);
     return true;
 }

@@ -53,6 +53,30 @@ static void start(const char *const *flags)
                  srv.log ? srv.log : "");
 }
 
+/* The server with a kernel send buffer of `sndbuf` bytes for each client
+ * (tests/preload/sndbuf.c), so that a big frame waits in the server's own
+ * buffer: on loopback the kernel would otherwise take megabytes. */
+static void start_small_sndbuf(const char *const *flags, int sndbuf)
+{
+    static char preload[600], size[32];
+    const char *dir = getenv("W3D_BUILD");
+    snprintf(preload, sizeof preload, "LD_PRELOAD=%s/tests/preload/sndbuf.so",
+             dir ? dir : "build");
+    snprintf(size, sizeof size, "W3D_SNDBUF=%d", sndbuf);
+    /* (an ASan server would refuse a library loaded before its runtime) */
+    static const char *wrapper[] = {"env", preload, size,
+                                    "ASAN_OPTIONS=verify_asan_link_order=0",
+                                    NULL};
+    const struct tserver_opts o = {.wrapper = wrapper};
+    const char *argv[48] = {"--map", ROOM};
+    int n = 2;
+    for (int i = 0; flags && flags[i] && n < 47; i++)
+        argv[n++] = flags[i];
+    argv[n] = NULL;
+    cr_assert_eq(tserver_start_opts(&srv, argv, &o), 0,
+                 "server did not start:\n%s", srv.log ? srv.log : "");
+}
+
 static void stop_clean(void)
 {
     cr_assert_eq(tserver_stop(&srv, SIGTERM, 5000), 0,
@@ -131,6 +155,90 @@ Test(reliability, a_client_that_read_everything_is_not_stalled,
     cr_assert_gt(v.frames, f0, "no frame after a turn");
     tclient_close(&v);
     stop_clean();
+}
+
+/* --- 3. shrinking the window while a big frame is unsent ---------------------- */
+
+enum {
+    SMALL_SNDBUF = 4096, /* bytes of kernel send buffer per client (the
+                          * kernel doubles it) */
+    UNSENT_MIN = 24 * 1024 /* bytes that cannot all have been in kernel
+                            * buffers: the two sides hold about 16 KiB */
+};
+
+/* What the client does after the shrink, before it reads again. */
+typedef void after_fn(struct tclient *v);
+
+/*
+ * A 400x200 client with a 4 KiB receive buffer, whose server-side send
+ * buffer is small too, presses R without reading (a whole-screen redraw
+ * of some 47 KB: most of it waits in the server's output buffer), shrinks
+ * its window to 20x10, does `after`, and then reads everything.  It must
+ * still be connected, get the rest of the big frame, and play on.
+ */
+static void shrink_with_frame_unsent(after_fn *after)
+{
+    static const char *const flags[] = {"--output-cap", "16384", NULL};
+    start_small_sndbuf(flags, SMALL_SNDBUF);
+    struct tclient v;
+    cr_assert_eq(tclient_connect(&v, srv.port, TCLIENT_TELNET, 400, 200,
+                                 SMALL_RCVBUF), 0);
+    cr_assert(tclient_wait_text(&v, "Heading=", 5000), "no first frame");
+    pump_for(&v, 300);
+    size_t mark = srv.log_len;
+
+    cr_assert_eq(tclient_send_str(&v, "r"), 0);
+    pause_ms(300);
+    cr_assert_eq(tclient_resize(&v, 20, 10), 0);
+    pause_ms(300);
+    after(&v);
+    pause_ms(300);
+
+    uint64_t b0 = v.bytes;
+    bool open = pump_for(&v, 2000);
+    tserver_read_log(&srv);
+    cr_assert(open, "the client was closed:\n%s", srv.log + mark);
+    cr_assert_gt(v.bytes - b0, UNSENT_MIN, "only %llu bytes were waiting: "
+                 "no frame was unsent", (unsigned long long)(v.bytes - b0));
+    cr_assert_null(strstr(srv.log + mark, "output-cap"), "%s",
+                   srv.log + mark);
+    uint64_t f0 = v.frames;
+    cr_assert_eq(tclient_send_str(&v, "d"), 0);
+    pump_for(&v, 1000);
+    cr_assert_gt(v.frames, f0, "no frame after a turn");
+    tclient_close(&v);
+    stop_clean();
+}
+
+static void press_a_key(struct tclient *v)
+{
+    cr_assert_eq(tclient_send_str(v, "d"), 0);
+}
+
+/* An option request the server refuses: its reply queues behind the
+ * frame. */
+static void ask_an_option(struct tclient *v)
+{
+    static const unsigned char req[] = {255 /* IAC */, 253 /* DO */, 99};
+    cr_assert_eq(tclient_send(v, req, sizeof req), 0);
+}
+
+/* The audit: b35be7a's fixed output buffer was reallocated to the new
+ * size's worst frame plus --output-cap, or to what was pending if more;
+ * with no room left, the next read closed the client ("output cap
+ * exceeded"). */
+Test(reliability, shrinking_with_a_big_frame_unsent_then_a_key,
+     .timeout = 30)
+{
+    shrink_with_frame_unsent(press_a_key);
+}
+
+/* The same with a telnet reply after the shrink: the cap on what may be
+ * pending must count the frame in flight at the size it was made. */
+Test(reliability, shrinking_with_a_big_frame_unsent_then_a_reply,
+     .timeout = 30)
+{
+    shrink_with_frame_unsent(ask_an_option);
 }
 
 /* --- 2. no client can flood the log ------------------------------------------- */
