@@ -24,7 +24,9 @@
 #define ROOM "tests/integration/maps/room.map"
 
 enum {
-    WARMUP_MS = 2000,          /* churn before measuring: fills a pipe */
+    WARMUP_MS = 4000,          /* churn before measuring: fills a pipe
+                                * twice over (about 65 KB of log a
+                                * second) */
     MEASURE_MS = 2000,         /* A's frames are counted over this */
     CHURN_PER_STEP = 10,       /* connections opened and closed per step */
     STEP_MS = 33,              /* A presses a key this often (a tick) */
@@ -63,6 +65,7 @@ static uint64_t frames_while_churning(struct tserver *srv, struct tclient *a,
 /* What one run saw. */
 struct outcome {
     uint64_t frames; /* A's, over MEASURE_MS */
+    size_t warmed;   /* bytes of log read by the end of the warm-up */
     size_t logged;   /* bytes of log read */
     int stopped;     /* tserver_stop()'s status: 0 for a clean exit */
 };
@@ -83,6 +86,7 @@ static struct outcome run(bool unread)
     cr_assert(tclient_wait_text(&a, "Heading=", 5000), "A got no frame");
     frames_while_churning(&srv, &a, WARMUP_MS);
     struct outcome r;
+    r.warmed = srv.log_len;
     r.frames = frames_while_churning(&srv, &a, MEASURE_MS);
     tclient_close(&a);
     r.logged = srv.log_len;
@@ -93,12 +97,17 @@ static struct outcome run(bool unread)
 Test(logpipe, an_unread_log_does_not_slow_the_game, .timeout = 60)
 {
     struct outcome read = run(false), unread = run(true);
-    cr_log_info("A's frames: %llu with the log read (%zu bytes of it), %llu "
-                "with it unread", (unsigned long long)read.frames,
-                read.logged, (unsigned long long)unread.frames);
-    /* the scenario logs enough to fill a pipe many times over */
-    cr_assert_gt(read.logged, 4 * PIPE_BYTES, "only %zu bytes of log",
-                 read.logged);
+    cr_log_info("A's frames: %llu with the log read (%zu bytes of it, %zu "
+                "in the warm-up), %llu with it unread",
+                (unsigned long long)read.frames, read.logged, read.warmed,
+                (unsigned long long)unread.frames);
+    /* The scenario logs enough to fill a pipe twice over before A's
+     * frames are counted: with the log unread, the pipe is full by then.
+     * (The margin matters: since silent connections became no players,
+     * each logs two short lines, and a bound of 4 pipes over the whole
+     * run was met by some runs and missed by others.) */
+    cr_assert_gt(read.warmed, 2 * PIPE_BYTES, "only %zu bytes of log in "
+                 "the warm-up", read.warmed);
     cr_assert_lt(unread.logged, PIPE_BYTES, "the unread log was read");
     cr_assert_gt(read.frames, 10, "A's baseline is only %llu frames",
                  (unsigned long long)read.frames);
