@@ -111,6 +111,9 @@ static const double ttype_grace = 0.5;        /* s to wait for the terminal
 static const double enter_hint_after = 1.5;   /* s of silence before a
                                                 * connection (netcat) is
                                                 * told to press Enter */
+static const double half_closed_probe = 1.0;  /* s without output before a
+                                                * half-closed client is
+                                                * sent an empty frame */
 
 struct server;
 
@@ -427,6 +430,34 @@ static void on_writable(struct ev_loop *loop, ev_io *w, int revents)
     flush(w->data);
 }
 
+/* A peer that closed altogether (rather than shut its sending side)
+ * answers the next bytes we send with a reset, which housekeeping() then
+ * finds (SO_ERROR); its end of input looks the same as a half-close.  So a
+ * half-closed client is sent an empty synchronized-output pair, which no
+ * terminal shows, when it half-closes and then whenever it has been sent
+ * nothing for half_closed_probe seconds: else one that closed while its
+ * view stood still would be kept until --idle-timeout.  Only when nothing
+ * is pending, so never inside a frame; what the kernel does not take at
+ * once is kept like any output, as a part of an escape sequence must not
+ * be followed by anything else. */
+static void probe_peer(struct client *c, double now)
+{
+    static const char nothing[] = "\x1b[?2026h\x1b[?2026l";
+    if (pending(c) > 0)
+        return;
+    ssize_t k = send(c->fd, nothing, sizeof nothing - 1,
+                     MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (k <= 0)
+        return; /* the kernel is full: what waits there will do */
+    c->bytes_out += (uint64_t)k;
+    c->queue_bound += (size_t)k;
+    c->last_progress = now;
+    if ((size_t)k < sizeof nothing - 1) {
+        if (out_put(c, nothing + k, sizeof nothing - 1 - (size_t)k) == 0)
+            ev_io_start(c->srv->loop, &c->wio);
+    }
+}
+
 /* --- input ------------------------------------------------------------------- */
 
 /* Log when the window size a client asks for is clamped to the frame
@@ -565,17 +596,7 @@ static void on_readable(struct ev_loop *loop, ev_io *w, int revents)
         c->reading = false;
         c->half_closed = true;
         log_msg(srv->log, LOG_DEBUG, "half-closed %s", c->peer);
-        /* A peer that closed altogether (rather than shut its sending
-         * side) answers the next bytes with a reset, which housekeeping()
-         * then finds: send an empty synchronized-output pair, which no
-         * terminal shows, rather than wait for a frame. */
-        static const char nothing[] = "\x1b[?2026h\x1b[?2026l";
-        if (pending(c) == 0) {
-            ssize_t k = send(c->fd, nothing, sizeof nothing - 1,
-                             MSG_NOSIGNAL | MSG_DONTWAIT);
-            if (k > 0)
-                c->bytes_out += (uint64_t)k;
-        }
+        probe_peer(c, now);
         return;
     }
     if (n < 0) {
@@ -965,6 +986,8 @@ static bool housekeeping(struct client *c, double now)
             client_free(c, "closed by peer");
             return false;
         }
+        if (!c->blocked && now - c->last_progress >= half_closed_probe)
+            probe_peer(c, now);
     }
     /* Kept up to date whether or not the client's view changes: one that
      * has read everything is never stalled. */

@@ -410,3 +410,128 @@ Test(reliability, clamped_window_sizes_cannot_flood_the_log, .timeout = 60)
               srv.log + before_close);
     stop_clean();
 }
+
+/* --- 9. half-closed clients ------------------------------------------------- */
+
+/*
+ * nc -N, or a script that sends its keys and then shuts its sending side
+ * (shutdown(SHUT_WR)): the connection is still open the other way, and the
+ * player should go on seeing the game.  b35be7a took the end of its input
+ * for a close and dropped it at once, before it ever got a frame.  The
+ * client here joins (a key: the first byte makes a player), shuts its
+ * sending side, and must get its frames: the first one, then one for each
+ * change it can see (B joining and leaving).
+ */
+Test(reliability, a_half_closed_client_keeps_getting_frames, .timeout = 30)
+{
+    start(NULL);
+    struct tclient h;
+    cr_assert_eq(tclient_connect(&h, srv.port, TCLIENT_RAW, 80, 24, 0), 0);
+    cr_assert_eq(tclient_send_str(&h, "r"), 0);
+    cr_assert_eq(shutdown(h.fd, SHUT_WR), 0, "%s", strerror(errno));
+    cr_assert(tclient_wait_text(&h, "Online=1", 5000), "no frame after the "
+              "half-close:\n%s", srv.log);
+
+    struct tclient b;
+    cr_assert_eq(tclient_connect(&b, srv.port, TCLIENT_TELNET, 80, 24, 0), 0);
+    cr_assert(tclient_wait_text(&b, "Online=2", 5000), "B got no frame");
+    cr_assert(tclient_wait_text(&h, "Online=2", 3000), "the half-closed "
+              "client did not see B join:\n%s", srv.log);
+    tclient_close(&b);
+    cr_assert(tclient_wait_text(&h, "Online=1", 3000), "the half-closed "
+              "client did not see B leave");
+    cr_assert_not(h.closed, "the half-closed client was closed");
+    tserver_read_log(&srv);
+    cr_assert_eq(tserver_count_log(&srv, "disconnect ", 0), 1,
+                 "only B should have gone:\n%s", srv.log);
+    tclient_close(&h);
+    stop_clean();
+}
+
+/* The time from `since` (tclient_now_ms()) until the log has `want`
+ * disconnect lines, or -1 after timeout_ms. */
+static int64_t ms_until_disconnects(int want, int64_t since, int timeout_ms)
+{
+    int64_t end = since + timeout_ms;
+    for (;;) {
+        tserver_read_log(&srv);
+        if (tserver_count_log(&srv, "disconnect ", 0) >= want)
+            return tclient_now_ms() - since;
+        if (tclient_now_ms() > end)
+            return -1;
+        pause_ms(10);
+    }
+}
+
+/*
+ * Keeping half-closed clients must not keep the ones that went altogether:
+ * a client that closes its socket (its end of input looks the same to the
+ * server as a half-close) is freed within FREED_MS, whether it closed
+ * right after its first key, while playing, after it had half-closed and
+ * watched for a while (nc -N, then Ctrl-C), or without ever sending a
+ * byte.  Each of them first reads what it was sent, so that its close is
+ * a FIN, not a reset.
+ */
+Test(reliability, a_closed_client_is_freed_promptly, .timeout = 30)
+{
+    enum { FREED_MS = 2000 };
+    start(NULL);
+    int fds0 = tserver_fds(&srv);
+    /* A key, then close soon after. */
+    struct tclient c;
+    cr_assert_eq(tclient_connect(&c, srv.port, TCLIENT_RAW, 80, 24, 0), 0);
+    cr_assert_eq(tclient_send_str(&c, "r"), 0);
+    cr_assert(tserver_wait_log(&srv, "join ", 0, 3000), "no join:\n%s",
+              srv.log);
+    pump_for(&c, 100);
+    int64_t t = tclient_now_ms();
+    tclient_close(&c);
+    int64_t took = ms_until_disconnects(1, t, FREED_MS);
+    cr_assert_geq(took, 0, "a client closed after its key was kept:\n%s",
+                  srv.log);
+    cr_log_info("closed after its key: freed in %lld ms", (long long)took);
+
+    /* Playing, having read its frames, then close. */
+    cr_assert_eq(tclient_connect(&c, srv.port, TCLIENT_TELNET, 80, 24, 0), 0);
+    cr_assert(tclient_wait_text(&c, "Online=1", 5000), "no frame");
+    pump_for(&c, 300);
+    t = tclient_now_ms();
+    tclient_close(&c);
+    took = ms_until_disconnects(2, t, FREED_MS);
+    cr_assert_geq(took, 0, "a player that closed was kept:\n%s", srv.log);
+    cr_log_info("closed while playing: freed in %lld ms", (long long)took);
+
+    /* Half-closed, watching; then closed. */
+    cr_assert_eq(tclient_connect(&c, srv.port, TCLIENT_RAW, 80, 24, 0), 0);
+    cr_assert_eq(tclient_send_str(&c, "r"), 0);
+    cr_assert_eq(shutdown(c.fd, SHUT_WR), 0, "%s", strerror(errno));
+    cr_assert(tclient_wait_text(&c, "Online=1", 5000), "no frame");
+    pump_for(&c, 1500);
+    t = tclient_now_ms();
+    tclient_close(&c);
+    took = ms_until_disconnects(3, t, FREED_MS);
+    cr_assert_geq(took, 0, "a half-closed client that then closed was "
+                  "kept:\n%s", srv.log);
+    cr_log_info("half-closed, then closed: freed in %lld ms", (long long)took);
+
+    /* Silent, then close: it was never a player. */
+    int fd = tclient_socket(srv.port, 0);
+    cr_assert_geq(fd, 0);
+    cr_assert(tserver_wait_log(&srv, "clients=1", 0, 3000));
+    char buf[256];
+    pause_ms(100);
+    while (recv(fd, buf, sizeof buf, 0) > 0)
+        ;
+    t = tclient_now_ms();
+    close(fd);
+    took = ms_until_disconnects(4, t, FREED_MS);
+    cr_assert_geq(took, 0, "a silent connection that closed was kept:\n%s",
+                  srv.log);
+    cr_log_info("closed silent: freed in %lld ms", (long long)took);
+    int64_t end = tclient_now_ms() + FREED_MS;
+    while (tserver_fds(&srv) != fds0 && tclient_now_ms() < end)
+        pause_ms(10);
+    cr_assert_eq(tserver_fds(&srv), fds0, "descriptors: %d before, %d after",
+                 fds0, tserver_fds(&srv));
+    stop_clean();
+}
