@@ -93,8 +93,9 @@ enum {
     OUT_KEEP_MAX = 64 * 1024,   /* an emptied output buffer larger than
                                  * this is given back */
     OUT_MIN = 256,              /* smallest output buffer allocated */
-    TRIM_BYTES = 4 * 1024 * 1024 /* after this many bytes of buffers are
-                                  * freed, hand memory back to the system */
+    TRIM_BYTES = 4 * 1024 * 1024 /* after this many bytes of frames and
+                                  * buffers are freed, hand memory back to
+                                  * the system (at most once a second) */
 };
 
 static const double negotiation_grace = 0.25; /* s to wait for NAWS before
@@ -111,6 +112,8 @@ static const double ttype_grace = 0.5;        /* s to wait for the terminal
 static const double enter_hint_after = 1.5;   /* s of silence before a
                                                 * connection (netcat) is
                                                 * told to press Enter */
+static const double trim_every = 1.0;         /* s between two trims while
+                                                * clients are connected */
 static const double half_closed_probe = 1.0;  /* s without output before a
                                                 * half-closed client is
                                                 * sent an empty frame */
@@ -179,7 +182,9 @@ struct server {
     struct sprite *sprites;  /* scratch for sessions' sprite pass */
     unsigned char *scratch;  /* one frame's bytes at the largest size */
     size_t scratch_cap;
-    size_t freed;            /* buffer bytes freed since the last trim */
+    size_t freed;            /* frame and buffer bytes freed since the
+                              * last trim */
+    double trimmed_at;       /* when the last trim was */
     int lfd;
     int spare_fd;            /* kept open to refuse politely at EMFILE */
     ev_io accept_w;
@@ -311,6 +316,27 @@ static void out_drained(struct client *c)
     }
 }
 
+/* --- memory ------------------------------------------------------------------ */
+
+/* glibc keeps freed memory for reuse, and frames of a large window (two of
+ * 960 KB at 400x200) raise its threshold for giving pages of their own, so
+ * after a crowd of large frames has gone (or shrunk) it would hold tens of
+ * megabytes for ever.  Give it back once TRIM_BYTES have been freed, or
+ * anything at all once the last client has gone; at most every trim_every
+ * seconds (a trim walks the heap, and a port scanner would otherwise make
+ * an empty server trim for every connection): the tick calls this too, so
+ * a trim held back comes a moment later (docs/operations.md, "Sizing"). */
+static void trim(struct server *srv)
+{
+    double now = ev_now(srv->loop);
+    if (srv->freed == 0 || now - srv->trimmed_at < trim_every ||
+        (srv->nclients > 0 && srv->freed < TRIM_BYTES))
+        return;
+    malloc_trim(0);
+    srv->freed = 0;
+    srv->trimmed_at = now;
+}
+
 /* --- closing ----------------------------------------------------------------- */
 
 static void client_free(struct client *c, const char *reason)
@@ -318,6 +344,10 @@ static void client_free(struct client *c, const char *reason)
     struct server *srv = c->srv;
     const struct player *p = world_player(&srv->world, c->s.player);
     char who = p ? p->letter : '-';
+    /* (counted before session_close() frees the frames and zeroes them) */
+    size_t bytes = c->cap + (size_t)session_w(&c->s) *
+                                (size_t)session_h(&c->s) * 2 *
+                                sizeof(struct cell);
     ev_io_stop(srv->loop, &c->rio);
     ev_io_stop(srv->loop, &c->wio);
     close(c->fd);
@@ -347,16 +377,10 @@ static void client_free(struct client *c, const char *reason)
         snprintf(text, sizeof text, "%c left", who);
         set_message(srv, text);
     }
-    srv->freed += c->cap + (size_t)session_w(&c->s) * (size_t)session_h(&c->s) *
-                              2 * sizeof(struct cell);
+    srv->freed += bytes;
     free(c->out);
     free(c);
-    if (srv->freed > TRIM_BYTES) {
-        /* glibc keeps freed memory for reuse; after a crowd of large
-         * frames has gone, give it back (docs/operations.md: memory) */
-        malloc_trim(0);
-        srv->freed = 0;
-    }
+    trim(srv);
     if (srv->stopping && srv->nclients == 0)
         ev_break(srv->loop, EVBREAK_ALL);
 }
@@ -526,6 +550,8 @@ static bool telnet_events(struct client *c, unsigned events, double now)
     if (events & TELNET_EV_NAWS)
         c->size_known = true;
     if (events & TELNET_EV_RESIZE) {
+        size_t old = (size_t)session_w(&c->s) * (size_t)session_h(&c->s) *
+                     2 * sizeof(struct cell);
         int r = session_resize(&c->s, (int)telnet_width(&c->tn),
                                (int)telnet_height(&c->tn));
         if (r == -2) {
@@ -534,6 +560,7 @@ static bool telnet_events(struct client *c, unsigned events, double now)
         }
         if (r > 0) {
             c->resizes++;
+            c->srv->freed += old; /* the old frames */
             log_limited(c->srv->log, &c->log_resize, now, LOG_DEBUG,
                         "resize %s %dx%d", c->peer, session_w(&c->s),
                         session_h(&c->s));
@@ -1146,6 +1173,7 @@ static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
             continue;
         send_frame(c, b.data, b.len);
     }
+    trim(srv); /* what resizes and departures freed */
 }
 
 /* --- signals and shutdown ------------------------------------------------------ */

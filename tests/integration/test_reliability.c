@@ -248,6 +248,7 @@ struct crowd {
     int fd[64];
     int port[64]; /* each one's own port, as the log names it */
     int n;
+    uint64_t received; /* bytes, all of them together */
 };
 
 static void crowd_open(struct crowd *c, int n)
@@ -274,8 +275,10 @@ static bool crowd_drain(struct crowd *c, int i)
     for (;;) {
         unsigned char buf[65536];
         ssize_t n = recv(c->fd[i], buf, sizeof buf, 0);
-        if (n > 0)
+        if (n > 0) {
+            c->received += (uint64_t)n;
             continue;
+        }
         if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK))
             return true;
         if (n < 0 && errno == EINTR)
@@ -408,6 +411,126 @@ Test(reliability, clamped_window_sizes_cannot_flood_the_log, .timeout = 60)
     cr_assert(strstr(srv.log + mark, "more size-clamped lines suppressed"),
               "no count of the suppressed lines:\n%s",
               srv.log + before_close);
+    stop_clean();
+}
+
+/* CPU time the server has used, in milliseconds (from /proc). */
+static long server_cpu_ms(void)
+{
+    char path[64], buf[1024];
+    snprintf(path, sizeof path, "/proc/%d/stat", (int)srv.pid);
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return -1;
+    size_t n = fread(buf, 1, sizeof buf - 1, f);
+    fclose(f);
+    buf[n] = 0;
+    const char *p = strrchr(buf, ')'); /* the name may hold spaces */
+    unsigned long ut = 0, st = 0;
+    if (!p || sscanf(p + 2, "%*c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u "
+                     "%lu %lu", &ut, &st) != 2)
+        return -1;
+    return (long)((ut + st) * 1000 / (unsigned long)sysconf(_SC_CLK_TCK));
+}
+
+/* --- 7. memory goes back after a resize soak ------------------------------------ */
+
+/*
+ * The audit: 2.3 MB resident at start, 48-49 MB during a soak of clients
+ * resizing between small windows and 400x200, and still 30 MB once they
+ * had all gone: glibc keeps freed memory for reuse (and frames of 400x200,
+ * two of 960 KB per client, raise its mmap threshold, so that later ones
+ * come from the heap), and the server never asked for it back.  Here
+ * SOAK_CLIENTS clients alternate 20x10 and 400x200 every SOAK_STEP_MS for
+ * SOAK_MS, reading (and discarding) their frames, then disconnect; the
+ * server's resident memory must come back to within RSS_FACTOR of what it
+ * was before they came.  (Not under ASan, whose allocator keeps freed
+ * memory in quarantine on purpose.)
+ */
+Test(reliability, memory_goes_back_after_a_resize_soak, .timeout = 90)
+{
+    enum { SOAK_CLIENTS = 32, SOAK_MS = 8000, SOAK_STEP_MS = 100,
+           RSS_FACTOR = 2, BIG_FRAME_MIN = 40000 };
+    static const char *const flags[] = {"--max-per-ip", "0", "--map",
+                                        "maps/arena.map", NULL};
+    start(flags);
+    pause_ms(300);
+    long rss0 = tserver_rss_kib(&srv);
+    struct crowd c;
+    crowd_open(&c, SOAK_CLIENTS);
+    long peak = 0;
+    uint64_t steps = 0;
+    int64_t t0 = tclient_now_ms(), next = t0;
+    while (tclient_now_ms() - t0 < SOAK_MS) {
+        if (tclient_now_ms() >= next) {
+            /* Every other step 20x10; in between 400x200 or, so that the
+             * sizes freed and allocated differ, one of a few others. */
+            static const unsigned sizes[][2] = {{400, 200}, {300, 150},
+                                                {400, 200}, {160, 120},
+                                                {400, 200}, {240, 60}};
+            for (int i = 0; i < c.n; i++) {
+                const unsigned *z = sizes[(steps / 2 + (uint64_t)i) % 6];
+                bool small = steps % 2 == 1;
+                crowd_naws(&c, i, small ? 20 : z[0], small ? 10 : z[1]);
+            }
+            steps++;
+            /* (never two at once: the server would read both together,
+             * and only the last size counts) */
+            next = tclient_now_ms() + SOAK_STEP_MS;
+            long rss = tserver_rss_kib(&srv);
+            if (rss > peak)
+                peak = rss;
+        }
+        for (int i = 0; i < c.n; i++)
+            crowd_drain(&c, i);
+        tserver_read_log(&srv);
+        pause_ms(5);
+    }
+    /* All small again, still connected. */
+    for (int i = 0; i < c.n; i++)
+        crowd_naws(&c, i, 20, 10);
+    for (int k = 0; k < 100; k++) {
+        for (int i = 0; i < c.n; i++)
+            crowd_drain(&c, i);
+        pause_ms(10);
+    }
+    long rss_small = tserver_rss_kib(&srv);
+    cr_assert_eq(crowd_open_count(&c), SOAK_CLIENTS, "a client was closed:"
+                 "\n%s", srv.log);
+    /* How often they resized, for the record (the stats lines count
+     * it). */
+    size_t at = srv.log_len;
+    kill(srv.pid, SIGUSR1);
+    int64_t end = tclient_now_ms() + 3000;
+    while (tserver_count_log(&srv, " resizes=", at) < SOAK_CLIENTS &&
+           tclient_now_ms() < end) {
+        for (int i = 0; i < c.n; i++)
+            crowd_drain(&c, i);
+        tserver_read_log(&srv);
+        pause_ms(10);
+    }
+    int resizes = 0;
+    for (const char *p = srv.log + at; (p = strstr(p, " resizes=")); p++)
+        resizes += atoi(p + 9);
+    crowd_close(&c);
+    cr_assert(tserver_wait_log(&srv, "clients=0", at, 5000),
+              "the clients did not go");
+    pause_ms(500);
+    long rss1 = tserver_rss_kib(&srv);
+    cr_log_info("RSS: %ld KiB at start, %ld at the peak of %d clients "
+                "(%d resizes, %llu steps), %ld with all of them at 20x10, "
+                "%ld after they went; server CPU %ld ms",
+                rss0, peak, SOAK_CLIENTS, resizes, (unsigned long long)steps,
+                rss_small, rss1, server_cpu_ms());
+    /* The soak was one: every client got many whole 400x200 frames
+     * (some 47 KB each; on a busy machine the server reads two reports
+     * at once now and then, and only the last size counts). */
+    cr_assert_gt(c.received, (uint64_t)SOAK_CLIENTS * 10 * BIG_FRAME_MIN,
+                 "only %llu bytes of frames", (unsigned long long)c.received);
+#ifndef __SANITIZE_ADDRESS__
+    cr_assert_leq(rss1, RSS_FACTOR * rss0, "RSS %ld KiB after the soak, "
+                  "%ld before it", rss1, rss0);
+#endif
     stop_clean();
 }
 
