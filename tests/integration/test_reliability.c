@@ -433,6 +433,157 @@ static long server_cpu_ms(void)
     return (long)((ut + st) * 1000 / (unsigned long)sysconf(_SC_CLK_TCK));
 }
 
+/* --- 5. connection churn and idle viewers ---------------------------------- */
+
+/* Pump every viewer once, without waiting. */
+static void pump_all_once(struct tclient *v, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (!v[i].closed)
+            tclient_pump(&v[i], 0);
+}
+
+/* Pump every viewer until `until` (tclient_now_ms()). */
+static void pump_all_until(struct tclient *v, int n, int64_t until)
+{
+    do {
+        pump_all_once(v, n);
+        pause_ms(2);
+    } while (tclient_now_ms() < until);
+}
+
+/* Frames each viewer got since f0[], summed, and the most any got. */
+static uint64_t frames_since(const struct tclient *v, int n,
+                             const uint64_t *f0, uint64_t *max)
+{
+    uint64_t sum = 0;
+    *max = 0;
+    for (int i = 0; i < n; i++) {
+        uint64_t d = v[i].frames - f0[i];
+        sum += d;
+        if (d > *max)
+            *max = d;
+    }
+    return sum;
+}
+
+/* `cycles` connections from 127.0.0.1 (exempt from --connect-rate), one
+ * every 1/hz s, each closed when the next one opens; every `join_every`th
+ * sends a byte first and so becomes a player (0: none does).  The viewers
+ * are pumped all the while.  Returns the seconds it took. */
+static double churn(struct tclient *v, int n, int cycles, int hz,
+                    int join_every)
+{
+    int64_t t0 = tclient_now_ms();
+    int prev = -1;
+    for (int i = 0; i < cycles; i++) {
+        pump_all_until(v, n, t0 + (int64_t)i * 1000 / hz);
+        if (prev >= 0)
+            close(prev);
+        prev = tclient_socket(srv.port, 0);
+        cr_assert_geq(prev, 0, "connect: %s", strerror(errno));
+        if (join_every > 0 && i % join_every == 0)
+            cr_assert_eq(send(prev, "\r", 1, MSG_NOSIGNAL), 1);
+    }
+    pump_all_until(v, n, tclient_now_ms() + 1000 / hz);
+    close(prev);
+    return (double)(tclient_now_ms() - t0) / 1000.0;
+}
+
+/*
+ * The audit: connections coming and going made every idle viewer redraw
+ * (Online= and the join/leave line change for everyone): 900 idle viewers
+ * went from 2% to 23% of a core at 10 connections a second.  Here 200
+ * idle viewers (on the big map, far apart) watch, first 150 silent
+ * connections at 30 a second, then the issue's mix: 300 connections at 30
+ * a second, every other one joining (a byte) and leaving.
+ *
+ *  - Silent connections never become players (since the first byte makes
+ *    one) and must cost a viewer nothing: at most one frame each over the
+ *    whole phase.  Holds now; failed on b35be7a, where every connection
+ *    was a player at once.
+ *  - Joins and leaves change the HUD of everyone, but an idle viewer
+ *    should get at most one HUD update a second (the lead's message stack
+ *    and roster coalescing).  EXPECTED TO FAIL UNTIL THAT LANDS: for now
+ *    the test only reports the figures and checks the looser bound of one
+ *    frame per tick; run with W3D_HUD_COALESCED=1 for the real bound, and
+ *    make that unconditional once the coalescing is in.
+ */
+Test(reliability, connection_churn_costs_idle_viewers_little, .timeout = 180)
+{
+    enum { VIEWERS = 200, HZ = 30, SILENT = 150, MIXED = 300,
+           TICK_HZ = 30, SETTLE_MS = 5000 /* the message line: 4 s */ };
+    static const char *const flags[] = {"--max-per-ip", "0", "--map",
+                                        "maps/big.map", NULL};
+    start(flags);
+    static struct tclient v[VIEWERS];
+    static uint64_t f0[VIEWERS];
+    for (int i = 0; i < VIEWERS; i++)
+        cr_assert_eq(tclient_connect(&v[i], srv.port, TCLIENT_TELNET, 80, 24,
+                                     0), 0, "viewer %d", i);
+    cr_assert(tclient_wait_all(v, VIEWERS, "Online=200", 60000),
+              "not every viewer sees the 200");
+    pump_all_until(v, VIEWERS, tclient_now_ms() + SETTLE_MS);
+
+    /* Idle: nothing changes, nothing is sent. */
+    uint64_t max;
+    for (int i = 0; i < VIEWERS; i++)
+        f0[i] = v[i].frames;
+    pump_all_until(v, VIEWERS, tclient_now_ms() + 2000);
+    uint64_t idle = frames_since(v, VIEWERS, f0, &max);
+    cr_assert_leq(max, 1, "idle viewers got frames (%llu in all)",
+                  (unsigned long long)idle);
+
+    /* Silent churn. */
+    for (int i = 0; i < VIEWERS; i++)
+        f0[i] = v[i].frames;
+    long cpu0 = server_cpu_ms();
+    double t = churn(v, VIEWERS, SILENT, HZ, 0);
+    long cpu_silent = server_cpu_ms() - cpu0;
+    uint64_t sum = frames_since(v, VIEWERS, f0, &max);
+    cr_log_info("silent churn: %d connections in %.1f s: %.2f frames per "
+                "viewer (at most %llu), server CPU %ld ms (%.0f%% of a "
+                "core)", SILENT, t, (double)sum / VIEWERS,
+                (unsigned long long)max, cpu_silent,
+                cpu_silent / (10.0 * t));
+    cr_assert_leq(max, 1, "silent connections cost a viewer %llu frames",
+                  (unsigned long long)max);
+
+    /* The mix: every other connection joins, and leaves. */
+    pump_all_until(v, VIEWERS, tclient_now_ms() + 500);
+    for (int i = 0; i < VIEWERS; i++)
+        f0[i] = v[i].frames;
+    cpu0 = server_cpu_ms();
+    t = churn(v, VIEWERS, MIXED, HZ, 2);
+    pump_all_until(v, VIEWERS, tclient_now_ms() + 1000);
+    t += 1.0;
+    long cpu_mixed = server_cpu_ms() - cpu0;
+    sum = frames_since(v, VIEWERS, f0, &max);
+    double per_s = (double)sum / VIEWERS / t;
+    cr_log_info("mixed churn: %d connections (%d joining) in %.1f s: %.1f "
+                "frames per viewer per second (at most %.1f), server CPU "
+                "%ld ms (%.0f%% of a core)", MIXED, MIXED / 2, t, per_s,
+                max / t, cpu_mixed, cpu_mixed / (10.0 * t));
+    for (int i = 0; i < VIEWERS; i++)
+        cr_assert_not(v[i].closed, "viewer %d was closed", i);
+    /* Always: never more than a frame per tick. */
+    cr_assert_leq(max, (uint64_t)(TICK_HZ * (t + 1)), "a viewer got %llu "
+                  "frames in %.1f s", (unsigned long long)max, t);
+    const char *strict = getenv("W3D_HUD_COALESCED");
+    if (strict && strcmp(strict, "1") == 0)
+        cr_assert_leq(max, (uint64_t)(t + 2), "a viewer got %llu HUD "
+                      "updates in %.1f s: want at most one a second",
+                      (unsigned long long)max, t);
+    else
+        cr_log_warn("not checked until the HUD coalescing lands "
+                    "(W3D_HUD_COALESCED=1): at most one HUD update per "
+                    "viewer per second; now %.1f on average, %.1f at most",
+                    per_s, max / t);
+    for (int i = 0; i < VIEWERS; i++)
+        tclient_close(&v[i]);
+    stop_clean();
+}
+
 /* --- 7. memory goes back after a resize soak ------------------------------------ */
 
 /*
