@@ -41,9 +41,22 @@ Test(valgrind, scenario_is_clean, .timeout = 180)
     cr_assert_eq(tclient_connect(&a, srv.port, TCLIENT_TELNET, 80, 24, 0), 0);
     cr_assert_eq(tclient_connect(&b, srv.port, TCLIENT_TELNET, 100, 30, 0), 0);
     cr_assert_eq(tclient_connect(&nc, srv.port, TCLIENT_RAW, 80, 24, 0), 0);
-    cr_assert(tclient_wait_text(&a, "Online=3", SLOW_MS), "A: no frame");
-    cr_assert(tclient_wait_text(&b, "Online=3", SLOW_MS), "B: no frame");
-    cr_assert(tclient_wait_text(&nc, "Online=3", SLOW_MS), "nc: no frame");
+    /* netcat sends nothing until Enter, and a connection is a player only
+     * from its first byte */
+    cr_assert_eq(tclient_send_str(&nc, "\n"), 0);
+    /* (each answers the server only when pumped: pump all three) */
+    int64_t end = tclient_now_ms() + SLOW_MS;
+    while (!(tclient_screen_has(&a, "Online=3") &&
+             tclient_screen_has(&b, "Online=3") &&
+             tclient_screen_has(&nc, "Online=3")) &&
+           tclient_now_ms() < end) {
+        tclient_pump(&a, 30);
+        tclient_pump(&b, 30);
+        tclient_pump(&nc, 30);
+    }
+    cr_assert(tclient_screen_has(&a, "Online=3"), "A: no frame");
+    cr_assert(tclient_screen_has(&b, "Online=3"), "B: no frame");
+    cr_assert(tclient_screen_has(&nc, "Online=3"), "nc: no frame");
 
     /* Move, turn, strafe, redraw; the netcat client a line at a time. */
     tclient_send_str(&a, "wwdd\033[A\033OD,.r");
