@@ -750,6 +750,7 @@ Test(reliability, a_closed_client_is_freed_promptly, .timeout = 30)
 {
     enum { FREED_MS = 2000 };
     start(NULL);
+    pause_ms(300); /* (the loop's own descriptors come after "listening") */
     int fds0 = tserver_fds(&srv);
     /* A key, then close soon after. */
     struct tclient c;
