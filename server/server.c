@@ -41,7 +41,10 @@
  * up.  Window sizes are clamped (session.h), and a client is resized at
  * most once per tick (reads pause after a resize).  Each limit logs a line when
  * it triggers; refusals are logged at most REFUSE_LOG_MAX per second, with
- * a count of the rest, so a connection flood cannot flood the log too.
+ * a count of the rest, so a connection flood cannot flood the log too, and
+ * the lines one client can cause again and again (size-clamped, input-rate,
+ * resize) go through a limiter per client and kind (log.h), so neither
+ * can a client.
  */
 #define _GNU_SOURCE /* accept4, SIOCOUTQ */
 #include "server.h"
@@ -91,8 +94,9 @@ enum {
     OUT_KEEP_MAX = 64 * 1024,   /* an emptied output buffer larger than
                                  * this is given back */
     OUT_MIN = 256,              /* smallest output buffer allocated */
-    TRIM_BYTES = 4 * 1024 * 1024 /* after this many bytes of buffers are
-                                  * freed, hand memory back to the system */
+    TRIM_BYTES = 4 * 1024 * 1024 /* after this many bytes of frames and
+                                  * buffers are freed, hand memory back to
+                                  * the system (at most once a second) */
 };
 
 static const double negotiation_grace = 0.25; /* s to wait for NAWS before
@@ -103,22 +107,27 @@ static const double close_linger = 2.0;       /* s a closing client may take
                                                 * to drain its goodbye */
 static const double shutdown_linger = 0.5;    /* s to drain at shutdown */
 static const double message_seconds = 4.0;    /* "B joined" stays this long */
-static const double roster_every = 1.0;       /* s between join/leave lines
-                                                * and changes of Online=:
-                                                * connection churn costs a
-                                                * viewer at most one HUD
-                                                * update a second */
-static const double refresh_every = 1.0;      /* s between updates of a
-                                                * client's FPS, RTT and
-                                                * pointer */
-static const double rate_log_every = 10.0;    /* s between "input-rate" lines
-                                                * for one client */
+static const double hud_every = 1.0;          /* s between the HUD's own
+                                                * updates: join/leave lines,
+                                                * Online=, messages timing
+                                                * out and every client's
+                                                * FPS, RTT and pointer, all
+                                                * in one tick, so that an
+                                                * idle viewer gets at most
+                                                * one frame a second from
+                                                * them however fast
+                                                * connections churn */
 static const double ttype_grace = 0.5;        /* s to wait for the terminal
                                                 * type cycle before the
                                                 * first frame */
 static const double enter_hint_after = 1.5;   /* s of silence before a
                                                 * connection (netcat) is
                                                 * told to press Enter */
+static const double trim_every = 1.0;         /* s between two trims while
+                                                * clients are connected */
+static const double half_closed_probe = 1.0;  /* s without output before a
+                                                * half-closed client is
+                                                * sent an empty frame */
 
 struct server;
 
@@ -149,10 +158,18 @@ struct client {
     double connected, last_key, last_progress;
     double tokens, tokens_at; /* input rate limit: token bucket */
     bool flooding;           /* reads paused with input still waiting */
-    double flood_since, rate_logged;
+    double flood_since;
+    /* The log lines a client can cause again and again, each kind held to
+     * a few per interval (log.h); the once-per-connection ones (connect,
+     * a timeout, disconnect) need none. */
+    struct log_limit log_size;   /* size-clamped */
+    struct log_limit log_resize; /* resize (debug) */
+    struct log_limit log_rate;   /* input-rate */
     unsigned asked_w, asked_h; /* window size the client last asked for */
     bool reading;            /* read watcher active */
     bool frame_pending;      /* a frame is in out, not yet fully sent */
+    size_t frame_queued;     /* bytes of that frame the kernel did not take
+                              * at once: they lead out (0: none) */
     bool blocked;            /* frames held back: the kernel queue is long */
     size_t last_queued;      /* kernel queue when last looked at */
     size_t queue_bound;      /* the kernel queue is at most this: what it
@@ -161,8 +178,7 @@ struct client {
     bool closing;            /* goodbye queued: close once drained */
     double close_by;
     const char *close_reason;
-    uint64_t bytes_in, bytes_out, frames_sent;
-    double refresh_at;       /* next session_refresh() */
+    uint64_t bytes_in, bytes_out, frames_sent, resizes;
 };
 
 struct server {
@@ -175,7 +191,9 @@ struct server {
     struct sprite *sprites;  /* scratch for sessions' sprite pass */
     unsigned char *scratch;  /* one frame's bytes at the largest size */
     size_t scratch_cap;
-    size_t freed;            /* buffer bytes freed since the last trim */
+    size_t freed;            /* frame and buffer bytes freed since the
+                              * last trim */
+    double trimmed_at;       /* when the last trim was */
     int lfd;
     int spare_fd;            /* kept open to refuse politely at EMFILE */
     ev_io accept_w;
@@ -185,8 +203,8 @@ struct server {
     int nclients;
     bool stopping;
     /* The message stack, oldest first, and what every viewer's HUD counts
-     * as players online: both change at most once per roster_every for
-     * joins and leaves, however fast connections come and go. */
+     * as players online: for joins, leaves and time-outs both change only
+     * on the HUD's second (hud_every). */
     char msg_text[MESSAGES_MAX][MESSAGE_MAX];
     double msg_until[MESSAGES_MAX];
     struct hud_message msgs[MESSAGES_MAX];
@@ -197,7 +215,7 @@ struct server {
         char letters[ROSTER_NAMES_MAX];
         int n;
     } joined, left;
-    double roster_at;        /* when the roster was last announced */
+    double hud_at;           /* the next HUD second */
     struct connect_slot *connects; /* CONNECT_SLOTS, by hash of the key */
     double refuse_window;    /* start of the current second of refusals */
     int refuse_logged;       /* refusal lines logged in it */
@@ -246,6 +264,7 @@ static void note_delivery(struct client *c, double now)
     session_sent(&c->s, now);
     c->frames_sent++;
     c->frame_pending = false;
+    c->frame_queued = 0;
 }
 
 /* Push a line onto the message stack (the oldest goes when it is full). */
@@ -279,8 +298,6 @@ static void expire_messages(struct server *srv, double now)
         srv->n_msgs = k;
         srv->message_seq++;
     }
-    for (int i = 0; i < srv->n_msgs; i++)
-        srv->msgs[i] = (struct hud_message){srv->msg_text[i], -1};
 }
 
 /* Note a join or a leave for the next roster announcement. */
@@ -308,33 +325,25 @@ static void roster_line(const struct roster_news *r, const char *what,
         snprintf(out + k, n - k, " %s", what);
 }
 
-/* At most once per roster_every: announce who joined and left since, and
- * update the players online that every HUD shows. */
+/* On the HUD's second: announce who joined and left since, and update the
+ * players online that every HUD shows. */
 static void roster_announce(struct server *srv, double now)
 {
-    if (now - srv->roster_at < roster_every)
-        return;
     char text[MESSAGE_MAX];
-    bool any = false;
     if (srv->joined.n > 0) {
         roster_line(&srv->joined, "joined", text, sizeof text);
         push_message(srv, text, now);
         srv->joined.n = 0;
-        any = true;
     }
     if (srv->left.n > 0) {
         roster_line(&srv->left, "left", text, sizeof text);
         push_message(srv, text, now);
         srv->left.n = 0;
-        any = true;
     }
     if (srv->online != srv->world.count) {
         srv->online = srv->world.count;
         srv->roster_seq++;
-        any = true;
     }
-    if (any)
-        srv->roster_at = now;
 }
 
 /* --- the output buffer ---------------------------------------------------- */
@@ -371,12 +380,13 @@ static int out_put(struct client *c, const void *p, size_t n)
     return 0;
 }
 
-/* The most a client may have pending apart from its goodbye: one frame of
- * its size and --output-cap bytes of telnet replies and such. */
+/* The most a client may have pending apart from its goodbye: the frame in
+ * flight and --output-cap bytes of telnet replies and such.  The frame as
+ * it was made: a window that shrank since does not shrink it (the bound
+ * of the new size would close a client for its own earlier frame). */
 static size_t out_limit(const struct client *c)
 {
-    return session_frame_max(session_w(&c->s), session_h(&c->s)) +
-           (size_t)c->srv->cfg->output_cap;
+    return c->frame_queued + (size_t)c->srv->cfg->output_cap;
 }
 
 /* The output buffer is empty: give it back if it grew large. */
@@ -391,6 +401,27 @@ static void out_drained(struct client *c)
     }
 }
 
+/* --- memory ------------------------------------------------------------------ */
+
+/* glibc keeps freed memory for reuse, and frames of a large window (two of
+ * 960 KB at 400x200) raise its threshold for giving pages of their own, so
+ * after a crowd of large frames has gone (or shrunk) it would hold tens of
+ * megabytes for ever.  Give it back once TRIM_BYTES have been freed, or
+ * anything at all once the last client has gone; at most every trim_every
+ * seconds (a trim walks the heap, and a port scanner would otherwise make
+ * an empty server trim for every connection): the tick calls this too, so
+ * a trim held back comes a moment later (docs/operations.md, "Sizing"). */
+static void trim(struct server *srv)
+{
+    double now = ev_now(srv->loop);
+    if (srv->freed == 0 || now - srv->trimmed_at < trim_every ||
+        (srv->nclients > 0 && srv->freed < TRIM_BYTES))
+        return;
+    malloc_trim(0);
+    srv->freed = 0;
+    srv->trimmed_at = now;
+}
+
 /* --- closing ----------------------------------------------------------------- */
 
 static void client_free(struct client *c, const char *reason)
@@ -398,6 +429,10 @@ static void client_free(struct client *c, const char *reason)
     struct server *srv = c->srv;
     const struct player *p = world_player(&srv->world, c->s.player);
     char who = p ? p->letter : '-';
+    /* (counted before session_close() frees the frames and zeroes them) */
+    size_t bytes = c->cap + (size_t)session_w(&c->s) *
+                                (size_t)session_h(&c->s) * 2 *
+                                sizeof(struct cell);
     ev_io_stop(srv->loop, &c->rio);
     ev_io_stop(srv->loop, &c->wio);
     close(c->fd);
@@ -409,25 +444,23 @@ static void client_free(struct client *c, const char *reason)
     if (c->next)
         c->next->prev = c->prev;
     srv->nclients--;
+    double now = ev_now(srv->loop);
+    log_limit_end(srv->log, &c->log_size, now);
+    log_limit_end(srv->log, &c->log_resize, now);
+    log_limit_end(srv->log, &c->log_rate, now);
     log_msg(srv->log, LOG_INFO,
             "disconnect %s player=%c reason=\"%s\" seconds=%.1f bytes_in=%llu "
             "bytes_out=%llu frames=%llu renders=%llu clients=%d",
-            c->peer, who, reason, ev_now(srv->loop) - c->connected,
+            c->peer, who, reason, now - c->connected,
             (unsigned long long)c->bytes_in, (unsigned long long)c->bytes_out,
             (unsigned long long)c->frames_sent,
             (unsigned long long)c->s.renders, srv->nclients);
     if (!srv->stopping && p)
         roster_note(&srv->left, who);
-    srv->freed += c->cap + (size_t)session_w(&c->s) * (size_t)session_h(&c->s) *
-                              2 * sizeof(struct cell);
+    srv->freed += bytes;
     free(c->out);
     free(c);
-    if (srv->freed > TRIM_BYTES) {
-        /* glibc keeps freed memory for reuse; after a crowd of large
-         * frames has gone, give it back (docs/operations.md: memory) */
-        malloc_trim(0);
-        srv->freed = 0;
-    }
+    trim(srv);
     if (srv->stopping && srv->nclients == 0)
         ev_break(srv->loop, EVBREAK_ALL);
 }
@@ -501,11 +534,51 @@ static void on_writable(struct ev_loop *loop, ev_io *w, int revents)
     flush(w->data);
 }
 
+/* A peer that closed altogether (rather than shut its sending side)
+ * answers the next bytes we send with a reset, which housekeeping() then
+ * finds (SO_ERROR); its end of input looks the same as a half-close.  So a
+ * half-closed client is sent an empty synchronized-output pair, which no
+ * terminal shows, when it half-closes and then whenever it has been sent
+ * nothing for half_closed_probe seconds: else one that closed while its
+ * view stood still would be kept until --idle-timeout.  Only when nothing
+ * is pending, so never inside a frame; what the kernel does not take at
+ * once is kept like any output, as a part of an escape sequence must not
+ * be followed by anything else.  Returns false if c was freed (the send
+ * itself may be what finds the reset: it then takes the socket's error,
+ * and SO_ERROR no longer shows it). */
+static bool probe_peer(struct client *c, double now)
+{
+    static const char nothing[] = "\x1b[?2026h\x1b[?2026l";
+    if (pending(c) > 0)
+        return true;
+    ssize_t k = send(c->fd, nothing, sizeof nothing - 1,
+                     MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (k < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
+        client_free(c, strerror(errno));
+        return false;
+    }
+    if (k <= 0)
+        return true; /* the kernel is full: what waits there will do */
+    c->bytes_out += (uint64_t)k;
+    c->queue_bound += (size_t)k;
+    c->last_progress = now;
+    if ((size_t)k < sizeof nothing - 1) {
+        if (out_put(c, nothing + k, sizeof nothing - 1 - (size_t)k) < 0) {
+            client_free(c, "out of memory");
+            return false;
+        }
+        ev_io_start(c->srv->loop, &c->wio);
+    }
+    return true;
+}
+
 /* --- input ------------------------------------------------------------------- */
 
 /* Log when the window size a client asks for is clamped to the frame
- * limits (once per size asked). */
-static void note_size_asked(struct client *c)
+ * limits (once per size asked, and no more than its limiter lets through:
+ * sizes that all clamp to one frame size cost no resize and so do not
+ * pause reading, and would otherwise be a line per read). */
+static void note_size_asked(struct client *c, double now)
 {
     unsigned w = telnet_width(&c->tn), h = telnet_height(&c->tn);
     if (w == c->asked_w && h == c->asked_h)
@@ -513,11 +586,11 @@ static void note_size_asked(struct client *c)
     c->asked_w = w;
     c->asked_h = h;
     if ((int)w != session_w(&c->s) || (int)h != session_h(&c->s))
-        log_msg(c->srv->log, LOG_INFO,
-                "size-clamped %s: asked %ux%u, sending %dx%d (limits "
-                "%dx%d..%dx%d)", c->peer, w, h, session_w(&c->s),
-                session_h(&c->s), SESSION_W_MIN, SESSION_H_MIN,
-                SESSION_W_MAX, SESSION_H_MAX);
+        log_limited(c->srv->log, &c->log_size, now, LOG_INFO,
+                    "size-clamped %s: asked %ux%u, sending %dx%d (limits "
+                    "%dx%d..%dx%d)", c->peer, w, h, session_w(&c->s),
+                    session_h(&c->s), SESSION_W_MIN, SESSION_H_MIN,
+                    SESSION_W_MAX, SESSION_H_MAX);
 }
 
 /* Has the client shown it is a terminal: a key, a window size or a
@@ -537,14 +610,16 @@ static void refill_tokens(struct client *c, double now)
     c->tokens_at = now;
 }
 
+static void refuse_log(struct server *srv, const char *peer,
+                       const char *why);
+
 /* The client sent its first byte: it becomes a player.  Returns false if
  * c was closed (no room on the map). */
 static bool join(struct client *c)
 {
     struct server *srv = c->srv;
     if (session_join(&c->s, &srv->world) < 0) {
-        log_msg(srv->log, LOG_WARN, "refuse %s reason=\"no free place on "
-                "the map\" clients=%d", c->peer, srv->nclients);
+        refuse_log(srv, c->peer, "no free place on the map");
         return client_finish(c, "no free place",
                              "w3d: the server is full right now, please try "
                              "again later.");
@@ -557,11 +632,13 @@ static bool join(struct client *c)
 }
 
 /* What telnet told: a window size, terminal type names. */
-static bool telnet_events(struct client *c, unsigned events)
+static bool telnet_events(struct client *c, unsigned events, double now)
 {
     if (events & TELNET_EV_NAWS)
         c->size_known = true;
     if (events & TELNET_EV_RESIZE) {
+        size_t old = (size_t)session_w(&c->s) * (size_t)session_h(&c->s) *
+                     2 * sizeof(struct cell);
         int r = session_resize(&c->s, (int)telnet_width(&c->tn),
                                (int)telnet_height(&c->tn));
         if (r == -2) {
@@ -569,8 +646,11 @@ static bool telnet_events(struct client *c, unsigned events)
             return false;
         }
         if (r > 0) {
-            log_msg(c->srv->log, LOG_DEBUG, "resize %s %dx%d", c->peer,
-                    session_w(&c->s), session_h(&c->s));
+            c->resizes++;
+            c->srv->freed += old; /* the old frames */
+            log_limited(c->srv->log, &c->log_resize, now, LOG_DEBUG,
+                        "resize %s %dx%d", c->peer, session_w(&c->s),
+                        session_h(&c->s));
             /* A resize reallocates the frames: at most one per tick, so
              * that a client alternating sizes in small packets cannot make
              * the server spend its time allocating.  The tick resumes
@@ -579,7 +659,7 @@ static bool telnet_events(struct client *c, unsigned events)
             ev_io_stop(c->srv->loop, &c->rio);
             c->reading = false;
         }
-        note_size_asked(c);
+        note_size_asked(c, now);
     }
     if (events & TELNET_EV_TTYPE) {
         const char (*names)[TELNET_TTYPE_MAX + 1];
@@ -608,12 +688,9 @@ static void on_readable(struct ev_loop *loop, ev_io *w, int revents)
         if (!c->flooding) {
             c->flooding = true;
             c->flood_since = now;
-            if (now - c->rate_logged >= rate_log_every) {
-                c->rate_logged = now;
-                log_msg(srv->log, LOG_WARN,
+            log_limited(srv->log, &c->log_rate, now, LOG_WARN,
                         "input-rate %s: over %d bytes/s, reads paused",
                         c->peer, srv->cfg->input_rate);
-            }
         }
         return;
     }
@@ -633,18 +710,8 @@ static void on_readable(struct ev_loop *loop, ev_io *w, int revents)
         c->reading = false;
         c->half_closed = true;
         log_msg(srv->log, LOG_DEBUG, "half-closed %s", c->peer);
-        /* A peer that closed altogether (rather than shut its sending
-         * side) answers the next bytes with a reset, which housekeeping()
-         * then finds: send an empty synchronized-output pair, which no
-         * terminal shows, rather than wait for a frame. */
-        static const char nothing[] = "\x1b[?2026h\x1b[?2026l";
-        if (pending(c) == 0) {
-            ssize_t k = send(c->fd, nothing, sizeof nothing - 1,
-                             MSG_NOSIGNAL | MSG_DONTWAIT);
-            if (k > 0)
-                c->bytes_out += (uint64_t)k;
-        }
-        return;
+        probe_peer(c, now);
+        return; /* (c may be gone) */
     }
     if (n < 0) {
         if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)
@@ -677,7 +744,7 @@ static void on_readable(struct ev_loop *loop, ev_io *w, int revents)
             return;
         }
     }
-    if (!telnet_events(c, events))
+    if (!telnet_events(c, events, now))
         return;
     if (first && !join(c))
         return;
@@ -708,12 +775,9 @@ static void refuse_log_roll(struct server *srv, double now)
     srv->refuse_quiet = 0;
 }
 
-static void refuse(struct server *srv, int fd, const char *peer,
-                   const char *why, const char *line)
+/* A "refuse" line, within REFUSE_LOG_MAX per second. */
+static void refuse_log(struct server *srv, const char *peer, const char *why)
 {
-    ssize_t n = send(fd, line, strlen(line), MSG_NOSIGNAL | MSG_DONTWAIT);
-    (void)n; /* best effort: the connection is closed either way */
-    close(fd);
     refuse_log_roll(srv, ev_now(srv->loop));
     if (srv->refuse_logged < REFUSE_LOG_MAX) {
         srv->refuse_logged++;
@@ -722,6 +786,15 @@ static void refuse(struct server *srv, int fd, const char *peer,
     } else {
         srv->refuse_quiet++;
     }
+}
+
+static void refuse(struct server *srv, int fd, const char *peer,
+                   const char *why, const char *line)
+{
+    ssize_t n = send(fd, line, strlen(line), MSG_NOSIGNAL | MSG_DONTWAIT);
+    (void)n; /* best effort: the connection is closed either way */
+    close(fd);
+    refuse_log(srv, peer, why);
 }
 
 static void format_peer(const struct sockaddr_storage *sa, char *ip,
@@ -887,7 +960,9 @@ static void add_client(struct server *srv, int fd,
     double now = ev_now(srv->loop);
     c->connected = c->last_key = c->last_progress = c->tokens_at = now;
     c->tokens = cfg->input_rate;
-    c->rate_logged = now - rate_log_every;
+    log_limit_init(&c->log_size, "size-clamped", c->peer);
+    log_limit_init(&c->log_resize, "resize", c->peer);
+    log_limit_init(&c->log_rate, "input-rate", c->peer);
     c->asked_w = TELNET_DEFAULT_WIDTH;
     c->asked_h = TELNET_DEFAULT_HEIGHT;
     ev_io_init(&c->rio, on_readable, fd, EV_READ);
@@ -1006,6 +1081,11 @@ static bool housekeeping(struct client *c, double now)
 {
     const struct config *cfg = c->srv->cfg;
     char line[LINE_MAX_BYTES];
+    /* Held-back lines are counted in the log once their interval ends,
+     * not only at the client's next line of that kind. */
+    log_limit_roll(c->srv->log, &c->log_size, now);
+    log_limit_roll(c->srv->log, &c->log_resize, now);
+    log_limit_roll(c->srv->log, &c->log_rate, now);
     if (c->closing) {
         if (now > c->close_by) {
             client_free(c, c->close_reason);
@@ -1020,6 +1100,9 @@ static bool housekeeping(struct client *c, double now)
             client_free(c, "closed by peer");
             return false;
         }
+        if (!c->blocked && now - c->last_progress >= half_closed_probe &&
+            !probe_peer(c, now))
+            return false;
     }
     /* Kept up to date whether or not the client's view changes: one that
      * has read everything is never stalled. */
@@ -1122,6 +1205,7 @@ static bool send_frame(struct client *c, const unsigned char *p, size_t n)
         client_free(c, "out of memory");
         return false;
     }
+    c->frame_queued = n - sent;
     ev_io_start(srv->loop, &c->wio);
     return true;
 }
@@ -1143,8 +1227,15 @@ static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
     }
     world_step(&srv->world);
     refuse_log_roll(srv, now);
-    roster_announce(srv, now);
-    expire_messages(srv, now);
+    bool hud_second = now >= srv->hud_at;
+    if (hud_second) {
+        srv->hud_at = now + hud_every;
+        roster_announce(srv, now);
+        /* (a message's time is up on the first HUD second after it) */
+        expire_messages(srv, now + hud_every / 2);
+    }
+    for (int i = 0; i < srv->n_msgs; i++)
+        srv->msgs[i] = (struct hud_message){srv->msg_text[i], -1};
     struct session_env env = {
         .world = &srv->world,
         .map = srv->map,
@@ -1162,10 +1253,8 @@ static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
         next = c->next;
         if (!housekeeping(c, now))
             continue;
-        if (now >= c->refresh_at && session_joined(&c->s)) {
-            c->refresh_at = now + refresh_every;
+        if (hud_second && session_joined(&c->s))
             session_refresh(&c->s, &env, rtt_ms(c));
-        }
         /* Latest frame wins: a frame only once the previous one has left
          * our buffer, and only if something it shows changed. */
         if (c->closing || pending(c) > 0 || !session_dirty(&c->s, &env))
@@ -1181,6 +1270,7 @@ static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
             continue;
         send_frame(c, b.data, b.len);
     }
+    trim(srv); /* what resizes and departures freed */
 }
 
 /* --- signals and shutdown ------------------------------------------------------ */
@@ -1231,13 +1321,14 @@ static void on_stats(struct ev_loop *loop, ev_signal *w, int revents)
         const struct player *p = world_player(&srv->world, c->s.player);
         log_msg(srv->log, LOG_INFO,
                 "stats %s player=%c renders=%llu frames=%llu bytes_in=%llu "
-                "bytes_out=%llu fps=%.1f size=%dx%d",
+                "bytes_out=%llu fps=%.1f size=%dx%d resizes=%llu",
                 c->peer, p ? p->letter : '?',
                 (unsigned long long)c->s.renders,
                 (unsigned long long)c->frames_sent,
                 (unsigned long long)c->bytes_in,
                 (unsigned long long)c->bytes_out, session_fps(&c->s, now),
-                session_w(&c->s), session_h(&c->s));
+                session_w(&c->s), session_h(&c->s),
+                (unsigned long long)c->resizes);
     }
 }
 
