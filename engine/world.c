@@ -43,6 +43,13 @@
  * world's parts: who is in a door's cell (the near grid), using a door
  * (world_use()), walking into one (slide()), and its closed part in
  * collision (door_first_edge(), door_blocks()).
+ *
+ * The game.  Its rules are in game.c and bot.c (game_int.h); the world
+ * only calls them at fixed points: game_init()/game_free() with the
+ * world, game_joined()/game_leaving() with a slot, game_tick() at the
+ * start of world_step(), and it skips the players game_frozen() says are
+ * out.  world_respawn() is the spawn rules of world_join() for a player
+ * already in.
  */
 #include "w3d/world.h"
 
@@ -50,6 +57,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "game_int.h"
 #include "w3d/angle.h"
 #include "w3d/raycast.h"
 
@@ -189,6 +197,7 @@ void world_config_default(struct world_config *c)
     c->door_wait_time = default_door_wait_time;
     c->door_close_time = default_door_close_time;
     c->use_reach = default_use_reach;
+    game_config_default(&c->game);
 }
 
 /* The farthest a player moves in one tick: at the faster of walking and
@@ -227,6 +236,8 @@ static bool config_ok(const struct world_config *c)
                          c->door_wait_time, c->door_close_time) != 0 ||
         !isfinite(c->use_reach) || c->use_reach <= 0 ||
         c->use_reach > WORLD_USE_REACH_MAX)
+        return false;
+    if (!game_config_ok(&c->game))
         return false;
     /* A tick's move stays below 1 - 2r: what slide() and the buckets rely
      * on (docs/world.md "Collision and sliding"). */
@@ -369,6 +380,10 @@ int world_init(struct world *w, const struct map *m,
     pool_fill(m, true, ix->spawn_pool, spawn_n, &w->rng);
     pool_fill(m, false, ix->floor_pool, floor_n, &w->rng);
     motion_setup(&c, ix);
+    if (game_init(w) < 0) { /* last: it may add bots */
+        world_free(w);
+        return -1;
+    }
     return 0;
 }
 
@@ -376,6 +391,7 @@ void world_free(struct world *w)
 {
     if (!w)
         return;
+    game_free(w);
     free(w->players);
     free(w->doors);
     memset(w, 0, sizeof *w);
@@ -711,6 +727,26 @@ int world_place(struct world *w, int id, double x, double y, int heading)
     return 0;
 }
 
+/* A place and heading by the spawn rules, scored against every active
+ * player but `self` (-1: none).  False when no place is free. */
+static bool spawn_place(struct world *w, int self, double *x, double *y,
+                        int *heading)
+{
+    struct index *ix = index_of(w);
+    /* the players to score candidates against: the active ones only, so a
+     * world with a large capacity and few players joins fast */
+    ix->nactive = 0;
+    for (int j = 0; j < w->cfg.capacity; j++)
+        if (w->players[j].active && j != self)
+            ix->active[ix->nactive++] = j;
+    /* 'S' cells if the map has any; when all of them are taken, any floor */
+    if (!spawn_from(w, ix, ix->spawn_pool, ix->spawn_n, x, y) &&
+        !spawn_from(w, ix, ix->floor_pool, ix->floor_n, x, y))
+        return false;
+    *heading = spawn_heading(w, *x, *y);
+    return true;
+}
+
 int world_join(struct world *w)
 {
     if (!w || !w->players || w->count >= w->cfg.capacity)
@@ -721,18 +757,10 @@ int world_join(struct world *w)
     if (id == w->cfg.capacity)
         return -1;
     struct index *ix = index_of(w);
-    /* the players to score candidates against: the active ones only, so a
-     * world with a large capacity and few players joins fast */
-    ix->nactive = 0;
-    for (int j = 0; j < w->cfg.capacity; j++)
-        if (w->players[j].active)
-            ix->active[ix->nactive++] = j;
     double x, y;
-    /* 'S' cells if the map has any; when all of them are taken, any floor */
-    if (!spawn_from(w, ix, ix->spawn_pool, ix->spawn_n, &x, &y) &&
-        !spawn_from(w, ix, ix->floor_pool, ix->floor_n, &x, &y))
+    int heading;
+    if (!spawn_place(w, -1, &x, &y, &heading))
         return -1;
-    int heading = spawn_heading(w, x, y);
 
     struct player *p = &w->players[id];
     memset(p, 0, sizeof *p);
@@ -745,13 +773,37 @@ int world_join(struct world *w)
     p->moved = p->walked = w->tick;
     w->count++;
     near_insert(w, ix, id);
+    game_joined(w, id);
     return id;
+}
+
+int world_respawn(struct world *w, int id)
+{
+    if (!world_player(w, id))
+        return -1;
+    double x, y;
+    int heading;
+    if (!spawn_place(w, id, &x, &y, &heading))
+        return -1;
+    struct index *ix = index_of(w);
+    struct player *p = &w->players[id];
+    near_remove(ix, id);
+    memset(p->act, 0, sizeof p->act);
+    p->turn_rest = 0;
+    p->turn_dir = 0;
+    p->x = x;
+    p->y = y;
+    p->heading = heading;
+    p->moved = p->walked = w->tick;
+    near_insert(w, ix, id);
+    return 0;
 }
 
 void world_leave(struct world *w, int id)
 {
     if (!world_player(w, id))
         return;
+    game_leaving(w, id);
     near_remove(index_of(w), id);
     memset(&w->players[id], 0, sizeof w->players[id]);
     w->count--;
@@ -954,7 +1006,7 @@ static void doors_step(struct world *w, struct index *ix)
 int world_use(struct world *w, int id)
 {
     const struct player *p = world_player(w, id);
-    if (!p || !w->doors)
+    if (!p || !w->doors || game_frozen(w, id))
         return -1;
     double dx, dy;
     angle_dir(p->heading, &dx, &dy);
@@ -1206,9 +1258,10 @@ void world_step(struct world *w)
         return;
     struct index *ix = index_of(w);
     w->tick++;
+    game_tick(w); /* rounds, respawns, bots, shots: before anyone moves */
     buckets_build(w, ix);
     for (int i = 0; i < w->cfg.capacity; i++)
-        if (w->players[i].active)
+        if (w->players[i].active && !game_frozen(w, i))
             player_step(w, ix, i);
     near_build(w, ix);
     doors_step(w, ix); /* after the players moved, with the near grid */

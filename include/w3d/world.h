@@ -27,9 +27,14 @@
  * a player.  Its closed part blocks like a wall, so a player slides along a
  * closed door and passes a half-open one where it is open.
  *
- * Memory: world_init() allocates the player table (cfg.capacity entries)
- * and the door table (map->door_count entries), world_free() releases
- * them.  The world borrows the map: it must outlive the world and must not
+ * The game (game.h): names, shots, scores, respawns, rounds and bots run
+ * on the same tick, in w->game; world_step() runs its rules before the
+ * players move, and a player that is out (hit, waiting to respawn) does
+ * not move or use doors.
+ *
+ * Memory: world_init() allocates the player table (cfg.capacity entries),
+ * the door table (map->door_count entries) and the game's table of
+ * players, world_free() releases them.  The world borrows the map: it must outlive the world and must not
  * change.
  */
 #ifndef W3D_WORLD_H
@@ -39,6 +44,7 @@
 #include <stdint.h>
 
 #include "w3d/door.h"
+#include "w3d/game.h"
 #include "w3d/map.h"
 
 /* What a player can hold a key for. */
@@ -121,6 +127,7 @@ struct world_config {
     double use_reach; /* how far ahead world_use() finds a door's plane,
                        * from the player's centre, map units (1.5; at most
                        * WORLD_USE_REACH_MAX) */
+    struct game_config game; /* the game's rules (game.h) */
 };
 
 /* player_action.lease of an input that lasts until the next world_input() */
@@ -169,6 +176,7 @@ struct world {
     uint64_t doors_changed;  /* last tick at which some door's pos changed
                               * (0: never); each door's own is its
                               * `changed` */
+    struct game game;        /* the game (game.h) */
 };
 
 /* Fill *c with the defaults above. */
@@ -179,7 +187,7 @@ void world_config_default(struct world_config *c);
 int world_init(struct world *w, const struct map *m,
                const struct world_config *cfg);
 
-/* Release the player table and zero *w. */
+/* Release the player, door and game tables and zero *w. */
 void world_free(struct world *w);
 
 /*
@@ -195,6 +203,15 @@ int world_join(struct world *w);
 void world_leave(struct world *w, int id);
 
 /*
+ * Move player id to a new place chosen by world_join()'s spawn rules, the
+ * other players as they stand (itself left out), as if it had just
+ * joined there: its spawn heading, nothing held.  The game respawns a
+ * player that was hit this way.  Returns 0, or -1 (nothing changed) if id
+ * is not active or no place is free.
+ */
+int world_respawn(struct world *w, int id);
+
+/*
  * Set what player id holds, from the next world_step() on: in->state[c] for
  * in->lasts[c] seconds (rounded up to whole ticks), then off, unless another
  * call comes first.  The world keeps no copy of *in.  Call it whenever the
@@ -203,11 +220,12 @@ void world_leave(struct world *w, int id);
  */
 int world_input(struct world *w, int id, const struct player_input *in);
 
-/* Advance one tick: every active player, in slot order, turns and then
- * moves (with collision; walking into a door's closed part asks it to
- * open) by what its held commands give this tick; then every door that is
- * not closed moves one tick (door_step(), "occupied" when some player's
- * square overlaps its cell). */
+/* Advance one tick: first the game's rules (game.h: rounds, respawns,
+ * bots, shots); then every active player that is in, in slot order, turns
+ * and then moves (with collision; walking into a door's closed part asks
+ * it to open) by what its held commands give this tick; then every door
+ * that is not closed moves one tick (door_step(), "occupied" when some
+ * player's square overlaps its cell). */
 void world_step(struct world *w);
 
 /*
@@ -215,8 +233,9 @@ void world_step(struct world *w);
  * along its heading, within cfg.use_reach of its centre, whatever the
  * door's position (a ray cast as if every door were closed), is asked to
  * open now (door_open(): closed or closing doors start opening, an open one
- * waits its full time again).  Returns 0, or -1 if id is not active or no
- * door is within reach ahead.  The front end calls it for the E key.
+ * waits its full time again).  Returns 0, or -1 if id is not active, is
+ * out (game.h) or no door is within reach ahead.  The front end calls it
+ * for the E key.
  */
 int world_use(struct world *w, int id);
 
