@@ -212,8 +212,9 @@ FUZZ_CC      ?= clang
 FUZZ_SECONDS ?= 60
 FUZZ_JOBS    ?= 1
 FUZZ_REPLAY_RANDOM ?= 5000
-FUZZ_NAMES   := telnet map encode proxy
+FUZZ_NAMES   := telnet map encode proxy lineedit
 FUZZ_SRC_telnet := server/telnet.c terminal/keys.c
+FUZZ_SRC_lineedit := terminal/lineedit.c terminal/keys.c
 FUZZ_SRC_map    := engine/map.c $(BUILD)/gen/default_map.c
 FUZZ_SRC_encode := terminal/encode.c engine/frame.c
 FUZZ_SRC_proxy  := server/proxy.c
@@ -221,6 +222,7 @@ FUZZ_ARGS_telnet := -max_len=4096 -dict=tests/fuzz/telnet.dict
 FUZZ_ARGS_map    := -max_len=16384 -dict=tests/fuzz/map.dict
 FUZZ_ARGS_encode := -max_len=8192
 FUZZ_ARGS_proxy  := -max_len=2048 -dict=tests/fuzz/proxy.dict
+FUZZ_ARGS_lineedit := -max_len=2048 -dict=tests/fuzz/lineedit.dict
 # The encoder target runs without comparison tracing: it would cost three
 # quarters of the time, and its input is frame contents, not magic values.
 FUZZ_CFLAGS_encode := -fno-sanitize-coverage=trace-cmp

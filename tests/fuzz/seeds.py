@@ -6,7 +6,8 @@ fuzzer starts from the shapes real clients and map files have instead of
 having to discover them: a real telnet client's negotiation cut in pieces,
 netcat keys, NAWS with doubled IAC, endless subnegotiations; every map of
 maps/ that fits and one file per map error; encoder frame pairs in every
-mode; HAProxy's own PROXY headers and one of each kind of bad header.  Re-running it rewrites the same files (the fuzzers' own finds are
+mode; HAProxy's own PROXY headers and one of each kind of bad header; lines
+typed into the line editor with edits, escape sequences and kitty keys.  Re-running it rewrites the same files (the fuzzers' own finds are
 kept in build/fuzz/corpus/, not here).
 """
 import os
@@ -176,3 +177,28 @@ proxy('v2-bad-len', v2(0x21, 0x21, bytes(35)))
 proxy('v2-bad-family', v2(0x21, 0x41, bytes(12)))
 proxy('v2-bad-version', v2(0x11, 0x11, bytes(12)))
 proxy('v2-huge', V2SIG + b'\x21\x11\xff\xff' + bytes(64))
+
+
+# --- the line editor (fuzz_lineedit) ----------------------------------------
+# data[0]: low 3 bits the cap (1, 2, 16, 64, 200, 255, 255, 16), high 4 bits
+# the number of read lengths that follow.
+
+
+def lineedit(name, text, cap=3, splits=()):
+    put('lineedit', name, [cap | len(splits) << 4] + list(splits) +
+        list(text))
+
+
+lineedit('name', b'brave-otter\r')
+lineedit('chat', b'gg wp\r\nnice shot!\r', cap=4)
+lineedit('edits', b'helo\x7f\x7flo\x15hello\x08o\r', splits=(1, 2, 3))
+lineedit('escapes', b'ab\x1b[Dcd\x1bOA\x1b[3~\x1b[1;5Cef\x1bx\r',
+         splits=(3, 1, 1, 1, 4))
+lineedit('kitty', b'\x1b[97u\x1b[97;1:2u\x1b[97;1:3u\x1b[97;2;65u'
+         b'\x1b[117;5u\x1b[13u\x1b[127u\x1b[27u', splits=(5, 7))
+lineedit('cancel', b'typing\x1b\x1bmore\x1b', cap=2)
+lineedit('full', b'x' * 300 + b'\x7fy\r', cap=5)
+lineedit('tiny', b'abc\x7fd\r', cap=0)
+lineedit('paste', b'\x1b[200~pasted text\x1b[201~\r', splits=(2,))
+lineedit('bytes', bytes(range(256)), cap=5, splits=(1,) * 15)
+lineedit('utf8', 'zoë → ok\r'.encode(), cap=3)
