@@ -198,7 +198,8 @@ static bool steer(const struct world *w, const struct player *b, int want,
                   struct player_input *in)
 {
     int diff = signed_turn((long)want - b->heading);
-    bool turning = b->act[CMD_TURN_LEFT].active || b->act[CMD_TURN_RIGHT].active;
+    bool turning = b->act[CMD_TURN_LEFT].active ||
+                   b->act[CMD_TURN_RIGHT].active;
     if (abs(diff) * 2 <= w->cfg.turn_tap)
         return !turning;
     enum cmd c = diff > 0 ? CMD_TURN_RIGHT : CMD_TURN_LEFT;

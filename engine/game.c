@@ -66,8 +66,9 @@ static const double bot_sight_max = 256.0;         /* map units */
 static const uint64_t game_stream = 0x6a09e667f3bcc908u;
 
 /* Names: a default name is tried this many times from the generator
- * before falling back to "player-N". */
-enum { NAME_TRIES = 8 };
+ * before falling back to "player-N", and that as many times with N the
+ * slot's number and at random below FALLBACK_SPAN (9 digits fit). */
+enum { NAME_TRIES = 8, FALLBACK_SPAN = 999999999 };
 static const char bot_prefix[] = "bot-";
 static const char fallback_prefix[] = "player-";
 
@@ -266,13 +267,22 @@ void game_free(struct world *w)
     w->game.players = NULL;
 }
 
-/* A fresh default name for slot id: a generated one not taken, else the
- * first free "player-N" (there are at most capacity names online, so
- * one of the first capacity + 1 is free). */
+/* A fresh default name for slot id: a generated one not taken, else
+ * "player-N" with N the slot's number, else a random N, else the first
+ * free N (there are at most capacity names online, so one of the first
+ * capacity + 1 is free; the tries before keep a full world from scanning
+ * them all). */
 static void default_name(struct world *w, int id, char out[NAME_SIZE])
 {
     for (int k = 0; k < NAME_TRIES; k++) {
         name_generate(rng_next(&w->game.rng), out);
+        if (find_name(w, out, id) < 0)
+            return;
+    }
+    for (int k = 0; k < NAME_TRIES; k++) {
+        long n = k == 0 ? id + 1
+                        : 1 + (long)(rng_next(&w->game.rng) % FALLBACK_SPAN);
+        name_numbered(out, fallback_prefix, n);
         if (find_name(w, out, id) < 0)
             return;
     }
@@ -303,9 +313,12 @@ void game_leaving(struct world *w, int id)
     struct game *g = &w->game;
     if (g->players[id].bot)
         g->nbots--;
-    for (int i = 0; i < w->cfg.capacity; i++)
+    for (int i = 0; i < w->cfg.capacity; i++) {
         if (g->players[i].killer == id)
-            g->players[i].killer = -1;
+            g->players[i].killer = -1; /* the name stays */
+        if (g->players[i].mind.target == id)
+            g->players[i].mind.target = -1;
+    }
     memset(&g->players[id], 0, sizeof g->players[id]);
     g->players[id].killer = -1;
     g->players[id].last_target = -1;
@@ -358,6 +371,8 @@ int game_bot_add(struct world *w)
     if (!w || !w->players)
         return -1;
     struct game *g = &w->game;
+    if (g->nbots >= GAME_BOTS_MAX)
+        return -1;
     g->adding_bot = true;
     int id = world_join(w);
     g->adding_bot = false;
@@ -365,17 +380,18 @@ int game_bot_add(struct world *w)
         return -1;
     struct game_player *gp = &g->players[id];
     gp->bot = true;
-    /* the smallest N that no bot online has */
-    int n = 1;
-    for (bool again = true; again; ) {
-        again = false;
-        for (int i = 0; i < w->cfg.capacity; i++)
-            if (i != id && w->players[i].active && g->players[i].bot &&
-                g->players[i].mind.serial == n) {
-                n++;
-                again = true;
-            }
+    /* the smallest N that no bot online has: among the first nbots + 1
+     * numbers one is free */
+    bool used[GAME_BOTS_MAX + 2] = {false};
+    for (int i = 0; i < w->cfg.capacity; i++) {
+        int k = g->players[i].mind.serial;
+        if (i != id && w->players[i].active && g->players[i].bot && k >= 1 &&
+            k <= g->nbots + 1)
+            used[k] = true;
     }
+    int n = 1;
+    while (used[n])
+        n++;
     gp->mind.serial = n;
     name_numbered(gp->name, bot_prefix, n);
     g->nbots++;

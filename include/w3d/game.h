@@ -67,7 +67,8 @@ struct game_config {
     double round_time;       /* seconds a round lasts (300; the server's
                               * --round); 0: one round that never ends.
                               * [0, 1e6] */
-    double intermission_time;/* seconds the top three are shown (5), [0, 600] */
+    double intermission_time; /* seconds the top three are shown (5),
+                               * [0, 600] */
     double flash_time;       /* seconds a muzzle flash shows (0.1), [0, 10] */
     double mark_time;        /* seconds the hit or miss mark shows (0.5),
                               * [0, 10] */
@@ -223,7 +224,8 @@ int game_fire(struct world *w, int id);
 int game_join(struct world *w);
 
 /* Add a bot now (the world also keeps cfg.bots of them on every tick
- * while it has room).  Returns its slot or -1 when the world is full. */
+ * while it has room).  Returns its slot, or -1 when the world is full or
+ * has GAME_BOTS_MAX bots already. */
 int game_bot_add(struct world *w);
 
 /* The bot that leaves when a human needs its place: the one that joined
@@ -273,7 +275,7 @@ int game_shot_target(const struct world *w, int id, double *wall);
 int game_ranking(const struct world *w, int *ids, int cap);
 
 /* Fill *h with what player id's HUD shows now (all zero if id is not
- * active). */
+ * active).  O(players): the rank is counted. */
 void game_hud(const struct world *w, int id, struct game_hud *h);
 
 /*

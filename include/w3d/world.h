@@ -34,8 +34,8 @@
  *
  * Memory: world_init() allocates the player table (cfg.capacity entries),
  * the door table (map->door_count entries) and the game's table of
- * players, world_free() releases them.  The world borrows the map: it must outlive the world and must not
- * change.
+ * players, world_free() releases them.  The world borrows the map: it
+ * must outlive the world and must not change.
  */
 #ifndef W3D_WORLD_H
 #define W3D_WORLD_H

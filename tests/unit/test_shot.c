@@ -357,7 +357,8 @@ static void check_shot(struct world *w, int id, struct figures *f)
         met_far += ref_shot_meets(p->x, p->y, dx, dy, range, cx[n], cy[n], r);
         /* a graze: the line passes within 1e-9 of the body's edge */
         double h = fabs((cx[n] - p->x) * dy - (cy[n] - p->y) * dx);
-        if (fabs(h - r) < 1e-9 && (cx[n] - p->x) * dx + (cy[n] - p->y) * dy > 0)
+        double ahead = (cx[n] - p->x) * dx + (cy[n] - p->y) * dy;
+        if (fabs(h - r) < 1e-9 && ahead > 0)
             f->grazes++;
         n++;
     }
