@@ -337,11 +337,11 @@ const char *game_name(const struct world *w, int id)
     return w && active(w, id) ? w->game.players[id].name : NULL;
 }
 
-int game_set_name(struct world *w, int id, const char *name,
-                  const char **reason)
+int game_name_ok(const struct world *w, const char *name, int id,
+                 const char **reason)
 {
     const char *why = NULL;
-    if (!w || !active(w, id))
+    if (!w || !w->players || (id != -1 && !active(w, id)))
         why = "no such player";
     else if ((why = name_check(name)) != NULL)
         ;
@@ -351,7 +351,18 @@ int game_set_name(struct world *w, int id, const char *name,
         why = "taken by another player";
     if (reason)
         *reason = why;
-    if (why)
+    return why ? -1 : 0;
+}
+
+int game_set_name(struct world *w, int id, const char *name,
+                  const char **reason)
+{
+    if (id < 0) { /* -1 asks about a newcomer: not a rename */
+        if (reason)
+            *reason = "no such player";
+        return -1;
+    }
+    if (game_name_ok(w, name, id, reason) < 0)
         return -1;
     struct game_player *gp = &w->game.players[id];
     if (strcmp(gp->name, name) != 0) {

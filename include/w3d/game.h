@@ -245,6 +245,12 @@ int game_bot_evict(struct world *w);
 int game_set_name(struct world *w, int id, const char *name,
                   const char **reason);
 
+/* Whether player id (or a player not in yet: id -1) may be called `name`:
+ * the rules of game_set_name(), changing nothing.  For a name prompt
+ * before a join.  Returns 0, or -1 with *reason set as there. */
+int game_name_ok(const struct world *w, const char *name, int id,
+                 const char **reason);
+
 /* The slot of the player online called `name` (name_equal()), or -1. */
 int game_find_name(const struct world *w, const char *name);
 

@@ -745,6 +745,16 @@ Test(game, names_in_the_world)
     cr_assert_eq(game_set_name(&w, 70, "xx", &why), -1);
     cr_assert_str_eq(why, "no such player");
     cr_assert_eq(game_find_name(&w, "ZED"), 3);
+    /* asked before a join (id -1), nothing changes */
+    cr_assert_eq(game_name_ok(&w, "zed", -1, &why), -1);
+    cr_assert_str_eq(why, "taken by another player");
+    cr_assert_eq(game_name_ok(&w, "zed", 3, &why), 0);
+    cr_assert_eq(game_name_ok(&w, "newcomer", -1, &why), 0);
+    cr_assert_null(why);
+    cr_assert_eq(game_name_ok(&w, "bot-1", -1, &why), -1);
+    cr_assert_eq(game_name_ok(&w, "x", -1, &why), -1);
+    cr_assert_eq(game_set_name(&w, -1, "newcomer", &why), -1);
+    cr_assert_eq(game_find_name(&w, "newcomer"), -1);
     world_leave(&w, 3);
     cr_assert_eq(game_find_name(&w, "zed"), -1);
     cr_assert_null(game_name(&w, 3));
