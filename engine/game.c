@@ -545,6 +545,7 @@ static void shoot(struct world *w, int id)
     gp->hits++;
     gp->score++;
     vp->dead = true;
+    w->players[v].walked = w->tick; /* it is gone from every view */
     vp->deaths++;
     vp->killer = id;
     name_copy(vp->killer_name, gp->name);

@@ -34,6 +34,7 @@
 
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "pixels.h"
 
@@ -49,6 +50,7 @@ static const double head_bottom = 0.25, head_half = 0.17;
 static const double body_bottom = 0.62, body_half = 0.42;
 static const double leg_gap = 0.1; /* half the gap between the legs */
 static const double chest_v = 0.4;
+static const double tag_depth = 8.0; /* map units: names are shown nearer */
 
 /* Project for a screen of w columns and h rows of 1/vscale cell each
  * (vscale 1: cells, 2: half-block pixels). */
@@ -154,16 +156,17 @@ static struct cell letter_cell(const struct look_colors *lc,
                      lc->player_solid[s->colour % LOOK_PLAYER_COLOURS]);
 }
 
-/* The letter alone, for a figure too small to carry it on its chest. */
+/* A character in the player's colour on bg: the letter alone, for a
+ * figure too small to carry it on its chest, or one of its name tag. */
 static struct cell small_letter(const struct look_colors *lc,
                                 const struct style *st,
-                                const struct sprite *s, double depth,
+                                const struct sprite *s, char ch, double depth,
                                 uint32_t bg)
 {
     if (st->look == LOOK_SEED)
-        return cell_make((unsigned char)s->letter, ATTR_BOLD,
+        return cell_make((unsigned char)ch, ATTR_BOLD,
                          COLOR_INDEX(1 + s->colour % 7), COLOR_DEFAULT);
-    return cell_make((unsigned char)s->letter, ATTR_BOLD,
+    return cell_make((unsigned char)ch, ATTR_BOLD,
                      lc->player[s->colour % LOOK_PLAYER_COLOURS]
                                [look_band(depth)][LOOK_PART_HEAD],
                      bg);
@@ -218,9 +221,21 @@ static bool draw_one(const struct render_opts *o, const struct style *st,
         cols[lx].depth > b->depth)
         *frame_at(f, lx, ly) =
             big ? letter_cell(lc, st, s)
-                : small_letter(lc, st, s, b->depth,
+                : small_letter(lc, st, s, s->letter, b->depth,
                                vs > 1 ? frame_at(f, lx, ly)->bg
                                       : COLOR_DEFAULT);
+    /* The name above the head, near enough to read: in the columns where
+     * the figure is in front of the wall. */
+    int ty = (int)floor(b->top) / vs - 1;
+    if (drawn && s->name && s->name[0] && b->depth <= tag_depth && ty >= 0 &&
+        ty < f->h) {
+        int len = (int)strlen(s->name);
+        for (int i = 0, x = lx - len / 2; i < len; i++, x++)
+            if (x >= 0 && x < f->w && cols[x].depth > b->depth)
+                *frame_at(f, x, ty) = small_letter(
+                    lc, st, s, s->name[i], b->depth,
+                    vs > 1 ? frame_at(f, x, ty)->bg : COLOR_DEFAULT);
+    }
     return drawn;
 }
 

@@ -37,10 +37,11 @@ int render_others(const struct render_opts *o, const struct world *w,
     int n = 0;
     for (int i; (i = world_near_next(&it)) >= 0;) {
         const struct player *q = &w->players[i];
-        if (i == self)
-            continue;
+        if (i == self || w->game.players[i].dead)
+            continue; /* (a player hit is out until it respawns) */
         out[n++] = (struct sprite){
             .x = q->x, .y = q->y, .letter = q->letter, .id = i, .colour = i,
+            .name = w->game.players[i].name,
         };
     }
     return n;

@@ -179,6 +179,8 @@ struct hud {
 struct sprite {
     double x, y;          /* centre on the map */
     char letter;          /* shown on the figure when it is big enough */
+    const char *name;     /* a tag above the figure when it is near enough
+                           * to read, or NULL */
     int colour;           /* the player's colour number (its slot): the
                            * seed look draws it bold in SGR 31 + colour % 7,
                            * the others in their player colour
