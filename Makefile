@@ -23,8 +23,11 @@ W3D_CFLAGS := -std=c11 -Wall -Wextra -Werror -D_POSIX_C_SOURCE=200809L \
 ALL_CFLAGS  = $(W3D_CFLAGS) $(CFLAGS) $(SANFLAGS)
 ALL_LDFLAGS = $(LDFLAGS) $(SANFLAGS)
 
+# libssh (the SSH way in): its pkg-config file comes with libssh-dev.
+SSH_LIBS = $(shell pkg-config --libs libssh 2>/dev/null || echo -lssh)
 # Only what a test or benchmark links asks for these (expanded when used).
-TEST_LIBS = $(shell pkg-config --libs criterion vterm 2>/dev/null || echo -lcriterion -lvterm) -lgmp
+# The tests' SSH client is libssh's client side (tests/lib/tclient.c).
+TEST_LIBS = $(shell pkg-config --libs criterion vterm 2>/dev/null || echo -lcriterion -lvterm) -lgmp $(SSH_LIBS)
 VTERM_LIBS = $(shell pkg-config --libs vterm 2>/dev/null || echo -lvterm)
 
 # --- sources --------------------------------------------------------------
@@ -102,7 +105,7 @@ $(RENDER): $(call obj,tools/w3d-render.c) $(LIBTERM) $(LIBW3D)
 	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lm
 
 $(SERVER): $(call obj,$(SERVER_SRC)) $(LIBNET) $(LIBPLAY) $(LIBTERM) $(LIBW3D)
-	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lev -lm -pthread
+	$(CC) $(ALL_LDFLAGS) -o $@ $^ $(SSH_LIBS) -lev -lm -pthread
 
 # w3d-bench may use the tests' exact ray reference, libvterm screen and
 # key-timing simulation.

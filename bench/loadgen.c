@@ -265,10 +265,11 @@ static int server_start(struct run *r, const char *path, const char *map,
     }
     char maxc[16];
     snprintf(maxc, sizeof maxc, "%d", r->n > 1000 ? r->n : 1000);
-    const char *argv[16] = {path, "--bind", "127.0.0.1", "--port", "0",
-                            "--max-per-ip", "0", "--max-clients", maxc,
-                            "--seed", "1", "--log-level", "info"};
-    int k = 13;
+    const char *argv[18] = {path, "--bind", "127.0.0.1", "--port", "0",
+                            "--ssh-port", "0", "--max-per-ip", "0",
+                            "--max-clients", maxc, "--seed", "1",
+                            "--log-level", "info"};
+    int k = 15;
     if (map) {
         argv[k++] = "--map";
         argv[k++] = map;

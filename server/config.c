@@ -19,6 +19,7 @@
 
 enum {
     DEFAULT_PORT = 2323,
+    DEFAULT_SSH_PORT = 2222,
     DEFAULT_TICK_HZ = 30,
     /* Below 10 ticks a second, one tick of walking at the world's speeds
      * would be longer than its collision rules allow (world_init refuses
@@ -38,12 +39,16 @@ static const double default_negotiation_timeout = 60.0;  /* seconds */
 static const double default_stall_timeout = 10.0;        /* seconds */
 static const double default_input_flood_timeout = 5.0;   /* seconds */
 static const double default_fov = 60.0;                  /* degrees */
+/* In the working directory, like a map given without a path. */
+static const char default_host_key[] = "w3d_host_ed25519";
 
 void config_default(struct config *c)
 {
     *c = (struct config){
         .bind = NULL,
         .port = DEFAULT_PORT,
+        .ssh_port = DEFAULT_SSH_PORT,
+        .host_key = default_host_key,
         .map_path = NULL,
         .tick_hz = DEFAULT_TICK_HZ,
         .max_clients = DEFAULT_MAX_CLIENTS,
@@ -65,12 +70,17 @@ void config_default(struct config *c)
 static const char usage[] =
     "usage: w3d-server [options]\n"
     "\n"
-    "Serve the w3d multiplayer raycaster over telnet: players connect with\n"
-    "`telnet HOST PORT` and walk one shared map.\n"
+    "Serve the w3d multiplayer raycaster over telnet and SSH: players\n"
+    "connect with `telnet HOST 2323` or `ssh -p 2222 HOST` and walk one\n"
+    "shared map.\n"
     "\n"
     "  --bind ADDR             listen on ADDR only (default: all IPv6 and\n"
     "                          IPv4 interfaces)\n"
     "  --port N                TCP port, 0 picks a free one (2323)\n"
+    "  --ssh-port N            TCP port for SSH, 0 = no SSH (2222)\n"
+    "  --host-key FILE         the SSH host key, made (Ed25519, mode 0600)\n"
+    "                          if missing; its fingerprint is logged\n"
+    "                          (w3d_host_ed25519)\n"
     "  --map FILE              map file (default: the built-in map)\n"
     "  --tick-hz N             simulation ticks per second, 10..1000 (30)\n"
     "  --max-clients N         players at once (1000)\n"
@@ -102,7 +112,8 @@ static const char usage[] =
     "  --version               the version\n"
     "\n"
     "Logs go to stderr, one line per event.  SIGINT or SIGTERM restores every\n"
-    "client's terminal and exits 0.  Exit status 2: bad flag or bad map.\n";
+    "client's terminal and exits 0.  Exit status 2: bad flag, bad map or an\n"
+    "unusable host key.\n";
 
 static int bad(const char *flag, const char *arg, const char *why)
 {
@@ -151,7 +162,7 @@ static int parse_seconds(const char *s, double hi, double *out)
 int config_parse(struct config *c, int argc, char **argv)
 {
     enum {
-        OPT_BIND = 256, OPT_PORT, OPT_MAP, OPT_TICK, OPT_MAX, OPT_PER_IP,
+        OPT_BIND = 256, OPT_PORT, OPT_SSH_PORT, OPT_HOST_KEY, OPT_MAP, OPT_TICK, OPT_MAX, OPT_PER_IP,
         OPT_CONNECT_RATE,
         OPT_IDLE, OPT_NEGOTIATION, OPT_STALL, OPT_INPUT, OPT_FLOOD,
         OPT_OUTPUT, OPT_FOV, OPT_LOOK,
@@ -160,6 +171,8 @@ int config_parse(struct config *c, int argc, char **argv)
     static const struct option longopts[] = {
         {"bind", required_argument, 0, OPT_BIND},
         {"port", required_argument, 0, OPT_PORT},
+        {"ssh-port", required_argument, 0, OPT_SSH_PORT},
+        {"host-key", required_argument, 0, OPT_HOST_KEY},
         {"map", required_argument, 0, OPT_MAP},
         {"tick-hz", required_argument, 0, OPT_TICK},
         {"max-clients", required_argument, 0, OPT_MAX},
@@ -194,6 +207,16 @@ int config_parse(struct config *c, int argc, char **argv)
             if (parse_long(optarg, 0, 65535, &v) < 0)
                 return bad("--port", optarg, "want 0..65535");
             c->port = (int)v;
+            break;
+        case OPT_SSH_PORT:
+            if (parse_long(optarg, 0, 65535, &v) < 0)
+                return bad("--ssh-port", optarg, "want 0..65535");
+            c->ssh_port = (int)v;
+            break;
+        case OPT_HOST_KEY:
+            if (!optarg[0])
+                return bad("--host-key", optarg, "want a file name");
+            c->host_key = optarg;
             break;
         case OPT_MAP: c->map_path = optarg; break;
         case OPT_TICK:
@@ -290,5 +313,10 @@ int config_parse(struct config *c, int argc, char **argv)
     }
     if (optind < argc)
         return bad("unexpected argument", argv[optind], "flags only");
+    if (c->ssh_port != 0 && c->ssh_port == c->port) {
+        char p[8];
+        snprintf(p, sizeof p, "%d", c->ssh_port);
+        return bad("--ssh-port", p, "the same port as --port");
+    }
     return 0;
 }

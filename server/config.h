@@ -20,6 +20,9 @@ struct config {
     const char *bind;          /* address to listen on; NULL = all (IPv6 and
                                 * IPv4) */
     int port;                  /* TCP port; 0 picks a free one */
+    int ssh_port;              /* TCP port for SSH players; 0 = no SSH */
+    const char *host_key;      /* the SSH host key's file, made (Ed25519,
+                                * mode 0600) if missing */
     const char *map_path;      /* NULL = the built-in map */
     int tick_hz;               /* simulation ticks (and most frames) per second */
     int max_clients;           /* players at once; more get a polite line */

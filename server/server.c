@@ -42,6 +42,22 @@
  * most once per tick (reads pause after a resize).  Each limit logs a line when
  * it triggers; refusals are logged at most REFUSE_LOG_MAX per second, with
  * a count of the rest, so a connection flood cannot flood the log too.
+ *
+ * Two transports, one pipeline.  A client is telnet (the telnet parser
+ * between its socket and its session) or SSH (libssh between them:
+ * ssh.c).  Both listeners are accepted here and go through the same
+ * limits; an SSH client's bytes reach session_input() from ssh.c's data
+ * callback, as telnet's data does after telnet_feed(), and its window
+ * size and terminal type come from the pty request instead of NAWS and
+ * TTYPE.  Output takes the same road (session_frame() into the scratch
+ * buffer, the unsent rest in the client's buffer) and leaves through
+ * send() for telnet, sshd_conn_write() for SSH, which takes no more than
+ * the channel's window; a new frame also waits while libssh's own buffer
+ * holds bytes (sshd_conn_busy()).  libssh reads and writes the socket
+ * itself, in sshd_conn_pump(), called when libev finds the socket
+ * readable (input rate permitting) or writable while libssh holds output;
+ * ssh_update() then acts on what happened.  An SSH connection is a player
+ * once its shell starts, as a telnet one is at its first byte.
  */
 #define _GNU_SOURCE /* accept4, SIOCOUTQ */
 #include "server.h"
@@ -83,6 +99,10 @@ enum {
     REFUSE_LOG_MAX = 10,        /* refusal lines logged per second */
     IPKEY_MAX = 16,             /* bytes of an address kept for --max-per-ip */
     IPV6_PREFIX_BYTES = 8,      /* IPv6 addresses count by their /64 */
+    LINGER_MAX = 32,            /* refused SSH sockets kept draining */
+    LINGER_READS = 8,           /* reads per tick of each of them */
+    SSH_REFUSE_LOG_MAX = 3,     /* refused SSH requests logged per client */
+    SSH_SESSION_BYTES = 64 * 1024, /* about what libssh holds for one */
     CONNECT_SLOTS = 4096,       /* addresses whose connection rate is kept */
     CONNECT_BURST = 4,          /* --connect-rate bucket: this many seconds */
     FD_RESERVE = 16,            /* descriptors the process needs besides its
@@ -110,6 +130,9 @@ static const double ttype_grace = 0.5;        /* s to wait for the terminal
 static const double enter_hint_after = 1.5;   /* s of silence before a
                                                 * connection (netcat) is
                                                 * told to press Enter */
+static const double refuse_linger = 1.0;      /* s a refused SSH socket is
+                                                * kept for its client to
+                                                * read why */
 
 struct server;
 
@@ -155,6 +178,17 @@ struct client {
     uint64_t bytes_in, bytes_out, frames_sent;
     double sent_at[FPS_RING]; /* when recent frames were fully sent */
     int sent_head, sent_n;
+    struct sshd_conn *ssh;   /* the SSH transport; NULL for telnet */
+    unsigned ssh_bits;       /* SESSION_* bits of input typed during a
+                              * libssh call, acted on after it */
+    char name[SSHD_NAME_MAX + 1]; /* the player's default name (the SSH
+                              * user name, if usable), "" for none */
+};
+
+/* A refused SSH socket, drained until its client has read why. */
+struct lingering {
+    int fd;
+    double until;
 };
 
 struct server {
@@ -171,6 +205,11 @@ struct server {
     int lfd;
     int spare_fd;            /* kept open to refuse politely at EMFILE */
     ev_io accept_w;
+    struct sshd_host *ssh_host; /* NULL: no SSH */
+    int ssh_lfd;
+    ev_io ssh_accept_w;
+    struct lingering linger[LINGER_MAX];
+    int nlinger;
     ev_timer tick_w, retry_w, shutdown_w;
     ev_signal sigint_w, sigterm_w, sigusr1_w;
     struct client *clients;
@@ -306,7 +345,10 @@ static void client_free(struct client *c, const char *reason)
     char who = p ? p->letter : '-';
     ev_io_stop(srv->loop, &c->rio);
     ev_io_stop(srv->loop, &c->wio);
-    close(c->fd);
+    if (c->ssh)
+        sshd_conn_free(c->ssh); /* closes the socket, if libssh has not */
+    else
+        close(c->fd);
     session_close(&c->s, &srv->world);
     if (c->prev)
         c->prev->next = c->next;
@@ -330,7 +372,8 @@ static void client_free(struct client *c, const char *reason)
         set_message(srv, text);
     }
     srv->freed += c->cap + (size_t)session_w(&c->s) * (size_t)session_h(&c->s) *
-                              2 * sizeof(struct cell);
+                              2 * sizeof(struct cell) +
+                  (c->ssh ? SSH_SESSION_BYTES : 0);
     free(c->out);
     free(c);
     if (srv->freed > TRIM_BYTES) {
@@ -344,6 +387,7 @@ static void client_free(struct client *c, const char *reason)
 }
 
 static bool flush(struct client *c);
+static bool ssh_update(struct client *c);
 
 /* Queue the goodbye (terminal restored, then `line`) and close once it has
  * been sent, or after close_linger seconds at the latest.  Returns false if
@@ -364,8 +408,10 @@ static bool client_finish(struct client *c, const char *reason,
     c->closing = true;
     c->close_reason = reason;
     c->close_by = ev_now(c->srv->loop) + close_linger;
-    ev_io_stop(c->srv->loop, &c->rio);
-    c->reading = false;
+    if (!c->ssh) { /* SSH reads on, for the client's answer to our close */
+        ev_io_stop(c->srv->loop, &c->rio);
+        c->reading = false;
+    }
     return flush(c);
 }
 
@@ -376,6 +422,8 @@ static bool client_finish(struct client *c, const char *reason,
 static bool flush(struct client *c)
 {
     struct server *srv = c->srv;
+    if (c->ssh)
+        return ssh_update(c);
     while (pending(c) > 0) {
         ssize_t n = send(c->fd, c->out + c->off, pending(c), MSG_NOSIGNAL);
         if (n > 0) {
@@ -405,20 +453,34 @@ static bool flush(struct client *c)
     return true;
 }
 
+static void refill_tokens(struct client *c, double now);
+
 static void on_writable(struct ev_loop *loop, ev_io *w, int revents)
 {
-    (void)loop;
     (void)revents;
-    flush(w->data);
+    struct client *c = w->data;
+    if (c->ssh) {
+        /* libssh holds output.  Its pump may read as well: over the
+         * input rate, wait (ssh_update() watches again once the bucket
+         * has refilled). */
+        refill_tokens(c, ev_now(loop));
+        if (c->tokens < 1) {
+            ev_io_stop(loop, &c->wio);
+            return;
+        }
+        sshd_conn_pump(c->ssh);
+        ssh_update(c);
+        return;
+    }
+    flush(c);
 }
 
 /* --- input ------------------------------------------------------------------- */
 
-/* Log when the window size a client asks for is clamped to the frame
- * limits (once per size asked). */
-static void note_size_asked(struct client *c)
+/* Log when the window size w x h a client asks for (NAWS, the SSH pty)
+ * is clamped to the frame limits (once per size asked). */
+static void note_size_asked(struct client *c, unsigned w, unsigned h)
 {
-    unsigned w = telnet_width(&c->tn), h = telnet_height(&c->tn);
     if (w == c->asked_w && h == c->asked_h)
         return;
     c->asked_w = w;
@@ -432,9 +494,12 @@ static void note_size_asked(struct client *c)
 }
 
 /* Has the client shown it is a terminal: a key, a window size or a
- * terminal type?  Until then --negotiation-timeout applies. */
+ * terminal type (SSH: its shell on a PTY has started)?  Until then
+ * --negotiation-timeout applies. */
 static bool arrived(const struct client *c)
 {
+    if (c->ssh)
+        return sshd_conn_started(c->ssh);
     return c->s.keys_pressed > 0 || c->size_known ||
            telnet_ttype(&c->tn)[0] != 0;
 }
@@ -462,8 +527,15 @@ static bool join(struct client *c)
     }
     srv->roster_seq++;
     const struct player *p = world_player(&srv->world, c->s.player);
-    log_msg(srv->log, LOG_INFO, "join %s player=%c x=%.2f y=%.2f players=%d",
-            c->peer, p->letter, p->x, p->y, srv->world.count);
+    if (c->ssh)
+        log_msg(srv->log, LOG_INFO, "join %s player=%c x=%.2f y=%.2f "
+                "players=%d via=ssh user=\"%s\" name=%s", c->peer, p->letter,
+                p->x, p->y, srv->world.count, sshd_conn_user(c->ssh),
+                c->name[0] ? c->name : "-");
+    else
+        log_msg(srv->log, LOG_INFO, "join %s player=%c x=%.2f y=%.2f "
+                "players=%d", c->peer, p->letter, p->x, p->y,
+                srv->world.count);
     char text[MESSAGE_MAX];
     snprintf(text, sizeof text, "%c joined", p->letter);
     set_message(srv, text);
@@ -493,7 +565,7 @@ static bool telnet_events(struct client *c, unsigned events)
             ev_io_stop(c->srv->loop, &c->rio);
             c->reading = false;
         }
-        note_size_asked(c);
+        note_size_asked(c, telnet_width(&c->tn), telnet_height(&c->tn));
     }
     if (events & TELNET_EV_TTYPE) {
         const char (*names)[TELNET_TTYPE_MAX + 1];
@@ -503,6 +575,179 @@ static bool telnet_events(struct client *c, unsigned events)
         log_msg(c->srv->log, LOG_DEBUG, "ttype %s \"%s\" look=%s", c->peer,
                 names[n - 1], look_name(c->s.style.look));
     }
+    return true;
+}
+
+/* --- the SSH transport ---------------------------------------------------- */
+
+/* What libssh did on c's socket since we last looked: the input rate and
+ * the output's progress count its bytes as they count telnet's (bytes on
+ * the wire, encryption and all). */
+static void ssh_account(struct client *c, double now)
+{
+    uint64_t in, out;
+    sshd_conn_counts(c->ssh, &in, &out);
+    if (in > c->bytes_in) {
+        c->tokens -= (double)(in - c->bytes_in);
+        c->bytes_in = in;
+    }
+    if (out > c->bytes_out) {
+        c->queue_bound += (size_t)(out - c->bytes_out);
+        c->bytes_out = out;
+        c->last_progress = now;
+    }
+}
+
+/* From inside libssh: what the player typed goes to the session as
+ * telnet's data does; what it asks for (quit) waits for ssh_update(). */
+static void ssh_typed(void *ctx, const unsigned char *p, size_t n)
+{
+    struct client *c = ctx;
+    c->ssh_bits |= (unsigned)session_input(&c->s, &c->srv->world, p, n,
+                                           ev_now(c->srv->loop));
+}
+
+/* The window size the pty request or a window-change said, as NAWS does
+ * (0: not said, the size stays).  Returns false if c was freed. */
+static bool ssh_resize(struct client *c)
+{
+    int w, h;
+    sshd_conn_size(c->ssh, &w, &h);
+    if (w <= 0)
+        w = session_w(&c->s);
+    if (h <= 0)
+        h = session_h(&c->s);
+    int r = session_resize(&c->s, w, h);
+    if (r == -2) {
+        client_free(c, "out of memory");
+        return false;
+    }
+    if (r > 0) {
+        log_msg(c->srv->log, LOG_DEBUG, "resize %s %dx%d", c->peer,
+                session_w(&c->s), session_h(&c->s));
+        /* At most one reallocation per tick, as for NAWS: the tick
+         * resumes reading. */
+        ev_io_stop(c->srv->loop, &c->rio);
+        c->reading = false;
+    }
+    note_size_asked(c, (unsigned)w, (unsigned)h);
+    return true;
+}
+
+/* The shell started on a PTY: the terminal type chooses the look by the
+ * table telnet's TTYPE uses, the environment refines it, the pty's size is
+ * the window's; then the connection becomes a player.  Returns false if c
+ * was freed. */
+static bool ssh_start(struct client *c)
+{
+    const char *term = sshd_conn_term(c->ssh);
+    if (term[0])
+        caps_add_name(&c->caps, term);
+    caps_add_env(&c->caps, sshd_conn_env(c->ssh, SSHD_ENV_COLORTERM),
+                 sshd_conn_env(c->ssh, SSHD_ENV_LC_ALL),
+                 sshd_conn_env(c->ssh, SSHD_ENV_LC_CTYPE),
+                 sshd_conn_env(c->ssh, SSHD_ENV_LANG));
+    session_terminal(&c->s, &c->caps);
+    sshd_name(sshd_conn_user(c->ssh), c->name);
+    c->size_known = true;
+    if (!ssh_resize(c))
+        return false;
+    const char *lang = sshd_conn_env(c->ssh, SSHD_ENV_LANG);
+    log_msg(c->srv->log, LOG_DEBUG, "pty %s term=\"%s\" size=%dx%d "
+            "lang=\"%s\" look=%s", c->peer, term, session_w(&c->s),
+            session_h(&c->s), lang ? lang : "", look_name(c->s.style.look));
+    if (!join(c))
+        return false;
+    if (!c->closing)
+        sshd_conn_play(c->ssh); /* what was typed meanwhile, then all */
+    return true;
+}
+
+/* The first few requests a client had refused (exec, sftp, forwarding). */
+static void ssh_log_refused(struct client *c)
+{
+    unsigned n;
+    const char *what = sshd_conn_refused(c->ssh, &n);
+    if (n <= SSH_REFUSE_LOG_MAX)
+        log_msg(c->srv->log, LOG_INFO, "ssh-refuse %s request=\"%s\"%s",
+                c->peer, what,
+                n == SSH_REFUSE_LOG_MAX ? " (no more logged for it)" : "");
+}
+
+/*
+ * After libssh ran for c (a pump, a write) and once a tick: act on what
+ * happened, move our pending bytes into the channel as far as its window
+ * lets them, watch the socket for writing while libssh holds output, and
+ * free a closing client once everything has left.  (Calls that may free
+ * c come back here through flush(); each says so by returning false.)
+ * Returns false if c was freed.
+ */
+static bool ssh_update(struct client *c)
+{
+    struct server *srv = c->srv;
+    double now = ev_now(srv->loop);
+    ssh_account(c, now);
+    unsigned ev = sshd_conn_events(c->ssh);
+    if (ev & SSHD_EV_GONE) {
+        /* (closing: the client has answered our channel close) */
+        client_free(c, c->closing ? c->close_reason : sshd_conn_why(c->ssh));
+        return false;
+    }
+    if (ev & SSHD_EV_REFUSED)
+        ssh_log_refused(c);
+    if (ev & SSHD_EV_EOF)
+        log_msg(srv->log, LOG_DEBUG, "eof %s", c->peer);
+    if ((ev & SSHD_EV_NO_PTY) && !c->closing) {
+        log_msg(srv->log, LOG_INFO, "no-pty %s: a shell without a "
+                "terminal, told to use ssh -t", c->peer);
+        if (!client_finish(c, "no pty", "w3d: this game needs a terminal: "
+                           "connect with `ssh -t`."))
+            return false;
+    }
+    if ((ev & SSHD_EV_SHELL) && !c->closing && !ssh_start(c))
+        return false;
+    if ((ev & SSHD_EV_RESIZE) && session_joined(&c->s) && !ssh_resize(c))
+        return false;
+    unsigned bits = c->ssh_bits;
+    c->ssh_bits = 0;
+    if (bits & SESSION_KEYS)
+        c->last_key = now;
+    if ((bits & SESSION_QUIT) &&
+        !client_finish(c, "quit", "Thanks for playing w3d. Goodbye!"))
+        return false;
+    while (pending(c) > 0) {
+        long k = sshd_conn_write(c->ssh, c->out + c->off, pending(c));
+        if (k < 0) {
+            client_free(c, sshd_conn_why(c->ssh));
+            return false;
+        }
+        if (k == 0)
+            break; /* the window is shut: it opens as the client reads */
+        c->off += (size_t)k;
+    }
+    ssh_account(c, now);
+    if (pending(c) == 0) {
+        out_drained(c);
+        if (c->frame_pending)
+            note_delivery(c, now);
+    }
+    if (c->closing && pending(c) == 0) {
+        /* The exit status, EOF and close go out; the client closes in
+         * turn (or close_linger ends the wait), so that ssh exits as it
+         * does from any shell. */
+        bool wait = sshd_conn_end(c->ssh, strcmp(c->close_reason, "quit") ==
+                                              0 ? 0 : 1);
+        ssh_account(c, now);
+        if (!wait && !sshd_conn_busy(c->ssh)) {
+            client_free(c, c->close_reason);
+            return false;
+        }
+    }
+    refill_tokens(c, now);
+    if (sshd_conn_busy(c->ssh) && c->tokens >= 1)
+        ev_io_start(srv->loop, &c->wio);
+    else
+        ev_io_stop(srv->loop, &c->wio);
     return true;
 }
 
@@ -529,6 +774,11 @@ static void on_readable(struct ev_loop *loop, ev_io *w, int revents)
                         c->peer, srv->cfg->input_rate);
             }
         }
+        return;
+    }
+    if (c->ssh) {
+        sshd_conn_pump(c->ssh); /* reads at most one 4 KiB buffer */
+        ssh_update(c);
         return;
     }
     unsigned char in[SESSION_READ_MAX];
@@ -622,12 +872,45 @@ static void refuse_log_roll(struct server *srv, double now)
     srv->refuse_quiet = 0;
 }
 
-static void refuse(struct server *srv, int fd, const char *peer,
-                   const char *why, const char *line)
+/* Keep refused SSH socket fd (shut for writing) for its client to read
+ * why: it sent its identification line at once, and closing with that
+ * unread would reset the connection before the client has read ours. */
+static void linger(struct server *srv, int fd)
 {
-    ssize_t n = send(fd, line, strlen(line), MSG_NOSIGNAL | MSG_DONTWAIT);
-    (void)n; /* best effort: the connection is closed either way */
-    close(fd);
+    shutdown(fd, SHUT_WR);
+    if (srv->nlinger == LINGER_MAX || srv->spare_fd < 0) {
+        close(fd); /* best effort when crowded or short of descriptors */
+        return;
+    }
+    srv->linger[srv->nlinger].fd = fd;
+    srv->linger[srv->nlinger].until = ev_now(srv->loop) + refuse_linger;
+    srv->nlinger++;
+}
+
+/* Each tick: drop what lingering sockets received; close those whose
+ * client closed, or that had their time. */
+static void linger_tick(struct server *srv, double now)
+{
+    for (int i = 0; i < srv->nlinger;) {
+        struct lingering *l = &srv->linger[i];
+        char junk[512];
+        ssize_t n = 1;
+        for (int k = 0; k < LINGER_READS && n > 0; k++)
+            n = recv(l->fd, junk, sizeof junk, MSG_DONTWAIT);
+        bool waiting = n > 0 || (n < 0 && (errno == EAGAIN ||
+                                           errno == EWOULDBLOCK ||
+                                           errno == EINTR));
+        if (waiting && now < l->until) {
+            i++;
+            continue;
+        }
+        close(l->fd);
+        *l = srv->linger[--srv->nlinger];
+    }
+}
+
+static void refuse_log(struct server *srv, const char *peer, const char *why)
+{
     refuse_log_roll(srv, ev_now(srv->loop));
     if (srv->refuse_logged < REFUSE_LOG_MAX) {
         srv->refuse_logged++;
@@ -636,6 +919,25 @@ static void refuse(struct server *srv, int fd, const char *peer,
     } else {
         srv->refuse_quiet++;
     }
+}
+
+/* Turn a connection away with one line (SSH: in a DISCONNECT message,
+ * which ssh shows) and close it. */
+static void refuse(struct server *srv, int fd, bool ssh, const char *peer,
+                   const char *why, const char *line)
+{
+    if (ssh) {
+        unsigned char b[SSHD_REFUSAL_MAX];
+        size_t len = sshd_refusal(line, b, sizeof b);
+        ssize_t n = send(fd, b, len, MSG_NOSIGNAL | MSG_DONTWAIT);
+        (void)n;
+        linger(srv, fd);
+    } else {
+        ssize_t n = send(fd, line, strlen(line), MSG_NOSIGNAL | MSG_DONTWAIT);
+        (void)n; /* best effort: the connection is closed either way */
+        close(fd);
+    }
+    refuse_log(srv, peer, why);
 }
 
 static void format_peer(const struct sockaddr_storage *sa, char *ip,
@@ -750,7 +1052,7 @@ static void take_spare(struct server *srv)
 }
 
 static void add_client(struct server *srv, int fd,
-                       const struct sockaddr_storage *sa)
+                       const struct sockaddr_storage *sa, bool ssh)
 {
     const struct config *cfg = srv->cfg;
     char ip[INET6_ADDRSTRLEN], peer[PEER_MAX];
@@ -758,18 +1060,18 @@ static void add_client(struct server *srv, int fd,
     format_peer(sa, ip, sizeof ip, peer, sizeof peer);
     size_t keylen = ip_key(sa, key);
     if (srv->nclients >= cfg->max_clients) {
-        refuse(srv, fd, peer, "server full", full_line);
+        refuse(srv, fd, ssh, peer, "server full", full_line);
         return;
     }
     if (!is_loopback(sa) && !connect_allowed(srv, key, keylen)) {
-        refuse(srv, fd, peer, "connecting too often from this address",
+        refuse(srv, fd, ssh, peer, "connecting too often from this address",
                "w3d: too many new connections from your address, please "
                "wait a moment.\r\n");
         return;
     }
     if (cfg->max_per_ip > 0 && keylen > 0 &&
         count_ip(srv, key, keylen) >= cfg->max_per_ip) {
-        refuse(srv, fd, peer, "too many connections from this address",
+        refuse(srv, fd, ssh, peer, "too many connections from this address",
                "w3d: too many connections from your address.\r\n");
         return;
     }
@@ -779,20 +1081,32 @@ static void add_client(struct server *srv, int fd,
     struct client *c = calloc(1, sizeof *c);
     if (!c || session_open(&c->s, cfg->look_max) < 0) {
         free(c);
-        refuse(srv, fd, peer, "out of memory", "w3d: server error.\r\n");
+        refuse(srv, fd, ssh, peer, "out of memory", "w3d: server error.\r\n");
         return;
     }
     c->srv = srv;
     telnet_init(&c->tn);
     caps_init(&c->caps);
-    unsigned char start[TELNET_START_LEN];
-    struct buf b = buf_over(start, sizeof start);
-    telnet_start(&c->tn, &b);
-    if (out_put(c, b.data, b.len) < 0) {
-        session_close(&c->s, NULL);
-        free(c);
-        refuse(srv, fd, peer, "out of memory", "w3d: server error.\r\n");
-        return;
+    if (ssh) {
+        /* libssh takes the socket (and closes it if this fails). */
+        c->ssh = sshd_conn_new(srv->ssh_host, fd, ssh_typed, c);
+        if (!c->ssh) {
+            session_close(&c->s, NULL);
+            free(c);
+            refuse_log(srv, peer, "out of memory");
+            return;
+        }
+    } else {
+        unsigned char start[TELNET_START_LEN];
+        struct buf b = buf_over(start, sizeof start);
+        telnet_start(&c->tn, &b);
+        if (out_put(c, b.data, b.len) < 0) {
+            session_close(&c->s, NULL);
+            free(c);
+            refuse(srv, fd, ssh, peer, "out of memory",
+                   "w3d: server error.\r\n");
+            return;
+        }
     }
     c->fd = fd;
     memcpy(c->ipkey, key, keylen);
@@ -814,7 +1128,8 @@ static void add_client(struct server *srv, int fd,
         c->next->prev = c;
     srv->clients = c;
     srv->nclients++;
-    log_msg(srv->log, LOG_INFO, "connect %s clients=%d", peer, srv->nclients);
+    log_msg(srv->log, LOG_INFO, "connect %s clients=%d%s", peer,
+            srv->nclients, ssh ? " via=ssh" : "");
     flush(c);
 }
 
@@ -823,7 +1138,8 @@ static void add_client(struct server *srv, int fd,
  * (Linux reports EMFILE before it looks for a waiting connection, so
  * there may be none.)  Returns 1 if one was refused, 0 if none was
  * waiting, -1 if this was not possible. */
-static int refuse_without_descriptors(struct server *srv, int err)
+static int refuse_without_descriptors(struct server *srv, int lfd, bool ssh,
+                                      int err)
 {
     if (srv->spare_fd < 0)
         return -1;
@@ -831,14 +1147,14 @@ static int refuse_without_descriptors(struct server *srv, int err)
     srv->spare_fd = -1;
     struct sockaddr_storage sa;
     socklen_t len = sizeof sa;
-    int fd = accept4(srv->lfd, (struct sockaddr *)&sa, &len,
+    int fd = accept4(lfd, (struct sockaddr *)&sa, &len,
                      SOCK_NONBLOCK | SOCK_CLOEXEC);
     int again = fd < 0 && (errno == EAGAIN || errno == EWOULDBLOCK);
     if (fd >= 0) {
         char ip[INET6_ADDRSTRLEN], peer[PEER_MAX], why[96];
         format_peer(&sa, ip, sizeof ip, peer, sizeof peer);
         snprintf(why, sizeof why, "out of descriptors (%s)", strerror(err));
-        refuse(srv, fd, peer, why, full_line);
+        refuse(srv, fd, ssh, peer, why, full_line); /* no lingering now */
     }
     take_spare(srv);
     return fd >= 0 ? 1 : again ? 0 : -1;
@@ -848,13 +1164,14 @@ static void on_accept(struct ev_loop *loop, ev_io *w, int revents)
 {
     (void)revents;
     struct server *srv = w->data;
+    bool ssh = w == &srv->ssh_accept_w; /* else telnet's */
     for (int i = 0; i < ACCEPT_BATCH; i++) {
         struct sockaddr_storage sa;
         socklen_t len = sizeof sa;
-        int fd = accept4(srv->lfd, (struct sockaddr *)&sa, &len,
+        int fd = accept4(w->fd, (struct sockaddr *)&sa, &len,
                          SOCK_NONBLOCK | SOCK_CLOEXEC);
         if (fd >= 0) {
-            add_client(srv, fd, &sa);
+            add_client(srv, fd, &sa, ssh);
             continue;
         }
         int err = errno;
@@ -863,7 +1180,7 @@ static void on_accept(struct ev_loop *loop, ev_io *w, int revents)
         if (err == EAGAIN || err == EWOULDBLOCK)
             return;
         if (err == EMFILE || err == ENFILE) {
-            int r = refuse_without_descriptors(srv, err);
+            int r = refuse_without_descriptors(srv, w->fd, ssh, err);
             if (r > 0)
                 continue;
             if (r == 0)
@@ -875,6 +1192,7 @@ static void on_accept(struct ev_loop *loop, ev_io *w, int revents)
                 "accept: %s; pausing new connections for %.1f s (clients=%d)",
                 strerror(err), accept_retry, srv->nclients);
         ev_io_stop(loop, &srv->accept_w);
+        ev_io_stop(loop, &srv->ssh_accept_w);
         ev_timer_set(&srv->retry_w, accept_retry, 0);
         ev_timer_start(loop, &srv->retry_w);
         return;
@@ -890,6 +1208,10 @@ static void on_accept_retry(struct ev_loop *loop, ev_timer *w, int revents)
     take_spare(srv);
     ev_io_start(loop, &srv->accept_w);
     on_accept(loop, &srv->accept_w, EV_READ);
+    if (srv->ssh_lfd >= 0 && !ev_is_active(&srv->retry_w)) {
+        ev_io_start(loop, &srv->ssh_accept_w);
+        on_accept(loop, &srv->ssh_accept_w, EV_READ);
+    }
 }
 
 /* --- the tick ------------------------------------------------------------------ */
@@ -925,7 +1247,7 @@ static bool housekeeping(struct client *c, double now)
             client_free(c, c->close_reason);
             return false;
         }
-        return true;
+        return c->ssh ? ssh_update(c) : true;
     }
     if (c->half_closed) {
         int err = 0;
@@ -939,7 +1261,7 @@ static bool housekeeping(struct client *c, double now)
      * has read everything is never stalled. */
     if (c->blocked || c->queue_bound > OUTQ_READY_MAX)
         check_queue(c, now);
-    if ((pending(c) > 0 || c->blocked) &&
+    if ((pending(c) > 0 || c->blocked || (c->ssh && sshd_conn_busy(c->ssh))) &&
         now - c->last_progress > cfg->stall_timeout) {
         log_msg(c->srv->log, LOG_WARN,
                 "stall %s: no output progress for %.1f s (%zu bytes unsent, "
@@ -947,6 +1269,18 @@ static bool housekeeping(struct client *c, double now)
                 pending(c), kernel_queued(c));
         client_free(c, "output stalled");
         return false;
+    }
+    if (cfg->negotiation_timeout > 0 && !arrived(c) &&
+        now - c->connected > cfg->negotiation_timeout && c->ssh) {
+        log_msg(c->srv->log, LOG_WARN,
+                "negotiation-timeout %s: ssh handshake still at %s after "
+                "%.1f s (%llu bytes received)", c->peer,
+                sshd_conn_stage(c->ssh), now - c->connected,
+                (unsigned long long)c->bytes_in);
+        snprintf(line, sizeof line,
+                 "w3d: no shell on a terminal after %.0f seconds. Goodbye.",
+                 cfg->negotiation_timeout);
+        return client_finish(c, "negotiation timeout", line);
     }
     if (cfg->negotiation_timeout > 0 && !arrived(c) &&
         now - c->connected > cfg->negotiation_timeout) {
@@ -959,7 +1293,7 @@ static bool housekeeping(struct client *c, double now)
                  "Goodbye.", cfg->negotiation_timeout);
         return client_finish(c, "negotiation timeout", line);
     }
-    if (!c->hinted && c->bytes_in == 0 &&
+    if (!c->ssh && !c->hinted && c->bytes_in == 0 &&
         now - c->connected > enter_hint_after) {
         /* Telnet answers at once; netcat sends nothing until Enter. */
         static const char hint[] = "w3d: press Enter to join the game.\r\n";
@@ -971,9 +1305,11 @@ static bool housekeeping(struct client *c, double now)
         if (!flush(c))
             return false;
     }
+    /* (SSH: the pty request, before the shell, said both.) */
     if (session_joined(&c->s) && !c->s.ready &&
-        (c->size_known || now - c->connected >= negotiation_grace) &&
-        (telnet_ttype_done(&c->tn) || now - c->connected >= ttype_grace))
+        (c->ssh ||
+         ((c->size_known || now - c->connected >= negotiation_grace) &&
+          (telnet_ttype_done(&c->tn) || now - c->connected >= ttype_grace))))
         session_ready(&c->s);
     if (c->flooding && kernel_unread(c) == 0)
         c->flooding = false; /* it stopped: everything has been read */
@@ -1001,7 +1337,8 @@ static bool housekeeping(struct client *c, double now)
             c->reading = true;
         }
     }
-    return true;
+    /* SSH: what arrived during writes, and the write watcher. */
+    return c->ssh ? ssh_update(c) : true;
 }
 
 /* Send a frame's n bytes from the scratch buffer; what the kernel does not
@@ -1012,6 +1349,19 @@ static bool send_frame(struct client *c, const unsigned char *p, size_t n)
     struct server *srv = c->srv;
     size_t sent = 0;
     c->frame_pending = true;
+    if (c->ssh) {
+        /* As much as the channel's window takes; the rest waits here. */
+        long k = sshd_conn_write(c->ssh, p, n);
+        if (k < 0) {
+            client_free(c, sshd_conn_why(c->ssh));
+            return false;
+        }
+        if ((size_t)k < n && out_put(c, p + k, n - (size_t)k) < 0) {
+            client_free(c, "out of memory");
+            return false;
+        }
+        return ssh_update(c);
+    }
     while (sent < n) {
         ssize_t k = send(c->fd, p + sent, n - sent, MSG_NOSIGNAL);
         if (k > 0) {
@@ -1057,6 +1407,7 @@ static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
     }
     world_step(&srv->world);
     refuse_log_roll(srv, now);
+    linger_tick(srv, now);
     if (srv->message[0] && now > srv->message_until) {
         srv->message[0] = 0;
         srv->message_seq++;
@@ -1078,7 +1429,8 @@ static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
             continue;
         /* Latest frame wins: a frame only once the previous one has left
          * our buffer, and only if something it shows changed. */
-        if (c->closing || pending(c) > 0 || !session_dirty(&c->s, &env))
+        if (c->closing || pending(c) > 0 ||
+            (c->ssh && sshd_conn_busy(c->ssh)) || !session_dirty(&c->s, &env))
             continue;
         /* The kernel still holds a lot for this client: it is reading
          * slowly, so skip this frame rather than queue behind it. */
@@ -1114,6 +1466,7 @@ static void on_signal(struct ev_loop *loop, ev_signal *w, int revents)
     log_msg(srv->log, LOG_INFO, "shutdown signal=%d clients=%d", w->signum,
             srv->nclients);
     ev_io_stop(loop, &srv->accept_w);
+    ev_io_stop(loop, &srv->ssh_accept_w);
     ev_timer_stop(loop, &srv->retry_w);
     ev_timer_stop(loop, &srv->tick_w);
     ev_timer_set(&srv->shutdown_w, shutdown_linger, 0);
@@ -1173,10 +1526,12 @@ static int try_listen(struct server *srv, const struct addrinfo *ai)
     return fd;
 }
 
-static int open_listener(struct server *srv)
+/* Listen on TCP port `portnum` for `what` ("" for telnet, " for ssh" as
+ * the log line's end). */
+static int open_listener(struct server *srv, int portnum, const char *what)
 {
     char port[8];
-    snprintf(port, sizeof port, "%d", srv->cfg->port);
+    snprintf(port, sizeof port, "%d", portnum);
     /* --bind: that address.  Without: IPv6 on all interfaces (which takes
      * IPv4 too), else IPv4 alone where IPv6 is missing or refused. */
     const int families[] = {srv->cfg->bind ? AF_UNSPEC : AF_INET6, AF_INET};
@@ -1207,7 +1562,7 @@ static int open_listener(struct server *srv)
         return -1;
     }
     if (fd < 0) {
-        log_msg(srv->log, LOG_ERROR, "listen on port %d: %s", srv->cfg->port,
+        log_msg(srv->log, LOG_ERROR, "listen on port %d%s: %s", portnum, what,
                 strerror(err));
         return -1;
     }
@@ -1216,8 +1571,8 @@ static int open_listener(struct server *srv)
     char ip[INET6_ADDRSTRLEN], peer[PEER_MAX];
     getsockname(fd, (struct sockaddr *)&sa, &len);
     format_peer(&sa, ip, sizeof ip, peer, sizeof peer);
-    log_msg(srv->log, LOG_INFO, "listening on %s port %s", ip,
-            strchr(peer, ' ') + 1);
+    log_msg(srv->log, LOG_INFO, "listening on %s port %s%s", ip,
+            strchr(peer, ' ') + 1, what);
     return fd;
 }
 
@@ -1248,6 +1603,10 @@ static void server_free(struct server *srv)
 {
     if (srv->lfd >= 0)
         close(srv->lfd);
+    if (srv->ssh_lfd >= 0)
+        close(srv->ssh_lfd);
+    for (int i = 0; i < srv->nlinger; i++)
+        close(srv->linger[i].fd);
     if (srv->spare_fd >= 0)
         close(srv->spare_fd);
     world_free(&srv->world);
@@ -1259,10 +1618,10 @@ static void server_free(struct server *srv)
 }
 
 int server_run(const struct config *cfg, const struct map *m,
-               const struct log *log)
+               const struct log *log, struct sshd_host *ssh)
 {
     struct server srv = {.cfg = cfg, .log = log, .map = m, .lfd = -1,
-                         .spare_fd = -1};
+                         .spare_fd = -1, .ssh_host = ssh, .ssh_lfd = -1};
     struct world_config wc;
     world_config_default(&wc);
     wc.capacity = cfg->max_clients;
@@ -1298,7 +1657,9 @@ int server_run(const struct config *cfg, const struct map *m,
             cfg->negotiation_timeout, cfg->stall_timeout, cfg->output_cap,
             SESSION_W_MIN, SESSION_H_MIN, SESSION_W_MAX, SESSION_H_MAX);
     srv.loop = ev_default_loop(EVFLAG_AUTO);
-    if (!srv.loop || (srv.lfd = open_listener(&srv)) < 0) {
+    if (!srv.loop || (srv.lfd = open_listener(&srv, cfg->port, "")) < 0 ||
+        (ssh && (srv.ssh_lfd = open_listener(&srv, cfg->ssh_port,
+                                              " for ssh")) < 0)) {
         server_free(&srv);
         return 1;
     }
@@ -1307,9 +1668,20 @@ int server_run(const struct config *cfg, const struct map *m,
             "max-clients=%d seed=%llu",
             cfg->map_path ? cfg->map_path : "built-in", m->w, m->h,
             cfg->tick_hz, cfg->max_clients, (unsigned long long)cfg->seed);
+    if (ssh) {
+        /* Players compare this with what ssh shows on first connecting
+         * (README: "The host key"). */
+        log_msg(log, LOG_INFO, "host-key %s %s %s%s", cfg->host_key,
+                sshd_host_type(ssh), sshd_host_fingerprint(ssh),
+                sshd_host_generated(ssh) ? " (made now)" : "");
+        if (sshd_host_too_open(ssh))
+            log_msg(log, LOG_WARN, "host-key %s can be read by others than "
+                    "its owner: chmod 600 it", cfg->host_key);
+    }
     take_spare(&srv);
 
     ev_io_init(&srv.accept_w, on_accept, srv.lfd, EV_READ);
+    ev_io_init(&srv.ssh_accept_w, on_accept, srv.ssh_lfd, EV_READ);
     ev_timer_init(&srv.tick_w, on_tick, 1.0 / cfg->tick_hz,
                   1.0 / cfg->tick_hz);
     ev_timer_init(&srv.retry_w, on_accept_retry, accept_retry, 0);
@@ -1317,10 +1689,13 @@ int server_run(const struct config *cfg, const struct map *m,
     ev_signal_init(&srv.sigint_w, on_signal, SIGINT);
     ev_signal_init(&srv.sigterm_w, on_signal, SIGTERM);
     ev_signal_init(&srv.sigusr1_w, on_stats, SIGUSR1);
-    srv.accept_w.data = srv.tick_w.data = srv.retry_w.data =
+    srv.accept_w.data = srv.ssh_accept_w.data = srv.tick_w.data =
+        srv.retry_w.data =
         srv.shutdown_w.data = srv.sigint_w.data = srv.sigterm_w.data =
         srv.sigusr1_w.data = &srv;
     ev_io_start(srv.loop, &srv.accept_w);
+    if (ssh)
+        ev_io_start(srv.loop, &srv.ssh_accept_w);
     ev_timer_start(srv.loop, &srv.tick_w);
     ev_signal_start(srv.loop, &srv.sigint_w);
     ev_signal_start(srv.loop, &srv.sigterm_w);

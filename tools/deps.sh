@@ -2,7 +2,7 @@
 # deps.sh [run|all] - make sure the Debian packages w3d needs are installed.
 #
 #   run  what `make` (the engine, w3d-server, w3d-render) and `make run`
-#        need: a C compiler and libev, nothing else
+#        need: a C compiler, libev and libssh, nothing else
 #   all  that plus everything the tests, fuzzers and benchmarks use
 #        (make check, make test, make bench, .ci/run); the default
 #
@@ -10,9 +10,9 @@
 # exact command to run and fails.  The lists below are the one place that
 # names the project's packages.
 set -eu
-RUN="build-essential libev-dev"
+RUN="build-essential libev-dev libssh-dev"
 TEST="pkg-config libcriterion-dev libvterm-dev libgmp-dev inetutils-telnet tmux
-gnuplot-nox clang libclang-rt-14-dev valgrind"
+gnuplot-nox clang libclang-rt-14-dev valgrind openssh-client"
 
 case "${1:-all}" in
 run) want="$RUN" ;;

@@ -27,7 +27,7 @@ wait_for() {
 }
 stats() { screen | grep -Eo 'X=[0-9.]+ Y=[0-9.]+' | head -n 1; }
 
-"$build/w3d-server" --bind 127.0.0.1 --port 0 --seed 1 \
+"$build/w3d-server" --bind 127.0.0.1 --port 0 --ssh-port 0 --seed 1 \
     --map tests/integration/maps/room.map 2>"$log" &
 pid=$!
 i=0

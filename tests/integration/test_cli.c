@@ -155,7 +155,7 @@ static void refused_at_once(const char *map, const char *why)
     snprintf(want, sizeof want, "%s: %s", map, why);
     struct run r;
     run(&r, "w3d-server", ARGS("--bind", "127.0.0.1", "--port", "0",
-                               "--map", map), REFUSE_MS);
+                               "--ssh-port", "0", "--map", map), REFUSE_MS);
     cr_assert_eq(r.status, 2, "w3d-server --map %s: status %d after %lld ms "
                  "(-1: still running, killed):\n%s", map, r.status,
                  (long long)r.ms, r.out);

@@ -108,8 +108,11 @@ int tserver_start_opts(struct tserver *s, const char *const *extra,
     int n = 0;
     for (int i = 0; o->wrapper && o->wrapper[i] && n < 32; i++)
         argv[n++] = o->wrapper[i];
+    /* No SSH unless a test asks (--ssh-port, --host-key in extra): no
+     * host key is ever written to the working directory. */
     const char *base[] = {path, "--bind", "127.0.0.1", "--port", "0",
-                          "--seed", "1", "--log-level", "debug"};
+                          "--ssh-port", "0", "--seed", "1", "--log-level",
+                          "debug"};
     for (size_t i = 0; i < sizeof base / sizeof base[0]; i++)
         argv[n++] = base[i];
     for (int i = 0; extra && extra[i] && n < 95; i++)
