@@ -1656,7 +1656,29 @@ int server_run(const struct config *cfg, const struct map *m,
             cfg->input_flood_timeout, cfg->idle_timeout,
             cfg->negotiation_timeout, cfg->stall_timeout, cfg->output_cap,
             SESSION_W_MIN, SESSION_H_MIN, SESSION_W_MAX, SESSION_H_MAX);
+    if (ssh) {
+        /* Players compare this with what ssh shows on first connecting
+         * (README: "The host key").  Before the listeners: whoever waits
+         * for those has it. */
+        log_msg(log, LOG_INFO, "host-key %s %s %s%s", cfg->host_key,
+                sshd_host_type(ssh), sshd_host_fingerprint(ssh),
+                sshd_host_generated(ssh) ? " (made now)" : "");
+        if (sshd_host_too_open(ssh))
+            log_msg(log, LOG_WARN, "host-key %s can be read by others than "
+                    "its owner: chmod 600 it", cfg->host_key);
+    }
     srv.loop = ev_default_loop(EVFLAG_AUTO);
+    if (srv.loop) {
+        /* Before the listeners: a SIGTERM sent as soon as the "listening"
+         * line is out (tests do) is a clean stop, not the default death. */
+        ev_signal_init(&srv.sigint_w, on_signal, SIGINT);
+        ev_signal_init(&srv.sigterm_w, on_signal, SIGTERM);
+        ev_signal_init(&srv.sigusr1_w, on_stats, SIGUSR1);
+        srv.sigint_w.data = srv.sigterm_w.data = srv.sigusr1_w.data = &srv;
+        ev_signal_start(srv.loop, &srv.sigint_w);
+        ev_signal_start(srv.loop, &srv.sigterm_w);
+        ev_signal_start(srv.loop, &srv.sigusr1_w);
+    }
     if (!srv.loop || (srv.lfd = open_listener(&srv, cfg->port, "")) < 0 ||
         (ssh && (srv.ssh_lfd = open_listener(&srv, cfg->ssh_port,
                                               " for ssh")) < 0)) {
@@ -1668,16 +1690,6 @@ int server_run(const struct config *cfg, const struct map *m,
             "max-clients=%d seed=%llu",
             cfg->map_path ? cfg->map_path : "built-in", m->w, m->h,
             cfg->tick_hz, cfg->max_clients, (unsigned long long)cfg->seed);
-    if (ssh) {
-        /* Players compare this with what ssh shows on first connecting
-         * (README: "The host key"). */
-        log_msg(log, LOG_INFO, "host-key %s %s %s%s", cfg->host_key,
-                sshd_host_type(ssh), sshd_host_fingerprint(ssh),
-                sshd_host_generated(ssh) ? " (made now)" : "");
-        if (sshd_host_too_open(ssh))
-            log_msg(log, LOG_WARN, "host-key %s can be read by others than "
-                    "its owner: chmod 600 it", cfg->host_key);
-    }
     take_spare(&srv);
 
     ev_io_init(&srv.accept_w, on_accept, srv.lfd, EV_READ);
@@ -1686,20 +1698,12 @@ int server_run(const struct config *cfg, const struct map *m,
                   1.0 / cfg->tick_hz);
     ev_timer_init(&srv.retry_w, on_accept_retry, accept_retry, 0);
     ev_timer_init(&srv.shutdown_w, on_shutdown_timeout, shutdown_linger, 0);
-    ev_signal_init(&srv.sigint_w, on_signal, SIGINT);
-    ev_signal_init(&srv.sigterm_w, on_signal, SIGTERM);
-    ev_signal_init(&srv.sigusr1_w, on_stats, SIGUSR1);
     srv.accept_w.data = srv.ssh_accept_w.data = srv.tick_w.data =
-        srv.retry_w.data =
-        srv.shutdown_w.data = srv.sigint_w.data = srv.sigterm_w.data =
-        srv.sigusr1_w.data = &srv;
+        srv.retry_w.data = srv.shutdown_w.data = &srv;
     ev_io_start(srv.loop, &srv.accept_w);
     if (ssh)
         ev_io_start(srv.loop, &srv.ssh_accept_w);
     ev_timer_start(srv.loop, &srv.tick_w);
-    ev_signal_start(srv.loop, &srv.sigint_w);
-    ev_signal_start(srv.loop, &srv.sigterm_w);
-    ev_signal_start(srv.loop, &srv.sigusr1_w);
 
     ev_run(srv.loop, 0);
 
