@@ -28,6 +28,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <libssh/libssh.h>
+
 enum {
     IAC = 255, DONT = 254, DO = 253, WONT = 252, WILL = 251, SB = 250,
     SE = 240,
@@ -157,6 +159,75 @@ int tserver_start_opts(struct tserver *s, const char *const *extra,
     return s->port > 0 ? 0 : -1;
 }
 
+/* A port of 127.0.0.1 free right now, or 0. */
+static int free_port(void)
+{
+    int fd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    struct sockaddr_in sa = {.sin_family = AF_INET,
+                             .sin_addr.s_addr = htonl(INADDR_LOOPBACK)};
+    socklen_t len = sizeof sa;
+    int port = 0;
+    if (fd >= 0 && bind(fd, (struct sockaddr *)&sa, sizeof sa) == 0 &&
+        getsockname(fd, (struct sockaddr *)&sa, &len) == 0)
+        port = ntohs(sa.sin_port);
+    if (fd >= 0)
+        close(fd);
+    return port;
+}
+
+int tserver_start_ssh(struct tserver *s, const char *const *extra,
+                      const char *key_path, const struct tserver_opts *o)
+{
+    enum { TRIES = 5 };
+    for (int t = 0; t < TRIES; t++) {
+        int port = free_port();
+        char ps[16], want[64];
+        snprintf(ps, sizeof ps, "%d", port);
+        snprintf(want, sizeof want, "port %d for ssh", port);
+        const char *argv[96];
+        int n = 0;
+        for (int i = 0; extra && extra[i] && n < 90; i++)
+            argv[n++] = extra[i];
+        argv[n++] = "--ssh-port";
+        argv[n++] = ps;
+        argv[n++] = "--host-key";
+        argv[n++] = key_path;
+        argv[n] = NULL;
+        if (port > 0 && tserver_start_opts(s, argv, o) == 0 &&
+            tserver_wait_log(s, want, 0, 5000)) {
+            s->ssh_port = port;
+            return 0;
+        }
+        if (s->pid > 0) /* the port was taken meanwhile: try another */
+            tserver_stop(s, SIGKILL, 1000);
+        else
+            free(s->log);
+    }
+    return -1;
+}
+
+int tserver_tmpdir(char *dir, size_t n)
+{
+    snprintf(dir, n, "/tmp/w3d-ssh-XXXXXX");
+    return mkdtemp(dir) ? 0 : -1;
+}
+
+void tserver_rmdir(const char *dir)
+{
+    DIR *d = opendir(dir);
+    struct dirent *e;
+    while (d && (e = readdir(d))) {
+        char path[512];
+        if (e->d_name[0] == '.')
+            continue;
+        snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
+        unlink(path);
+    }
+    if (d)
+        closedir(d);
+    rmdir(dir);
+}
+
 int tserver_fds(const struct tserver *s)
 {
     char path[64];
@@ -247,9 +318,129 @@ int tclient_connect(struct tclient *c, int port, enum tclient_mode mode,
     return c->vt ? 0 : -1;
 }
 
+/* --- the SSH client (libssh's client side) ------------------------------------ */
+
+void *tclient_ssh_session(int port, const char *user, bool auth)
+{
+    ssh_session s = ssh_new();
+    if (!s)
+        return NULL;
+    unsigned int p = (unsigned int)port;
+    long timeout = 5; /* seconds, for every blocking step */
+    int no = 0;
+    ssh_options_set(s, SSH_OPTIONS_HOST, "127.0.0.1");
+    ssh_options_set(s, SSH_OPTIONS_PORT, &p);
+    ssh_options_set(s, SSH_OPTIONS_USER, user ? user : "tester");
+    ssh_options_set(s, SSH_OPTIONS_TIMEOUT, &timeout);
+    ssh_options_set(s, SSH_OPTIONS_PROCESS_CONFIG, &no); /* no ~/.ssh */
+    if (ssh_connect(s) != SSH_OK ||
+        (auth && ssh_userauth_none(s, NULL) != SSH_AUTH_SUCCESS)) {
+        ssh_disconnect(s);
+        ssh_free(s);
+        return NULL;
+    }
+    return s;
+}
+
+void tclient_ssh_free(void *session)
+{
+    if (!session)
+        return;
+    ssh_disconnect(session);
+    ssh_free(session);
+}
+
+int tclient_connect_ssh(struct tclient *c, int port, int w, int h,
+                        const struct tclient_ssh_opts *o)
+{
+    static const struct tclient_ssh_opts none;
+    if (!o)
+        o = &none;
+    memset(c, 0, sizeof *c);
+    c->fd = -1;
+    c->mode = TCLIENT_SSH;
+    c->w = w;
+    c->h = h;
+    ssh_session s = tclient_ssh_session(port, o->user, true);
+    if (!s)
+        return -1;
+    c->ssh = s;
+    ssh_channel ch = ssh_channel_new(s);
+    c->channel = ch;
+    if (!ch || ssh_channel_open_session(ch) != SSH_OK)
+        goto fail;
+    if (!o->no_pty && ssh_channel_request_pty_size(ch, o->term ? o->term
+                                                          : "xterm",
+                                                   w, h) != SSH_OK)
+        goto fail;
+    for (int i = 0; o->env && o->env[i]; i++) {
+        char name[64];
+        const char *eq = strchr(o->env[i], '=');
+        if (!eq || (size_t)(eq - o->env[i]) >= sizeof name)
+            continue;
+        memcpy(name, o->env[i], (size_t)(eq - o->env[i]));
+        name[eq - o->env[i]] = 0;
+        ssh_channel_request_env(ch, name, eq + 1); /* refused: fine */
+    }
+    if ((o->exec ? ssh_channel_request_exec(ch, o->exec)
+                 : ssh_channel_request_shell(ch)) != SSH_OK)
+        goto fail;
+    c->vt = vt_new(w, h);
+    if (c->vt)
+        return 0;
+fail:
+    tclient_close(c);
+    return -1;
+}
+
+/* The SSH side of tclient_pump(). */
+static void process(struct tclient *c, const unsigned char *in, size_t n);
+
+static long ssh_pump(struct tclient *c, int timeout_ms)
+{
+    ssh_channel ch = c->channel;
+    long total = 0;
+    int64_t end = tclient_now_ms() + timeout_ms;
+    for (;;) {
+        int64_t left = end - tclient_now_ms();
+        int wait = total > 0 ? QUIET_MS : (int)(left > 0 ? left : 0);
+        if (total > 0 && left < wait)
+            wait = left > 0 ? (int)left : 0;
+        unsigned char buf[16384];
+        int n = ssh_channel_read_timeout(ch, buf, sizeof buf, 0, wait);
+        if (n == SSH_ERROR ||
+            (n <= 0 && (ssh_channel_is_eof(ch) || ssh_channel_is_closed(ch) ||
+                        !ssh_is_connected(c->ssh)))) {
+            /* The server is done: close our side at once, as ssh does
+             * (also when its close has come: it waits for ours). */
+            if (ssh_is_connected(c->ssh))
+                ssh_channel_close(ch);
+            c->closed = true;
+            return total > 0 ? total : -1;
+        }
+        if (n <= 0)
+            return total;
+        c->bytes += (uint64_t)n;
+        total += n;
+        process(c, buf, (size_t)n);
+        if (tclient_now_ms() >= end)
+            return total;
+    }
+}
+
 int tclient_send(struct tclient *c, const void *p, size_t n)
 {
     const unsigned char *b = p;
+    if (c->mode == TCLIENT_SSH) {
+        while (n > 0) {
+            int k = ssh_channel_write(c->channel, b, (uint32_t)n);
+            if (k <= 0)
+                return -1;
+            b += k;
+            n -= (size_t)k;
+        }
+        return 0;
+    }
     while (n > 0) {
         ssize_t k = send(c->fd, b, n, MSG_NOSIGNAL);
         if (k < 0 && errno == EINTR)
@@ -299,6 +490,9 @@ int tclient_resize(struct tclient *c, int w, int h)
     c->h = h;
     if (vt_resize(c->vt, w, h) < 0)
         return -1;
+    if (c->mode == TCLIENT_SSH)
+        return ssh_channel_change_pty_size(c->channel, w, h) == SSH_OK ? 0
+                                                                       : -1;
     return c->mode == TCLIENT_TELNET ? send_naws(c) : 0;
 }
 
@@ -361,7 +555,7 @@ static void process(struct tclient *c, const unsigned char *in, size_t n)
     enum { DATA, CMD, VERB, SBDATA, SBIAC };
     for (size_t i = 0; i < n; i++) {
         unsigned char b = in[i];
-        if (c->mode == TCLIENT_RAW) {
+        if (c->mode != TCLIENT_TELNET) {
             data[d++] = b;
         } else {
             switch (c->tstate) {
@@ -421,6 +615,8 @@ long tclient_pump(struct tclient *c, int timeout_ms)
 {
     if (c->closed)
         return -1;
+    if (c->mode == TCLIENT_SSH)
+        return ssh_pump(c, timeout_ms);
     long total = 0;
     int64_t end = tclient_now_ms() + timeout_ms;
     for (;;) {
@@ -524,6 +720,11 @@ bool tclient_pose(const struct tclient *c, double *x, double *y,
 
 void tclient_close(struct tclient *c)
 {
+    if (c->channel)
+        ssh_channel_free(c->channel); /* closes it, if still open */
+    c->channel = NULL;
+    tclient_ssh_free(c->ssh);
+    c->ssh = NULL;
     if (c->fd >= 0)
         close(c->fd);
     c->fd = -1;

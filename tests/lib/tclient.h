@@ -7,7 +7,11 @@
  * (a test must not trust the code it tests): it answers the way Linux
  * inetutils telnet does (DO ECHO, DO SGA, WILL NAWS + the size, WILL TTYPE +
  * "XTERM"), or, in raw mode, like netcat: no replies at all, every byte
- * straight to the terminal.
+ * straight to the terminal.  An SSH client (tclient_connect_ssh()) is
+ * libssh's client side, a different code from the server side it talks
+ * to: it logs in, asks for a PTY and a shell, and then reads and writes
+ * the channel as the raw mode does the socket; every other call works
+ * alike for all three.
  *
  * Every wait is bounded by a timeout in milliseconds.  Memory: the structs
  * are caller-owned; tclient_close()/tserver_stop() release what they hold.
@@ -27,6 +31,7 @@ enum { TSERVER_LOG_MAX = 1 << 20 };
 struct tserver {
     pid_t pid;
     int port;
+    int ssh_port;             /* tserver_start_ssh(): the SSH port */
     int log_fd;               /* read end of the server's stderr */
     char *log;                /* everything it logged so far, NUL-ended */
     size_t log_len;
@@ -59,6 +64,22 @@ struct tserver_opts {
 int tserver_start_opts(struct tserver *s, const char *const *extra,
                        const struct tserver_opts *o);
 
+/*
+ * tserver_start_opts() with SSH on too: a free port of 127.0.0.1 (found by
+ * binding port 0, so another program may take it before the server does:
+ * then another is tried) in s->ssh_port, and the host key file key_path
+ * (made by the server if missing).  Waits for the SSH "listening" line as
+ * well.  Returns 0 or -1.
+ */
+int tserver_start_ssh(struct tserver *s, const char *const *extra,
+                      const char *key_path, const struct tserver_opts *o);
+
+/* A new empty directory for a test's host keys ("/tmp/w3d-ssh-XXXXXX",
+ * into dir of at least 32 bytes); tserver_rmdir() removes it with the
+ * files in it.  Returns 0 or -1. */
+int tserver_tmpdir(char *dir, size_t n);
+void tserver_rmdir(const char *dir);
+
 /* Read what the server logged since last time (without waiting); nothing
  * with log_unread. */
 void tserver_read_log(struct tserver *s);
@@ -88,7 +109,8 @@ int tserver_stop(struct tserver *s, int sig, int timeout_ms);
 
 enum tclient_mode {
     TCLIENT_TELNET, /* negotiates like Linux inetutils telnet */
-    TCLIENT_RAW     /* netcat: no telnet at all */
+    TCLIENT_RAW,    /* netcat: no telnet at all */
+    TCLIENT_SSH     /* an SSH client on a PTY (tclient_connect_ssh) */
 };
 
 struct tclient {
@@ -106,6 +128,7 @@ struct tclient {
     size_t sb_len;
     bool answered[2][256];    /* per option: answered DO [0] / WILL [1] */
     size_t match;             /* progress through the ?2026h pattern */
+    void *ssh, *channel;      /* TCLIENT_SSH: libssh's session, channel */
 };
 
 /*
@@ -115,11 +138,40 @@ struct tclient {
 int tclient_connect(struct tclient *c, int port, enum tclient_mode mode,
                     int w, int h, int rcvbuf);
 
+/* How tclient_connect_ssh() logs in; zero or NULL means the default. */
+struct tclient_ssh_opts {
+    const char *user;             /* "tester" */
+    const char *term;             /* the PTY's terminal type: "xterm" */
+    const char *const *env;       /* NULL-terminated "NAME=VALUE"s, sent
+                                   * with env requests before the shell */
+    bool no_pty;                  /* ask for a shell without a PTY */
+    const char *exec;             /* ask to run this instead of a shell */
+};
+
+/*
+ * Connect to the SSH port `port` of 127.0.0.1 with a w x h screen: key
+ * exchange (the host key is not checked), authentication with `none`, a
+ * session channel, a PTY of w x h, the env requests, a shell.  o may be
+ * NULL.  Returns 0, or -1 if any step failed.
+ */
+int tclient_connect_ssh(struct tclient *c, int port, int w, int h,
+                        const struct tclient_ssh_opts *o);
+
+/*
+ * For hostile tests: a libssh client session to 127.0.0.1:port as `user`,
+ * through the key exchange, and authenticated with `none` if auth.
+ * Returns the session (an ssh_session), or NULL.  Free it with
+ * tclient_ssh_free(), which disconnects.
+ */
+void *tclient_ssh_session(int port, const char *user, bool auth);
+void tclient_ssh_free(void *session);
+
 /* Send bytes as they are.  Returns 0 or -1. */
 int tclient_send(struct tclient *c, const void *p, size_t n);
 int tclient_send_str(struct tclient *c, const char *s);
 
-/* Tell the server a new window size (NAWS) and resize the screen. */
+/* Tell the server a new window size (NAWS, or SSH's window-change) and
+ * resize the screen. */
 int tclient_resize(struct tclient *c, int w, int h);
 
 /* Pump all n clients in turn until every one's screen shows needle
