@@ -338,9 +338,20 @@ static void out_drained(struct client *c)
 
 /* --- closing ----------------------------------------------------------------- */
 
+/* What c's two frames hold (freed on a resize and at the end). */
+static size_t frames_bytes(const struct client *c)
+{
+    return (size_t)session_w(&c->s) * (size_t)session_h(&c->s) * 2 *
+           sizeof(struct cell);
+}
+
 static void client_free(struct client *c, const char *reason)
 {
     struct server *srv = c->srv;
+    /* The reason may live in what is freed here (sshd_conn_why()). */
+    char why[SSHD_WHY_MAX];
+    snprintf(why, sizeof why, "%s", reason);
+    reason = why;
     const struct player *p = world_player(&srv->world, c->s.player);
     char who = p ? p->letter : '-';
     ev_io_stop(srv->loop, &c->rio);
@@ -371,9 +382,7 @@ static void client_free(struct client *c, const char *reason)
         snprintf(text, sizeof text, "%c left", who);
         set_message(srv, text);
     }
-    srv->freed += c->cap + (size_t)session_w(&c->s) * (size_t)session_h(&c->s) *
-                              2 * sizeof(struct cell) +
-                  (c->ssh ? SSH_SESSION_BYTES : 0);
+    srv->freed += c->cap + frames_bytes(c) + (c->ssh ? SSH_SESSION_BYTES : 0);
     free(c->out);
     free(c);
     if (srv->freed > TRIM_BYTES) {
@@ -548,8 +557,11 @@ static bool telnet_events(struct client *c, unsigned events)
     if (events & TELNET_EV_NAWS)
         c->size_known = true;
     if (events & TELNET_EV_RESIZE) {
+        size_t old = frames_bytes(c);
         int r = session_resize(&c->s, (int)telnet_width(&c->tn),
                                (int)telnet_height(&c->tn));
+        if (r > 0)
+            c->srv->freed += old;
         if (r == -2) {
             client_free(c, "out of memory");
             return false;
@@ -617,12 +629,14 @@ static bool ssh_resize(struct client *c)
         w = session_w(&c->s);
     if (h <= 0)
         h = session_h(&c->s);
+    size_t old = frames_bytes(c);
     int r = session_resize(&c->s, w, h);
     if (r == -2) {
         client_free(c, "out of memory");
         return false;
     }
     if (r > 0) {
+        c->srv->freed += old; /* the old frames, for malloc_trim */
         log_msg(c->srv->log, LOG_DEBUG, "resize %s %dx%d", c->peer,
                 session_w(&c->s), session_h(&c->s));
         /* At most one reallocation per tick, as for NAWS: the tick
@@ -1437,6 +1451,7 @@ static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
         check_queue(c, now);
         if (c->blocked)
             continue;
+
         struct buf b = buf_over(srv->scratch, srv->scratch_cap);
         if (session_frame(&c->s, &env, delivered_fps(c, now), &b) < 0 ||
             b.len == 0)
