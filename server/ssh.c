@@ -17,7 +17,10 @@
  *   completes (our callbacks run from inside), and writes what libssh has
  *   buffered if the socket takes it.  server.c calls it when libev says
  *   the socket is readable (input rate permitting), or writable while
- *   libssh holds output.
+ *   libssh holds output.  (A write may read too, but only when the socket
+ *   did not take libssh's buffer at once: then its flush polls once, and
+ *   may read one buffer.  Those bytes count against the input rate as
+ *   all do; the channel window the client is granted bounds them.)
  * - libssh writes all output to one buffer of its own (the socket's
  *   out_buffer) and never bounds it.  So the caller asks sshd_conn_busy()
  *   (ssh_get_status(): that buffer is not empty) and makes a new frame
