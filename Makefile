@@ -134,8 +134,9 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(TESTLIB_OBJ) $(LIBNET) $(LIBPLAY) \
 	$(CC) $(ALL_LDFLAGS) -o $@ $(filter %.o,$^) $(filter %.a,$^) $(TEST_LIBS) -lm \
 	  -pthread
 
-# The log's unit test links the server's log module directly.
+# The log's and the SSH module's unit tests link those server modules.
 $(BUILD)/tests/unit/test_log: $(call obj,server/log.c)
+$(BUILD)/tests/unit/test_ssh: $(call obj,server/ssh.c)
 
 # `make test` = the suite (check), then the suite again under sanitizers.
 test: check test-san
