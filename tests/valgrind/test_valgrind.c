@@ -41,9 +41,21 @@ Test(valgrind, scenario_is_clean, .timeout = 180)
     cr_assert_eq(tclient_connect(&a, srv.port, TCLIENT_TELNET, 80, 24, 0), 0);
     cr_assert_eq(tclient_connect(&b, srv.port, TCLIENT_TELNET, 100, 30, 0), 0);
     cr_assert_eq(tclient_connect(&nc, srv.port, TCLIENT_RAW, 80, 24, 0), 0);
-    cr_assert(tclient_wait_text(&a, "Online=3", SLOW_MS), "A: no frame");
-    cr_assert(tclient_wait_text(&b, "Online=3", SLOW_MS), "B: no frame");
-    cr_assert(tclient_wait_text(&nc, "Online=3", SLOW_MS), "nc: no frame");
+    /* A client answers only when pumped, and a netcat one joins at its
+     * first byte: pump all three until each shows all three. */
+    tclient_send_str(&nc, "\n");
+    int64_t end = tclient_now_ms() + SLOW_MS;
+    while (!(tclient_screen_has(&a, "Online=3") &&
+             tclient_screen_has(&b, "Online=3") &&
+             tclient_screen_has(&nc, "Online=3")) &&
+           tclient_now_ms() < end) {
+        tclient_pump(&a, 10);
+        tclient_pump(&b, 10);
+        tclient_pump(&nc, 10);
+    }
+    cr_assert(tclient_screen_has(&a, "Online=3"), "A: no frame");
+    cr_assert(tclient_screen_has(&b, "Online=3"), "B: no frame");
+    cr_assert(tclient_screen_has(&nc, "Online=3"), "nc: no frame");
 
     /* Move, turn, strafe, redraw; the netcat client a line at a time. */
     tclient_send_str(&a, "wwdd\033[A\033OD,.r");
