@@ -263,10 +263,10 @@ test-fuzz: $(REPLAY_BINS)
 	    tests/fuzz/regress/$$t || exit 1; done
 
 # --- valgrind ---------------------------------------------------------------
-# tests/valgrind/test_valgrind.c runs build/w3d-server under valgrind through
-# a short scenario; any memcheck error or leak fails it.  In the normal build
+# tests/valgrind/test_valgrind*.c run build/w3d-server under valgrind through
+# short scenarios (telnet, SSH); any memcheck error or leak fails them.  In the normal build
 # only (a sanitizer build cannot run under valgrind).
-VALGRIND_BINS := $(BUILD)/tests/valgrind/test_valgrind
+VALGRIND_BINS := $(patsubst %.c,$(BUILD)/%,$(wildcard tests/valgrind/*.c))
 
 test-valgrind: $(VALGRIND_BINS) all
 	@for t in $(VALGRIND_BINS); do echo "valgrind: $$t"; \
