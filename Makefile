@@ -1,9 +1,11 @@
 # w3d - build, test and run.  Every output goes under $(BUILD) (build/).
 #
 #   make            engine library, server and w3d-render: needs only the
-#                   packages of `tools/deps.sh run` (a compiler, libev)
-#   make run        install those packages (as root), build, serve on port
-#                   $(PORT) (make run PORT=N); Ctrl-C stops it, exit 0
+#                   packages of `tools/deps.sh run` (a compiler, libev,
+#                   libssh)
+#   make run        install those packages (as root), build, serve telnet on
+#                   port $(PORT) and SSH on $(SSH_PORT) (make run PORT=N
+#                   SSH_PORT=M); Ctrl-C stops it, exit 0
 #   make check      unit, integration and end-to-end tests (they and the
 #                   benchmark programs need the packages of `deps.sh all`)
 #   make test       check, then all of it again built with ASan + UBSan
@@ -14,6 +16,7 @@ BUILD    ?= build
 CC       ?= cc
 CFLAGS   ?= -O2 -g
 PORT     ?= 2323
+SSH_PORT ?= 2222
 # SAN=1 builds everything with AddressSanitizer + UndefinedBehaviorSanitizer.
 ifeq ($(SAN),1)
 SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
@@ -290,7 +293,7 @@ deps:
 run:
 	@sh tools/deps.sh run
 	@$(MAKE) --no-print-directory $(SERVER)
-	@sh tools/run.sh $(SERVER) --port $(PORT)
+	@sh tools/run.sh $(SERVER) --port $(PORT) --ssh-port $(SSH_PORT)
 
 clean:
 	rm -rf $(BUILD)
