@@ -610,6 +610,9 @@ static void ssh_account(struct client *c, double now)
     }
 }
 
+_Static_assert((int)SSHD_DATA_MAX <= (int)SESSION_READ_MAX,
+               "ssh.c hands session_input() more than it takes");
+
 /* From inside libssh: what the player typed goes to the session as
  * telnet's data does; what it asks for (quit) waits for ssh_update(). */
 static void ssh_typed(void *ctx, const unsigned char *p, size_t n)

@@ -406,10 +406,14 @@ static void gone(struct sshd_conn *c, const char *why)
         return;
     c->gone = true;
     c->events |= SSHD_EV_GONE;
-    /* libssh's words for a peer that went away */
+    /* libssh's words for a peer that went away; a socket error in the
+     * words telnet's disconnect lines use ("Connection reset by peer") */
+    static const char sock[] = "Socket error: ";
     if (!why || strstr(why, "disconnected") || strstr(why, "DISCONNECT") ||
         strstr(why, "closed by peer") || !why[0])
         why = "closed by peer";
+    else if (strncmp(why, sock, sizeof sock - 1) == 0)
+        why += sizeof sock - 1;
     copy_printable(c->why, sizeof c->why, why);
 }
 
@@ -647,13 +651,9 @@ static int on_message(ssh_session s, ssh_message msg, void *ud)
                                                   : "channel",
                NULL);
         return 1;
-    case SSH_REQUEST_CHANNEL:
+    case SSH_REQUEST_CHANNEL: /* those without a callback above */
         if (sub == SSH_CHANNEL_REQUEST_X11)
             refuse(c, "x11 forwarding", NULL);
-        else if (sub == SSH_CHANNEL_REQUEST_PTY ||
-                 sub == SSH_CHANNEL_REQUEST_SHELL)
-            refuse(c, sub == SSH_CHANNEL_REQUEST_PTY ? "pty-req" : "shell",
-                   "(again)");
         return 1;
     case SSH_REQUEST_GLOBAL:
         if (sub == SSH_GLOBAL_REQUEST_TCPIP_FORWARD)
@@ -696,15 +696,18 @@ struct sshd_conn *sshd_conn_new(struct sshd_host *h, int fd,
                                 SSH_AUTH_METHOD_PUBLICKEY |
                                 SSH_AUTH_METHOD_INTERACTIVE);
     /* The first step sends our identification line and makes the
-     * session's poll context, which then moves into our event. */
+     * session's poll context, which then moves into our event.  (If it
+     * fails, the connection reports SSHD_EV_GONE at once.) */
     int rc = ssh_handle_key_exchange(s);
     c->ev = ssh_event_new();
-    if (!c->ev || ssh_event_add_session(c->ev, s) != SSH_OK) {
+    if (!c->ev) {
         sshd_conn_free(c);
         return NULL;
     }
     if (rc == SSH_ERROR)
         gone(c, ssh_get_error(s));
+    else if (ssh_event_add_session(c->ev, s) != SSH_OK)
+        gone(c, "out of memory");
     else if (rc == SSH_OK)
         c->kex_done = true;
     check(c);
