@@ -19,6 +19,7 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <poll.h>
 
 #include "../lib/tclient.h"
 #include "w3d/render.h"
@@ -379,6 +380,53 @@ Test(ssh, openssh_exec_and_no_pty, .timeout = 30)
     cr_assert(tserver_wait_log(&srv, "request=\"subsystem sftp\"", 0, 2000),
               "%s", srv.log);
     cr_assert(tserver_wait_log(&srv, "clients=0", 0, 3000));
+    stop_clean();
+}
+
+Test(ssh, openssh_forwarding_is_refused, .timeout = 40)
+{
+    start(NULL);
+    char out[4096];
+    /* -R: the tcpip-forward global request */
+    int st = run_ssh("-T -o ExitOnForwardFailure=yes -R 0:127.0.0.1:9 "
+                     "x@127.0.0.1", out, sizeof out);
+    cr_assert_eq(st, 255, "status %d:\n%s", st, out);
+    cr_assert(strstr(out, "remote port forwarding failed"), "%s", out);
+    cr_assert(tserver_wait_log(&srv, "request=\"port forwarding\"", 0, 2000));
+    /* -X: x11-req (then a shell without a PTY: the usual line); ssh asks
+     * only with a display to forward to */
+    setenv("DISPLAY", ":99", 1);
+    st = run_ssh("-X -T -o ForwardX11Trusted=no x@127.0.0.1", out,
+                 sizeof out);
+    unsetenv("DISPLAY");
+    cr_assert(tserver_wait_log(&srv, "request=\"x11 forwarding\"", 0, 2000),
+              "ssh said:\n%s\nserver:\n%s", out, srv.log);
+    /* -L: a direct-tcpip channel when something connects to it (the
+     * port ssh listens on may be taken meanwhile: then another) */
+    bool refused = false;
+    for (int t = 0; t < 5 && !refused; t++) {
+        int port = tclient_free_port();
+        char cmd[1024];
+        snprintf(cmd, sizeof cmd,
+                 "timeout 4 ssh -N -p %d -o StrictHostKeyChecking=no "
+                 "-o UserKnownHostsFile=/dev/null -o BatchMode=yes "
+                 "-o ExitOnForwardFailure=yes -L 127.0.0.1:%d:127.0.0.1:9 "
+                 "x@127.0.0.1 </dev/null >/dev/null 2>&1 &",
+                 srv.ssh_port, port);
+        cr_assert_eq(system(cmd), 0);
+        int64_t end = tclient_now_ms() + 3000;
+        while (!refused && tclient_now_ms() < end) {
+            int fd = tclient_socket(port, 0);
+            poll(NULL, 0, fd >= 0 ? 200 : 100);
+            if (fd >= 0)
+                close(fd);
+            tserver_read_log(&srv);
+            refused = tserver_count_log(&srv, "request=\"port forwarding\"",
+                                        0) >= 2;
+        }
+    }
+    cr_assert(refused, "no direct-tcpip refusal:\n%s", srv.log);
+    cr_assert(tserver_wait_log(&srv, "clients=0", 0, 6000));
     stop_clean();
 }
 

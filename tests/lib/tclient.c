@@ -159,8 +159,7 @@ int tserver_start_opts(struct tserver *s, const char *const *extra,
     return s->port > 0 ? 0 : -1;
 }
 
-/* A port of 127.0.0.1 free right now, or 0. */
-static int free_port(void)
+int tclient_free_port(void)
 {
     int fd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
     struct sockaddr_in sa = {.sin_family = AF_INET,
@@ -180,7 +179,7 @@ int tserver_start_ssh(struct tserver *s, const char *const *extra,
 {
     enum { TRIES = 5 };
     for (int t = 0; t < TRIES; t++) {
-        int port = free_port();
+        int port = tclient_free_port();
         char ps[16], want[64];
         snprintf(ps, sizeof ps, "%d", port);
         snprintf(want, sizeof want, "port %d for ssh", port);

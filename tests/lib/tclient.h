@@ -224,6 +224,10 @@ int tclient_socket(int port, int rcvbuf);
  * 127.0.0.0/8 such as 127.0.0.2; NULL: the kernel's choice). */
 int tclient_socket_from(const char *src, int port, int rcvbuf);
 
+/* A TCP port of 127.0.0.1 free right now (found by binding port 0: some
+ * other program may take it before the caller does), or 0. */
+int tclient_free_port(void);
+
 /* Milliseconds on a monotonic clock. */
 int64_t tclient_now_ms(void);
 
