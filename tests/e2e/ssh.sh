@@ -19,6 +19,8 @@ cleanup() {
     rm -rf "$tmp"
 }
 trap cleanup EXIT
+# (a signal, or a reader that went away, still cleans up)
+trap 'exit 1' HUP INT TERM PIPE
 screen() { tmux -L "$sock" capture-pane -p -t e2e; }
 fail() { echo "e2e-ssh: FAIL: $*" >&2; echo "--- screen ---" >&2
          screen >&2 || true; echo "--- server log ---" >&2; cat "$log" >&2
