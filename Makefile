@@ -1,9 +1,11 @@
 # w3d - build, test and run.  Every output goes under $(BUILD) (build/).
 #
 #   make            engine library, server, w3d and w3d-render: needs only the
-#                   packages of `tools/deps.sh run` (a compiler, libev)
-#   make run        install those packages (as root), build, serve on port
-#                   $(PORT) (make run PORT=N); Ctrl-C stops it, exit 0
+#                   packages of `tools/deps.sh run` (a compiler, libev,
+#                   libssh)
+#   make run        install those packages (as root), build, serve telnet on
+#                   port $(PORT) and SSH on $(SSH_PORT) (make run PORT=N
+#                   SSH_PORT=M); Ctrl-C stops it, exit 0
 #   make play       install those packages (as root), build, play in this
 #                   terminal on the built-in map (make play ARGS='--map F')
 #   make check      unit, integration and end-to-end tests (they and the
@@ -16,6 +18,7 @@ BUILD    ?= build
 CC       ?= cc
 CFLAGS   ?= -O2 -g
 PORT     ?= 2323
+SSH_PORT ?= 2222
 # SAN=1 builds everything with AddressSanitizer + UndefinedBehaviorSanitizer.
 ifeq ($(SAN),1)
 SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
@@ -25,8 +28,11 @@ W3D_CFLAGS := -std=c11 -Wall -Wextra -Werror -D_POSIX_C_SOURCE=200809L \
 ALL_CFLAGS  = $(W3D_CFLAGS) $(CFLAGS) $(SANFLAGS)
 ALL_LDFLAGS = $(LDFLAGS) $(SANFLAGS)
 
+# libssh (the SSH way in): its pkg-config file comes with libssh-dev.
+SSH_LIBS = $(shell pkg-config --libs libssh 2>/dev/null || echo -lssh)
 # Only what a test or benchmark links asks for these (expanded when used).
-TEST_LIBS = $(shell pkg-config --libs criterion vterm 2>/dev/null || echo -lcriterion -lvterm) -lgmp
+# The tests' SSH client is libssh's client side (tests/lib/tclient.c).
+TEST_LIBS = $(shell pkg-config --libs criterion vterm 2>/dev/null || echo -lcriterion -lvterm) -lgmp $(SSH_LIBS)
 VTERM_LIBS = $(shell pkg-config --libs vterm 2>/dev/null || echo -lvterm)
 CURSES_LIBS = $(shell pkg-config --libs ncursesw 2>/dev/null || echo -lncursesw)
 
@@ -107,7 +113,7 @@ $(RENDER): $(call obj,tools/w3d-render.c) $(LIBTERM) $(LIBW3D)
 	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lm
 
 $(SERVER): $(call obj,$(SERVER_SRC)) $(LIBNET) $(LIBPLAY) $(LIBTERM) $(LIBW3D)
-	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lev -lm -pthread
+	$(CC) $(ALL_LDFLAGS) -o $@ $^ $(SSH_LIBS) -lev -lm -pthread
 
 # The local program: the session, the terminal modules and the engine,
 # never the server's code.
@@ -151,9 +157,10 @@ $(BUILD)/tests/preload/%.so: tests/preload/%.c
 	@mkdir -p $(@D)
 	$(CC) -std=c11 -Wall -Wextra -Werror $(CFLAGS) -fPIC -shared -o $@ $< -ldl
 
-# The log's unit test links the server's log module directly, the
-# terminal's the local program's pure choices.
+# The log's and the SSH module's unit tests link those server modules,
+# the terminal's the local program's pure choices.
 $(BUILD)/tests/unit/test_log: $(call obj,server/log.c)
+$(BUILD)/tests/unit/test_ssh: $(call obj,server/ssh.c)
 $(BUILD)/tests/unit/test_tty: $(call obj,local/tty.c)
 
 # `make test` = the suite (check), then the suite again under sanitizers.
@@ -283,10 +290,10 @@ test-fuzz: $(REPLAY_BINS)
 	    tests/fuzz/regress/$$t || exit 1; done
 
 # --- valgrind ---------------------------------------------------------------
-# tests/valgrind/test_valgrind.c runs build/w3d-server under valgrind through
-# a short scenario; any memcheck error or leak fails it.  In the normal build
+# tests/valgrind/test_valgrind*.c run build/w3d-server under valgrind through
+# short scenarios (telnet, SSH); any memcheck error or leak fails them.  In the normal build
 # only (a sanitizer build cannot run under valgrind).
-VALGRIND_BINS := $(BUILD)/tests/valgrind/test_valgrind
+VALGRIND_BINS := $(patsubst %.c,$(BUILD)/%,$(wildcard tests/valgrind/*.c))
 
 test-valgrind: $(VALGRIND_BINS) all
 	@for t in $(VALGRIND_BINS); do echo "valgrind: $$t"; \
@@ -310,7 +317,7 @@ deps:
 run:
 	@sh tools/deps.sh run
 	@$(MAKE) --no-print-directory $(SERVER)
-	@sh tools/run.sh $(SERVER) --port $(PORT)
+	@sh tools/run.sh $(SERVER) --port $(PORT) --ssh-port $(SSH_PORT)
 
 # w3d needs no run.sh: in raw mode Ctrl-C is a key (it quits the game), so
 # make gets no SIGINT; Ctrl-Z stops the whole job, make too, until fg.

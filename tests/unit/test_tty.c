@@ -199,7 +199,7 @@ Test(tty, the_look_flag_caps_the_environment)
 
 /* A player of the built-in map in a terminal with environment e, as
  * local.c sets one up. */
-struct game {
+struct tgame {
     struct map m;
     struct world w;
     struct render_opts o;
@@ -208,7 +208,7 @@ struct game {
     struct session_env env;
 };
 
-static void game_open(struct game *g, const struct tty_env *e)
+static void game_open(struct tgame *g, const struct tty_env *e)
 {
     char err[MAP_ERR_MAX];
     cr_assert_eq(map_load_default(&g->m, err, sizeof err), 0, "%s", err);
@@ -227,7 +227,7 @@ static void game_open(struct game *g, const struct tty_env *e)
                                   .ropts = &g->o, .sprites = g->sprites};
 }
 
-static void game_close(struct game *g)
+static void game_close(struct tgame *g)
 {
     session_close(&g->s, &g->w);
     world_free(&g->w);
@@ -237,7 +237,7 @@ static void game_close(struct game *g)
 static unsigned char bytes[1 << 18];
 
 /* The next frame's bytes (NUL-terminated in `bytes`). */
-static struct buf frame(struct game *g)
+static struct buf frame(struct tgame *g)
 {
     struct buf b = buf_over(bytes, sizeof bytes - 1);
     cr_assert_eq(session_frame(&g->s, &g->env, &b), 0);
@@ -251,7 +251,7 @@ static bool starts_with(const struct buf *b, const char *p)
 }
 
 /* tty_restore() or tty_suspend() must give exactly `want`. */
-static void restore_is(struct game *g, const char *want, bool suspend)
+static void restore_is(struct tgame *g, const char *want, bool suspend)
 {
     unsigned char r[TTY_RESTORE_MAX + 1];
     struct buf b = buf_over(r, TTY_RESTORE_MAX);
@@ -266,7 +266,7 @@ static void restore_is(struct game *g, const char *want, bool suspend)
 
 Test(tty, entering_and_leaving_a_16_colour_terminal)
 {
-    struct game g;
+    struct tgame g;
     struct tty_env e = {"linux", NULL, NULL, NULL, "C.UTF-8"};
     game_open(&g, &e);
     restore_is(&g, SYNC_OFF, false); /* nothing entered yet */
@@ -282,7 +282,7 @@ Test(tty, entering_and_leaving_a_16_colour_terminal)
 
 Test(tty, kitty_flags_are_pushed_on_the_game_screen_and_popped_first)
 {
-    struct game g;
+    struct tgame g;
     struct tty_env e = {"xterm-kitty", "truecolor", NULL, NULL, "C.UTF-8"};
     game_open(&g, &e);
     struct buf b = frame(&g);
@@ -315,7 +315,7 @@ Test(tty, kitty_flags_are_pushed_on_the_game_screen_and_popped_first)
 
 Test(tty, ctrl_z_suspends_as_a_byte_or_a_kitty_key)
 {
-    struct game g;
+    struct tgame g;
     struct tty_env e = {"xterm", NULL, NULL, NULL, "C"};
     game_open(&g, &e);
     frame(&g);
