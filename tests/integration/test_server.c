@@ -56,21 +56,6 @@ static void join(struct tclient *c, enum tclient_mode mode, int w, int h,
               "no frame with '%s' arrived", online);
 }
 
-/* The minimap window's characters, as one string. */
-static void minimap(const struct tclient *c, char *out)
-{
-    struct rect r;
-    render_minimap_rect(c->w, c->h, HUD_MINIMAP_SMALL, &r);
-    size_t n = 0;
-    for (int y = r.y; y < r.y + r.h; y++) {
-        char row[512];
-        tclient_row(c, y, row, sizeof row);
-        for (int x = r.x; x < r.x + r.w && row[x]; x++)
-            out[n++] = row[x];
-    }
-    out[n] = 0;
-}
-
 Test(server, negotiates_and_shows_view_stats_and_minimap, .timeout = 30)
 {
     start(room_flags);
@@ -87,7 +72,7 @@ Test(server, negotiates_and_shows_view_stats_and_minimap, .timeout = 30)
     cr_assert(strchr(row, '_'), "no floor near the bottom: '%s'", row);
     /* The minimap: in its frame, walls of the room (solid: reverse video
      * or a background colour) around an arrow for the heading. */
-    minimap(&c, map);
+    tclient_minimap(&c, map);
     cr_assert(strpbrk(map, "^>v</\\"), "no arrow on the minimap: '%s'", map);
     cr_assert(map[0] == '+' && strchr(map, '|'), "no frame: '%s'", map);
     struct rect mr;
@@ -213,7 +198,7 @@ Test(server, three_clients_see_each_other_on_their_minimaps, .timeout = 30)
         bool ok;
         do {
             tclient_pump(&c[i], 50);
-            minimap(&c[i], map);
+            tclient_minimap(&c[i], map);
             ok = true;
             for (int k = 0; k < 3; k++)
                 if (k != i && !strchr(map, letters[k]))

@@ -59,21 +59,6 @@ static void join_ssh(struct tclient *c, int w, int h,
               "no frame with '%s' arrived:\n%s", online, srv.log);
 }
 
-/* The minimap window's characters, as one string. */
-static void minimap(const struct tclient *c, char *out)
-{
-    struct rect r;
-    render_minimap_rect(c->w, c->h, &r);
-    size_t n = 0;
-    for (int y = r.y; y < r.y + r.h; y++) {
-        char row[512];
-        tclient_row(c, y, row, sizeof row);
-        for (int x = r.x; x < r.x + r.w && row[x]; x++)
-            out[n++] = row[x];
-    }
-    out[n] = 0;
-}
-
 /* Press Q, and y if the game asks "Quit? (y/n)". */
 static void quit(struct tclient *c)
 {
@@ -157,9 +142,9 @@ Test(ssh, telnet_and_ssh_players_see_each_other, .timeout = 30)
     while ((!a_sees_b || !b_sees_a) && tclient_now_ms() < end) {
         tclient_pump(&a, 30);
         tclient_pump(&b, 30);
-        minimap(&a, map);
+        tclient_minimap(&a, map);
         a_sees_b = strchr(map, 'B') != NULL;
-        minimap(&b, map);
+        tclient_minimap(&b, map);
         b_sees_a = strchr(map, 'A') != NULL;
     }
     cr_assert(a_sees_b, "A (telnet) has no B on its minimap");
@@ -184,10 +169,11 @@ Test(ssh, window_change_resizes_as_naws_does, .timeout = 30)
         tclient_pump(&c, 50);
     cr_assert(tclient_row_has(&c, 27, "Q quit"), "not redrawn at 90x28");
     cr_assert(tserver_wait_log(&srv, "resize 127.0.0.1", 0, 1000));
-    /* A silly size is clamped like a silly NAWS. */
+    /* A window below the minimum gets a frame its size that says so, as
+     * for NAWS ("window too small: 5x3, need 20x10", clipped to 5). */
     cr_assert_eq(tclient_resize(&c, 5, 3), 0);
-    cr_assert(tserver_wait_log(&srv, "asked 5x3, sending 20x10", 0, 3000),
-              "%s", srv.log);
+    cr_assert(tclient_wait_text(&c, "windo", 3000), "no too-small frame");
+    cr_assert(tserver_wait_log(&srv, " 5x3", 0, 3000), "%s", srv.log);
     tclient_close(&c);
     stop_clean();
 }

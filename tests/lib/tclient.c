@@ -30,6 +30,8 @@
 
 #include <libssh/libssh.h>
 
+#include "w3d/render.h"
+
 enum {
     IAC = 255, DONT = 254, DO = 253, WONT = 252, WILL = 251, SB = 250,
     SE = 240,
@@ -790,4 +792,18 @@ const char *__lsan_default_options(void);
 const char *__lsan_default_options(void)
 {
     return "print_suppressions=0";
+}
+
+void tclient_minimap(const struct tclient *c, char *out)
+{
+    struct rect r;
+    render_minimap_rect(c->w, c->h, HUD_MINIMAP_SMALL, &r);
+    size_t n = 0;
+    for (int y = r.y; y < r.y + r.h; y++) {
+        char row[512];
+        tclient_row(c, y, row, sizeof row);
+        for (int x = r.x; x < r.x + r.w && row[x]; x++)
+            out[n++] = row[x];
+    }
+    out[n] = 0;
 }

@@ -235,4 +235,8 @@ int tclient_free_port(void);
 /* Milliseconds on a monotonic clock. */
 int64_t tclient_now_ms(void);
 
+/* The characters of c's screen inside the small minimap's box (box
+ * included, row after row) into out (room for w * h + 1). */
+void tclient_minimap(const struct tclient *c, char *out);
+
 #endif
