@@ -686,7 +686,7 @@ int game_ranking(const struct world *w, int *ids, int cap)
     return n;
 }
 
-void game_hud(const struct world *w, int id, struct game_hud *h)
+void game_hud_own(const struct world *w, int id, struct game_hud *h)
 {
     memset(h, 0, sizeof *h);
     if (!w || !w->players || !active(w, id))
@@ -699,10 +699,6 @@ void game_hud(const struct world *w, int id, struct game_hud *h)
     h->shots = gp->shots;
     h->hits = gp->hits;
     h->deaths = gp->deaths;
-    h->rank = 1;
-    for (int i = 0; i < w->cfg.capacity; i++)
-        if (i != id && w->players[i].active && ranks_above(g, i, id))
-            h->rank++;
     h->players = w->count;
     if (gp->last_shot) { /* shots happen at ticks >= 1 */
         h->flash = t < gp->last_shot + g->flash_ticks;
@@ -727,4 +723,15 @@ void game_hud(const struct world *w, int id, struct game_hud *h)
         h->ntop = g->round.ntop;
         memcpy(h->top, g->round.top, sizeof h->top);
     }
+}
+
+void game_hud(const struct world *w, int id, struct game_hud *h)
+{
+    game_hud_own(w, id, h);
+    if (!w || !w->players || !active(w, id))
+        return;
+    h->rank = 1;
+    for (int i = 0; i < w->cfg.capacity; i++)
+        if (i != id && w->players[i].active && ranks_above(&w->game, i, id))
+            h->rank++;
 }

@@ -271,23 +271,67 @@ static void draw_minimap(const struct render_opts *o, const struct style *st,
 static void draw_stats(const struct style *st, const struct look_hud *hc,
                        const struct hud *hud, struct frame *f)
 {
-    char s[STATS_MAX];
-    int n = 0;
-    if (hud->letter)
-        n += snprintf(s + n, sizeof s - (size_t)n, "Player %c | ",
-                      hud->letter);
-    n += snprintf(s + n, sizeof s - (size_t)n, "X=%.2f Y=%.2f Heading=%.1f",
-                  hud->x, hud->y, hud->heading_deg);
-    if (hud->fps >= 0 && n < (int)sizeof s)
-        n += snprintf(s + n, sizeof s - (size_t)n, " | FPS=%.0f", hud->fps);
-    if (hud->online >= 0 && n < (int)sizeof s)
-        n += snprintf(s + n, sizeof s - (size_t)n, " | Online=%d",
-                      hud->online);
-    if (hud->rtt_ms > 0 && n < (int)sizeof s)
-        snprintf(s + n, sizeof s - (size_t)n, " | RTT=%.0fms", hud->rtt_ms);
+    /* Fields left to right; when the row is too narrow the highest rank
+     * goes first (rank 0 never). */
+    enum { FIELDS = 8, FIELD_MAX = 48 };
+    char text[FIELDS][FIELD_MAX];
+    int rank[FIELDS], n = 0;
+    if (hud->letter) {
+        if (hud->name && hud->name[0])
+            snprintf(text[n], FIELD_MAX, "Player %c %s", hud->letter,
+                     hud->name);
+        else
+            snprintf(text[n], FIELD_MAX, "Player %c", hud->letter);
+        rank[n++] = 0;
+    }
+    snprintf(text[n], FIELD_MAX, "X=%.2f Y=%.2f Heading=%.1f", hud->x,
+             hud->y, hud->heading_deg);
+    rank[n++] = 0;
+    if (hud->score) {
+        snprintf(text[n], FIELD_MAX, "%s", hud->score);
+        rank[n++] = 1;
+    }
+    if (hud->round) {
+        snprintf(text[n], FIELD_MAX, "%s", hud->round);
+        rank[n++] = 3;
+    }
+    if (hud->fps >= 0) {
+        snprintf(text[n], FIELD_MAX, "FPS=%.0f", hud->fps);
+        rank[n++] = 4;
+    }
+    if (hud->online >= 0) {
+        snprintf(text[n], FIELD_MAX, "Online=%d", hud->online);
+        rank[n++] = 2;
+    }
+    if (hud->rtt_ms > 0) {
+        snprintf(text[n], FIELD_MAX, "RTT=%.0fms", hud->rtt_ms);
+        rank[n++] = 5;
+    }
+    bool keep[FIELDS];
+    int width = -3;
+    for (int i = 0; i < n; i++) {
+        keep[i] = true;
+        width += (int)strlen(text[i]) + 3;
+    }
+    while (width > f->w - 2) {
+        int worst = -1;
+        for (int i = 0; i < n; i++)
+            if (keep[i] && rank[i] > 0 && (worst < 0 || rank[i] > rank[worst]))
+                worst = i;
+        if (worst < 0)
+            break;
+        keep[worst] = false;
+        width -= (int)strlen(text[worst]) + 3;
+    }
+    char line[STATS_MAX];
+    size_t len = 0;
+    for (int i = 0; i < n; i++)
+        if (keep[i] && len < sizeof line)
+            len += (size_t)snprintf(line + len, sizeof line - len, "%s%s",
+                                    len ? " | " : "", text[i]);
     unsigned attr = seed_only(st, ATTR_REVERSE);
     blank_row(f, 0, attr, hc->stats_fg, hc->stats_bg);
-    frame_text(f, 1, 0, s, attr, hc->stats_fg, hc->stats_bg);
+    frame_text(f, 1, 0, line, attr, hc->stats_fg, hc->stats_bg);
 }
 
 /* Where the nearest player is when none is in sight: "B 12 ->" at the
@@ -321,15 +365,43 @@ static void draw_pointer(const struct style *st, const struct look_colors *lc,
     put(f, x + n + 1, 1, cell_make(' ', attr, hc->msg_fg, hc->msg_bg));
 }
 
+/* A note for this player centred on row y, bold. */
+static void note_row(const struct style *st, const struct look_hud *hc,
+                     const char *text, int y, struct frame *f)
+{
+    char s[LINE_MAX_CHARS];
+    snprintf(s, sizeof s, " %s ", text);
+    centred(f, y, s, ATTR_BOLD | seed_only(st, ATTR_REVERSE), hc->msg_fg,
+            hc->msg_bg);
+}
+
+/* The notice on row 2 ("look: 256"), the status under it (or there). */
 static void draw_notice(const struct style *st, const struct look_hud *hc,
                         const struct hud *hud, struct frame *f)
 {
-    if (!hud->notice || !hud->notice[0] || f->h < 4)
+    int y = 2;
+    if (hud->notice && hud->notice[0] && f->h >= 4)
+        note_row(st, hc, hud->notice, y++, f);
+    if (hud->status && hud->status[0] && f->h >= y + 2)
+        note_row(st, hc, hud->status, y, f);
+}
+
+/* The crosshair at the centre of the view, over what is there. */
+static void draw_aim(const struct style *st, const struct look_colors *lc,
+                     const struct hud *hud, struct frame *f)
+{
+    if (hud->aim == HUD_AIM_NONE || f->w < 3 || f->h < 5)
         return;
-    char s[LINE_MAX_CHARS];
-    snprintf(s, sizeof s, " %s ", hud->notice);
-    centred(f, 2, s, ATTR_BOLD | seed_only(st, ATTR_REVERSE), hc->msg_fg,
-            hc->msg_bg);
+    static const char glyph[] = {' ', '+', '*', 'X', 'x'};
+    const struct look_hud *hc = &lc->hud;
+    struct cell *c = frame_at(f, f->w / 2, f->h / 2);
+    uint32_t fg = hud->aim == HUD_AIM_FLASH ? hc->aim_flash
+                  : hud->aim == HUD_AIM_HIT ? hc->aim_hit
+                                             : hc->aim;
+    /* (in half blocks the cell's lower pixel stays as its background) */
+    *c = cell_make((unsigned char)glyph[hud->aim], ATTR_BOLD,
+                   st->look == LOOK_SEED ? COLOR_DEFAULT : fg,
+                   st->look == LOOK_SEED ? COLOR_DEFAULT : c->bg);
 }
 
 /* --- the bottom lines ------------------------------------------------------------ */
@@ -377,7 +449,7 @@ static void draw_messages(const struct style *st, const struct look_colors *lc,
                           const struct hud *hud, struct frame *f)
 {
     const struct look_hud *hc = &lc->hud;
-    struct hud_message one = {hud->message, -1};
+    struct hud_message one = {hud->message, -1, 0};
     const struct hud_message *m = hud->messages;
     int n = hud->n_messages;
     if (n <= 0 && hud->message && hud->message[0]) {
@@ -392,13 +464,22 @@ static void draw_messages(const struct style *st, const struct look_colors *lc,
             continue;
         char s[LINE_MAX_CHARS];
         snprintf(s, sizeof s, " %s ", m[i].text);
-        uint32_t fg = m[i].colour >= 0 && st->look != LOOK_SEED
+        bool coloured = m[i].colour >= 0 && st->look != LOOK_SEED;
+        uint32_t fg = coloured && m[i].name_len <= 0
                           ? player_colour(st, lc, m[i].colour)
                           : hc->msg_fg;
-        uint32_t bg = m[i].colour >= 0 && st->look != LOOK_SEED
-                          ? hc->panel_bg
-                          : hc->msg_bg;
-        centred(f, y, s, ATTR_BOLD | seed_only(st, ATTR_REVERSE), fg, bg);
+        uint32_t bg = coloured ? hc->panel_bg : hc->msg_bg;
+        unsigned attr = ATTR_BOLD | seed_only(st, ATTR_REVERSE);
+        centred(f, y, s, attr, fg, bg);
+        if (coloured && m[i].name_len > 0) {
+            /* the name in its player's colour (centred() put s at x) */
+            int n = (int)strlen(s);
+            int x = n < f->w ? (f->w - n) / 2 : 0;
+            uint32_t nf = player_colour(st, lc, m[i].colour);
+            for (int k = 0; k < m[i].name_len && 1 + k < n; k++)
+                put(f, x + 1 + k, y,
+                    cell_make((unsigned char)s[1 + k], attr, nf, bg));
+        }
     }
 }
 
@@ -447,7 +528,7 @@ static void draw_list(const struct style *st, const struct look_colors *lc,
     char text[LIST_ROWS_MAX + 1][LINE_MAX_CHARS];
     const char *lines[LIST_ROWS_MAX + 1];
     int n = 0;
-    snprintf(text[n++], LINE_MAX_CHARS, "%-3s %-16s %5s %4s %4s  %-12s %6s",
+    snprintf(text[n++], LINE_MAX_CHARS, "%-3s %-16s %5s %4s %4s  %-16s %6s",
              "", "player", "score", "hits", "dead", "where", "online");
     for (int i = 0; i < hud->n_list && n <= LIST_ROWS_MAX; i++) {
         const struct hud_entry *e = &hud->list[i];
@@ -459,7 +540,7 @@ static void draw_list(const struct style *st, const struct look_colors *lc,
                      relative(e->bearing));
         long sec = e->seconds > 0 && e->seconds < 1e7 ? (long)e->seconds : 0;
         snprintf(text[n++], LINE_MAX_CHARS,
-                 "%c   %-16.16s %5d %4d %4d  %-12.12s %3ld:%02ld", e->letter,
+                 "%c   %-16.16s %5d %4d %4d  %-16.16s %3ld:%02ld", e->letter,
                  e->name ? e->name : "", e->score, e->hits, e->deaths, where,
                  sec / 60, sec % 60);
     }
@@ -504,6 +585,23 @@ static void draw_overlay(const struct style *st, const struct look_colors *lc,
     }
 }
 
+/* The line being typed on the bottom row: the label, the end of the text
+ * that fits, and a cursor after it. */
+static void draw_line(const struct style *st, const struct look_hud *hc,
+                      const struct hud *hud, struct frame *f)
+{
+    int y = f->h - 1;
+    unsigned attr = seed_only(st, ATTR_REVERSE);
+    blank_row(f, y, attr, hc->text_fg, hc->panel_bg);
+    int x = frame_text(f, 1, y, hud->line_label, attr | ATTR_BOLD,
+                       hc->text_fg, hc->panel_bg);
+    const char *t = hud->line_text ? hud->line_text : "";
+    int room = f->w - x - 2, len = (int)strlen(t);
+    x = frame_text(f, x, y, len > room && room > 0 ? t + len - room : t,
+                   attr, hc->text_fg, hc->panel_bg);
+    put(f, x, y, cell_make('_', ATTR_BOLD | attr, hc->text_fg, hc->panel_bg));
+}
+
 void render_hud(const struct render_opts *o, const struct style *st,
                 const struct map *m, const struct hud *hud,
                 struct sprite *others, int n, struct frame *f)
@@ -512,11 +610,14 @@ void render_hud(const struct render_opts *o, const struct style *st,
     const struct look_hud *hc = &lc->hud;
     for (int i = 0; i < n; i++)
         others[i].on_minimap = false;
+    draw_aim(st, lc, hud, f);
     draw_stats(st, hc, hud, f);
     draw_minimap(o, st, lc, m, hud, others, n, f);
     draw_pointer(st, lc, hud, f);
     draw_notice(st, hc, hud, f);
-    if (f->h >= 3 && (hud->help || hud->n_hints > 0)) {
+    if (f->h >= 3 && hud->line_label) {
+        draw_line(st, hc, hud, f);
+    } else if (f->h >= 3 && (hud->help || hud->n_hints > 0)) {
         blank_row(f, f->h - 1, 0, hc->help_fg, hc->help_bg);
         if (hud->n_hints > 0)
             draw_hints(hc, hud, f);
@@ -525,5 +626,24 @@ void render_hud(const struct render_opts *o, const struct style *st,
     }
     if (f->h >= 4)
         draw_messages(st, lc, hud, f);
+    if (hud->n_banner > 0)
+        panel(st, hc, hud->banner, hud->n_banner, f);
     draw_overlay(st, lc, hud, f);
+}
+
+void render_prompt(const struct render_opts *o, const struct style *st,
+                   const char *const *lines, int n, const char *label,
+                   const char *text, struct frame *f)
+{
+    enum { PROMPT_LINES = 12 };
+    const struct look_hud *hc = &o->looks.c[st->look].hud;
+    frame_fill(f, cell_make(' ', 0, COLOR_DEFAULT, COLOR_DEFAULT));
+    const char *all[PROMPT_LINES + 1];
+    char field[LINE_MAX_CHARS];
+    int k = 0;
+    for (int i = 0; i < n && k < PROMPT_LINES; i++)
+        all[k++] = lines[i];
+    snprintf(field, sizeof field, "%s%s_", label, text);
+    all[k++] = field;
+    panel(st, hc, all, k, f);
 }

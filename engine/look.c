@@ -402,6 +402,9 @@ static void build_rgb(enum look l, struct look_colors *c)
         .me = in_look(l, (struct rgb){255, 255, 255}),
         .text_fg = in_look(l, (struct rgb){232, 232, 232}),
         .panel_bg = in_look(l, (struct rgb){0, 0, 95}),
+        .aim = in_look(l, (struct rgb){255, 255, 255}),
+        .aim_flash = in_look(l, (struct rgb){255, 255, 95}),
+        .aim_hit = in_look(l, (struct rgb){255, 0, 0}),
     };
 }
 
@@ -446,6 +449,8 @@ static void build_ansi(enum look l, struct look_colors *c)
         .map_bg = COLOR_DEFAULT, .map_frame = COLOR_INDEX(6),
         .me = COLOR_INDEX(15), .text_fg = COLOR_INDEX(15),
         .panel_bg = COLOR_INDEX(4),
+        .aim = COLOR_INDEX(15), .aim_flash = COLOR_INDEX(11),
+        .aim_hit = COLOR_INDEX(9),
     };
 }
 

@@ -61,13 +61,14 @@
 #include <unistd.h>
 
 #include "caps.h"
+#include "news.h"
 #include "session.h"
 #include "tty.h"
 #include "w3d/render.h"
 #include "w3d/world.h"
 
 enum {
-    PLAYERS = 1,                /* world slots: the player (bots later) */
+    PLAYERS = 1,                /* world slots: the player, and the bots */
     ALT_STACK_BYTES = 64 * 1024 /* the fatal handler's own stack */
 };
 
@@ -163,7 +164,8 @@ struct local {
     bool gone;                /* the terminal is gone: write nothing more */
     int end_signal;           /* the signal that ended the game, or 0 */
     int status;               /* exit status otherwise */
-    double refresh_at;        /* next session_refresh() */
+    double refresh_at;        /* next session_refresh() and news_second() */
+    struct news news;         /* the message stack: bots, the game, chat */
     ev_io in_w, out_w;
     ev_timer tick_w;
     ev_signal end_w[COUNT(orderly_signals)];
@@ -329,6 +331,9 @@ static void finish(struct local *l, int status, int signum)
 /* What the session asked for with its keys. */
 static void act(struct local *l, int r)
 {
+    if (r & SESSION_CHAT) /* (talking to the bots) */
+        news_chat(&l->news, game_name(&l->world, l->s.player), l->s.player,
+                  session_chat(&l->s), ev_now(l->loop));
     if (r & SESSION_QUIT)
         finish(l, LOCAL_EXIT_OK, 0);
     else if (r & SESSION_SUSPEND)
@@ -381,12 +386,17 @@ static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
         .world = &l->world,
         .map = l->map,
         .ropts = &l->ropts,
-        .online = l->world.count,
+        .messages = news_messages(&l->news),
+        .n_messages = l->news.n,
+        .message_seq = l->news.seq,
+        .online = l->news.online,
+        .roster_seq = l->news.roster_seq,
         .sprites = l->sprites,
         .now = now,
     };
     if (now >= l->refresh_at) {
         l->refresh_at = now + 1.0;
+        news_second(&l->news, &l->world, now);
         session_refresh(&l->s, &env, -1); /* no round trip to a terminal */
     }
     if (l->len > 0 || l->gone || !session_dirty(&l->s, &env))
@@ -461,7 +471,9 @@ static int setup(struct local *l)
 {
     struct world_config wc;
     world_config_default(&wc);
-    wc.capacity = PLAYERS;
+    wc.capacity = PLAYERS + l->opt->bots;
+    wc.game.bots = l->opt->bots;
+    wc.game.round_time = l->opt->round_time;
     wc.tick_hz = l->opt->tick_hz;
     wc.seed = l->opt->seed;
     if (world_init(&l->world, l->map, &wc) < 0) {
@@ -474,7 +486,7 @@ static int setup(struct local *l)
     l->ropts.doors = l->world.doors;
     l->cap = session_frame_max(SESSION_W_MAX, SESSION_H_MAX);
     l->out = malloc(l->cap);
-    l->sprites = calloc(PLAYERS, sizeof *l->sprites);
+    l->sprites = calloc((size_t)wc.capacity, sizeof *l->sprites);
     if (!l->out || !l->sprites ||
         session_open(&l->s, l->opt->look_max) < 0) {
         fputs("w3d: out of memory\n", stderr);
@@ -484,6 +496,7 @@ static int setup(struct local *l)
         fputs("w3d: no free place on the map\n", stderr);
         return -1;
     }
+    news_init(&l->news, &l->world);
     /* What telnet's terminal type tells the server, the environment tells
      * us; the window size is known at once, so the start need not wait. */
     struct tty_env e = {getenv("TERM"), getenv("COLORTERM"),

@@ -35,6 +35,9 @@ void options_default(struct options *o)
         .seed = 0,
         .seed_set = false,
     };
+    struct game_config g;
+    game_config_default(&g);
+    o->round_time = g.round_time;
 }
 
 static const char usage[] =
@@ -50,11 +53,14 @@ static const char usage[] =
     "  --fov DEG      field of view, between 0 and 180 (60)\n"
     "  --tick-hz N    simulation ticks per second, 10..1000 (30)\n"
     "  --seed N       world seed (default: from the clock)\n"
+    "  --bots N       computer players to play against, 0..1000 (0)\n"
+    "  --round S      seconds a round lasts, 10..1000000, or 0 (300)\n"
     "  -h, --help     this text\n"
     "  --version      the version\n"
     "\n"
     "Keys: W/S or Up/Down walk, A/D or Left/Right turn, ',' '.' strafe,\n"
-    "R redraw, C next look, Ctrl-Z suspend (fg resumes), Q or Ctrl-C quit.\n"
+    "F or Space fire, E door, Tab scores, ? help, C next look, R redraw,\n"
+    "Ctrl-Z suspend (fg resumes), Q or Ctrl-C quit.\n"
     "Standard input and output must be a terminal.  Exit status 2: bad flag,\n"
     "bad map, or not a terminal.\n";
 
@@ -67,8 +73,8 @@ static int bad(const char *flag, const char *arg, const char *why)
 int options_parse(struct options *o, int argc, char **argv)
 {
     enum {
-        OPT_MAP = 256, OPT_LOOK, OPT_FOV, OPT_TICK, OPT_SEED, OPT_HELP,
-        OPT_VERSION
+        OPT_MAP = 256, OPT_LOOK, OPT_FOV, OPT_TICK, OPT_SEED, OPT_BOTS,
+        OPT_ROUND, OPT_HELP, OPT_VERSION
     };
     static const struct option longopts[] = {
         {"map", required_argument, 0, OPT_MAP},
@@ -76,6 +82,8 @@ int options_parse(struct options *o, int argc, char **argv)
         {"fov", required_argument, 0, OPT_FOV},
         {"tick-hz", required_argument, 0, OPT_TICK},
         {"seed", required_argument, 0, OPT_SEED},
+        {"bots", required_argument, 0, OPT_BOTS},
+        {"round", required_argument, 0, OPT_ROUND},
         {"help", no_argument, 0, OPT_HELP},
         {"version", no_argument, 0, OPT_VERSION},
         {0, 0, 0, 0},
@@ -119,6 +127,22 @@ int options_parse(struct options *o, int argc, char **argv)
                 return bad("--seed", optarg, "want a whole number >= 0");
             o->seed = s;
             o->seed_set = true;
+            break;
+        }
+        case OPT_BOTS: {
+            errno = 0;
+            long v = strtol(optarg, &end, 10);
+            if (end == optarg || *end || errno || v < 0 || v > GAME_BOTS_MAX)
+                return bad("--bots", optarg, "want a number from 0 to 1000");
+            o->bots = (int)v;
+            break;
+        }
+        case OPT_ROUND: {
+            double d = strtod(optarg, &end);
+            if (end == optarg || *end || !(d == 0 || (d >= 10 && d <= 1e6)))
+                return bad("--round", optarg,
+                           "want seconds from 10 to 1000000, or 0 (no end)");
+            o->round_time = d;
             break;
         }
         case 'h':

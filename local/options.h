@@ -8,6 +8,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "w3d/game.h"
 #include "w3d/look.h"
 
 struct options {
@@ -17,6 +18,8 @@ struct options {
     int tick_hz;          /* simulation ticks (and most frames) per second */
     uint64_t seed;        /* world seed (spawn tie-breaks, headings) */
     bool seed_set;        /* --seed given; else the program picks one */
+    int bots;             /* computer players */
+    double round_time;    /* seconds a round lasts; 0 = no end */
 };
 
 /* The defaults: built-in map, truecolor at most, 60 degrees, 30 Hz. */

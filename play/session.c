@@ -66,8 +66,9 @@ static const double notice_seconds = 2.0;
 /* The help line, by importance (rank 0 never goes; higher ranks go first
  * when the line is narrow). */
 static const struct hud_hint hints[] = {
-    {"W/S move", 1}, {"A/D turn", 2}, {",/. strafe", 5}, {"E door", 6},
-    {"M map", 7},    {"Tab players", 4}, {"? help", 3}, {"Q quit", 0},
+    {"W/S move", 1}, {"A/D turn", 2}, {"F fire", 1},   {",/. strafe", 6},
+    {"E door", 7},   {"T chat", 5},   {"M map", 8},    {"Tab players", 4},
+    {"? help", 3},   {"Q quit", 0},
 };
 
 /* The help overlay. */
@@ -77,12 +78,24 @@ static const char *const help_lines[] = {
     "W or Up      walk forward     S or Down    walk back",
     "A or Left    turn left        D or Right   turn right",
     ", or <       strafe left      . or >       strafe right",
-    "E            open a door      M            minimap size",
-    "Tab          players online   C            look (colours)",
+    "F or Space   fire             E            open a door",
+    "T or Enter   chat (Enter sends, Esc cancels)",
+    "Tab          players, scores  M            minimap size",
+    "C            look (colours)",
     "R or Ctrl-L  redraw           ? or h       this help",
     "Q            quit (asks)      Ctrl-C       quit at once",
     "",
-    "Hold a key to keep moving.  Esc closes this.",
+    "Hold a key to keep moving.  A hit scores one; the player hit is",
+    "out for 2 s, then back elsewhere, safe for 2 s.  Esc closes this.",
+};
+
+/* The name prompt. */
+static const char *const prompt_lines[] = {
+    "Welcome to w3d!",
+    "",
+    "Type a name and press Enter: 2 to 16 letters, digits, _ . -",
+    "(Enter alone, or Esc, and a name is made up for you.)",
+    "",
 };
 
 static int clamp(int v, int lo, int hi)
@@ -138,17 +151,51 @@ int session_open(struct session *s, enum look look_max)
     encode_term_init(&s->term, caps_encode(&s->caps, LOOK_SEED));
     s->look_max = look_max;
     s->player = -1;
+    lineedit_init(&s->line, NAME_LEN_MAX);
     choose_style(s);
     if (resize(s, SESSION_W_DEFAULT, SESSION_H_DEFAULT) < 0)
         return -2;
     return 0;
 }
 
+/* Something the HUD shows changed: the next frame is due. */
+static void ui_changed(struct session *s)
+{
+    s->ui_seq++;
+}
+
 int session_join(struct session *s, struct world *w)
 {
     if (s->player < 0)
-        s->player = world_join(w);
+        s->player = game_join(w);
     return s->player < 0 ? -1 : 0;
+}
+
+void session_ask_name(struct session *s, const char *suggest)
+{
+    if (s->player >= 0 || s->line_mode == SESSION_LINE_NAME)
+        return;
+    s->line_mode = SESSION_LINE_NAME;
+    lineedit_init(&s->line, NAME_LEN_MAX);
+    if (suggest)
+        lineedit_set(&s->line, suggest);
+    ui_changed(s);
+}
+
+void session_note(struct session *s, const char *text, int colour,
+                  int name_len, double until)
+{
+    if (s->n_notes == SESSION_NOTES) {
+        memmove(s->notes, s->notes + 1,
+                sizeof s->notes[0] * (SESSION_NOTES - 1));
+        s->n_notes--;
+    }
+    struct session_note *n = &s->notes[s->n_notes++];
+    snprintf(n->text, sizeof n->text, "%s", text);
+    n->colour = colour;
+    n->name_len = name_len;
+    n->until = until;
+    ui_changed(s);
 }
 
 int session_resize(struct session *s, int w, int h)
@@ -250,12 +297,6 @@ static int command_of(const struct keys_event *e)
     }
 }
 
-/* Something the HUD shows changed: the next frame is due. */
-static void ui_changed(struct session *s)
-{
-    s->ui_seq++;
-}
-
 static void set_overlay(struct session *s, enum hud_overlay o)
 {
     if (s->overlay != o) {
@@ -353,10 +394,103 @@ static int key(struct session *s, struct world *w, const struct keys_event *e,
     } else if (is_char(e, 'e')) {
         if (s->player >= 0)
             world_use(w, s->player);
+    } else if (is_char(e, 'f') || (e->key == KEYS_CHAR && e->ch == ' ')) {
+        if (s->player >= 0)
+            game_fire(w, s->player);
+    } else if (is_char(e, 't') || e->key == KEYS_ENTER) {
+        set_overlay(s, HUD_OVERLAY_NONE);
+        s->line_mode = SESSION_LINE_CHAT;
+        lineedit_init(&s->line, SESSION_CHAT_MAX);
+        ui_changed(s);
     } else {
         return 0;
     }
     return SESSION_KEYS;
+}
+
+/* The name prompt answered with `name` ("" for a made-up one): into the
+ * world under it, unless the game refuses the name (the prompt stays,
+ * saying why) or there is no room. */
+static int name_given(struct session *s, struct world *w, const char *name)
+{
+    const char *why = NULL;
+    if (name[0] && game_name_ok(w, name, -1, &why) < 0) {
+        snprintf(s->line_error, sizeof s->line_error, "%s: %s", name, why);
+        lineedit_clear(&s->line);
+        return SESSION_KEYS;
+    }
+    if (session_join(s, w) < 0)
+        return SESSION_KEYS | SESSION_FULL;
+    if (name[0])
+        game_set_name(w, s->player, name, NULL); /* checked just above */
+    s->line_mode = SESSION_LINE_NONE;
+    return SESSION_KEYS | SESSION_JOINED;
+}
+
+/* A chat line typed: sent, unless the player has sent SESSION_CHAT_BURST
+ * lines in the last SESSION_CHAT_WINDOW seconds (then it is refused with
+ * a note to this player alone). */
+static int chat_given(struct session *s, const char *text, double now)
+{
+    if (!text[0] || strspn(text, " ") == strlen(text))
+        return 0;
+    double oldest = s->chat_at[s->chat_head];
+    if (oldest > 0 && now - oldest < SESSION_CHAT_WINDOW) {
+        char why[SESSION_NOTE_TEXT];
+        snprintf(why, sizeof why,
+                 "not sent: at most %d lines in %d s (wait %.0f s)",
+                 SESSION_CHAT_BURST, SESSION_CHAT_WINDOW,
+                 ceil(SESSION_CHAT_WINDOW - (now - oldest)));
+        session_note(s, why, -1, 0, now + 4.0);
+        return 0;
+    }
+    s->chat_at[s->chat_head] = now;
+    s->chat_head = (s->chat_head + 1) % SESSION_CHAT_BURST;
+    size_t n = strlen(text);
+    n = n < SESSION_CHAT_MAX ? n : SESSION_CHAT_MAX; /* (the editor's cap) */
+    memcpy(s->chat, text, n);
+    s->chat[n] = 0;
+    return SESSION_CHAT;
+}
+
+/* A key while a line is being typed: the editor's (lineedit.h); Enter
+ * gives the line, Escape takes it back.  Ctrl-C still quits. */
+static int line_key(struct session *s, struct world *w,
+                    const struct keys_event *e, double now)
+{
+    if (e->key == KEYS_CTRL && e->ch == 'c')
+        return SESSION_KEYS | SESSION_QUIT;
+    bool naming = s->line_mode == SESSION_LINE_NAME;
+    switch (lineedit_key(&s->line, e)) {
+    case LINEEDIT_CHANGED:
+        ui_changed(s);
+        return SESSION_KEYS;
+    case LINEEDIT_SUBMIT: {
+        char text[LINEEDIT_MAX + 1];
+        snprintf(text, sizeof text, "%s", lineedit_text(&s->line));
+        ui_changed(s);
+        if (naming)
+            return name_given(s, w, text);
+        s->line_mode = SESSION_LINE_NONE;
+        return SESSION_KEYS | chat_given(s, text, now);
+    }
+    case LINEEDIT_CANCEL:
+        ui_changed(s);
+        if (naming)
+            return name_given(s, w, "");
+        s->line_mode = SESSION_LINE_NONE;
+        return SESSION_KEYS;
+    default:
+        return 0;
+    }
+}
+
+/* One key event that is not movement, in whatever mode. */
+static int any_key(struct session *s, struct world *w,
+                   const struct keys_event *e, double now)
+{
+    return s->line_mode != SESSION_LINE_NONE ? line_key(s, w, e, now)
+                                             : key(s, w, e, now);
 }
 
 int session_input(struct session *s, struct world *w, const unsigned char *in,
@@ -383,7 +517,7 @@ int session_input(struct session *s, struct world *w, const unsigned char *in,
         }
         if (e->kind != KEYS_EV_KEY)
             continue;
-        int c = command_of(e);
+        int c = s->line_mode == SESSION_LINE_NONE ? command_of(e) : -1;
         if (c >= 0 && s->overlay != HUD_OVERLAY_QUIT) {
             if (s->player >= 0)
                 moved |= hold_key(&s->hold, (enum cmd)c,
@@ -394,9 +528,9 @@ int session_input(struct session *s, struct world *w, const unsigned char *in,
         }
         if (e->phase == KEYS_RELEASE)
             continue; /* a release is no key press */
-        int r = key(s, w, e, now);
+        int r = any_key(s, w, e, now);
         result |= r;
-        if (r & SESSION_QUIT)
+        if (r & (SESSION_QUIT | SESSION_FULL))
             break; /* later keys no longer matter */
     }
     if (result & SESSION_KEYS)
@@ -424,7 +558,7 @@ int session_tick(struct session *s, struct world *w, double now)
     struct keys_event e;
     if (keys_flush(&s->keys, &e, 1) == 0 || e.kind != KEYS_EV_KEY)
         return 0;
-    return key(s, w, &e, now);
+    return any_key(s, w, &e, now);
 }
 
 int session_restore(const struct session *s, struct buf *out)
@@ -518,22 +652,77 @@ static bool door_shows(const struct session *s, const struct session_env *env,
                                                                   tan_half);
 }
 
+/* What player id's HUD shows of the game now (O(1): no rank). */
+static void game_view(const struct world *w, int id, struct session_game *g)
+{
+    struct game_hud h;
+    game_hud_own(w, id, &h);
+    memset(g, 0, sizeof *g);
+    g->score = h.score;
+    g->deaths = h.deaths;
+    g->aim = h.dead                       ? HUD_AIM_NONE
+             : h.flash                    ? HUD_AIM_FLASH
+             : h.mark == GAME_MARK_HIT    ? HUD_AIM_HIT
+             : h.mark == GAME_MARK_MISS   ? HUD_AIM_MISS
+                                          : HUD_AIM_PLAIN;
+    g->dead = h.dead;
+    if (h.dead) {
+        memcpy(g->shot_by, h.shot_by, sizeof g->shot_by);
+        g->dead_left = h.dead_left;
+    }
+    g->protect = h.protect;
+    g->protect_left = h.protect ? h.protect_left : 0;
+    g->intermission = h.intermission;
+    int left = h.round_left;
+    if (h.intermission) {
+        g->next_round = left;
+        g->ntop = h.ntop;
+        memcpy(g->top, h.top, sizeof g->top);
+        snprintf(g->round, sizeof g->round, "R%d", h.round);
+    } else if (left > 60) { /* whole minutes: a clock that ticks every */
+        snprintf(g->round, sizeof g->round, "R%d %dm", h.round, /* second */
+                 (left + 59) / 60); /* would cost every idle viewer bytes */
+    } else if (left > 10) {
+        snprintf(g->round, sizeof g->round, "R%d <1m", h.round);
+    } else if (left >= 0) {
+        snprintf(g->round, sizeof g->round, "R%d %ds", h.round, left);
+    }
+}
+
+/* When the first of the notes goes (INFINITY: none). */
+static double notes_until(const struct session *s, double now)
+{
+    double u = INFINITY;
+    for (int i = 0; i < s->n_notes; i++)
+        if (s->notes[i].until > now && s->notes[i].until < u)
+            u = s->notes[i].until;
+    return u;
+}
+
 bool session_dirty(const struct session *s, const struct session_env *env)
 {
     const struct world *w = env->world;
     const struct player *me = world_player(w, s->player);
-    if (!me)
+    if (!me && s->line_mode != SESSION_LINE_NAME)
         return false;
     if (s->state != SESSION_PLAYING)
         return start_due(s, env);
-    if (!s->rendered || s->need_clear || !s->entered || s->ctl_len > 0)
+    if (!s->rendered || s->need_clear || !s->entered || s->ctl_len > 0 ||
+        s->ui_seq != s->key.ui_seq)
         return true;
+    if (!me)
+        return false; /* the name prompt shows nothing else */
     if (me->x != s->key.x || me->y != s->key.y ||
         me->heading != s->key.heading ||
         env->message_seq != s->key.message_seq ||
         env->roster_seq != s->key.roster_seq ||
-        s->ui_seq != s->key.ui_seq || s->hud_seq != s->key.hud_seq ||
-        (s->key.notice && env->now >= s->notice_until))
+        s->hud_seq != s->key.hud_seq ||
+        (s->key.notice && env->now >= s->notice_until) ||
+        env->now >= s->key.notes_until)
+        return true;
+    struct session_game g;
+    game_view(w, s->player, &g);
+    if (memcmp(&g, &s->game, sizeof g) != 0)
         return true;
     if (s->too_small)
         return false; /* it shows nothing of the world */
@@ -715,64 +904,101 @@ static void too_small_frame(struct session *s)
                COLOR_DEFAULT);
 }
 
-/* The players online for the Tab list, self first, then by slot. */
+/* The players online for the Tab list, best first (game_ranking()). */
 static int list_players(const struct session *s, const struct world *w,
                         double now_tick_seconds, struct hud_entry *out,
                         int cap)
 {
+    enum { LIST_MAX = 40 };
+    int ids[LIST_MAX];
     const struct player *me = world_player(w, s->player);
-    int n = 0;
-    for (int pass = 0; pass < 2; pass++)
-        for (int i = 0; i < w->cfg.capacity && n < cap; i++) {
-            const struct player *q = &w->players[i];
-            if (!q->active || (pass == 0) != (i == s->player))
-                continue;
-            double rel = 0, d = -1;
-            if (i != s->player) {
-                d = hypot(q->x - me->x, q->y - me->y);
-                double to = atan2(q->y - me->y, q->x - me->x) * degrees_per_radian;
-                rel = fmod(to - angle_degrees(me->heading) + 720.0, 360.0);
-            }
-            out[n++] = (struct hud_entry){
-                .letter = q->letter, .colour = i, .dist = d, .bearing = rel,
-                .seconds = now_tick_seconds -
-                           (double)q->joined / w->cfg.tick_hz,
-            };
+    int n = game_ranking(w, ids, cap < LIST_MAX ? cap : LIST_MAX);
+    for (int k = 0; k < n; k++) {
+        int i = ids[k];
+        const struct player *q = &w->players[i];
+        const struct game_player *gp = game_player(w, i);
+        double rel = 0, d = -1;
+        if (i != s->player) {
+            d = hypot(q->x - me->x, q->y - me->y);
+            double to = atan2(q->y - me->y, q->x - me->x) * degrees_per_radian;
+            rel = fmod(to - angle_degrees(me->heading) + 720.0, 360.0);
         }
+        out[k] = (struct hud_entry){
+            .letter = q->letter, .colour = i, .name = gp->name, .dist = d,
+            .bearing = rel,
+            .seconds = now_tick_seconds - (double)q->joined / w->cfg.tick_hz,
+            .score = gp->score, .hits = gp->hits, .deaths = gp->deaths,
+        };
+    }
     return n;
 }
 
-int session_frame(struct session *s, const struct session_env *env,
-                  struct buf *out)
+/* The game's part of the HUD from view g (texts in buf). */
+static void game_hud_parts(const struct session_game *g, struct hud *hud,
+                           char score[32], char status[32],
+                           char banner[][48], const char **lines)
 {
-    enum { LIST_MAX = 40 };
+    snprintf(score, 32, "Score=%d Deaths=%d", g->score, g->deaths);
+    hud->score = score;
+    hud->round = g->round[0] ? g->round : NULL;
+    hud->aim = (enum hud_aim)g->aim;
+    if (g->protect) {
+        snprintf(status, 32, "protected %ds", g->protect_left);
+        hud->status = status;
+    }
+    int n = 0;
+    if (g->intermission) {
+        snprintf(banner[n++], 48, "Round %s is over", g->round + 1);
+        banner[n++][0] = 0;
+        for (int k = 0; k < g->ntop; k++)
+            snprintf(banner[n++], 48, "%d. %-16s %3d", k + 1, g->top[k].name,
+                     g->top[k].score);
+        banner[n++][0] = 0;
+        snprintf(banner[n++], 48, "next round in %d s", g->next_round);
+    } else if (g->dead) {
+        snprintf(banner[n++], 48, "Hit by %s", g->shot_by);
+        snprintf(banner[n++], 48, "back in %d s", g->dead_left);
+    }
+    for (int k = 0; k < n; k++)
+        lines[k] = banner[k];
+    hud->banner = lines;
+    hud->n_banner = n;
+}
+
+/* The world as player s sees it, HUD and all, into s->next.  Returns the
+ * sprites considered (in env->sprites). */
+static int draw_game(struct session *s, const struct session_env *env,
+                     bool notice_on)
+{
+    enum { LIST_MAX = 40, BANNER_MAX = 4 + GAME_TOP };
     const struct world *w = env->world;
-    const struct player *me = world_player(w, s->player);
-    if (!me || buf_room(out) < session_frame_max(s->next.w, s->next.h))
-        return -1;
-    if (s->state != SESSION_PLAYING && !start(s, env, out))
-        return 0;
-    bool notice_on = s->notice[0] && env->now < s->notice_until;
-    /* Made only because refreshed HUD values changed?  (Other players
-     * moving in the same tick are not looked at again: such a frame then
-     * goes uncounted, a rare and harmless undercount.) */
-    s->counts = !(s->hud_seq != s->key.hud_seq && s->rendered &&
-                  !s->need_clear && me->x == s->key.x && me->y == s->key.y &&
-                  me->heading == s->key.heading &&
-                  env->message_seq == s->key.message_seq &&
-                  env->roster_seq == s->key.roster_seq &&
-                  s->ui_seq == s->key.ui_seq &&
-                  notice_on == s->key.notice);
     struct hud_entry list[LIST_MAX];
+    struct hud_message msgs[SESSION_STACK + SESSION_NOTES];
+    int nm = 0;
+    for (int i = 0; i < env->n_messages && nm < SESSION_STACK; i++)
+        msgs[nm++] = env->messages[i];
+    for (int i = 0; i < s->n_notes; i++)
+        if (s->notes[i].until > env->now)
+            msgs[nm++] = (struct hud_message){s->notes[i].text,
+                                              s->notes[i].colour,
+                                              s->notes[i].name_len};
     struct hud hud = {
         .fps = s->fps, .online = env->online, .rtt_ms = s->rtt_ms,
-        .messages = env->messages, .n_messages = env->n_messages,
+        .messages = msgs, .n_messages = nm,
         .hints = hints, .n_hints = (int)(sizeof hints / sizeof hints[0]),
         .minimap = s->minimap, .overlay = s->overlay,
         .help_lines = help_lines,
         .n_help_lines = (int)(sizeof help_lines / sizeof help_lines[0]),
         .notice = notice_on ? s->notice : NULL,
+        .name = game_name(w, s->player),
     };
+    char score[32], status[32], banner[BANNER_MAX][48];
+    const char *lines[BANNER_MAX];
+    game_hud_parts(&s->game, &hud, score, status, banner, lines);
+    if (s->line_mode == SESSION_LINE_CHAT) {
+        hud.line_label = "Say: ";
+        hud.line_text = lineedit_text(&s->line);
+    }
     if (s->overlay == HUD_OVERLAY_LIST)
         hud.n_list = list_players(s, w, (double)w->tick / w->cfg.tick_hz,
                                   list, LIST_MAX);
@@ -785,12 +1011,57 @@ int session_frame(struct session *s, const struct session_env *env,
         hud.pointer_dist = s->pointer.dist;
         hud.pointer_bearing = s->pointer.bearing * 45.0;
     }
+    return render_player(env->ropts, &s->style, env->map, w, s->player, &hud,
+                         env->sprites, &s->cam, s->cols, &s->next);
+}
+
+/* The name prompt, into s->next. */
+static void draw_prompt(struct session *s, const struct session_env *env)
+{
+    enum { N = sizeof prompt_lines / sizeof prompt_lines[0] };
+    const char *lines[N + 1];
+    int n = 0;
+    for (int i = 0; i < N; i++)
+        lines[n++] = prompt_lines[i];
+    if (s->line_error[0])
+        lines[n++] = s->line_error;
+    render_prompt(env->ropts, &s->style, lines, n, "Name: ",
+                  lineedit_text(&s->line), &s->next);
+}
+
+int session_frame(struct session *s, const struct session_env *env,
+                  struct buf *out)
+{
+    const struct world *w = env->world;
+    const struct player *me = world_player(w, s->player);
+    if ((!me && s->line_mode != SESSION_LINE_NAME) ||
+        buf_room(out) < session_frame_max(s->next.w, s->next.h))
+        return -1;
+    if (s->state != SESSION_PLAYING && !start(s, env, out))
+        return 0;
+    bool notice_on = s->notice[0] && env->now < s->notice_until;
+    struct session_game g = {0};
+    if (me)
+        game_view(w, s->player, &g);
+    /* Made only because refreshed HUD values changed?  (Other players
+     * moving in the same tick are not looked at again: such a frame then
+     * goes uncounted, a rare and harmless undercount.) */
+    s->counts = !(me && s->hud_seq != s->key.hud_seq && s->rendered &&
+                  !s->need_clear && me->x == s->key.x && me->y == s->key.y &&
+                  me->heading == s->key.heading &&
+                  env->message_seq == s->key.message_seq &&
+                  env->roster_seq == s->key.roster_seq &&
+                  s->ui_seq == s->key.ui_seq &&
+                  notice_on == s->key.notice &&
+                  memcmp(&g, &s->game, sizeof g) == 0);
+    s->game = g;
     int n = 0;
     if (s->too_small)
         too_small_frame(s);
+    else if (!me)
+        draw_prompt(s, env);
     else
-        n = render_player(env->ropts, &s->style, env->map, w, s->player, &hud,
-                          env->sprites, &s->cam, s->cols, &s->next);
+        n = draw_game(s, env, notice_on);
     /* Out of memory for the list, the frame is simply made again next
      * time (rendered stays false). */
     bool listed = reserve_drawn(s, n) == 0;
@@ -800,14 +1071,17 @@ int session_frame(struct session *s, const struct session_env *env,
             s->drawn[s->n_drawn++] = env->sprites[i].id;
     s->renders++;
 
-    s->key.x = me->x;
-    s->key.y = me->y;
-    s->key.heading = me->heading;
+    if (me) {
+        s->key.x = me->x;
+        s->key.y = me->y;
+        s->key.heading = me->heading;
+    }
     s->key.message_seq = env->message_seq;
     s->key.roster_seq = env->roster_seq;
     s->key.ui_seq = s->ui_seq;
     s->key.hud_seq = s->hud_seq;
     s->key.notice = notice_on;
+    s->key.notes_until = notes_until(s, env->now);
     s->key.tick = w->tick;
     s->rendered = listed;
 

@@ -42,6 +42,8 @@
 #include "keys.h"
 #include "w3d/frame.h"
 #include "w3d/hold.h"
+#include "lineedit.h"
+#include "w3d/game.h"
 #include "w3d/look.h"
 #include "w3d/render.h"
 #include "w3d/world.h"
@@ -60,7 +62,14 @@ enum {
      * may wait for the next frame. */
     SESSION_CTL_MAX = 16,
     /* Send times kept for the FPS figure. */
-    SESSION_FPS_RING = 64
+    SESSION_FPS_RING = 64,
+    /* Chat: at most SESSION_CHAT_BURST lines in SESSION_CHAT_WINDOW s. */
+    SESSION_CHAT_BURST = 5,
+    SESSION_CHAT_WINDOW = 10,
+    SESSION_CHAT_MAX = 100, /* characters of one line */
+    SESSION_NOTES = 6,      /* lines for this player alone at once */
+    SESSION_STACK = 8,      /* lines of the shared stack shown at most */
+    SESSION_NOTE_TEXT = 160
 };
 
 /* What every session sees alike during one tick. */
@@ -84,9 +93,36 @@ struct session_env {
 enum {
     SESSION_QUIT = 1u << 1,   /* the player pressed Q */
     SESSION_KEYS = 1u << 2,   /* at least one key was pressed */
-    SESSION_SUSPEND = 1u << 3 /* the player pressed Ctrl-Z: a front end
-                               * with job control (the local program)
-                               * suspends; the server ignores it */
+    SESSION_SUSPEND = 1u << 3, /* the player pressed Ctrl-Z: a front end
+                                * with job control (the local program)
+                                * suspends; the server ignores it */
+    SESSION_JOINED = 1u << 4,  /* the name prompt was answered: the player
+                                * is in the world now, with its name */
+    SESSION_FULL = 1u << 5,    /* ... or could not get in: no room */
+    SESSION_CHAT = 1u << 6     /* a chat line was sent: session_chat() */
+};
+
+/* What a line being typed is for. */
+enum session_line { SESSION_LINE_NONE, SESSION_LINE_NAME, SESSION_LINE_CHAT };
+
+/* What the HUD shows of the game, as the dirty check compares it. */
+struct session_game {
+    int score, deaths;
+    unsigned char aim;       /* enum hud_aim */
+    bool dead, protect, intermission;
+    char shot_by[NAME_SIZE];
+    int dead_left, protect_left, next_round;
+    char round[16];          /* "R2 4m", "" when rounds never end */
+    int ntop;
+    struct game_top top[GAME_TOP];
+};
+
+/* A line on the message stack for this player alone (a refusal, the chat
+ * a new player missed). */
+struct session_note {
+    char text[SESSION_NOTE_TEXT];
+    int colour, name_len;    /* as struct hud_message */
+    double until;
 };
 
 /* Where a session is in its start. */
@@ -135,6 +171,15 @@ struct session {
     } pointer;
     double probe_at;      /* when the probe went out */
     int player;           /* world slot, -1 until session_join() */
+    enum session_line line_mode; /* a line being typed, and which */
+    struct lineedit line;
+    char line_error[64];  /* why the name typed was refused, or "" */
+    double chat_at[SESSION_CHAT_BURST]; /* when the last lines were sent */
+    int chat_head;
+    char chat[SESSION_CHAT_MAX + 1]; /* the line sent (SESSION_CHAT) */
+    struct session_note notes[SESSION_NOTES]; /* oldest first */
+    int n_notes;
+    struct session_game game; /* the shown frame's */
     struct frame shown;   /* what the client's screen shows */
     struct frame next;    /* where the next frame is drawn */
     struct column *cols;  /* next.w entries */
@@ -150,6 +195,7 @@ struct session {
         double x, y;
         int heading;
         unsigned message_seq, roster_seq, ui_seq, hud_seq;
+        double notes_until; /* the first of its notes to go */
         bool notice;      /* a notice was on it */
         uint64_t tick;    /* world tick it was made in */
     } key;
@@ -162,9 +208,35 @@ struct session {
  * held). */
 int session_open(struct session *s, enum look look_max);
 
-/* Become a player: join world w.  Returns 0 (also when already a player),
- * or -1 if the world is full. */
+/* Become a player: join world w (game_join(): a bot gives up its place
+ * when the world is full), under the name the game makes up.  Returns 0
+ * (also when already a player), or -1 if there is no room. */
 int session_join(struct session *s, struct world *w);
+
+/* Ask the player's name first, with `suggest` (or NULL) typed in already
+ * for the player to keep or change: the frames show a prompt, and the
+ * world is joined when it is answered (session_input() then returns
+ * SESSION_JOINED, or SESSION_FULL when there is no room). */
+void session_ask_name(struct session *s, const char *suggest);
+
+/* The chat line that SESSION_CHAT says was sent: printable ASCII, at most
+ * SESSION_CHAT_MAX characters. */
+static inline const char *session_chat(const struct session *s)
+{
+    return s->chat;
+}
+
+/* Show a line to this player alone until `until` (the front end's clock)
+ * on the message stack: colour and name_len as struct hud_message. */
+void session_note(struct session *s, const char *text, int colour,
+                  int name_len, double until);
+
+/* True once the player is in the world or is being asked its name: the
+ * session then has frames to show. */
+static inline bool session_started(const struct session *s)
+{
+    return s->player >= 0 || s->line_mode == SESSION_LINE_NAME;
+}
 
 /* True once session_join() succeeded. */
 static inline bool session_joined(const struct session *s)

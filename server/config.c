@@ -65,6 +65,9 @@ void config_default(struct config *c)
         .seed = 0,
         .log_level = LOG_INFO,
     };
+    struct game_config g;
+    game_config_default(&g);
+    c->round_time = g.round_time;
 }
 
 static const char usage[] =
@@ -103,6 +106,11 @@ static const char usage[] =
     "  --output-cap N          bytes of output queued per client beyond one\n"
     "                          frame before it is dropped (65536)\n"
     "  --fov DEG               field of view, between 0 and 180 (60)\n"
+    "  --bots N                computer players, 0..1000 (0); each gives\n"
+    "                          its place up to a human when the server is\n"
+    "                          full\n"
+    "  --round S               seconds a round lasts, 10..1000000, or 0 for\n"
+    "                          rounds without end (300)\n"
     "  --look NAME             the best look any client gets: seed, ansi16,\n"
     "                          256 or truecolor; each gets the best its\n"
     "                          terminal shows up to it (truecolor)\n"
@@ -165,7 +173,7 @@ int config_parse(struct config *c, int argc, char **argv)
         OPT_BIND = 256, OPT_PORT, OPT_SSH_PORT, OPT_HOST_KEY, OPT_MAP, OPT_TICK, OPT_MAX, OPT_PER_IP,
         OPT_CONNECT_RATE,
         OPT_IDLE, OPT_NEGOTIATION, OPT_STALL, OPT_INPUT, OPT_FLOOD,
-        OPT_OUTPUT, OPT_FOV, OPT_LOOK,
+        OPT_OUTPUT, OPT_FOV, OPT_LOOK, OPT_BOTS, OPT_ROUND,
         OPT_SEED, OPT_LOG, OPT_HELP, OPT_VERSION
     };
     static const struct option longopts[] = {
@@ -186,6 +194,8 @@ int config_parse(struct config *c, int argc, char **argv)
         {"output-cap", required_argument, 0, OPT_OUTPUT},
         {"fov", required_argument, 0, OPT_FOV},
         {"look", required_argument, 0, OPT_LOOK},
+        {"bots", required_argument, 0, OPT_BOTS},
+        {"round", required_argument, 0, OPT_ROUND},
         {"seed", required_argument, 0, OPT_SEED},
         {"log-level", required_argument, 0, OPT_LOG},
         {"help", no_argument, 0, OPT_HELP},
@@ -277,6 +287,20 @@ int config_parse(struct config *c, int argc, char **argv)
             if (parse_double(optarg, &d) < 0 || !(d > 0 && d < 180))
                 return bad("--fov", optarg, "want degrees between 0 and 180");
             c->fov_deg = d;
+            break;
+        }
+        case OPT_BOTS:
+            if (parse_long(optarg, 0, GAME_BOTS_MAX, &v) < 0)
+                return bad("--bots", optarg, "want a number from 0 to 1000");
+            c->bots = (int)v;
+            break;
+        case OPT_ROUND: {
+            double d;
+            if (parse_double(optarg, &d) < 0 || !(d == 0 || (d >= 10 &&
+                                                           d <= 1e6)))
+                return bad("--round", optarg,
+                           "want seconds from 10 to 1000000, or 0 (no end)");
+            c->round_time = d;
             break;
         }
         case OPT_LOOK:

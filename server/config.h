@@ -47,6 +47,8 @@ struct config {
     int output_cap;            /* bytes of output queued per client at most
                                 * beyond one frame */
     double fov_deg;            /* players' field of view */
+    int bots;                  /* computer players kept in the world */
+    double round_time;         /* seconds a round lasts; 0 = no end */
     enum look look_max;        /* the best look any client gets; each gets
                                 * the best its terminal shows up to it */
     uint64_t seed;             /* world seed (spawn tie-breaks, headings) */

@@ -86,6 +86,7 @@
 
 #include "caps.h"
 #include "encode.h"
+#include "news.h"
 #include "session.h"
 #include "telnet.h"
 #include "w3d/world.h"
@@ -94,9 +95,6 @@ enum {
     OUTQ_READY_MAX = 64 * 1024, /* kernel bytes unacknowledged, at most, for
                                  * a client to get its next frame */
     PEER_MAX = INET6_ADDRSTRLEN + 8,
-    MESSAGE_MAX = 96,           /* bytes of one message line */
-    MESSAGES_MAX = 4,           /* message lines on screen at once */
-    ROSTER_NAMES_MAX = 3,       /* letters named in one join/leave line */
     LINE_MAX_BYTES = 256,
     ACCEPT_BATCH = 64,          /* accepts per wakeup, so that a connection
                                  * flood cannot starve the tick */
@@ -126,7 +124,6 @@ static const double accept_retry = 0.5;       /* s between accept retries
 static const double close_linger = 2.0;       /* s a closing client may take
                                                 * to drain its goodbye */
 static const double shutdown_linger = 0.5;    /* s to drain at shutdown */
-static const double message_seconds = 4.0;    /* "B joined" stays this long */
 static const double hud_every = 1.0;          /* s between the HUD's own
                                                 * updates: join/leave lines,
                                                 * Online=, messages timing
@@ -241,19 +238,10 @@ struct server {
     struct client *clients;
     int nclients;
     bool stopping;
-    /* The message stack, oldest first, and what every viewer's HUD counts
-     * as players online: for joins, leaves and time-outs both change only
-     * on the HUD's second (hud_every). */
-    char msg_text[MESSAGES_MAX][MESSAGE_MAX];
-    double msg_until[MESSAGES_MAX];
-    struct hud_message msgs[MESSAGES_MAX];
-    int n_msgs;
-    unsigned message_seq, roster_seq;
-    int online;              /* as shown */
-    struct roster_news {     /* joins or leaves not announced yet */
-        char letters[ROSTER_NAMES_MAX];
-        int n;
-    } joined, left;
+    /* The message stack and what every viewer's HUD counts as players
+     * online: for joins, leaves, the game and time-outs both change only
+     * on the HUD's second (hud_every); chat goes at once. */
+    struct news news;
     double hud_at;           /* the next HUD second */
     struct connect_slot *connects; /* CONNECT_SLOTS, by hash of the key */
     double refuse_window;    /* start of the current second of refusals */
@@ -304,85 +292,6 @@ static void note_delivery(struct client *c, double now)
     c->frames_sent++;
     c->frame_pending = false;
     c->frame_queued = 0;
-}
-
-/* Push a line onto the message stack (the oldest goes when it is full). */
-static void push_message(struct server *srv, const char *text, double now)
-{
-    if (srv->n_msgs == MESSAGES_MAX) {
-        memmove(srv->msg_text[0], srv->msg_text[1],
-                sizeof srv->msg_text[0] * (MESSAGES_MAX - 1));
-        memmove(srv->msg_until, srv->msg_until + 1,
-                sizeof srv->msg_until[0] * (MESSAGES_MAX - 1));
-        srv->n_msgs--;
-    }
-    snprintf(srv->msg_text[srv->n_msgs], MESSAGE_MAX, "%s", text);
-    srv->msg_until[srv->n_msgs++] = now + message_seconds;
-    srv->message_seq++;
-}
-
-/* Drop the messages whose time is up. */
-static void expire_messages(struct server *srv, double now)
-{
-    int k = 0;
-    for (int i = 0; i < srv->n_msgs; i++)
-        if (srv->msg_until[i] > now) {
-            if (k != i) {
-                memcpy(srv->msg_text[k], srv->msg_text[i], MESSAGE_MAX);
-                srv->msg_until[k] = srv->msg_until[i];
-            }
-            k++;
-        }
-    if (k != srv->n_msgs) {
-        srv->n_msgs = k;
-        srv->message_seq++;
-    }
-}
-
-/* Note a join or a leave for the next roster announcement. */
-static void roster_note(struct roster_news *r, char letter)
-{
-    if (r->n < ROSTER_NAMES_MAX)
-        r->letters[r->n] = letter;
-    r->n++;
-}
-
-/* "B joined", "B, C and D joined", "B, C, D and 5 more joined". */
-static void roster_line(const struct roster_news *r, const char *what,
-                        char *out, size_t n)
-{
-    size_t k = 0;
-    int named = r->n < ROSTER_NAMES_MAX ? r->n : ROSTER_NAMES_MAX;
-    for (int i = 0; i < named && k + 8 < n; i++) {
-        const char *sep = i == 0 ? "" : i == named - 1 && r->n == named
-                                            ? " and " : ", ";
-        k += (size_t)snprintf(out + k, n - k, "%s%c", sep, r->letters[i]);
-    }
-    if (r->n > named)
-        snprintf(out + k, n - k, " and %d more %s", r->n - named, what);
-    else
-        snprintf(out + k, n - k, " %s", what);
-}
-
-/* On the HUD's second: announce who joined and left since, and update the
- * players online that every HUD shows. */
-static void roster_announce(struct server *srv, double now)
-{
-    char text[MESSAGE_MAX];
-    if (srv->joined.n > 0) {
-        roster_line(&srv->joined, "joined", text, sizeof text);
-        push_message(srv, text, now);
-        srv->joined.n = 0;
-    }
-    if (srv->left.n > 0) {
-        roster_line(&srv->left, "left", text, sizeof text);
-        push_message(srv, text, now);
-        srv->left.n = 0;
-    }
-    if (srv->online != srv->world.count) {
-        srv->online = srv->world.count;
-        srv->roster_seq++;
-    }
 }
 
 /* --- the output buffer ---------------------------------------------------- */
@@ -479,6 +388,9 @@ static void client_free(struct client *c, const char *reason)
     reason = why;
     const struct player *p = world_player(&srv->world, c->s.player);
     char who = p ? p->letter : '-';
+    char name[NAME_SIZE] = "";
+    if (p)
+        snprintf(name, sizeof name, "%s", game_name(&srv->world, c->s.player));
     /* (counted before session_close() frees the frames and zeroes them) */
     size_t bytes = c->cap + frames_bytes(c) +
                    (c->ssh ? SSH_SESSION_BYTES : 0);
@@ -508,7 +420,7 @@ static void client_free(struct client *c, const char *reason)
             (unsigned long long)c->frames_sent,
             (unsigned long long)c->s.renders, srv->nclients);
     if (!srv->stopping && p)
-        roster_note(&srv->left, who);
+        news_left(&srv->news, name);
     srv->freed += bytes;
     free(c->out);
     free(c);
@@ -689,28 +601,58 @@ static void refill_tokens(struct client *c, double now)
 static void refuse_log(struct server *srv, const char *peer,
                        const char *why);
 
-/* The client sent its first byte: it becomes a player.  Returns false if
- * c was closed (no room on the map). */
-static bool join(struct client *c)
+/* The name prompt was answered: the client is a player now.  Its join
+ * is logged and announced, and it sees the chat it missed. */
+static void joined(struct client *c, double now)
 {
     struct server *srv = c->srv;
-    if (session_join(&c->s, &srv->world) < 0) {
-        refuse_log(srv, c->peer, "no free place on the map");
-        return client_finish(c, "no free place",
-                             "w3d: the server is full right now, please try "
-                             "again later.");
-    }
     const struct player *p = world_player(&srv->world, c->s.player);
+    const char *name = game_name(&srv->world, c->s.player);
     if (c->ssh)
-        log_msg(srv->log, LOG_INFO, "join %s player=%c x=%.2f y=%.2f "
-                "players=%d via=ssh user=\"%s\" name=%s", c->peer, p->letter,
-                p->x, p->y, srv->world.count, sshd_conn_user(c->ssh),
-                c->name[0] ? c->name : "-");
+        log_msg(srv->log, LOG_INFO, "join %s player=%c name=%s x=%.2f "
+                "y=%.2f players=%d via=ssh user=\"%s\"", c->peer, p->letter,
+                name, p->x, p->y, srv->world.count, sshd_conn_user(c->ssh));
     else
-        log_msg(srv->log, LOG_INFO, "join %s player=%c x=%.2f y=%.2f "
-                "players=%d", c->peer, p->letter, p->x, p->y,
+        log_msg(srv->log, LOG_INFO, "join %s player=%c name=%s x=%.2f "
+                "y=%.2f players=%d", c->peer, p->letter, name, p->x, p->y,
                 srv->world.count);
-    roster_note(&srv->joined, p->letter);
+    news_joined(&srv->news, name);
+    for (int i = 0; i < srv->news.n_history; i++) {
+        const struct news_line *h = &srv->news.history[i];
+        session_note(&c->s, h->text, h->colour, h->name_len, now + 8.0);
+    }
+}
+
+/* Player c said something. */
+static void chat(struct client *c, double now)
+{
+    struct server *srv = c->srv;
+    const char *name = game_name(&srv->world, c->s.player);
+    if (news_chat(&srv->news, name, c->s.player, session_chat(&c->s), now) ==
+        0)
+        log_msg(srv->log, LOG_INFO, "chat %s name=%s: %s", c->peer, name,
+                srv->news.history[srv->news.n_history - 1].text +
+                    strlen(name) + 2);
+}
+
+/* Act on what session_input() or session_tick() said.  Returns false if
+ * c was freed (a quit or a refusal leaves it closing otherwise). */
+static bool acted(struct client *c, int r, double now)
+{
+    if (r & SESSION_KEYS)
+        c->last_key = now;
+    if (r & SESSION_FULL) {
+        refuse_log(c->srv, c->peer, "no free place on the map");
+        return client_finish(c, "no free place",
+                             "w3d: the server is full right now, please "
+                             "try again later.");
+    }
+    if (r & SESSION_JOINED)
+        joined(c, now);
+    if (r & SESSION_CHAT)
+        chat(c, now);
+    if (r & SESSION_QUIT)
+        return client_finish(c, "quit", "Thanks for playing w3d. Goodbye!");
     return true;
 }
 
@@ -829,10 +771,8 @@ static bool ssh_start(struct client *c)
     log_msg(c->srv->log, LOG_DEBUG, "pty %s term=\"%s\" size=%dx%d "
             "lang=\"%s\" look=%s", c->peer, term, session_w(&c->s),
             session_h(&c->s), lang ? lang : "", look_name(c->s.style.look));
-    if (!join(c))
-        return false;
-    if (!c->closing)
-        sshd_conn_play(c->ssh); /* what was typed meanwhile, then all */
+    session_ask_name(&c->s, c->name);
+    sshd_conn_play(c->ssh); /* what was typed meanwhile, then all */
     return true;
 }
 
@@ -883,10 +823,7 @@ static bool ssh_update(struct client *c)
         return false;
     unsigned bits = c->ssh_bits;
     c->ssh_bits = 0;
-    if (bits & SESSION_KEYS)
-        c->last_key = now;
-    if ((bits & SESSION_QUIT) &&
-        !client_finish(c, "quit", "Thanks for playing w3d. Goodbye!"))
+    if (!acted(c, (int)bits, now))
         return false;
     while (pending(c) > 0) {
         long k = sshd_conn_write(c->ssh, c->out + c->off, pending(c));
@@ -1003,15 +940,12 @@ static void on_readable(struct ev_loop *loop, ev_io *w, int revents)
     }
     if (!telnet_events(c, events, now))
         return;
-    if (first && !join(c))
+    if (first)
+        session_ask_name(&c->s, NULL); /* a player from its first byte */
+    if (!acted(c, session_input(&c->s, &srv->world, d.data, d.len, now),
+               now) ||
+        c->closing)
         return;
-    int r = session_input(&c->s, &srv->world, d.data, d.len, now);
-    if (r & SESSION_KEYS)
-        c->last_key = now;
-    if (r & SESSION_QUIT) {
-        client_finish(c, "quit", "Thanks for playing w3d. Goodbye!");
-        return;
-    }
     if (pending(c) > 0)
         flush(c);
 }
@@ -1477,7 +1411,7 @@ static bool housekeeping(struct client *c, double now)
             return false;
     }
     /* (SSH: the pty request, before the shell, said both.) */
-    if (session_joined(&c->s) && !c->s.ready &&
+    if (session_started(&c->s) && !c->s.ready &&
         (c->ssh ||
          ((c->size_known || now - c->connected >= negotiation_grace) &&
           (telnet_ttype_done(&c->tn) || now - c->connected >= ttype_grace))))
@@ -1571,11 +1505,7 @@ static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
         n = c->next;
         if (c->closing)
             continue;
-        int r = session_tick(&c->s, &srv->world, now);
-        if (r & SESSION_KEYS)
-            c->last_key = now;
-        if (r & SESSION_QUIT)
-            client_finish(c, "quit", "Thanks for playing w3d. Goodbye!");
+        acted(c, session_tick(&c->s, &srv->world, now), now);
     }
     world_step(&srv->world);
     refuse_log_roll(srv, now);
@@ -1583,22 +1513,18 @@ static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
     bool hud_second = now >= srv->hud_at;
     if (hud_second) {
         srv->hud_at = now + hud_every;
-        roster_announce(srv, now);
-        /* (a message's time is up on the first HUD second after it) */
-        expire_messages(srv, now + hud_every / 2);
+        news_second(&srv->news, &srv->world, now);
     }
-    for (int i = 0; i < srv->n_msgs; i++)
-        srv->msgs[i] = (struct hud_message){srv->msg_text[i], -1};
     struct session_env env = {
         .world = &srv->world,
         .map = srv->map,
         .ropts = &srv->ropts,
         .sprites = srv->sprites,
-        .messages = srv->msgs,
-        .n_messages = srv->n_msgs,
-        .message_seq = srv->message_seq,
-        .online = srv->online,
-        .roster_seq = srv->roster_seq,
+        .messages = news_messages(&srv->news),
+        .n_messages = srv->news.n,
+        .message_seq = srv->news.seq,
+        .online = srv->news.online,
+        .roster_seq = srv->news.roster_seq,
         .now = now,
     };
     struct client *next;
@@ -1808,7 +1734,10 @@ int server_run(const struct config *cfg, const struct map *m,
                          .spare_fd = -1, .ssh_host = ssh, .ssh_lfd = -1};
     struct world_config wc;
     world_config_default(&wc);
-    wc.capacity = cfg->max_clients;
+    /* Bots take the places no human has (and give them up to one). */
+    wc.capacity = cfg->max_clients > cfg->bots ? cfg->max_clients : cfg->bots;
+    wc.game.bots = cfg->bots;
+    wc.game.round_time = cfg->round_time;
     wc.tick_hz = cfg->tick_hz;
     wc.seed = cfg->seed;
     if (world_init(&srv.world, m, &wc) < 0) {
@@ -1820,7 +1749,8 @@ int server_run(const struct config *cfg, const struct map *m,
     srv.ropts.fov_deg = cfg->fov_deg;
     srv.ropts.max_depth = render_view_depth(m);
     srv.ropts.doors = srv.world.doors;
-    srv.sprites = calloc((size_t)cfg->max_clients, sizeof *srv.sprites);
+    news_init(&srv.news, &srv.world);
+    srv.sprites = calloc((size_t)wc.capacity, sizeof *srv.sprites);
     srv.connects = calloc(CONNECT_SLOTS, sizeof *srv.connects);
     srv.scratch_cap = session_frame_max(SESSION_W_MAX, SESSION_H_MAX);
     srv.scratch = malloc(srv.scratch_cap);

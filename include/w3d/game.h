@@ -284,6 +284,10 @@ int game_ranking(const struct world *w, int *ids, int cap);
  * active).  O(players): the rank is counted. */
 void game_hud(const struct world *w, int id, struct game_hud *h);
 
+/* game_hud() without the rank (0): O(1), for a front end that looks at
+ * every tick whether its viewer's HUD changed. */
+void game_hud_own(const struct world *w, int id, struct game_hud *h);
+
 /*
  * The event after number *seq (0 before the first): copies it to *ev,
  * sets *seq to its number and returns true; false when there is none.  A

@@ -96,6 +96,8 @@ struct look_hud {
     uint32_t map_bg, map_frame;      /* minimap frame */
     uint32_t me;                     /* the viewer's arrow */
     uint32_t text_fg, panel_bg;      /* overlays: help, player list */
+    uint32_t aim, aim_flash, aim_hit; /* the crosshair: plain or missed,
+                                       * a shot, a hit */
 };
 
 /* One look's colours, all in that look's colour space. */

@@ -120,6 +120,17 @@ struct hud_message {
     const char *text;  /* printable ASCII */
     int colour;        /* a player's colour number for the text, or -1 for
                         * the message colour */
+    int name_len;      /* only its first name_len characters (a name) in
+                        * that colour; 0: all of it */
+};
+
+/* The mark at the centre of the view, where shots go. */
+enum hud_aim {
+    HUD_AIM_NONE,      /* no crosshair */
+    HUD_AIM_PLAIN,
+    HUD_AIM_FLASH,     /* the player's own shot, a moment */
+    HUD_AIM_HIT,       /* it hit someone */
+    HUD_AIM_MISS       /* it hit nobody */
 };
 
 /* One key hint of the help line: shown left to right in array order; when
@@ -170,7 +181,26 @@ struct hud {
     int pointer_colour;
     double pointer_dist; /* ... its distance, map units, */
     double pointer_bearing; /* ... and where: degrees, 0 ahead, 90 right */
+    /* The game (each NULL or 0 hides its part). */
+    const char *name;    /* own name, on the stats line */
+    const char *score;   /* "Score=3 #2" on the stats line */
+    const char *round;   /* "R2 4m" on the stats line */
+    enum hud_aim aim;    /* the crosshair */
+    const char *status;  /* a line under the notice ("protected 2s") */
+    const char *const *banner; /* a panel over the view (hit, round over) */
+    int n_banner;
+    const char *line_label; /* a line being typed, on the bottom row: */
+    const char *line_text;  /* "Say: " and the text, a cursor after it */
 };
+
+/*
+ * The name prompt before a player joins: the frame blank but for a panel
+ * with the n lines and, last, label and the text typed so far with a
+ * cursor after it.
+ */
+void render_prompt(const struct render_opts *o, const struct style *st,
+                   const char *const *lines, int n, const char *label,
+                   const char *text, struct frame *f);
 
 /*
  * Another player, drawn as a billboard: a figure facing the viewer, placed
