@@ -277,11 +277,7 @@ static void draw_stats(const struct style *st, const struct look_hud *hc,
     char text[FIELDS][FIELD_MAX];
     int rank[FIELDS], n = 0;
     if (hud->letter) {
-        if (hud->name && hud->name[0])
-            snprintf(text[n], FIELD_MAX, "Player %c %s", hud->letter,
-                     hud->name);
-        else
-            snprintf(text[n], FIELD_MAX, "Player %c", hud->letter);
+        snprintf(text[n], FIELD_MAX, "Player %c", hud->letter);
         rank[n++] = 0;
     }
     snprintf(text[n], FIELD_MAX, "X=%.2f Y=%.2f Heading=%.1f", hud->x,
@@ -290,6 +286,10 @@ static void draw_stats(const struct style *st, const struct look_hud *hc,
     if (hud->score) {
         snprintf(text[n], FIELD_MAX, "%s", hud->score);
         rank[n++] = 1;
+    }
+    if (hud->deaths) {
+        snprintf(text[n], FIELD_MAX, "%s", hud->deaths);
+        rank[n++] = 6;
     }
     if (hud->round) {
         snprintf(text[n], FIELD_MAX, "%s", hud->round);

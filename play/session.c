@@ -935,11 +935,13 @@ static int list_players(const struct session *s, const struct world *w,
 
 /* The game's part of the HUD from view g (texts in buf). */
 static void game_hud_parts(const struct session_game *g, struct hud *hud,
-                           char score[32], char status[32],
+                           char score[2][32], char status[32],
                            char banner[][48], const char **lines)
 {
-    snprintf(score, 32, "Score=%d Deaths=%d", g->score, g->deaths);
-    hud->score = score;
+    snprintf(score[0], 32, "Score=%d", g->score);
+    snprintf(score[1], 32, "Deaths=%d", g->deaths);
+    hud->score = score[0];
+    hud->deaths = score[1];
     hud->round = g->round[0] ? g->round : NULL;
     hud->aim = (enum hud_aim)g->aim;
     if (g->protect) {
@@ -990,9 +992,8 @@ static int draw_game(struct session *s, const struct session_env *env,
         .help_lines = help_lines,
         .n_help_lines = (int)(sizeof help_lines / sizeof help_lines[0]),
         .notice = notice_on ? s->notice : NULL,
-        .name = game_name(w, s->player),
     };
-    char score[32], status[32], banner[BANNER_MAX][48];
+    char score[2][32], status[32], banner[BANNER_MAX][48];
     const char *lines[BANNER_MAX];
     game_hud_parts(&s->game, &hud, score, status, banner, lines);
     if (s->line_mode == SESSION_LINE_CHAT) {

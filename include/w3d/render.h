@@ -182,8 +182,8 @@ struct hud {
     double pointer_dist; /* ... its distance, map units, */
     double pointer_bearing; /* ... and where: degrees, 0 ahead, 90 right */
     /* The game (each NULL or 0 hides its part). */
-    const char *name;    /* own name, on the stats line */
-    const char *score;   /* "Score=3 #2" on the stats line */
+    const char *score;   /* "Score=3" on the stats line */
+    const char *deaths;  /* "Deaths=1" there, if the row has room */
     const char *round;   /* "R2 4m" on the stats line */
     enum hud_aim aim;    /* the crosshair */
     const char *status;  /* a line under the notice ("protected 2s") */

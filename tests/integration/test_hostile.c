@@ -219,6 +219,18 @@ static size_t hostile_send(struct hostile *h, int i, const void *p, size_t n)
     return 0;
 }
 
+/* A window size and Enter, as a terminal's first bytes and a player's
+ * answer to the name prompt (a made-up name): a player, getting frames of
+ * that size. */
+static void hostile_naws_enter(struct hostile *h, int i, unsigned w,
+                               unsigned ht)
+{
+    unsigned char m[TCLIENT_NAWS_MAX + 1];
+    size_t n = tclient_naws_bytes(w, ht, m);
+    m[n++] = '\r';
+    hostile_send(h, i, m, n);
+}
+
 static int hostile_open_count(const struct hostile *h)
 {
     int n = 0;
@@ -448,9 +460,7 @@ Test(hostile, naws_extremes_are_clamped, .timeout = 60)
                                         {0, 65535}};
     for (int i = 0; i < 4; i++) {
         hostile_open(&x.h, 0);
-        unsigned char m[TCLIENT_NAWS_MAX];
-        size_t n = tclient_naws_bytes(sizes[i][0], sizes[i][1], m);
-        hostile_send(&x.h, i, m, n);
+        hostile_naws_enter(&x.h, i, sizes[i][0], sizes[i][1]);
     }
     uint64_t attacked = frames_while(&a, MEASURE_MS * 2, naws_step, &x);
     assert_rate_held(alone, attacked, "extreme window sizes");
@@ -550,7 +560,8 @@ static void slow_step(void *ctx, int64_t ms)
         x->next = ms + 700; /* one byte every 0.7 s on each */
     for (int i = 0; i < x->h.n; i++) {
         if (send_now && i % 3 != 2) /* i % 3 == 2 send nothing at all */
-            hostile_send(&x->h, i, "x", 1); /* not a key */
+            hostile_send(&x->h, i, "\x18", 1); /* Ctrl-X: not a key, in
+                                                 * play or the name prompt */
         hostile_drain(&x->h, i);
     }
 }
@@ -568,8 +579,8 @@ Test(hostile, slowloris_is_timed_out, .timeout = 60)
     size_t mark = srv.log_len;
     struct slow_ctx x;
     memset(&x, 0, sizeof x);
-    /* Three kinds, three of each: 'x' every 0.7 s with no negotiation;
-     * a NAWS once, then 'x' every 0.7 s (a terminal, but no key); and
+    /* Three kinds, three of each: Ctrl-X every 0.7 s with no negotiation;
+     * a NAWS once, then Ctrl-X every 0.7 s (a terminal, but no key); and
      * nothing at all. */
     for (int i = 0; i < 9; i++) {
         hostile_open(&x.h, 0);
@@ -711,9 +722,7 @@ Test(hostile, clients_that_never_read_are_dropped, .timeout = 60)
     struct hostile h = {0};
     for (int i = 0; i < 5; i++) {
         int k = hostile_open(&h, 4096); /* a tiny receive buffer */
-        unsigned char m[TCLIENT_NAWS_MAX];
-        size_t n = tclient_naws_bytes(300, 100, m); /* and a big window */
-        hostile_send(&h, k, m, n);
+        hostile_naws_enter(&h, k, 300, 100); /* and a big window */
     }
     uint64_t attacked = frames_while(&a, MEASURE_MS * 2, never_read_step, &h);
     assert_rate_held(alone, attacked, "five clients that never read");
@@ -752,9 +761,7 @@ static void reset_step(void *ctx, int64_t ms)
             h->got[i] = 0;
             h->fd[i] = tclient_socket(srv.port, 2048);
             if (h->fd[i] >= 0) {
-                unsigned char m[TCLIENT_NAWS_MAX];
-                size_t n = tclient_naws_bytes(400, 200, m);
-                hostile_send(h, i, m, n);
+                hostile_naws_enter(h, i, 400, 200);
             }
         }
     }

@@ -610,6 +610,12 @@ static void process(struct tclient *c, const unsigned char *in, size_t n)
     }
     count_frames(c, data, d);
     vt_feed(c->vt, data, d);
+    if (!c->named && !c->manual_name && tclient_screen_has(c, "Name: ")) {
+        c->named = true;
+        if (c->name)
+            tclient_send_str(c, c->name);
+        tclient_send_str(c, "\r");
+    }
 }
 
 long tclient_pump_for(struct tclient *c, int ms)

@@ -129,6 +129,11 @@ struct tclient {
     bool answered[2][256];    /* per option: answered DO [0] / WILL [1] */
     size_t match;             /* progress through the ?2026h pattern */
     void *ssh, *channel;      /* TCLIENT_SSH: libssh's session, channel */
+    /* The name prompt ("Name: ") is answered as a player would, once: with
+     * `name` and Enter (NULL: Enter alone, a made-up name), unless
+     * manual_name is set (the test types it itself). */
+    const char *name;
+    bool manual_name, named;
 };
 
 /*
