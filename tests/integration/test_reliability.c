@@ -347,8 +347,10 @@ Test(reliability, clamped_window_sizes_cannot_flood_the_log, .timeout = 60)
     start(NULL);
     struct crowd c;
     crowd_open(&c, CLIENTS);
-    for (int i = 0; i < CLIENTS; i++)
-        crowd_naws(&c, i, 401, 200); /* the first byte: a player */
+    for (int i = 0; i < CLIENTS; i++) {
+        crowd_naws(&c, i, 401, 200);
+        crowd_send(&c, i, "\r", 1); /* the name prompt: a player */
+    }
     cr_assert(tserver_wait_log(&srv, "clients=32", 0, 5000),
               "not all connected:\n%s", srv.log);
     for (int k = 0; k < 50; k++) { /* their first frames */
@@ -603,6 +605,8 @@ Test(reliability, memory_goes_back_after_a_resize_soak, .timeout = 90)
     long rss0 = tserver_rss_kib(&srv);
     struct crowd c;
     crowd_open(&c, SOAK_CLIENTS);
+    for (int i = 0; i < c.n; i++)
+        crowd_send(&c, i, "\r", 1); /* players, at a made-up name */
     long peak = 0;
     uint64_t steps = 0;
     int64_t t0 = tclient_now_ms(), next = t0;
@@ -686,7 +690,7 @@ Test(reliability, memory_goes_back_after_a_resize_soak, .timeout = 90)
  * (shutdown(SHUT_WR)): the connection is still open the other way, and the
  * player should go on seeing the game.  b35be7a took the end of its input
  * for a close and dropped it at once, before it ever got a frame.  The
- * client here joins (a key: the first byte makes a player), shuts its
+ * client here joins (Enter: a made-up name), shuts its
  * sending side, and must get its frames: the first one, then one for each
  * change it can see (B joining and leaving).
  */
@@ -695,7 +699,7 @@ Test(reliability, a_half_closed_client_keeps_getting_frames, .timeout = 30)
     start(NULL);
     struct tclient h;
     cr_assert_eq(tclient_connect(&h, srv.port, TCLIENT_RAW, 80, 24, 0), 0);
-    cr_assert_eq(tclient_send_str(&h, "r"), 0);
+    cr_assert_eq(tclient_send_str(&h, "\r"), 0);
     cr_assert_eq(shutdown(h.fd, SHUT_WR), 0, "%s", strerror(errno));
     cr_assert(tclient_wait_text(&h, "Online=1", 5000), "no frame after the "
               "half-close:\n%s", srv.log);
@@ -749,7 +753,7 @@ Test(reliability, a_closed_client_is_freed_promptly, .timeout = 30)
     /* A key, then close soon after. */
     struct tclient c;
     cr_assert_eq(tclient_connect(&c, srv.port, TCLIENT_RAW, 80, 24, 0), 0);
-    cr_assert_eq(tclient_send_str(&c, "r"), 0);
+    cr_assert_eq(tclient_send_str(&c, "\r"), 0);
     cr_assert(tserver_wait_log(&srv, "join ", 0, 3000), "no join:\n%s",
               srv.log);
     pump_for(&c, 100);
@@ -772,7 +776,7 @@ Test(reliability, a_closed_client_is_freed_promptly, .timeout = 30)
 
     /* Half-closed, watching; then closed. */
     cr_assert_eq(tclient_connect(&c, srv.port, TCLIENT_RAW, 80, 24, 0), 0);
-    cr_assert_eq(tclient_send_str(&c, "r"), 0);
+    cr_assert_eq(tclient_send_str(&c, "\r"), 0);
     cr_assert_eq(shutdown(c.fd, SHUT_WR), 0, "%s", strerror(errno));
     cr_assert(tclient_wait_text(&c, "Online=1", 5000), "no frame");
     pump_for(&c, 1500);
