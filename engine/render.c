@@ -39,6 +39,7 @@ void render_opts_default(struct render_opts *o)
         .pal = {
             .wall = "#Xx. ",
             .wall_max = {4.0, 5.0, 8.0, 16.0},
+            .door = "HHh: ",
             .floor = "_:;, ",
             .floor_max = {0.25, 0.5, 0.75, 0.9},
             .ceiling = ' ',
@@ -135,9 +136,23 @@ void render_cast(const struct render_opts *o, const struct map *m,
         ray_cast(o->algo, m, o->doors, cam->x, cam->y, col->ray_dx,
                  col->ray_dy, o->max_depth, o->march_step, &col->hit);
         col->surface = 0;
+        col->face_len = 0;
         if (col->hit.hit) {
-            int mat = map_material(m, col->hit.cell_x, col->hit.cell_y);
-            col->surface = mat > 0 ? mat - 1 : 0;
+            long cx = col->hit.cell_x, cy = col->hit.cell_y;
+            col->face_len = 1.0;
+            if (col->hit.door) {
+                /* the closed part runs from the leading edge (offset 0)
+                 * to the wall it slides into (offset 1 - f) */
+                int id = o->doors ? map_door_index(m, cx, cy) : -1;
+                int pos = id >= 0 ? o->doors[id].pos : 0;
+                col->surface = LOOK_SURF_DOOR;
+                col->face_len = 1.0 - door_fraction(pos > 0 ? pos : 0);
+            } else if (col->hit.jamb) {
+                col->surface = LOOK_SURF_JAMB;
+            } else {
+                int mat = map_material(m, cx, cy);
+                col->surface = mat > 0 ? mat - 1 : 0;
+            }
             col->depth = col->hit.dist;
             wall_span(o, rows1, h, col->hit.dist, &col->top, &col->bottom);
         } else {
@@ -149,7 +164,9 @@ void render_cast(const struct render_opts *o, const struct map *m,
 }
 
 /*
- * Is this column's hit within half an edge width of a tile corner?
+ * Is this column's hit within half an edge width of a tile corner (or of
+ * either end of a door's closed part: its leading edge at offset 0 and
+ * the wall it slides into at face_len)?
  *
  * For a hit on a face x = X (SIDE_X) the offset is y_hit - cell_y with
  * y_hit = py + t * rdy and t = (X - px) / rdx.  With the ray r = d + u*p
@@ -174,7 +191,7 @@ static bool is_edge(const struct render_opts *o, const struct column *col,
     double eps = 0.5 * o->edge_width * k;
     if (eps > 0.25)
         return false;
-    return h->offset < eps || h->offset > 1.0 - eps;
+    return h->offset < eps || h->offset > col->face_len - eps;
 }
 
 /* The seed's and the ASCII colour looks: one character per cell. */
@@ -212,9 +229,12 @@ static void fill_ascii(const struct render_opts *o, const struct style *st,
             continue;
         }
         uint32_t fg = lc->flat[col->surface][h->side][look_band(h->dist)];
+        /* a door's closed part has its own characters, on the walls'
+         * distance ramp; its jambs are walls here, in the jamb's colour */
+        const char *ramp = col->surface == LOOK_SURF_DOOR ? p->door : p->wall;
         wall[x] = is_edge(o, col, f->w, tan_half)
                       ? cell_ascii(p->edge, 0)
-                      : cell_make((unsigned char)p->wall[palette_shade(
+                      : cell_make((unsigned char)ramp[palette_shade(
                                       p->wall_max, h->dist)],
                                   0, fg, COLOR_DEFAULT);
     }

@@ -44,6 +44,8 @@
 struct palette {
     char wall[6];        /* shades near..far, wall[4] beyond wall_max[3] */
     double wall_max[4];  /* upper distance of wall shades 0..3 */
+    char door[6];        /* a door's closed part, shaded as walls are (by
+                          * wall_max), so it reads apart from the walls */
     char floor[6];       /* shades near..far, floor[4] beyond floor_max[3] */
     double floor_max[4]; /* upper "brightness" (0 at the bottom row, 1 at
                           * the horizon) of floor shades 0..3 */
@@ -71,8 +73,9 @@ struct render_opts {
                           * no edges) */
     enum ray_algo algo;  /* RAY_DDA */
     double march_step;   /* RAY_MARCH step (0.1, the seed's) */
-    struct palette pal;  /* seed's: "#Xx. " at 4,5,8,16; "_:;, " at
-                          * .25,.5,.75,.9; ceiling ' '; edge ' ' */
+    struct palette pal;  /* seed's: "#Xx. " at 4,5,8,16; doors "HHh: ";
+                          * "_:;, " at .25,.5,.75,.9; ceiling ' ';
+                          * edge ' ' */
     double sprite_width; /* a player's billboard, map units (0.5) */
     double sprite_height;/* ... standing on the floor; walls are 1 (0.9) */
     double sprite_near;  /* sprites nearer than this are not drawn (0.1) */
@@ -97,8 +100,12 @@ struct column {
     int top, bottom;       /* wall rows, inclusive, clipped to the frame;
                             * top > bottom when no wall is drawn */
     int surface;           /* what was hit, for its colour and texture: a
-                            * look surface (look.h: material - 1, or a
-                            * door or jamb); 0 without a hit */
+                            * look surface (look.h: material - 1, or
+                            * LOOK_SURF_DOOR, LOOK_SURF_JAMB); 0 without a
+                            * hit */
+    double face_len;       /* how long the hit face is along hit.offset:
+                            * 1, or a door's closed part, 1 - f (so its
+                            * two ends get tile edges); 0 without a hit */
 };
 
 /* Where the minimap sits on the frame and how much it shows. */
