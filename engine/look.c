@@ -63,10 +63,11 @@ static const struct rgb tones[LOOK_SURFACES][LOOK_TONES] = {
     {{60, 44, 8}, {104, 76, 20}, {140, 104, 36}, {196, 160, 80}},     /* jamb */
 };
 
-/* ANSI colours (normal, bright) per surface, for the ASCII looks. */
+/* ANSI colours (normal, bright) per surface, for the ASCII looks: a door
+ * is the one cyan surface, its jamb yellow (the bronze frame). */
 static const unsigned char ansi_pair[LOOK_SURFACES][2] = {
     {7, 15}, {1, 9}, {3, 11}, {4, 12}, {2, 10}, {5, 13},
-    {3, 11}, {8, 7}, {7, 15}, {6, 14}, {8, 7},
+    {3, 11}, {8, 7}, {7, 15}, {6, 14}, {3, 11},
 };
 
 /* Players' colours by slot: distinct hues, then their ANSI forms (the

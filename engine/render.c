@@ -39,7 +39,7 @@ void render_opts_default(struct render_opts *o)
         .pal = {
             .wall = "#Xx. ",
             .wall_max = {4.0, 5.0, 8.0, 16.0},
-            .door = "HHh: ",
+            .door = "HHh- ",
             .floor = "_:;, ",
             .floor_max = {0.25, 0.5, 0.75, 0.9},
             .ceiling = ' ',

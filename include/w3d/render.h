@@ -73,7 +73,7 @@ struct render_opts {
                           * no edges) */
     enum ray_algo algo;  /* RAY_DDA */
     double march_step;   /* RAY_MARCH step (0.1, the seed's) */
-    struct palette pal;  /* seed's: "#Xx. " at 4,5,8,16; doors "HHh: ";
+    struct palette pal;  /* seed's: "#Xx. " at 4,5,8,16; doors "HHh- ";
                           * "_:;, " at .25,.5,.75,.9; ceiling ' ';
                           * edge ' ' */
     double sprite_width; /* a player's billboard, map units (0.5) */
