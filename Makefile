@@ -294,6 +294,9 @@ test-valgrind: $(VALGRIND_BINS) all
 
 # Remake the golden frames of tests/golden/ from the flags on their first
 # line, after a change to what the renderer should draw (then look at them).
+# That includes the colour looks' look-*.txt (made with --cells); the
+# view-*.view files are the seed look's frames at b35be7a, kept as history
+# (tests/unit/test_looks.c), and never remade.
 golden: $(RENDER)
 	@for f in tests/golden/*.txt; do \
 	  a=$$(head -n 1 $$f | sed 's/^args: //'); \
