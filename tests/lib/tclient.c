@@ -588,3 +588,200 @@ const char *__lsan_default_options(void)
 {
     return "print_suppressions=0";
 }
+
+/* --- a terminal that tells more (tterm, tclient.h) ------------------------------ */
+
+/*
+ * The same telnet client as process() and subnegotiation() above, written
+ * again rather than changed: the tests that use tclient keep exactly the
+ * client they were written against.  The differences: the TTYPE answers
+ * come from t->names, and every CSI 6 n in the data is answered with the
+ * screen's cursor position once the bytes before it (and it) have been fed
+ * to the screen, which is what a terminal emulator does.
+ */
+
+int tterm_connect(struct tterm *t, int port, enum tclient_mode mode, int w,
+                  int h, const char *const *names, bool answer_cpr)
+{
+    memset(t, 0, sizeof *t);
+    if (tclient_connect(&t->c, port, mode, w, h, 0) < 0)
+        return -1;
+    t->names = names;
+    t->answer_cpr = answer_cpr;
+    return 0;
+}
+
+static void tterm_ttype(struct tterm *t)
+{
+    const char *name = "XTERM";
+    if (t->names && t->names[0]) {
+        int n = 0;
+        while (t->names[n])
+            n++;
+        name = t->names[t->next_name < n ? t->next_name : n - 1];
+        t->next_name++;
+    }
+    unsigned char m[96];
+    size_t len = strlen(name), k = 0;
+    if (len > sizeof m - 6)
+        len = sizeof m - 6;
+    m[k++] = IAC;
+    m[k++] = SB;
+    m[k++] = OPT_TTYPE;
+    m[k++] = TTYPE_IS;
+    memcpy(m + k, name, len);
+    k += len;
+    m[k++] = IAC;
+    m[k++] = SE;
+    tclient_send(&t->c, m, k);
+}
+
+/* Feed data[0..*d) to the screen and empty it. */
+static void tterm_flush(struct tterm *t, unsigned char *data, size_t *d)
+{
+    count_frames(&t->c, data, *d);
+    vt_feed(t->c.vt, data, *d);
+    *d = 0;
+}
+
+/* One data byte for the screen: answers CSI 6 n at its last byte. */
+static void tterm_data(struct tterm *t, unsigned char b, unsigned char *data,
+                       size_t *d, size_t cap)
+{
+    static const char dsr[] = "\033[6n";
+    data[(*d)++] = b;
+    t->data_bytes++;
+    t->high_bytes += b >= 0x80;
+    if (b == (unsigned char)dsr[t->dsr_match])
+        t->dsr_match++;
+    else
+        t->dsr_match = b == (unsigned char)dsr[0];
+    if (t->dsr_match == sizeof dsr - 1) {
+        t->dsr_match = 0;
+        if (t->answer_cpr) {
+            tterm_flush(t, data, d);
+            int x, y;
+            vt_cursor(t->c.vt, &x, &y);
+            char r[32];
+            int n = snprintf(r, sizeof r, "\033[%d;%dR", y + 1, x + 1);
+            tclient_send(&t->c, r, (size_t)n);
+            t->cpr_answers++;
+        }
+    }
+    if (*d == cap)
+        tterm_flush(t, data, d);
+}
+
+static void tterm_process(struct tterm *t, const unsigned char *in, size_t n)
+{
+    struct tclient *c = &t->c;
+    unsigned char data[8192];
+    size_t d = 0;
+    enum { DATA, CMD, VERB, SBDATA, SBIAC };
+    for (size_t i = 0; i < n; i++) {
+        unsigned char b = in[i];
+        if (c->mode == TCLIENT_RAW) {
+            tterm_data(t, b, data, &d, sizeof data);
+            continue;
+        }
+        switch (c->tstate) {
+        case DATA:
+            if (b == IAC)
+                c->tstate = CMD;
+            else
+                tterm_data(t, b, data, &d, sizeof data);
+            break;
+        case CMD:
+            if (b == IAC) {
+                tterm_data(t, b, data, &d, sizeof data);
+                c->tstate = DATA;
+            } else if (b >= WILL && b <= DONT) {
+                c->verb = b;
+                c->tstate = VERB;
+            } else if (b == SB) {
+                c->sb_len = 0;
+                c->tstate = SBDATA;
+            } else {
+                c->tstate = DATA;
+            }
+            break;
+        case VERB:
+            negotiate(c, c->verb, b);
+            c->tstate = DATA;
+            break;
+        case SBDATA:
+            if (b == IAC)
+                c->tstate = SBIAC;
+            else if (c->sb_len < sizeof c->sb)
+                c->sb[c->sb_len++] = b;
+            break;
+        case SBIAC:
+            if (b == SE) {
+                if (c->sb_len >= 2 && c->sb[0] == OPT_TTYPE &&
+                    c->sb[1] == TTYPE_SEND)
+                    tterm_ttype(t);
+                c->tstate = DATA;
+            } else {
+                if (c->sb_len < sizeof c->sb)
+                    c->sb[c->sb_len++] = b;
+                c->tstate = SBDATA;
+            }
+            break;
+        }
+    }
+    tterm_flush(t, data, &d);
+}
+
+long tterm_pump(struct tterm *t, int timeout_ms)
+{
+    struct tclient *c = &t->c;
+    if (c->closed)
+        return -1;
+    long total = 0;
+    int64_t end = tclient_now_ms() + timeout_ms;
+    for (;;) {
+        int64_t left = end - tclient_now_ms();
+        int wait = total > 0 ? QUIET_MS : (int)(left > 0 ? left : 0);
+        if (total > 0 && left < wait)
+            wait = left > 0 ? (int)left : 0;
+        struct pollfd p = {c->fd, POLLIN, 0};
+        if (poll(&p, 1, wait) <= 0)
+            return total;
+        unsigned char buf[16384];
+        ssize_t n = recv(c->fd, buf, sizeof buf, 0);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0) {
+            c->closed = true;
+            return total > 0 ? total : -1;
+        }
+        c->bytes += (uint64_t)n;
+        total += n;
+        tterm_process(t, buf, (size_t)n);
+        if (tclient_now_ms() >= end)
+            return total;
+    }
+}
+
+long tterm_pump_for(struct tterm *t, int ms)
+{
+    long total = 0;
+    int64_t end = tclient_now_ms() + ms;
+    for (int64_t left = ms; left > 0; left = end - tclient_now_ms()) {
+        long n = tterm_pump(t, (int)left);
+        if (n < 0)
+            return total > 0 ? total : -1;
+        total += n;
+    }
+    return total;
+}
+
+bool tterm_wait_text(struct tterm *t, const char *needle, int timeout_ms)
+{
+    int64_t end = tclient_now_ms() + timeout_ms;
+    while (!tclient_screen_has(&t->c, needle)) {
+        if (tclient_now_ms() >= end || tterm_pump(t, 50) < 0)
+            return tclient_screen_has(&t->c, needle);
+    }
+    return true;
+}

@@ -179,4 +179,44 @@ int tclient_socket_from(const char *src, int port, int rcvbuf);
 /* Milliseconds on a monotonic clock. */
 int64_t tclient_now_ms(void);
 
+/*
+ * A client whose terminal tells more about itself than tclient's: its
+ * TTYPE answers are given (a real "XTERM-256COLOR", or a MUD client's
+ * cycle of names), and it answers the cursor position requests (CSI 6 n)
+ * that the server's UTF-8 probe sends, with the position its screen has
+ * at that byte, as a real terminal emulator does.  It also counts the
+ * data bytes above 0x7f it gets, for the tests of ASCII-only clients.
+ *
+ * The screen, socket and negotiation state are a struct tclient: the
+ * tclient_* functions that only read the screen (tclient_screen_has(),
+ * tclient_row(), tclient_pose(), ...) and tclient_send*() and
+ * tclient_close() work on &t->c; pump it with tterm_pump*() only (the
+ * tclient pumps would answer TTYPE "XTERM" and no position request).
+ */
+struct tterm {
+    struct tclient c;
+    const char *const *names; /* TTYPE answers, NULL-terminated: the n-th
+                               * SEND gets names[n], the last again once
+                               * they run out; NULL or none: "XTERM", as
+                               * tclient answers */
+    int next_name;
+    bool answer_cpr;          /* answer CSI 6 n */
+    size_t dsr_match;         /* progress through CSI 6 n */
+    uint64_t data_bytes;      /* bytes for the screen (telnet removed) */
+    uint64_t high_bytes;      /* of them, bytes 0x80..0xff */
+    int cpr_answers;          /* position reports sent */
+};
+
+/* tclient_connect() with those answers; names (borrowed, must outlive t)
+ * may be NULL.  In TCLIENT_RAW mode nothing telnet is answered, but
+ * answer_cpr still applies (a terminal running netcat answers CSI 6 n).
+ * Returns 0 or -1. */
+int tterm_connect(struct tterm *t, int port, enum tclient_mode mode, int w,
+                  int h, const char *const *names, bool answer_cpr);
+
+/* tclient_pump(), tclient_pump_for() and tclient_wait_text() for a tterm. */
+long tterm_pump(struct tterm *t, int timeout_ms);
+long tterm_pump_for(struct tterm *t, int ms);
+bool tterm_wait_text(struct tterm *t, const char *needle, int timeout_ms);
+
 #endif
