@@ -11,6 +11,8 @@
 #   make test       check, then all of it again built with ASan + UBSan
 #   make bench      the benchmarks of docs/benchmarks.md
 #   make fuzz       libFuzzer targets (clang) for a set time each
+#   make screenshots  docs/screenshot-LOOK.png of every look, from a real
+#                   xterm under Xvfb (tools/screenshots.sh; not in make test)
 
 BUILD    ?= build
 CC       ?= cc
@@ -65,7 +67,7 @@ BENCH_PROGRAMS := $(if $(BENCH_SRC),$(BENCH)) \
 
 .SECONDARY:
 .PHONY: all run play deps golden test check test-unit test-integration test-e2e test-san \
-	bench test-bench fuzz test-fuzz test-valgrind clean
+	bench test-bench fuzz test-fuzz test-valgrind screenshots clean
 all: $(PROGRAMS)
 
 # --- the engine -------------------------------------------------------------
@@ -301,6 +303,17 @@ golden: $(RENDER)
 	@for f in tests/golden/*.txt; do \
 	  a=$$(head -n 1 $$f | sed 's/^args: //'); \
 	  { echo "args: $$a"; $(RENDER) $$a; } > $$f.new && mv $$f.new $$f; done
+
+# --- screenshots ---------------------------------------------------------------
+# Each look in Debian's xterm under an Xvfb of its own, telnet inside, the
+# server on a free loopback port with the map SHOTS_MAP: PNGs into docs/
+# for the README.  Installs its packages as root (tools/deps.sh screenshots).
+SHOTS_MAP ?= maps/materials.map
+
+screenshots:
+	@sh tools/deps.sh screenshots
+	@$(MAKE) --no-print-directory $(SERVER)
+	MAP=$(SHOTS_MAP) OUT=docs sh tools/screenshots.sh $(SERVER)
 
 # --- running ------------------------------------------------------------------
 # Packages: `run` needs only the server's (compiler, libev); the tests,

@@ -1,10 +1,14 @@
 #!/bin/sh
-# deps.sh [run|all] - make sure the Debian packages w3d needs are installed.
+# deps.sh [run|all|screenshots] - make sure the Debian packages w3d needs
+# are installed.
 #
-#   run  what `make` (the engine, w3d-server, w3d-render) and `make run`
-#        need: a C compiler and libev, nothing else
-#   all  that plus everything the tests, fuzzers and benchmarks use
-#        (make check, make test, make bench, .ci/run); the default
+#   run          what `make` (the engine, w3d-server, w3d-render) and
+#                `make run` need: a C compiler and libev, nothing else
+#   all          that plus everything the tests, fuzzers and benchmarks use
+#                (make check, make test, make bench, .ci/run); the default
+#   screenshots  what `make` needs plus what `make screenshots` runs: an X
+#                server without a screen (Xvfb), xterm, telnet, a monospace
+#                font with the half blocks, ImageMagick's import
 #
 # As root it installs what is missing with apt-get; otherwise it prints the
 # exact command to run and fails.  The lists below are the one place that
@@ -13,11 +17,13 @@ set -eu
 RUN="build-essential libev-dev"
 TEST="pkg-config libcriterion-dev libvterm-dev libgmp-dev inetutils-telnet tmux
 gnuplot-nox clang libclang-rt-14-dev valgrind libncurses-dev ncurses-term"
+SHOTS="xvfb xterm inetutils-telnet fonts-dejavu-core imagemagick"
 
 case "${1:-all}" in
 run) want="$RUN" ;;
 all) want="$RUN $TEST" ;;
-*) echo "usage: deps.sh [run|all]" >&2; exit 2 ;;
+screenshots) want="$RUN $SHOTS" ;;
+*) echo "usage: deps.sh [run|all|screenshots]" >&2; exit 2 ;;
 esac
 
 missing=""
