@@ -184,14 +184,18 @@ Test(server, three_clients_see_each_other_on_their_minimaps, .timeout = 30)
     for (int i = 0; i < 3; i++)
         cr_assert_eq(tclient_connect(&c[i], srv.port, TCLIENT_TELNET, 80, 24,
                                      0), 0);
-    const char letters[] = "ABC";
+    char letters[4] = "";
     cr_assert(tclient_wait_all(c, 3, "Online=3", 5000));
+    /* (letters go by who answered the name prompt first) */
     for (int i = 0; i < 3; i++) {
-        char want[16];
-        snprintf(want, sizeof want, "Player %c", letters[i]);
-        cr_assert(tclient_row_has(&c[i], 0, want), "client %d is not %c", i,
-                  letters[i]);
+        char row[128];
+        tclient_row(&c[i], 0, row, sizeof row);
+        const char *p = strstr(row, "Player ");
+        cr_assert(p, "client %d: no stats line", i);
+        letters[i] = p[7];
     }
+    cr_assert(strchr(letters, 'A') && strchr(letters, 'B') &&
+              strchr(letters, 'C'), "letters %s, not A, B and C", letters);
     for (int i = 0; i < 3; i++) {
         char map[512];
         int64_t end = tclient_now_ms() + 3000;
@@ -245,9 +249,10 @@ Test(server, idle_client_in_an_unchanging_scene_gets_no_bytes, .timeout = 40)
     start(room_flags);
     struct tclient c;
     join(&c, TCLIENT_TELNET, 80, 24, "Online=1");
-    /* The "A joined" message goes away after a few seconds; from then on
-     * nothing this client's frame depends on changes. */
-    cr_assert(tclient_wait_gone(&c, "A joined", 10000));
+    /* The "... joined" message goes away after a few seconds; from then
+     * on nothing this client's frame depends on changes. */
+    cr_assert(tclient_wait_text(&c, "joined", 3000));
+    cr_assert(tclient_wait_gone(&c, "joined", 10000));
     /* The FPS figure settles at 0 within two of its updates (once a
      * second) after the last frame. */
     tclient_pump_for(&c, 2500);
@@ -283,12 +288,13 @@ Test(server, a_client_that_never_reads_harms_no_one_and_is_dropped,
     start(flags);
     struct tclient a, stuck;
     join(&a, TCLIENT_TELNET, 120, 40, "Online=1");
-    tclient_wait_gone(&a, "A joined", 10000);
+    tclient_wait_gone(&a, "joined", 10000);
     uint64_t alone = frames_while_turning(&a, NULL, 2000);
 
     /* A tiny receive buffer, a big window, and it never reads. */
     cr_assert_eq(tclient_connect(&stuck, srv.port, TCLIENT_TELNET, 200, 60,
                                  4096), 0);
+    tclient_send_str(&stuck, "\r"); /* the name prompt, unseen: a player */
     size_t mark = srv.log_len;
     uint64_t with_stuck = frames_while_turning(&a, &stuck, 2000);
     cr_assert_geq(with_stuck * 10, alone * 7,

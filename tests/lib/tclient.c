@@ -524,11 +524,30 @@ static void negotiate(struct tclient *c, unsigned char verb, unsigned char opt)
 
 static void subnegotiation(struct tclient *c)
 {
-    if (c->sb_len >= 2 && c->sb[0] == OPT_TTYPE && c->sb[1] == TTYPE_SEND) {
-        static const unsigned char is[] = {IAC, SB, OPT_TTYPE, TTYPE_IS,
-                                           'X', 'T', 'E', 'R', 'M', IAC, SE};
-        tclient_send(c, is, sizeof is);
+    if (c->sb_len < 2 || c->sb[0] != OPT_TTYPE || c->sb[1] != TTYPE_SEND)
+        return;
+    /* the n-th SEND gets ttypes[n], the last again once they run out */
+    const char *name = "XTERM";
+    if (c->ttypes && c->ttypes[0]) {
+        int n = 0;
+        while (c->ttypes[n])
+            n++;
+        name = c->ttypes[c->next_ttype < n ? c->next_ttype : n - 1];
+        c->next_ttype++;
     }
+    unsigned char m[96];
+    size_t len = strlen(name), k = 0;
+    if (len > sizeof m - 6)
+        len = sizeof m - 6;
+    m[k++] = IAC;
+    m[k++] = SB;
+    m[k++] = OPT_TTYPE;
+    m[k++] = TTYPE_IS;
+    memcpy(m + k, name, len);
+    k += len;
+    m[k++] = IAC;
+    m[k++] = SE;
+    tclient_send(c, m, k);
 }
 
 /* Count frames: every "ESC [ ? 2 0 2 6 h" in the data stream. */
@@ -547,6 +566,43 @@ static void count_frames(struct tclient *c, const unsigned char *p, size_t n)
     }
 }
 
+/* Feed data[0..*d) to the screen and empty it. */
+static void flush_data(struct tclient *c, unsigned char *data, size_t *d)
+{
+    count_frames(c, data, *d);
+    vt_feed(c->vt, data, *d);
+    *d = 0;
+}
+
+/* One byte for the screen; with answer_cpr, a CSI 6 n is answered with the
+ * cursor's position at that byte, as a terminal emulator does. */
+static void data_byte(struct tclient *c, unsigned char b, unsigned char *data,
+                      size_t *d, size_t cap)
+{
+    static const char dsr[] = "\033[6n";
+    data[(*d)++] = b;
+    c->data_bytes++;
+    c->high_bytes += b >= 0x80;
+    if (b == (unsigned char)dsr[c->dsr_match])
+        c->dsr_match++;
+    else
+        c->dsr_match = b == (unsigned char)dsr[0];
+    if (c->dsr_match == sizeof dsr - 1) {
+        c->dsr_match = 0;
+        if (c->answer_cpr) {
+            flush_data(c, data, d);
+            int x, y;
+            vt_cursor(c->vt, &x, &y);
+            char r[32];
+            int n = snprintf(r, sizeof r, "\033[%d;%dR", y + 1, x + 1);
+            tclient_send(c, r, (size_t)n);
+            c->cpr_answers++;
+        }
+    }
+    if (*d == cap)
+        flush_data(c, data, d);
+}
+
 /* Strip telnet commands out of what the server sent, feed the rest to the
  * screen. */
 static void process(struct tclient *c, const unsigned char *in, size_t n)
@@ -557,18 +613,18 @@ static void process(struct tclient *c, const unsigned char *in, size_t n)
     for (size_t i = 0; i < n; i++) {
         unsigned char b = in[i];
         if (c->mode != TCLIENT_TELNET) {
-            data[d++] = b;
+            data_byte(c, b, data, &d, sizeof data);
         } else {
             switch (c->tstate) {
             case DATA:
                 if (b == IAC)
                     c->tstate = CMD;
                 else
-                    data[d++] = b;
+                    data_byte(c, b, data, &d, sizeof data);
                 break;
             case CMD:
                 if (b == IAC) {
-                    data[d++] = b;
+                    data_byte(c, b, data, &d, sizeof data);
                     c->tstate = DATA;
                 } else if (b >= WILL && b <= DONT) {
                     c->verb = b;
@@ -602,14 +658,8 @@ static void process(struct tclient *c, const unsigned char *in, size_t n)
                 break;
             }
         }
-        if (d == sizeof data) {
-            count_frames(c, data, d);
-            vt_feed(c->vt, data, d);
-            d = 0;
-        }
     }
-    count_frames(c, data, d);
-    vt_feed(c->vt, data, d);
+    flush_data(c, data, &d);
     if (!c->named && !c->manual_name && tclient_screen_has(c, "Name: ")) {
         c->named = true;
         if (c->name)
@@ -812,4 +862,15 @@ void tclient_minimap(const struct tclient *c, char *out)
             out[n++] = row[x];
     }
     out[n] = 0;
+}
+
+int tclient_connect_as(struct tclient *c, int port, enum tclient_mode mode,
+                       int w, int h, const char *const *ttypes,
+                       bool answer_cpr)
+{
+    if (tclient_connect(c, port, mode, w, h, 0) < 0)
+        return -1;
+    c->ttypes = ttypes;
+    c->answer_cpr = answer_cpr;
+    return 0;
 }

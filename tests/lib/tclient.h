@@ -134,6 +134,14 @@ struct tclient {
      * manual_name is set (the test types it itself). */
     const char *name;
     bool manual_name, named;
+    /* tclient_connect_as(): the terminal's answers */
+    const char *const *ttypes;
+    int next_ttype;
+    bool answer_cpr;
+    size_t dsr_match;         /* progress through CSI 6 n */
+    int cpr_answers;          /* position reports sent */
+    uint64_t data_bytes;      /* bytes for the screen (telnet removed) */
+    uint64_t high_bytes;      /* of them, bytes 0x80..0xff */
 };
 
 /*
@@ -243,5 +251,18 @@ int64_t tclient_now_ms(void);
 /* The characters of c's screen inside the small minimap's box (box
  * included, row after row) into out (room for w * h + 1). */
 void tclient_minimap(const struct tclient *c, char *out);
+
+/*
+ * tclient_connect() for a terminal that tells more about itself: its TTYPE
+ * answers are `ttypes` (NULL-terminated, borrowed: a real
+ * "XTERM-256COLOR", or a MUD client's cycle of names; NULL: "XTERM"), and
+ * with answer_cpr it answers the cursor position requests (CSI 6 n) of
+ * the server's UTF-8 probe with the position its screen has at that byte,
+ * as a real terminal emulator does (also in TCLIENT_RAW mode: a terminal
+ * running netcat answers them).  Returns 0 or -1.
+ */
+int tclient_connect_as(struct tclient *c, int port, enum tclient_mode mode,
+                       int w, int h, const char *const *ttypes,
+                       bool answer_cpr);
 
 #endif

@@ -489,7 +489,7 @@ Test(render, hud_stats_minimap_and_lines)
     cr_assert_eq(world_place(&world, c, 2.95, 3.95, 0), 0);
     struct frame f;
     cr_assert_eq(frame_init(&f, 80, 24), 0);
-    struct hud_message msgs[] = {{"B joined", -1}, {"C joined", -1}};
+    struct hud_message msgs[] = {{"B joined", -1, 0}, {"C joined", -1, 0}};
     struct hud_hint help[] = {{"W/S move", 1}, {"Q quit", 0}};
     struct hud hud = {.x = 2.5, .y = 3.5, .heading_deg = 90, .letter = 'A',
                       .fps = 29.6, .online = 3, .messages = msgs,

@@ -54,6 +54,9 @@ Test(session, a_player_walking_into_view_makes_the_frame_dirty)
     session_ready(&a);
     int b = world_join(&w);
     cr_assert_geq(b, 0);
+    /* (past the spawn protection, whose countdown A's HUD shows) */
+    for (int t = 0; t < 3 * cfg.tick_hz; t++)
+        world_step(&w);
     cr_assert_eq(world_place(&w, a.player, 1.5, 1.5, 0), 0); /* east */
     cr_assert_eq(world_place(&w, b, 68.5, 1.5, ANGLE_UNITS / 2), 0);
     struct session_env env = {
