@@ -5,6 +5,7 @@
  *     w3d-bench frame [--smoke] [--reps N] [--csv FILE]
  *     w3d-bench wire  [--smoke] [--reps N] [--csv FILE]
  *     w3d-bench hold  [--smoke] [--csv FILE]
+ *     w3d-bench dda   [--smoke] [--reps N] [--csv FILE]
  *     w3d-bench -h | --help | --version
  *
  * Each part prints the machine and its tables to stdout (Markdown) and, with
@@ -21,7 +22,7 @@
 #include "w3d/version.h"
 
 static const char usage[] =
-    "usage: w3d-bench rays|frame|wire|hold [--smoke] [--reps N] [--csv FILE]\n"
+    "usage: w3d-bench rays|frame|wire|hold|dda [--smoke] [--reps N] [--csv FILE]\n"
     "       w3d-bench -h | --help | --version\n"
     "  rays   run time against error of the ray casters (march, march +\n"
     "         bisection, float DDA, double DDA) vs an exact reference\n"
@@ -30,6 +31,8 @@ static const char usage[] =
     "         every stream checked in libvterm\n"
     "  hold   how far held keys move a player on different terminals\n"
     "         (simulated, not timed: docs/world.md)\n"
+    "  dda    the exact DDA with and without its step filter, side by\n"
+    "         side on the same rays (answers compared bit for bit)\n"
     "  --smoke     tiny sizes, a few seconds: does it still run?\n"
     "  --reps N    timed repetitions, 1..64 (default per part)\n"
     "  --csv FILE  write the figures as CSV\n"
@@ -88,6 +91,8 @@ int main(int argc, char **argv)
         return bench_wire(&args);
     if (strcmp(argv[1], "hold") == 0)
         return bench_hold(&args);
+    if (strcmp(argv[1], "dda") == 0)
+        return bench_dda(&args);
     fprintf(stderr, "w3d-bench: unknown part '%s'\n%s", argv[1], usage);
     return 2;
 }

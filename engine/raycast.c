@@ -47,6 +47,10 @@
 #define EXACT_GAP 60
 /* Most products exact_sign() sums (the door test has five). */
 #define EXACT_TERMS_MAX 6
+/* The step filter is used for rays whose larger component is at most this
+ * (so that its running sum cannot overflow); larger ones take first_line()
+ * at every step.  See "The step filter". */
+#define FILTER_MAX 0x1p1000
 /* The march takes at most this many samples (then reports no hit). */
 #define MARCH_SAMPLES_MAX 100000000.0
 
@@ -192,6 +196,52 @@ static inline int first_line(double ax, double ay, double gx, double qx,
     const double v[4] = {hy, ly, hx, lx};
     return exact_sign(4, u, v);
 }
+
+/*
+ * The step filter: first_line() without its products.
+ *
+ * first_line() computes D = ax*(gy - qy) - ay*(gx - qx) afresh at every
+ * step.  D is ax*ay*(ty - tx), the difference of the two side distances of
+ * the textbook DDA scaled by ax*ay, and it changes by a constant at each
+ * step: an x step (gx + 1) takes ay from it, a y step (gy + 1) adds ax.  So
+ * the DDA keeps it as a running sum dd (one addition per step, like the
+ * textbook's sideDist += deltaDist) and decides by its sign whenever that
+ * sign is certain, |dd| > tie; only near a tie does it ask first_line(),
+ * which decides exactly as before.  The decisions are therefore the same
+ * as first_line()'s at every step, bit for bit, if tie bounds |dd - D|.
+ *
+ * The bound.  Let M = max(ax, ay) and t0 the t of the last crossing taken
+ * (0 at the start).  While every decision is right, tx is in [t0, t0 +
+ * 1/ax] and ty in [t0, t0 + 1/ay] (true at the start, where 0 <= gx - qx
+ * <= 1 and the same for y, and kept by each step, which moves t0 to the
+ * smaller of the two and that one on by its 1/a), so D = ax*ay*(ty - tx)
+ * lies in [-ay, ax] and |D| <= M at every step.  The first dd is
+ * first_line()'s d, within e0 = 4u*fl(a1 + a2) + TINY_SLACK of D (its
+ * comment).  Each step adds or subtracts ax or ay exactly in the reals and
+ * rounds once in double: with e the error before the step, the exact sum
+ * of dd and +-a is within e of the new D, so at most M + e in size, and its
+ * rounding adds at most u*(M + e).  After n steps the error is at most
+ * (1 + u)^n * e0 + ((1 + u)^n - 1) * M <= (e0 + n*u*M) * (1 + 2^-38) for
+ * the n <= limit < 2^14 steps a ray can take (a door cell's pass adds
+ * nothing).  At a corner (first_line() said 0) D is exactly 0, so dd
+ * restarts as fl(ax - ay), within u*M of the new D, which counts as one
+ * more step.  Hence
+ *
+ *     tie = 2 * (e0 + (limit + 1) * u * M)
+ *
+ * bounds the error at every step: the factor 2 covers (1 + 2^-38) and the
+ * three roundings of tie's own computation many times over.  Overflow: the
+ * bound needs every dd finite; |dd| <= M + tie < 2M, so the filter is used
+ * for M <= FILTER_MAX = 2^1000 only, and for larger rays tie is INFINITY
+ * (every step asks first_line(), and a dd that overflowed is never read).
+ * Underflow: an addition is exact when its result is subnormal, so only e0
+ * has an absolute part (TINY_SLACK).  |D|/|r| is the distance from the
+ * corner (gx, gy) to the ray's line and |r| >= M, so first_line() is asked
+ * only when that corner lies within tie/M, about 2(limit + 9)u map units,
+ * of the line: 2e-14 on the built-in 40x28 map, 2e-12 on a 4096x4096 one.
+ * Random rays come that close about once in 10^12 steps; rays exactly
+ * through corners always do, and are decided exactly, as before.
+ */
 
 /*
  * Is the crossing of line g at t = (g - q)/a beyond max_depth md?  Exactly:
@@ -456,9 +506,18 @@ static int door_plane(const struct dda *r, const struct map *m,
     return 1;
 }
 
-int ray_cast_dda(const struct map *m, const struct door *doors, double px,
-                 double py, double rdx, double rdy, double max_depth,
-                 struct ray_hit *hit)
+/*
+ * The DDA itself.  filtered (a constant in each of its two callers, so the
+ * compiler makes two copies) says how each step is decided: by the running
+ * difference of the side distances, with first_line() only near ties (see
+ * "The step filter" above), or by first_line() at every step (the previous
+ * code, kept as ray_cast_dda_unfiltered() for the tests and the benchmark).
+ * Both take the same decisions exactly.
+ */
+static inline __attribute__((always_inline)) int
+dda_cast(const struct map *m, const struct door *doors, double px, double py,
+         double rdx, double rdy, double max_depth, struct ray_hit *hit,
+         bool filtered)
 {
     if (!hit)
         return -1;
@@ -497,14 +556,30 @@ int ray_cast_dda(const struct map *m, const struct door *doors, double px,
      * as fast as it was without doors). */
     long limit = (long)m->w + m->h + 4;
     bool own_door = c == MAP_DOOR; /* the camera stands in a door cell */
+
+    /* The step filter: dd is D = ax*(gy - qy) - ay*(gx - qx) kept as a
+     * running sum, tie its error bound (INFINITY: every step asks
+     * first_line()). */
+    double dd = 0, tie = INFINITY;
+    if (filtered && sx != 0 && sy != 0) {
+        double hx = gx - qx, hy = gy - qy;
+        double a1 = ax * hy, a2 = ay * hx;
+        double big = ax > ay ? ax : ay;
+        dd = a1 - a2;
+        if (big <= FILTER_MAX)
+            tie = 2 * (4 * U_ROUND * (a1 + a2) + TINY_SLACK +
+                       (double)(limit + 1) * U_ROUND * big);
+    }
     for (long pass = 0; pass < limit; pass++) {
         if (own_door) {
             own_door = false;
             goto door_cell;
         }
-        int line = sy == 0   ? 1
-                   : sx == 0 ? -1
-                             : first_line(ax, ay, gx, qx, gy, qy);
+        int line = sy == 0                 ? 1
+                   : sx == 0               ? -1
+                   : filtered && dd > tie  ? 1
+                   : filtered && dd < -tie ? -1
+                                           : first_line(ax, ay, gx, qx, gy, qy);
         double g = line >= 0 ? gx : gy, q = line >= 0 ? qx : qy;
         double a = line >= 0 ? ax : ay;
         if (beyond(g, q, a, line >= 0 ? lim_x : lim_y, max_depth))
@@ -519,9 +594,11 @@ int ray_cast_dda(const struct map *m, const struct door *doors, double px,
             if (line > 0) {
                 cx += sx;
                 gx += 1;
+                dd -= ay;
             } else {
                 cy += sy;
                 gy += 1;
+                dd += ax;
             }
             steps++;
             c = (unsigned char)map_get(m, cx, cy);
@@ -539,6 +616,7 @@ int ray_cast_dda(const struct map *m, const struct door *doors, double px,
         } else {
             gx += 1;
             gy += 1;
+            dd = ax - ay; /* D was exactly 0: a fresh start */
             int i = corner_hit(m, cx, cy, sx, sy, &steps, &hx, &hy, &side,
                                &offset);
             if (i < 0) {
@@ -590,6 +668,20 @@ int ray_cast_dda(const struct map *m, const struct door *doors, double px,
     }
     miss(max_depth, hit);
     return 0;
+}
+
+int ray_cast_dda(const struct map *m, const struct door *doors, double px,
+                 double py, double rdx, double rdy, double max_depth,
+                 struct ray_hit *hit)
+{
+    return dda_cast(m, doors, px, py, rdx, rdy, max_depth, hit, true);
+}
+
+int ray_cast_dda_unfiltered(const struct map *m, const struct door *doors,
+                            double px, double py, double rdx, double rdy,
+                            double max_depth, struct ray_hit *hit)
+{
+    return dda_cast(m, doors, px, py, rdx, rdy, max_depth, hit, false);
 }
 
 /* ---------------------------------------------------------------------------

@@ -89,6 +89,16 @@ int ray_cast_dda(const struct map *m, const struct door *doors, double px,
                  struct ray_hit *hit);
 
 /*
+ * The same answers, field for field and bit for bit, by the same DDA with
+ * its step filter off: every step is decided by the full orientation test
+ * (as the engine did before the filter).  For the tests and the benchmark
+ * that compare the two; the engine itself uses ray_cast_dda().
+ */
+int ray_cast_dda_unfiltered(const struct map *m, const struct door *doors,
+                            double px, double py, double rdx, double rdy,
+                            double max_depth, struct ray_hit *hit);
+
+/*
  * Cast one ray with the seed's fixed-step march, sampling every `step` units
  * of Euclidean length (step > 0).  The reported side and offset are guessed
  * from the sample as the seed would have to; dist is the t of the first

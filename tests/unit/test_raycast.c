@@ -1523,3 +1523,267 @@ Test(raycast_doors, null_is_closed_and_open_is_floor)
     map_done(&f);
     map_done(&m);
 }
+
+/* --- the step filter against the unfiltered DDA ---------------------------- */
+
+/*
+ * ray_cast_dda() decides its steps by a running sum and asks the full
+ * orientation test only near ties (engine/raycast.c, "The step filter");
+ * ray_cast_dda_unfiltered() asks it at every step, as the engine did before.
+ * The two must give the same answers bit for bit: return value, hit, cell,
+ * side, the bits of dist and offset, steps, door and jamb.  (The answers
+ * themselves are checked against the exact reference by every test above.)
+ */
+struct twin {
+    const char *what;
+    const struct door *doors;
+    long rays, hits, corner_rays, fails;
+};
+
+static bool same_hit(int ra, const struct ray_hit *a, int rb,
+                     const struct ray_hit *b)
+{
+    uint64_t da, db, oa, ob;
+    memcpy(&da, &a->dist, sizeof da);
+    memcpy(&db, &b->dist, sizeof db);
+    memcpy(&oa, &a->offset, sizeof oa);
+    memcpy(&ob, &b->offset, sizeof ob);
+    return ra == rb && a->hit == b->hit && a->cell_x == b->cell_x &&
+           a->cell_y == b->cell_y && a->side == b->side && da == db &&
+           oa == ob && a->steps == b->steps && a->door == b->door &&
+           a->jamb == b->jamb;
+}
+
+static void twin_check(struct twin *t, const struct map *m, double px,
+                       double py, double rdx, double rdy, double md)
+{
+    struct ray_hit a, b;
+    memset(&a, 0x55, sizeof a);
+    memset(&b, 0xaa, sizeof b);
+    int ra = ray_cast_dda(m, t->doors, px, py, rdx, rdy, md, &a);
+    int rb = ray_cast_dda_unfiltered(m, t->doors, px, py, rdx, rdy, md, &b);
+    t->rays++;
+    t->hits += a.hit;
+    if (!same_hit(ra, &a, rb, &b) && ++t->fails <= 8) {
+        fprintf(stderr,
+                "FILTER MISMATCH [%s] map %dx%d at (%d,%d): p=(%a, %a) "
+                "r=(%a, %a) max_depth=%a\n",
+                t->what, m->w, m->h, m->x0, m->y0, px, py, rdx, rdy, md);
+        print_hit("filtered  ", ra, &a);
+        print_hit("unfiltered", rb, &b);
+    }
+}
+
+static void twin_done(struct twin *t)
+{
+    fprintf(stderr,
+            "raycast [filter = unfiltered, %s]: %ld rays (%ld hits, %ld "
+            "aimed at corners), %ld different\n",
+            t->what, t->rays, t->hits, t->corner_rays, t->fails);
+    cr_assert_eq(t->fails, 0, "[%s] %ld of %ld rays differ", t->what,
+                 t->fails, t->rays);
+}
+
+/* Random rays (random_camera, random_dir, random_depth), then, from a few
+ * cameras per cell sampled, the adversarial directions: axis-parallel and
+ * +-1 ulp, tiny components, exactly through every grid corner within 6
+ * cells and 1 and 4 ulps either side of it, and scaled by 2^-1060 (subnormal)
+ * and 2^1010 (past the filter's range). */
+static void twin_rays(struct twin *t, const struct map *m, long n_random,
+                      int n_cells, uint64_t seed, double far)
+{
+    for (long i = 0; i < n_random; i++) {
+        double px, py, rdx, rdy;
+        random_camera(&seed, m, &px, &py);
+        random_dir(&seed, px, py, &rdx, &rdy);
+        twin_check(t, m, px, py, rdx, rdy, random_depth(&seed, rdx, rdy, far));
+    }
+    static const double scale[] = {1, 0x1p-1060, 0x1p-600, 0x1p600,
+                                   0x1p1010};
+    for (int cell = 0; cell < n_cells; cell++) {
+        long cx = m->x0 + rng_range(&seed, 0, m->w - 1);
+        long cy = m->y0 + rng_range(&seed, 0, m->h - 1);
+        double cam[8][2];
+        int nc = cameras_around(&seed, cx, cy, cam);
+        for (int k = 0; k < nc; k++) {
+            double x = cam[k][0], y = cam[k][1];
+            for (int sgn = -1; sgn <= 1; sgn += 2)
+                for (int j = 0; j < NTINY; j++) {
+                    double v = sgn, w = nextafter(v, 0);
+                    twin_check(t, m, x, y, v, TINY[j], far);
+                    twin_check(t, m, x, y, TINY[j], v, far);
+                    twin_check(t, m, x, y, w, sgn + TINY[j], far);
+                    twin_check(t, m, x, y, -w, sgn + TINY[j], 20);
+                }
+            for (long X = (long)floor(x) - 6; X <= (long)floor(x) + 7; X++)
+                for (long Y = (long)floor(y) - 6; Y <= (long)floor(y) + 7;
+                     Y++) {
+                    double rx = (double)X - x, ry = (double)Y - y;
+                    if (rx == 0 && ry == 0)
+                        continue;
+                    t->corner_rays++;
+                    const double dx[5] = {rx, nextafter(rx, -INFINITY),
+                                          nextafter(rx, INFINITY), rx, rx};
+                    const double dy[5] = {ry, ry, ry,
+                                          nextafter(ry, -INFINITY),
+                                          nextafter(ry, INFINITY)};
+                    for (int e = 0; e < 5; e++)
+                        for (int sc = 0; sc < 5; sc++) {
+                            double md = far / scale[sc];
+                            if (!isfinite(md))
+                                md = DBL_MAX;
+                            twin_check(t, m, x, y, dx[e] * scale[sc],
+                                       dy[e] * scale[sc], md);
+                        }
+                    double r4x = rx, r4y = ry;
+                    for (int u = 0; u < 4; u++) {
+                        r4x = nextafter(r4x, INFINITY);
+                        r4y = nextafter(r4y, -INFINITY);
+                    }
+                    twin_check(t, m, x, y, r4x, ry, far);
+                    twin_check(t, m, x, y, rx, r4y, far);
+                }
+        }
+    }
+}
+
+/* Rays across a nearly empty 4096x4096 map aimed exactly at grid corners
+ * thousands of cells away, and a few ulps of the direction either side: the
+ * running sum has taken thousands of steps when it meets that corner's
+ * near-tie. */
+static void twin_long_rays(struct twin *t, const struct map *m, int n,
+                           uint64_t seed)
+{
+    for (int i = 0; i < n; i++) {
+        double px = m->x0 + 1 + (double)rng_range(&seed, 0, 40) +
+                    (i % 2 ? rng_unit(&seed) : 0.5);
+        double py = m->y0 + 1 + (double)rng_range(&seed, 0, m->h - 3) +
+                    (i % 3 ? rng_unit(&seed) : 0);
+        long X = m->x0 + m->w - 1 - rng_range(&seed, 0, 1000);
+        long Y = m->y0 + 1 + rng_range(&seed, 0, m->h - 2);
+        double rx = (double)X - px, ry = (double)Y - py;
+        for (int k = -8; k <= 8; k++) {
+            double dx = rx, dy = ry;
+            for (int u = 0; u < (k < 0 ? -k : k); u++)
+                dy = nextafter(dy, k < 0 ? -INFINITY : INFINITY);
+            t->corner_rays += k == 0;
+            twin_check(t, m, px, py, dx, dy, 1e9);
+            twin_check(t, m, px, py, -dx, -dy, 1e9);
+            twin_check(t, m, px, py, dx * 0x1p-30, dy * 0x1p-30, 1e18);
+        }
+    }
+}
+
+Test(raycast_filter, rooms_random_maps_and_far_origins)
+{
+    struct twin t = {.what = "rooms and random maps at 0, -20, 1e5, 1e6"};
+    static const int origin[][2] = {{0, 0},
+                                    {-20, -7},
+                                    {100000, 100000},
+                                    {1000000, 1000000},
+                                    {-1000000, 3}};
+    for (int o = 0; o < 5; o++) {
+        struct map m;
+        rooms_map(&m, origin[o][0], origin[o][1]);
+        twin_rays(&t, &m, 60000, 24, 0xf11e0000u + (uint64_t)o, 200);
+        map_done(&m);
+        random_map(&m, 64, 48, origin[o][0], origin[o][1], 0.3,
+                   0xf11e0100u + (uint64_t)o);
+        twin_rays(&t, &m, 40000, 12, 0xf11e0200u + (uint64_t)o, 200);
+        map_done(&m);
+    }
+    twin_done(&t);
+}
+
+Test(raycast_filter, doors)
+{
+    struct twin t = {.what = "rooms and random maps with doors"};
+    static const int origin[][2] = {{0, 0}, {100000, 100000},
+                                    {1000000, 1000000}};
+    uint64_t s = 0xf11ed00u;
+    for (int o = 0; o < 3; o++) {
+        struct map m;
+        rooms_map(&m, origin[o][0], origin[o][1]);
+        add_doors(&m, 0.8, 0xf11u + (uint64_t)o);
+        struct door *d = doors_new(&m);
+        t.doors = d;
+        for (int batch = 0; batch < 4; batch++) {
+            random_positions(d, m.door_count, &s);
+            twin_rays(&t, &m, 25000, 6, 0xf11e0300u + (uint64_t)(o * 8 + batch),
+                      200);
+        }
+        /* cameras in door cells */
+        for (int i = 0; i < m.door_count; i++) {
+            long cx, cy;
+            door_cell(&m, i, &cx, &cy);
+            double cam[8][2];
+            int nc = cameras_around(&s, cx, cy, cam);
+            for (int k = 0; k < nc; k++)
+                for (int j = 0; j < 200; j++) {
+                    double rdx, rdy;
+                    random_dir(&s, cam[k][0], cam[k][1], &rdx, &rdy);
+                    twin_check(&t, &m, cam[k][0], cam[k][1], rdx, rdy,
+                               random_depth(&s, rdx, rdy, 200));
+                }
+        }
+        free(d);
+        t.doors = NULL;
+        map_done(&m);
+        random_map(&m, 64, 48, origin[o][0], origin[o][1], 0.35,
+                   0xf11e0400u + (uint64_t)o);
+        add_doors(&m, 0.7, 0xf12u + (uint64_t)o);
+        d = doors_new(&m);
+        t.doors = d;
+        for (int batch = 0; batch < 3; batch++) {
+            random_positions(d, m.door_count, &s);
+            twin_rays(&t, &m, 20000, 4, 0xf11e0500u + (uint64_t)(o * 8 + batch),
+                      200);
+        }
+        free(d);
+        t.doors = NULL;
+        map_done(&m);
+    }
+    twin_done(&t);
+}
+
+Test(raycast_filter, long_rays_on_4096_maps)
+{
+    struct twin t = {.what = "4096x4096, long rays, corners far away"};
+    struct map m;
+    random_map(&m, 4096, 4096, 0, 0, 0.0002, 0xf11e0600u);
+    twin_long_rays(&t, &m, 400, 0xf11e0700u);
+    twin_rays(&t, &m, 20000, 2, 0xf11e0800u, 8192);
+    map_done(&m);
+    random_map(&m, 4096, 4096, 1000000, 100000, 0.0002, 0xf11e0900u);
+    twin_long_rays(&t, &m, 300, 0xf11e0a00u);
+    map_done(&m);
+    random_map(&m, 4096, 4096, 0, 0, 0.2, 0xf11e0b00u);
+    twin_rays(&t, &m, 40000, 4, 0xf11e0c00u, 100);
+    map_done(&m);
+    twin_done(&t);
+}
+
+/* The maps that ship (maps/, run from the repository root as make does)
+ * and the integration tests' room, with their doors at random positions. */
+Test(raycast_filter, shipped_maps)
+{
+    static const char *const files[] = {
+        "maps/default.map", "maps/arena.map", "maps/big.map",
+        "maps/maze.map",    "maps/small.map", "tests/integration/maps/room.map"};
+    struct twin t = {.what = "maps/*.map and room.map"};
+    uint64_t s = 0xf11e0d00u;
+    for (size_t f = 0; f < sizeof files / sizeof files[0]; f++) {
+        struct map m;
+        char err[256];
+        cr_assert_eq(map_load(&m, files[f], err, sizeof err), 0, "%s: %s",
+                     files[f], err);
+        struct door *d = doors_new(&m);
+        random_positions(d, m.door_count, &s);
+        t.doors = f % 2 ? d : NULL;
+        twin_rays(&t, &m, 40000, 16, 0xf11e0e00u + (uint64_t)f, 200);
+        free(d);
+        t.doors = NULL;
+        map_free(&m);
+    }
+    twin_done(&t);
+}
