@@ -12,8 +12,13 @@
  * Here the decision is exact for the double inputs given: it is the sign of
  * a 2D orientation, evaluated first in plain double with a proven error
  * bound and, only when that bound cannot decide, exactly (error-free
- * transformations, see exact_sign()).  Nothing is accumulated: the t of a
- * crossing is computed from its own grid line each time.  A ray exactly
+ * transformations, see exact_sign()).  The t of a crossing is computed
+ * from its own grid line each time.  Only the step decision itself uses an
+ * accumulated sum, and only where it is certain: the plain steps decide by
+ * the sign of a running sum whose rounding error is bounded (see "The step
+ * filter"), and a step near a tie asks the exact test; the decisions are
+ * the exact test's, bit for bit (ray_cast_dda_unfiltered() asks it at
+ * every step, for the tests and the benchmark to compare).  A ray exactly
  * through a grid corner follows the corner rule of raycast.h and
  * docs/raycasting.md, so it never slips between two walls that touch only at
  * that corner.
@@ -108,6 +113,7 @@ static int expansion_sign(int n, const double *x)
  * cannot change its sign.  If the group sums to zero, the next group
  * decides, and so on.
  */
+__attribute__((cold, noinline)) /* near-ties only */
 static int exact_sign(int n, const double *u, const double *v)
 {
     double f[2 * EXACT_TERMS_MAX];
@@ -221,24 +227,28 @@ static inline int first_line(double ax, double ay, double gx, double qx,
  * rounds once in double: with e the error before the step, the exact sum
  * of dd and +-a is within e of the new D, so at most M + e in size, and its
  * rounding adds at most u*(M + e).  After n steps the error is at most
- * (1 + u)^n * e0 + ((1 + u)^n - 1) * M <= (e0 + n*u*M) * (1 + 2^-38) for
- * the n <= limit < 2^14 steps a ray can take (a door cell's pass adds
- * nothing).  At a corner (first_line() said 0) D is exactly 0, so dd
+ * (1 + u)^n * e0 + ((1 + u)^n - 1) * M <= (e0 + n*u*M) * (1 + 2^-19) for
+ * the n <= limit < 2^33 steps a ray can take (limit = w + h + 4, w and h
+ * ints; a door cell's pass adds nothing).  At a corner (first_line() said 0) D is exactly 0, so dd
  * restarts as fl(ax - ay), within u*M of the new D, which counts as one
- * more step.  Hence
+ * more step.  So the error is at most (e0 + (limit + 1)*u*M)(1 + 2^-19)
+ * at every step.  And e0 <= 8u*M + TINY_SLACK, because hx, hy <= 1 at the
+ * start: a1 = fl(ax*hy) <= ax, a2 <= ay, fl(a1 + a2) <= 2M.  Hence
  *
- *     tie = 2 * (e0 + (limit + 1) * u * M)
+ *     tie = M * ((limit + 9) * 2u) + 2 * TINY_SLACK
  *
- * bounds the error at every step: the factor 2 covers (1 + 2^-38) and the
- * three roundings of tie's own computation many times over.  Overflow: the
- * bound needs every dd finite; |dd| <= M + tie < 2M, so the filter is used
- * for M <= FILTER_MAX = 2^1000 only, and for larger rays tie is INFINITY
- * (every step asks first_line(), and a dd that overflowed is never read).
+ * (what the DDA computes: (limit + 9) * 2u is exact, the product and the
+ * sum round once each) is at least twice that bound less two roundings: the
+ * factor 2 covers (1 + 2^-19) and tie's own roundings many times over.
+ * Overflow: the bound needs every dd finite; |dd| <= M + tie < 2M, so the
+ * filter is used for M <= FILTER_MAX = 2^1000 only, and for larger rays tie
+ * is INFINITY (every step asks first_line(), and a dd that overflowed is
+ * never read).
  * Underflow: an addition is exact when its result is subnormal, so only e0
  * has an absolute part (TINY_SLACK).  |D|/|r| is the distance from the
  * corner (gx, gy) to the ray's line and |r| >= M, so first_line() is asked
- * only when that corner lies within tie/M, about 2(limit + 9)u map units,
- * of the line: 2e-14 on the built-in 40x28 map, 2e-12 on a 4096x4096 one.
+ * only when that corner lies within tie/M, 2(limit + 9)u map units, of the
+ * line: 2e-14 on the built-in 40x28 map, 2e-12 on a 4096x4096 one.
  * Random rays come that close about once in 10^12 steps; rays exactly
  * through corners always do, and are decided exactly, as before.
  */
@@ -303,6 +313,15 @@ static int floor_int(double v)
     if (f > (double)INT_MAX)
         return INT_MAX;
     return (int)f;
+}
+
+/* floor(v) for |v| < 2^62, without a call into libm (the engine is built
+ * without -msse4.1, so floor() is not inlined): the conversion truncates
+ * toward zero, exactly, and a negative non-integer v is one more below. */
+static inline long floor_small(double v)
+{
+    long i = (long)v;
+    return i - ((double)i > v);
 }
 
 /* (x, y) lies in the grid: x0 <= x < x0 + w and likewise for y.  Checked in
@@ -506,6 +525,50 @@ static int door_plane(const struct dda *r, const struct map *m,
     return 1;
 }
 
+/* The hit on wall (hx, hy), reached across line g (first_line()'s mirrored
+ * coordinates, q, a): t of the crossing, then the hit point along the face
+ * (offset < 0: compute it from t). */
+static inline void wall_hit(double g, double q, double a, double max_depth,
+                            double px, double py, double rdx, double rdy,
+                            long hx, long hy, enum ray_side side,
+                            double offset, bool jamb, int steps,
+                            struct ray_hit *hit)
+{
+    double t = cross_t(g, q, a);
+    t = t < max_depth ? t : max_depth; /* the exact t is <= max_depth */
+    if (offset < 0)
+        offset = side == SIDE_X ? face_offset(py, t, rdy, hy)
+                                : face_offset(px, t, rdx, hx);
+    *hit = (struct ray_hit){
+        .hit = true,
+        .cell_x = (int)hx,
+        .cell_y = (int)hy,
+        .side = side,
+        .dist = t,
+        .offset = offset,
+        .steps = steps,
+        .jamb = jamb,
+    };
+}
+
+/* The plain steps of the filtered DDA end in a wall (x line if line > 0)
+ * here: its jamb flag (the cell left may be a door), then wall_hit().  The
+ * loop of the plain steps exits into its own copy of this, not into the
+ * general step's code (measured: 1-3 ns a ray less than a jump there,
+ * which makes the compiler move the loop's registers to the general code's
+ * places first). */
+static inline void
+plain_wall_hit(const struct map *m, int line, double g, double q, double a,
+               double max_depth, double px, double py, double rdx,
+               double rdy, long cx, long cy, int sx, int sy, int steps,
+               struct ray_hit *hit)
+{
+    bool jamb = line > 0 ? door_walls_on(m, cx - sx, cy, true)
+                         : door_walls_on(m, cx, cy - sy, false);
+    wall_hit(g, q, a, max_depth, px, py, rdx, rdy, cx, cy,
+             line > 0 ? SIDE_X : SIDE_Y, -1, jamb, steps, hit);
+}
+
 /*
  * The DDA itself.  filtered (a constant in each of its two callers, so the
  * compiler makes two copies) says how each step is decided: by the running
@@ -521,16 +584,20 @@ dda_cast(const struct map *m, const struct door *doors, double px, double py,
 {
     if (!hit)
         return -1;
-    *hit = (struct ray_hit){0};
-    if (!inputs_ok(m, px, py, rdx, rdy, max_depth))
+    if (!filtered) /* (every answer below fills in all of *hit) */
+        *hit = (struct ray_hit){0};
+    if (!inputs_ok(m, px, py, rdx, rdy, max_depth)) {
+        *hit = (struct ray_hit){0};
         return -1;
+    }
     if (!in_grid(m, px, py)) {
         hit_own_cell(px, py, hit);
         return 0;
     }
     /* In the grid, floor() is a small integer: safe to convert.  A camera
      * exactly on x = 3.0 is in cell 3 (cells are half-open). */
-    long cx = (long)floor(px), cy = (long)floor(py);
+    long cx = filtered ? floor_small(px) : (long)floor(px);
+    long cy = filtered ? floor_small(py) : (long)floor(py);
     unsigned char c = (unsigned char)map_get(m, cx, cy);
     if (map_cell_is_wall(c)) {
         hit_own_cell(px, py, hit);
@@ -559,35 +626,80 @@ dda_cast(const struct map *m, const struct door *doors, double px, double py,
 
     /* The step filter: dd is D = ax*(gy - qy) - ay*(gx - qx) kept as a
      * running sum, tie its error bound (INFINITY: every step asks
-     * first_line()). */
-    double dd = 0, tie = INFINITY;
+     * first_line()).  An axis-parallel ray has a fixed answer: dd = +-1,
+     * which the steps do not change (they add ay = 0 or ax = 0), with
+     * tie = 0. */
+    double dd = sy == 0 ? 1 : -1, tie = 0;
     if (filtered && sx != 0 && sy != 0) {
         double hx = gx - qx, hy = gy - qy;
         double a1 = ax * hy, a2 = ay * hx;
         double big = ax > ay ? ax : ay;
         dd = a1 - a2;
-        if (big <= FILTER_MAX)
-            tie = 2 * (4 * U_ROUND * (a1 + a2) + TINY_SLACK +
-                       (double)(limit + 1) * U_ROUND * big);
+        tie = big <= FILTER_MAX ? big * ((double)(limit + 9) * 2 * U_ROUND) +
+                                      2 * TINY_SLACK
+                                : INFINITY;
     }
-    for (long pass = 0; pass < limit; pass++) {
+    long pass = 0;
+    int line;         /* the step taken: 1 x line, -1 y line, 0 corner */
+    double g, q, a;   /* the line crossed, as first_line() sees it */
+    for (; pass < limit; pass++) {
         if (own_door) {
             own_door = false;
             goto door_cell;
         }
-        int line = sy == 0                 ? 1
-                   : sx == 0               ? -1
-                   : filtered && dd > tie  ? 1
-                   : filtered && dd < -tie ? -1
-                                           : first_line(ax, ay, gx, qx, gy, qy);
-        double g = line >= 0 ? gx : gy, q = line >= 0 ? qx : qy;
-        double a = line >= 0 ? ax : ay;
+        if (filtered) {
+            /* The plain steps, as long as each one is certain: dd far
+             * from a tie, the crossing certainly within max_depth (see
+             * beyond()), and the cell entered floor.  No call in this
+             * loop, so that its state stays in registers.  Anything else
+             * (a near-tie, a crossing near or past max_depth, a wall, a
+             * door) goes on below, which decides it as before. */
+            for (;;) {
+                if (!(fabs(dd) > tie))
+                    break;
+                if (dd > 0) {
+                    if (!(gx - qx < lim_x[0]))
+                        break;
+                    line = 1;
+                    g = gx, q = qx, a = ax;
+                    cx += sx;
+                    gx += 1;
+                    dd -= ay;
+                } else {
+                    if (!(gy - qy < lim_y[0]))
+                        break;
+                    line = -1;
+                    g = gy, q = qy, a = ay;
+                    cy += sy;
+                    gy += 1;
+                    dd += ax;
+                }
+                steps++;
+                c = (unsigned char)map_get(m, cx, cy);
+                if (map_cell_is_wall(c)) {
+                    plain_wall_hit(m, line, g, q, a, max_depth, px, py, rdx,
+                                   rdy, cx, cy, sx, sy, steps, hit);
+                    return 0;
+                }
+                if (c == MAP_DOOR)
+                    goto entered;
+                if (++pass >= limit)
+                    goto out;
+            }
+        }
+        line = sy == 0   ? 1
+               : sx == 0 ? -1
+               : filtered && dd > tie  ? 1
+               : filtered && dd < -tie ? -1
+                                       : first_line(ax, ay, gx, qx, gy, qy);
+        g = line >= 0 ? gx : gy, q = line >= 0 ? qx : qy;
+        a = line >= 0 ? ax : ay;
         if (beyond(g, q, a, line >= 0 ? lim_x : lim_y, max_depth))
             break;
 
         long hx, hy;            /* the cell entered (or hit) */
         enum ray_side side;
-        double offset = -1;     /* -1: compute from t below */
+        double offset;          /* -1: compute from t below */
         bool jamb;              /* leaving a door cell through the face of
                                  * one of its two walls */
         if (line != 0) {
@@ -602,6 +714,8 @@ dda_cast(const struct map *m, const struct door *doors, double px, double py,
             }
             steps++;
             c = (unsigned char)map_get(m, cx, cy);
+        entered: /* from the plain steps above: line, g, q, a, c set */
+            offset = -1;
             if (!map_cell_is_wall(c)) {
                 if (c == MAP_DOOR)
                     goto door_cell;
@@ -617,6 +731,7 @@ dda_cast(const struct map *m, const struct door *doors, double px, double py,
             gx += 1;
             gy += 1;
             dd = ax - ay; /* D was exactly 0: a fresh start */
+            offset = -1;
             int i = corner_hit(m, cx, cy, sx, sy, &steps, &hx, &hy, &side,
                                &offset);
             if (i < 0) {
@@ -629,22 +744,8 @@ dda_cast(const struct map *m, const struct door *doors, double px, double py,
             jamb = i < 2 && door_walls_on(m, cx, cy, i == 0);
         }
 
-        /* A wall: t of the crossing, then the hit point along the face. */
-        double t = cross_t(g, q, a);
-        t = t < max_depth ? t : max_depth; /* the exact t is <= max_depth */
-        if (offset < 0)
-            offset = side == SIDE_X ? face_offset(py, t, rdy, hy)
-                                    : face_offset(px, t, rdx, hx);
-        *hit = (struct ray_hit){
-            .hit = true,
-            .cell_x = (int)hx,
-            .cell_y = (int)hy,
-            .side = side,
-            .dist = t,
-            .offset = offset,
-            .steps = steps,
-            .jamb = jamb,
-        };
+        wall_hit(g, q, a, max_depth, px, py, rdx, rdy, hx, hy, side, offset,
+                 jamb, steps, hit);
         return 0;
 
     door_cell: {
@@ -666,6 +767,7 @@ dda_cast(const struct map *m, const struct door *doors, double px, double py,
         /* not met, or through the open part: on to the cell's exit */
     }
     }
+out:
     miss(max_depth, hit);
     return 0;
 }
