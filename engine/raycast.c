@@ -113,7 +113,6 @@ static int expansion_sign(int n, const double *x)
  * cannot change its sign.  If the group sums to zero, the next group
  * decides, and so on.
  */
-__attribute__((cold, noinline)) /* near-ties only */
 static int exact_sign(int n, const double *u, const double *v)
 {
     double f[2 * EXACT_TERMS_MAX];
