@@ -6,6 +6,7 @@
  *     w3d-bench wire  [--smoke] [--reps N] [--csv FILE]
  *     w3d-bench hold  [--smoke] [--csv FILE]
  *     w3d-bench dda   [--smoke] [--reps N] [--csv FILE]
+ *     w3d-bench encode [--smoke] [--reps N]
  *     w3d-bench -h | --help | --version
  *
  * Each part prints the machine and its tables to stdout (Markdown) and, with
@@ -22,7 +23,7 @@
 #include "w3d/version.h"
 
 static const char usage[] =
-    "usage: w3d-bench rays|frame|wire|hold|dda [--smoke] [--reps N] [--csv FILE]\n"
+    "usage: w3d-bench rays|frame|wire|hold|dda|encode [--smoke] [--reps N] [--csv FILE]\n"
     "       w3d-bench -h | --help | --version\n"
     "  rays   run time against error of the ray casters (march, march +\n"
     "         bisection, float DDA, double DDA) vs an exact reference\n"
@@ -33,6 +34,8 @@ static const char usage[] =
     "         (simulated, not timed: docs/world.md)\n"
     "  dda    the exact DDA with and without its step filter, side by\n"
     "         side on the same rays (answers compared bit for bit)\n"
+    "  encode the encoder's change scan against its previous version,\n"
+    "         side by side on scripted frames (bytes compared)\n"
     "  --smoke     tiny sizes, a few seconds: does it still run?\n"
     "  --reps N    timed repetitions, 1..64 (default per part)\n"
     "  --csv FILE  write the figures as CSV\n"
@@ -93,6 +96,8 @@ int main(int argc, char **argv)
         return bench_hold(&args);
     if (strcmp(argv[1], "dda") == 0)
         return bench_dda(&args);
+    if (strcmp(argv[1], "encode") == 0)
+        return bench_encode(&args);
     fprintf(stderr, "w3d-bench: unknown part '%s'\n%s", argv[1], usage);
     return 2;
 }

@@ -29,12 +29,18 @@
  * behind A and off its minimap); and a mixed minute of all of these.
  *
  * Players are placed on free cells with world_place().
+ *
+ * `w3d-bench encode` (bench_encode() below) uses the same scripted frames to
+ * time the encoder's change scan against its previous version
+ * (tests/lib/encode_ref.h), side by side, and checks that both send the
+ * same bytes for every frame.
  */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "../tests/lib/encode_ref.h"
 #include "../tests/lib/vt.h"
 #include "bench.h"
 #include "peer.h"
@@ -652,6 +658,198 @@ static int wire_matrix(const struct bench_args *args, const struct map *m,
     free(ch);
     free(bytes);
     free(tmp);
+    return status;
+}
+
+/* --- the change scan, new against previous (w3d-bench encode) ------------- */
+
+enum {
+    SCAN_TICKS_FULL = 20 * TICK_HZ, /* frames of each motion */
+    SCAN_TICKS_SMOKE = 8,
+    SCAN_REPS_FULL = 15,
+    SCAN_SIZES = 2
+};
+
+static const int scan_sizes[SCAN_SIZES][2] = {{80, 24}, {120, 40}};
+
+/* Looks and encoder controls: the seed look (a client that names no
+ * colour terminal), with and without ICH/DCH; the 256-colour look in ASCII
+ * with ICH/DCH, what the server gives a client that says XTERM and does not
+ * answer the UTF-8 probe (w3d-loadgen's, the audit's profile); and the
+ * 256-colour half-block look of a UTF-8 xterm, with and without ICH/DCH. */
+static const struct {
+    const char *name;
+    struct style st;
+    struct encode_caps caps;
+} scan_configs[] = {
+    {"seed", {LOOK_SEED, false, true}, {COLOR_DEPTH_8, false, false, false}},
+    {"seed", {LOOK_SEED, false, true}, {COLOR_DEPTH_8, false, false, true}},
+    {"256 ASCII", {LOOK_256, false, true},
+     {COLOR_DEPTH_256, false, false, true}},
+    {"256 half-block", {LOOK_256, true, true},
+     {COLOR_DEPTH_256, true, false, false}},
+    {"256 half-block", {LOOK_256, true, true},
+     {COLOR_DEPTH_256, true, false, true}},
+};
+enum { SCAN_CONFIGS = sizeof scan_configs / sizeof scan_configs[0] };
+
+/* Encode frames[0..n-1] (the first against a blank frame, after the
+ * session's enter sequence) with the new encoder (ref false) or the
+ * previous one; CPU microseconds per frame.  With check, out[i] and len[i]
+ * get each frame's bytes (out[i] of cap bytes). */
+static double scan_pass(bool ref, struct encode_caps caps,
+                        const struct frame *frames, int n,
+                        const struct frame *blank, struct buf *b,
+                        unsigned char **out, size_t *len)
+{
+    struct term t;
+    if (ref)
+        encode_term_init_ref(&t, caps);
+    else
+        encode_term_init(&t, caps);
+    b->len = 0;
+    if (ref)
+        encode_enter_ref(&t, b);
+    else
+        encode_enter(&t, b);
+    /* one clock read per pass: a read costs about 1.5 us in this VM */
+    double t0 = bench_cpu();
+    for (int i = 0; i < n; i++) {
+        b->len = 0;
+        const struct frame *prev = i ? &frames[i - 1] : blank;
+        int rc = ref ? encode_diff_ref(&t, prev, &frames[i], b)
+                     : encode_diff(&t, prev, &frames[i], b);
+        if (rc != 0)
+            return -1;
+        if (out) {
+            memcpy(out[i], b->data, b->len);
+            len[i] = b->len;
+        }
+    }
+    return (bench_cpu() - t0) * 1e6 / n;
+}
+
+int bench_encode(const struct bench_args *args)
+{
+    int n = args->smoke ? SCAN_TICKS_SMOKE : SCAN_TICKS_FULL;
+    int reps = args->reps ? args->reps : args->smoke ? 2 : SCAN_REPS_FULL;
+    char err[MAP_ERR_MAX];
+    struct map m;
+    if (map_load_default(&m, err, sizeof err) != 0) {
+        fprintf(stderr, "encode: %s\n", err);
+        return 1;
+    }
+    struct frame *frames = calloc((size_t)n, sizeof *frames);
+    enum change *ch = calloc((size_t)n, sizeof *ch);
+    unsigned char **out[2] = {calloc((size_t)n, sizeof(unsigned char *)),
+                              calloc((size_t)n, sizeof(unsigned char *))};
+    size_t *len[2] = {calloc((size_t)n, sizeof(size_t)),
+                      calloc((size_t)n, sizeof(size_t))};
+    if (!frames || !ch || !out[0] || !out[1] || !len[0] || !len[1]) {
+        fprintf(stderr, "encode: out of memory\n");
+        return 1;
+    }
+    printf("## w3d-bench encode%s: the change scan, new against previous\n\n",
+           args->smoke ? " (smoke)" : "");
+    bench_machine(stdout);
+    printf("- frames: %d ticks of each motion at %d Hz on the built-in map, "
+           "drawn as the server draws them (wire's scenarios); the first "
+           "against a blank screen\n",
+           n, TICK_HZ);
+    printf("- %d repetitions, new and previous encoder in turn (the order "
+           "alternating); us = CPU microseconds per frame, median; every "
+           "frame's bytes compared\n\n",
+           reps);
+    printf("| size | look | controls | motion | bytes/frame | previous us "
+           "| new us | new / previous | median of per-rep ratios | frames "
+           "different |\n");
+    printf("|---|---|---|---|---:|---:|---:|---:|---:|---:|\n");
+    int status = 0;
+    for (int z = 0; z < SCAN_SIZES && status == 0; z++) {
+        int w = scan_sizes[z][0], h = scan_sizes[z][1];
+        size_t cap = encode_max_bytes(w, h);
+        unsigned char *mem = malloc(cap);
+        struct frame blank;
+        if (!mem || frame_init(&blank, w, h) != 0) {
+            fprintf(stderr, "encode: out of memory\n");
+            return 1;
+        }
+        for (int i = 0; i < n; i++)
+            if (frame_init(&frames[i], w, h) != 0 ||
+                !(out[0][i] = malloc(cap)) || !(out[1][i] = malloc(cap))) {
+                fprintf(stderr, "encode: out of memory\n");
+                return 1;
+            }
+        struct buf b = buf_over(mem, cap);
+        for (int cf = 0; cf < SCAN_CONFIGS && status == 0; cf++) {
+            struct encode_caps caps = scan_configs[cf].caps;
+            for (int mo = 0; mo < MX_MOTIONS && status == 0; mo++) {
+                if (simulate(mx_motions[mo].sc, &m, &scan_configs[cf].st, n,
+                             frames, ch) != 0) {
+                    fprintf(stderr, "encode: cannot set up the world\n");
+                    status = 1;
+                    break;
+                }
+                /* the bytes, compared frame by frame */
+                long different = 0;
+                double bytes = 0;
+                if (scan_pass(false, caps, frames, n, &blank, &b, out[0],
+                              len[0]) < 0 ||
+                    scan_pass(true, caps, frames, n, &blank, &b, out[1],
+                              len[1]) < 0) {
+                    fprintf(stderr, "encode: encoder error\n");
+                    status = 1;
+                    break;
+                }
+                for (int i = 0; i < n; i++) {
+                    different += len[0][i] != len[1][i] ||
+                                 memcmp(out[0][i], out[1][i], len[0][i]) != 0;
+                    bytes += (double)len[0][i];
+                }
+                double us[2][BENCH_REPS_MAX], ratio[BENCH_REPS_MAX];
+                for (int r = 0; r < reps; r++) {
+                    for (int k = 0; k < 2; k++) {
+                        bool ref = (k + r) % 2 == 1;
+                        us[ref][r] = scan_pass(ref, caps, frames, n, &blank,
+                                               &b, NULL, NULL);
+                    }
+                    ratio[r] = us[0][r] / us[1][r];
+                }
+                double med_new = bench_median(us[0], reps);
+                double med_ref = bench_median(us[1], reps);
+                printf("| %dx%d | %s | %s | %s | %.0f | %.2f | %.2f | %.3f | "
+                       "%.3f | %ld |\n",
+                       w, h, scan_configs[cf].name,
+                       caps.ich_dch ? "ICH/DCH" : "none",
+                       mx_motions[mo].name, bytes / n, med_ref, med_new,
+                       med_new / med_ref, bench_median(ratio, reps),
+                       different);
+                fflush(stdout);
+                if (different) {
+                    fprintf(stderr, "encode: %ld frames differ between the "
+                                    "new and the previous change scan\n",
+                            different);
+                    status = 1;
+                }
+            }
+        }
+        for (int i = 0; i < n; i++) {
+            frame_free(&frames[i]);
+            free(out[0][i]);
+            free(out[1][i]);
+        }
+        frame_free(&blank);
+        free(mem);
+    }
+    printf("\nnew / previous below 1 means the new scan is faster; "
+           "\"frames different\" must be 0.\n");
+    free(frames);
+    free(ch);
+    for (int k = 0; k < 2; k++) {
+        free(out[k]);
+        free(len[k]);
+    }
+    map_free(&m);
     return status;
 }
 

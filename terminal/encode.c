@@ -85,6 +85,21 @@
  * out of room, just records it; the public functions then restore
  * out->len and the term state, so an error never leaves half a frame.
  */
+#ifdef ENCODE_SCAN_REF
+/* tests/lib/encode_ref.c and bench/encode_ref.c compile this file a second
+ * time with ENCODE_SCAN_REF defined: the same encoder with the previous
+ * change scan (see next_change()), under names ending in _ref, so that a
+ * test can check that both send the same bytes and the benchmark can time
+ * them side by side.  The server never links it. */
+#define encode_term_init encode_term_init_ref
+#define encode_term_unknown encode_term_unknown_ref
+#define encode_max_bytes encode_max_bytes_ref
+#define encode_enter encode_enter_ref
+#define encode_leave encode_leave_ref
+#define encode_clear encode_clear_ref
+#define encode_diff encode_diff_ref
+#define encode_full encode_full_ref
+#endif
 #include "encode.h"
 
 #include <stdint.h>
@@ -295,11 +310,25 @@ static inline bool pen_equal(const struct term *t, struct pen p)
 /* The pen that prints cell c as it should look, as near to the terminal's
  * current pen as possible: a space without underline or reverse shows no
  * foreground (and no boldness), so it keeps the current ones. */
+#ifdef ENCODE_SCAN_REF
+#define reduce color_reduce
+#else
+/* color_reduce() (frame.h), without the call for the colours that stay as
+ * they are: the default, and a palette index on a terminal with 256 or
+ * more (nearly every cell of every look). */
+static inline uint32_t reduce(uint32_t c, enum color_depth d)
+{
+    if (c == COLOR_DEFAULT ||
+        (d >= COLOR_DEPTH_256 && color_kind(c) == COLOR_KIND_INDEX))
+        return c;
+    return color_reduce(c, d);
+}
+#endif
 static inline struct pen pen_of(const struct term *t, const struct cell *c,
                                 uint32_t glyph)
 {
-    struct pen p = {(int)cell_attr(c), color_reduce(c->fg, t->caps.depth),
-                    color_reduce(c->bg, t->caps.depth)};
+    struct pen p = {(int)cell_attr(c), reduce(c->fg, t->caps.depth),
+                    reduce(c->bg, t->caps.depth)};
     if (glyph == ' ' && !(p.attr & (ATTR_UNDERLINE | ATTR_REVERSE)) &&
         pen_known(t)) {
         p.fg = t->fg;
@@ -451,6 +480,19 @@ static inline void set_pen(struct term *t, struct pen p)
 }
 
 /* --- cells ---------------------------------------------------------------- */
+
+#ifdef ENCODE_SCAN_REF
+#define same_cell cell_equal
+#else
+/* cell_equal() without its branches: the loops below that compare cells
+ * (shifted rows above all) meet equal and unequal ones in no order a branch
+ * predictor can learn, and three compares cost less than a mispredicted
+ * branch. */
+static inline bool same_cell(const struct cell *a, const struct cell *b)
+{
+    return ((a->ch ^ b->ch) | (a->fg ^ b->fg) | (a->bg ^ b->bg)) == 0;
+}
+#endif
 
 /* The first column >= c where rows a and b differ, or w.  Compares two
  * cells (24 bytes) at a time with memcmp: in a changed row of a typical
@@ -819,7 +861,7 @@ static int shift_matches(const struct frame *prev, const struct frame *next,
     const struct cell *nr = next->cells + (size_t)y * (size_t)next->w;
     int x0 = s < 0 ? -s : 0, x1 = s > 0 ? next->w - s : next->w, m = 0;
     for (int x = x0; x < x1; x += SHIFT_SAMPLE)
-        m += cell_equal(&nr[x], &pr[x + s]);
+        m += same_cell(&nr[x], &pr[x + s]);
     return m;
 }
 
@@ -902,8 +944,8 @@ static int shifted_cost(const struct cell *pr, const struct cell *nr, int at,
     int cost = 0, gap = 4;
     for (int x = at; x < w; x++) {
         bool in_blank = x >= b0 && x < b1;
-        bool write = in_blank ? !plain || !cell_equal(&blank, &nr[x])
-                              : !cell_equal(&pr[x + s], &nr[x]);
+        bool write = in_blank ? !plain || !same_cell(&blank, &nr[x])
+                              : !same_cell(&pr[x + s], &nr[x]);
         if (write) {
             cost += COST_CELL + (gap > 3 ? COST_RUN : gap);
             gap = 0;
@@ -925,7 +967,7 @@ static struct shift shift_at(const struct cell *pr, const struct cell *nr,
     int x = first, run = 0;
     for (; x < w && run < SHIFT_MATCH; x++) {
         int src = x + s;
-        run = src >= 0 && src < w && cell_equal(&nr[x], &pr[src]) ? run + 1
+        run = src >= 0 && src < w && same_cell(&nr[x], &pr[src]) ? run + 1
                                                                   : 0;
     }
     if (run < SHIFT_MATCH)
@@ -955,8 +997,8 @@ static struct shift plan_shift(const struct term *t, const struct cell *pr,
      * matches no more sampled cells than none is left as it is */
     int with_s = 0, without = 0;
     for (int x = first; x < w; x += SHIFT_SAMPLE) {
-        without += cell_equal(&nr[x], &pr[x]);
-        with_s += x + s >= 0 && x + s < w && cell_equal(&nr[x], &pr[x + s]);
+        without += same_cell(&nr[x], &pr[x]);
+        with_s += x + s >= 0 && x + s < w && same_cell(&nr[x], &pr[x + s]);
     }
     if (with_s <= without)
         return best;

@@ -9,7 +9,9 @@
  * the cursor and the pen, they must match the emulator's.  Around it:
  * zero bytes for an unchanged frame, the synchronized-output wrapper,
  * encode_max_bytes() as a true bound, all-or-nothing on a full buffer, byte
- * costs, and the session sequences (enter, leave, clear).
+ * costs, and the session sequences (enter, leave, clear).  And the
+ * encoder's change scan against its previous version (tests/lib/encode_ref.h):
+ * the same bytes for thousands of random and scripted frame pairs.
  *
  * Random frames come from a seeded xorshift generator, so every run tests
  * the same frames and a failure names its seed.
@@ -22,6 +24,7 @@
 #include <string.h>
 
 #include "encode.h"
+#include "../lib/encode_ref.h"
 #include "../lib/vt.h" /* the Makefile has no -Itests/lib */
 #include "../lib/rng.h"
 #include "w3d/frame.h"
@@ -1488,4 +1491,213 @@ Test(vt, utf8_cut_anywhere)
         cr_assert_eq(cell_ch(&c), want[x], "byte by byte, cell %d", x);
     }
     vt_free(vt);
+}
+
+/* --- the change scan against its previous version ------------------------------ */
+
+/*
+ * terminal/encode.c's change scan (the branch-free cell compares of its
+ * shift planning, the colour reduction without a call) must not change a
+ * byte: encode_diff() and encode_diff_ref(), the previous scan
+ * (tests/lib/encode_ref.h), are given the same frame pairs and the same
+ * terminal state, and must return the same, append the same bytes and
+ * leave the same state, also when the buffer is too small.  Frames: random
+ * chains as the round trips draw them, with colours of every kind whatever
+ * the depth (palette indices above it, RGB, and values with stray bits),
+ * rows moved sideways, and the scripted walk of scene(); every depth, UTF-8
+ * and control combination; terminal states as the chain leaves them, or
+ * random.
+ */
+
+/* Any colour value, also ones beyond a client's depth and odd ones: the
+ * encoder must reduce them all as it did. */
+static uint32_t rnd_any_colour(struct rng *r)
+{
+    switch (rnd_below(r, 8)) {
+    case 0:
+    case 1: return COLOR_DEFAULT;
+    case 2: return COLOR_INDEX(rnd_below(r, 8));
+    case 3: return COLOR_INDEX(rnd_below(r, 256));
+    case 4: return COLOR_RGB(rnd(r), rnd(r), rnd(r));
+    case 5: return (uint32_t)rnd(r); /* any kind, stray bits */
+    case 6: return COLOR_INDEX(rnd_below(r, 256)) | (uint32_t)rnd(r) << 8;
+    default: return (uint32_t)rnd_below(r, 4) << COLOR_KIND_SHIFT |
+                    (uint32_t)rnd_below(r, 3);
+    }
+}
+
+/* Frame f's colours redrawn from rnd_any_colour() with probability p. */
+static void any_colours(struct frame *f, struct rng *r, double p)
+{
+    for (int i = 0; i < f->w * f->h; i++) {
+        if (rnd_chance(r, p))
+            f->cells[i].fg = rnd_any_colour(r);
+        if (rnd_chance(r, p))
+            f->cells[i].bg = rnd_any_colour(r);
+    }
+}
+
+struct twin {
+    unsigned char *a, *b;
+    size_t cap;
+    long pairs, bytes, short_bufs;
+};
+
+/* Encode prev -> next with both scans from term t (updated to what the new
+ * one leaves), into a buffer of `room` bytes after a 3-byte prefix. */
+static void twin_diff(struct twin *tw, struct term *t, const struct frame *prev,
+                      const struct frame *next, size_t room, const char *what,
+                      long i)
+{
+    struct term ta = *t, tb = *t;
+    struct buf oa = buf_over(tw->a, room + 3), ob = buf_over(tw->b, room + 3);
+    memcpy(tw->a, "pre", 3);
+    memcpy(tw->b, "pre", 3);
+    oa.len = ob.len = 3;
+    int ra = encode_diff(&ta, prev, next, &oa);
+    int rb = encode_diff_ref(&tb, prev, next, &ob);
+    cr_assert_eq(ra, rb, "[%s] pair %ld: returns %d, the previous scan %d",
+                 what, i, ra, rb);
+    cr_assert_eq(oa.len, ob.len, "[%s] pair %ld: %zu bytes, the previous "
+                 "scan %zu", what, i, oa.len, ob.len);
+    cr_assert(memcmp(tw->a, tw->b, oa.len) == 0,
+              "[%s] pair %ld: the bytes differ", what, i);
+    cr_assert(memcmp(&ta, &tb, sizeof ta) == 0,
+              "[%s] pair %ld: the terminal state differs", what, i);
+    tw->pairs++;
+    tw->bytes += (long)oa.len - 3;
+    tw->short_bufs += ra == -1;
+    *t = ta;
+}
+
+/* A chain of n random frame pairs at w x h for caps g_caps, each encoded
+ * with enough room and now and then with too little. */
+static void twin_chain(struct twin *tw, int w, int h, int n, uint64_t seed,
+                       const char *what)
+{
+    struct rng r = {seed};
+    struct frame a, b;
+    new_frame(&a, w, h);
+    new_frame(&b, w, h);
+    fill_random(&a, &r);
+    if (rnd_chance(&r, 0.5))
+        any_colours(&a, &r, 0.3);
+    struct term t;
+    encode_term_init(&t, g_caps);
+    struct buf enter = buf_over(tw->a, tw->cap);
+    encode_enter(&t, &enter);
+    size_t max = encode_max_bytes(w, h);
+    for (int i = 0; i < n; i++) {
+        frame_copy(&b, &a);
+        switch (rnd_below(&r, 9)) {
+        case 0: mutate(&b, &r, 0.005); break;
+        case 1: mutate(&b, &r, 0.05); break;
+        case 2: mutate(&b, &r, 0.4); break;
+        case 3: fill_random(&b, &r); break;
+        case 4: make_runs(&b, &r); break;
+        case 5: any_colours(&b, &r, 0.05); break;
+        case 6: break; /* unchanged */
+        default: { /* rows moved sideways (a turn), a few cells after */
+            int s = 1 + rnd_below(&r, w > 8 ? w / 6 : 2);
+            if (s >= w)
+                break;
+            if (rnd_chance(&r, 0.5))
+                s = -s;
+            int x0 = rnd_chance(&r, 0.7) ? 0
+                                         : rnd_below(&r, w - (s > 0 ? s : -s));
+            int y0 = rnd_below(&r, h), y1 = y0 + 1 + rnd_below(&r, h - y0);
+            shift_rows(&b, &r, y0, y1, x0, s);
+            if (rnd_chance(&r, 0.5))
+                mutate(&b, &r, 0.01);
+            break;
+        }
+        }
+        if (rnd_chance(&r, 0.1)) { /* any state the encoder may be told */
+            t.row = rnd_below(&r, h + 2) - 1;
+            t.col = rnd_below(&r, w + 2) - 1;
+            t.attr = rnd_chance(&r, 0.2) ? TERM_UNKNOWN : (int)rnd_attr(&r);
+            t.fg = rnd_any_colour(&r);
+            t.bg = rnd_any_colour(&r);
+        }
+        size_t room = rnd_chance(&r, 0.1) ? (size_t)rnd_below(&r, 64) : max;
+        twin_diff(tw, &t, &a, &b, room, what, i);
+        frame_copy(&a, &b);
+    }
+    frame_free(&a);
+    frame_free(&b);
+}
+
+Test(encode_scan, same_bytes_as_the_previous_scan_random)
+{
+    static const int sizes[][2] = {{80, 24}, {120, 40}, {17, 5}, {200, 60},
+                                   {1, 1},   {15, 3},   {64, 2}};
+    struct twin tw = {.cap = encode_max_bytes(200, 60) + 3};
+    tw.a = malloc(tw.cap);
+    tw.b = malloc(tw.cap);
+    cr_assert(tw.a && tw.b);
+    for (int k = 0; k < NCAPS; k++)
+        for (int f = 0; f < NCONTROLS; f++)
+            for (size_t z = 0; z < sizeof sizes / sizeof sizes[0]; z++) {
+                g_caps = caps_with(k, f);
+                char what[64];
+                snprintf(what, sizeof what, "caps %d controls %d %dx%d", k, f,
+                         sizes[z][0], sizes[z][1]);
+                int n = sizes[z][0] * sizes[z][1] >= 10000 ? 12 : 30;
+                twin_chain(&tw, sizes[z][0], sizes[z][1], n,
+                           0x5ca0000u + (uint64_t)((k * NCONTROLS + f) * 16 +
+                                                   (int)z),
+                           what);
+            }
+    g_caps = SEED_CAPS;
+    fprintf(stderr, "encode_scan [random]: %ld frame pairs, %ld bytes, %ld "
+                    "with too small a buffer: the same as the previous "
+                    "scan\n",
+            tw.pairs, tw.bytes, tw.short_bufs);
+    cr_assert_gt(tw.pairs, 4000);
+    free(tw.a);
+    free(tw.b);
+}
+
+Test(encode_scan, same_bytes_as_the_previous_scan_scripted)
+{
+    struct twin tw = {.cap = encode_max_bytes(120, 40) + 3};
+    tw.a = malloc(tw.cap);
+    tw.b = malloc(tw.cap);
+    cr_assert(tw.a && tw.b);
+    static const int sizes[][2] = {{80, 24}, {120, 40}};
+    for (int k = 0; k < NCAPS; k++)
+        for (int f = 0; f < NCONTROLS; f++)
+            for (int z = 0; z < 2; z++) {
+                g_caps = caps_with(k, f);
+                struct frame a, b;
+                new_frame(&a, sizes[z][0], sizes[z][1]);
+                new_frame(&b, sizes[z][0], sizes[z][1]);
+                struct term t;
+                encode_term_init(&t, g_caps);
+                struct buf enter = buf_over(tw.a, tw.cap);
+                encode_enter(&t, &enter);
+                /* walk, turn on the spot, strafe, as the renderer's
+                 * frames change */
+                double px = 3, py = 8, hd = 0.3;
+                for (int i = 0; i < 60; i++) {
+                    if (i < 20)
+                        px += 0.15;
+                    else if (i < 40)
+                        hd += 0.05;
+                    else
+                        py += 0.1 * sin(hd), px -= 0.1 * cos(hd);
+                    scene(&b, px, py, hd, i);
+                    twin_diff(&tw, &t, &a, &b, encode_max_bytes(b.w, b.h),
+                              "scene", i);
+                    frame_copy(&a, &b);
+                }
+                frame_free(&a);
+                frame_free(&b);
+            }
+    g_caps = SEED_CAPS;
+    fprintf(stderr, "encode_scan [scripted]: %ld frame pairs, %ld bytes: the "
+                    "same as the previous scan\n",
+            tw.pairs, tw.bytes);
+    free(tw.a);
+    free(tw.b);
 }
