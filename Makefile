@@ -217,6 +217,7 @@ test-bench: $(BENCH) $(LOADGEN) $(SERVER)
 	@echo "bench: smoke runs (figures not checked) into $(BUILD)/bench-smoke.txt"
 	@{ $(BENCH) rays --smoke && $(BENCH) frame --smoke && \
 	   $(BENCH) wire --smoke && $(BENCH) hold --smoke && \
+	   $(BENCH) dda --smoke && $(BENCH) encode --smoke && \
 	   $(LOADGEN) --server $(SERVER) --clients 5 --seconds 2; \
 	 } > $(BUILD)/bench-smoke.txt 2>&1 || \
 	 { cat $(BUILD)/bench-smoke.txt; echo "bench: a smoke run FAILED"; exit 1; }

@@ -87,10 +87,11 @@
  */
 #ifdef ENCODE_SCAN_REF
 /* tests/lib/encode_ref.c and bench/encode_ref.c compile this file a second
- * time with ENCODE_SCAN_REF defined: the same encoder with the previous
- * change scan (see next_change()), under names ending in _ref, so that a
- * test can check that both send the same bytes and the benchmark can time
- * them side by side.  The server never links it. */
+ * time with ENCODE_SCAN_REF defined: the same encoder as it was before its
+ * scan was made faster (cell_equal() for same_cell(), color_reduce() for
+ * reduce(), and plan_shift()'s copy loop), under names ending in _ref, so
+ * that a test can check that both send the same bytes and the benchmark
+ * can time them side by side.  The server never links it. */
 #define encode_term_init encode_term_init_ref
 #define encode_term_unknown encode_term_unknown_ref
 #define encode_max_bytes encode_max_bytes_ref
@@ -1023,8 +1024,22 @@ static struct shift plan_shift(const struct term *t, const struct cell *pr,
         best_cost >= row_cost(pr, nr, best.at, w, w, w))
         return (struct shift){0, w, w, w};
     const struct cell blank = cell_make(' ', 0, COLOR_DEFAULT, COLOR_DEFAULT);
+#ifdef ENCODE_SCAN_REF
     for (int i = best.at; i < w; i++)
         out[i] = i >= best.blank0 && i < best.blank1 ? blank : pr[i + best.n];
+#else
+    /* the same: a copy each side of the blanks, which end the row for a
+     * DCH and start the shifted part for an ICH (so one side is empty, and
+     * its source may lie outside the row: not even formed) */
+    if (best.blank0 > best.at)
+        memcpy(out + best.at, pr + best.at + best.n,
+               (size_t)(best.blank0 - best.at) * sizeof *out);
+    for (int i = best.blank0; i < best.blank1; i++)
+        out[i] = blank;
+    if (w > best.blank1)
+        memcpy(out + best.blank1, pr + best.blank1 + best.n,
+               (size_t)(w - best.blank1) * sizeof *out);
+#endif
     return best;
 }
 
