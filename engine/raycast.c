@@ -574,7 +574,9 @@ plain_wall_hit(const struct map *m, int line, double g, double q, double a,
  * difference of the side distances, with first_line() only near ties (see
  * "The step filter" above), or by first_line() at every step (the previous
  * code, kept as ray_cast_dda_unfiltered() for the tests and the benchmark).
- * Both take the same decisions exactly.
+ * The filtered copy also takes a quicker way through the rest: floor()
+ * without libm, no zeroing of *hit that every answer overwrites, and the
+ * plain steps in a loop of their own.  Both give the same answers exactly.
  */
 static inline __attribute__((always_inline)) int
 dda_cast(const struct map *m, const struct door *doors, double px, double py,
