@@ -59,6 +59,7 @@ void config_default(struct config *c)
         .look_max = LOOK_TRUECOLOR,
         .seed = 0,
         .log_level = LOG_INFO,
+        .proxy_protocol = false,
     };
 }
 
@@ -98,6 +99,11 @@ static const char usage[] =
     "                          terminal shows up to it (truecolor)\n"
     "  --seed N                world seed (default: from the clock; logged)\n"
     "  --log-level L           error, warn, info or debug (info)\n"
+    "  --proxy-protocol        behind a load balancer (HAProxy send-proxy or\n"
+    "                          send-proxy-v2): every connection must start\n"
+    "                          with a PROXY v1 or v2 header, whose client\n"
+    "                          address the logs and per-address limits use;\n"
+    "                          one without is closed (off)\n"
     "  -h, --help              this text\n"
     "  --version               the version\n"
     "\n"
@@ -155,7 +161,7 @@ int config_parse(struct config *c, int argc, char **argv)
         OPT_CONNECT_RATE,
         OPT_IDLE, OPT_NEGOTIATION, OPT_STALL, OPT_INPUT, OPT_FLOOD,
         OPT_OUTPUT, OPT_FOV, OPT_LOOK,
-        OPT_SEED, OPT_LOG, OPT_HELP, OPT_VERSION
+        OPT_SEED, OPT_LOG, OPT_PROXY, OPT_HELP, OPT_VERSION
     };
     static const struct option longopts[] = {
         {"bind", required_argument, 0, OPT_BIND},
@@ -175,6 +181,7 @@ int config_parse(struct config *c, int argc, char **argv)
         {"look", required_argument, 0, OPT_LOOK},
         {"seed", required_argument, 0, OPT_SEED},
         {"log-level", required_argument, 0, OPT_LOG},
+        {"proxy-protocol", no_argument, 0, OPT_PROXY},
         {"help", no_argument, 0, OPT_HELP},
         {"version", no_argument, 0, OPT_VERSION},
         {0, 0, 0, 0},
@@ -281,6 +288,7 @@ int config_parse(struct config *c, int argc, char **argv)
             c->log_level = (enum log_level)i;
             break;
         }
+        case OPT_PROXY: c->proxy_protocol = true; break;
         case 'h':
         case OPT_HELP: fputs(usage, stdout); return 1;
         case OPT_VERSION: puts("w3d-server " W3D_VERSION); return 1;

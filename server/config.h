@@ -49,6 +49,11 @@ struct config {
     uint64_t seed;             /* world seed (spawn tie-breaks, headings) */
     bool seed_set;             /* --seed given; else the server picks one */
     enum log_level log_level;
+    bool proxy_protocol;       /* every connection starts with a PROXY
+                                * protocol header (v1 or v2, from a load
+                                * balancer such as HAProxy): its source
+                                * address is the peer for the logs and the
+                                * per-address limits; off by default */
 };
 
 /* Defaults (see config.c for the values and why). */

@@ -22,7 +22,12 @@
  * bytes, and nothing is allocated per frame in the usual case (the kernel
  * takes the frame).  A connection becomes a player only once the client
  * has sent a byte (a telnet reply, a key, a window size): port scanners
- * and health checks never show up in the game.  Models: Redis
+ * and health checks never show up in the game.  Behind a load balancer
+ * (--proxy-protocol) a connection first sends a PROXY header (proxy.h):
+ * until it is whole nothing is sent and no per-address limit applies (all
+ * connections come from the balancer); then the client's own address from
+ * the header is its peer for the logs and the limits, and a header without
+ * one (a health check) closes it quietly.  Models: Redis
  * networking.c (reply buffers, write watchers only while needed, closing
  * at a safe point), the design notes.
  *
@@ -70,6 +75,7 @@
 
 #include "caps.h"
 #include "encode.h"
+#include "proxy.h"
 #include "session.h"
 #include "telnet.h"
 #include "w3d/world.h"
@@ -128,6 +134,11 @@ static const double trim_every = 1.0;         /* s between two trims while
 static const double half_closed_probe = 1.0;  /* s without output before a
                                                 * half-closed client is
                                                 * sent an empty frame */
+static const double proxy_timeout = 5.0;      /* s a connection may take
+                                                * to send its whole PROXY
+                                                * header (--proxy-protocol):
+                                                * a balancer sends it at
+                                                * once */
 
 struct server;
 
@@ -179,6 +190,15 @@ struct client {
     double close_by;
     const char *close_reason;
     uint64_t bytes_in, bytes_out, frames_sent, resizes;
+    /* --proxy-protocol: until its header has been read the connection is
+     * no client yet (nothing sent to it, no per-address limit, no log line
+     * above debug) and its first bytes gather here; peer is the
+     * balancer's until then. */
+    bool proxy_wait;
+    bool quiet;              /* never announced (awaiting its header, or a
+                              * health check): its end is logged at debug */
+    size_t hdr_len;
+    unsigned char hdr[PROXY_HEADER_MAX];
 };
 
 struct server {
@@ -448,7 +468,7 @@ static void client_free(struct client *c, const char *reason)
     log_limit_end(srv->log, &c->log_size, now);
     log_limit_end(srv->log, &c->log_resize, now);
     log_limit_end(srv->log, &c->log_rate, now);
-    log_msg(srv->log, LOG_INFO,
+    log_msg(srv->log, c->quiet ? LOG_DEBUG : LOG_INFO,
             "disconnect %s player=%c reason=\"%s\" seconds=%.1f bytes_in=%llu "
             "bytes_out=%llu frames=%llu renders=%llu clients=%d",
             c->peer, who, reason, now - c->connected,
@@ -612,6 +632,8 @@ static void refill_tokens(struct client *c, double now)
 
 static void refuse_log(struct server *srv, const char *peer,
                        const char *why);
+static void proxy_read(struct client *c);
+static ssize_t proxy_rest(struct client *c, unsigned char *in);
 
 /* The client sent its first byte: it becomes a player.  Returns false if
  * c was closed (no room on the map). */
@@ -678,6 +700,10 @@ static void on_readable(struct ev_loop *loop, ev_io *w, int revents)
     struct client *c = w->data;
     struct server *srv = c->srv;
     double now = ev_now(loop);
+    if (c->proxy_wait) {
+        proxy_read(c); /* --proxy-protocol: its header first */
+        return;
+    }
     refill_tokens(c, now);
     if (c->tokens < 1) {
         /* Over the input rate: leave the bytes in the kernel (TCP slows the
@@ -697,7 +723,8 @@ static void on_readable(struct ev_loop *loop, ev_io *w, int revents)
     unsigned char in[SESSION_READ_MAX];
     size_t want = sizeof in < (size_t)c->tokens ? sizeof in
                                                 : (size_t)c->tokens;
-    ssize_t n = recv(c->fd, in, want, 0);
+    /* (what followed a PROXY header in its read comes first, whole) */
+    ssize_t n = c->hdr_len > 0 ? proxy_rest(c, in) : recv(c->fd, in, want, 0);
     if (n == 0) {
         /* The client shut its sending side (nc -N, scripts) or closed:
          * stop reading, keep sending until it closes or a timeout ends it.
@@ -895,6 +922,27 @@ static bool connect_allowed(struct server *srv, const unsigned char *key,
     return true;
 }
 
+/* Do the per-address limits (--connect-rate, --max-per-ip) let a new
+ * connection from sa, whose ip_key() is key, in?  NULL if they do, else
+ * why not (for the log), and *line is what it is told. */
+static const char *admit(struct server *srv, const struct sockaddr_storage *sa,
+                         const unsigned char *key, size_t keylen,
+                         const char **line)
+{
+    const struct config *cfg = srv->cfg;
+    if (!is_loopback(sa) && !connect_allowed(srv, key, keylen)) {
+        *line = "w3d: too many new connections from your address, please "
+                "wait a moment.\r\n";
+        return "connecting too often from this address";
+    }
+    if (cfg->max_per_ip > 0 && keylen > 0 &&
+        count_ip(srv, key, keylen) >= cfg->max_per_ip) {
+        *line = "w3d: too many connections from your address.\r\n";
+        return "too many connections from this address";
+    }
+    return NULL;
+}
+
 /* What a connection that cannot be let in for lack of room is told. */
 static const char full_line[] =
     "w3d: the server is full right now, please try again later.\r\n";
@@ -906,6 +954,16 @@ static void take_spare(struct server *srv)
 {
     if (srv->spare_fd < 0)
         srv->spare_fd = open("/dev/null", O_RDONLY | O_CLOEXEC);
+}
+
+/* Queue telnet's opening requests for c.  Returns 0 or -1 (out of
+ * memory). */
+static int telnet_start_out(struct client *c)
+{
+    unsigned char start[TELNET_START_LEN];
+    struct buf b = buf_over(start, sizeof start);
+    telnet_start(&c->tn, &b);
+    return out_put(c, b.data, b.len);
 }
 
 static void add_client(struct server *srv, int fd,
@@ -920,16 +978,14 @@ static void add_client(struct server *srv, int fd,
         refuse(srv, fd, peer, "server full", full_line);
         return;
     }
-    if (!is_loopback(sa) && !connect_allowed(srv, key, keylen)) {
-        refuse(srv, fd, peer, "connecting too often from this address",
-               "w3d: too many new connections from your address, please "
-               "wait a moment.\r\n");
-        return;
-    }
-    if (cfg->max_per_ip > 0 && keylen > 0 &&
-        count_ip(srv, key, keylen) >= cfg->max_per_ip) {
-        refuse(srv, fd, peer, "too many connections from this address",
-               "w3d: too many connections from your address.\r\n");
+    /* Behind a balancer (--proxy-protocol) every connection comes from its
+     * address: the per-address limits wait for the client's own, in the
+     * header (proxy_done). */
+    const char *line = NULL;
+    const char *why = cfg->proxy_protocol ? NULL
+                                          : admit(srv, sa, key, keylen, &line);
+    if (why) {
+        refuse(srv, fd, peer, why, line);
         return;
     }
     int one = 1;
@@ -944,18 +1000,19 @@ static void add_client(struct server *srv, int fd,
     c->srv = srv;
     telnet_init(&c->tn);
     caps_init(&c->caps);
-    unsigned char start[TELNET_START_LEN];
-    struct buf b = buf_over(start, sizeof start);
-    telnet_start(&c->tn, &b);
-    if (out_put(c, b.data, b.len) < 0) {
+    if (cfg->proxy_protocol) {
+        c->proxy_wait = c->quiet = true; /* nothing sent until its header */
+    } else if (telnet_start_out(c) < 0) {
         session_close(&c->s, NULL);
         free(c);
         refuse(srv, fd, peer, "out of memory", "w3d: server error.\r\n");
         return;
     }
     c->fd = fd;
-    memcpy(c->ipkey, key, keylen);
-    c->ipkey_len = keylen;
+    if (!cfg->proxy_protocol) {
+        memcpy(c->ipkey, key, keylen);
+        c->ipkey_len = keylen;
+    }
     snprintf(c->peer, sizeof c->peer, "%s", peer);
     double now = ev_now(srv->loop);
     c->connected = c->last_key = c->last_progress = c->tokens_at = now;
@@ -975,8 +1032,122 @@ static void add_client(struct server *srv, int fd,
         c->next->prev = c;
     srv->clients = c;
     srv->nclients++;
-    log_msg(srv->log, LOG_INFO, "connect %s clients=%d", peer, srv->nclients);
+    log_msg(srv->log, c->quiet ? LOG_DEBUG : LOG_INFO, "connect %s clients=%d",
+            peer, srv->nclients);
     flush(c);
+}
+
+/* --- the PROXY header (--proxy-protocol) ----------------------------------- */
+
+/* What a connection that does not open with a valid header is told: it
+ * reached a server that takes players from a balancer only. */
+static const char proxy_line[] =
+    "w3d: this server takes players through its load balancer only.\r\n";
+
+/* Close c, not let in by its header; logged as a refusal of peer (so
+ * within REFUSE_LOG_MAX lines a second, however many come), with its
+ * reason's double quotes made single for the log's reason="...". */
+static void proxy_refuse(struct client *c, const char *peer, const char *why,
+                         const char *line)
+{
+    struct server *srv = c->srv;
+    char who[PEER_MAX], reason[160];
+    snprintf(who, sizeof who, "%s", peer);
+    snprintf(reason, sizeof reason, "%s", why);
+    for (char *q = reason; (q = strchr(q, '"')) != NULL;)
+        *q = '\'';
+    ssize_t n = send(c->fd, line, strlen(line), MSG_NOSIGNAL | MSG_DONTWAIT);
+    (void)n; /* best effort: it is closed either way */
+    client_free(c, reason); /* (quiet: at debug) */
+    refuse_log(srv, who, reason);
+}
+
+/* A whole header of hlen bytes, saying *pi, has arrived. */
+static void proxy_done(struct client *c, const struct proxy_info *pi,
+                       size_t hlen)
+{
+    struct server *srv = c->srv;
+    if (pi->local) {
+        /* No client behind it: HAProxy's health checks (v2 LOCAL; v1
+         * UNKNOWN), or a family that is not TCP.  Never a player, and not
+         * worth more than a debug line every few seconds. */
+        log_msg(srv->log, LOG_DEBUG,
+                "health-check %s: PROXY v%d header without a client address",
+                c->peer, pi->version);
+        client_free(c, "health check");
+        return;
+    }
+    char ip[INET6_ADDRSTRLEN], peer[PEER_MAX], via[PEER_MAX];
+    unsigned char key[IPKEY_MAX];
+    format_peer(&pi->src, ip, sizeof ip, peer, sizeof peer);
+    size_t keylen = ip_key(&pi->src, key);
+    const char *line = NULL;
+    const char *why = admit(srv, &pi->src, key, keylen, &line);
+    if (why) {
+        proxy_refuse(c, peer, why, line);
+        return;
+    }
+    /* From here on it is the client at its own address. */
+    snprintf(via, sizeof via, "%s", c->peer);
+    snprintf(c->peer, sizeof c->peer, "%s", peer);
+    memcpy(c->ipkey, key, keylen);
+    c->ipkey_len = keylen;
+    c->proxy_wait = c->quiet = false;
+    if (telnet_start_out(c) < 0) {
+        client_free(c, "out of memory");
+        return;
+    }
+    log_msg(srv->log, LOG_INFO, "connect %s via=\"%s\" clients=%d", peer, via,
+            srv->nclients);
+    c->hdr_len -= hlen;
+    memmove(c->hdr, c->hdr + hlen, c->hdr_len);
+    if (c->hdr_len > 0) /* the client's first bytes came with the header */
+        on_readable(srv->loop, &c->rio, EV_READ);
+    else
+        flush(c);
+}
+
+/* The connection is readable while its header is incomplete: read and
+ * parse what has come.  The parser decides within sizeof c->hdr bytes, so
+ * the buffer never fills up without an answer. */
+static void proxy_read(struct client *c)
+{
+    ssize_t n = recv(c->fd, c->hdr + c->hdr_len, sizeof c->hdr - c->hdr_len,
+                     0);
+    if (n < 0) {
+        if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)
+            client_free(c, strerror(errno));
+        return;
+    }
+    if (n == 0) {
+        /* Closed: without a byte, a bare TCP health check or a port
+         * scanner (a debug line); in the middle of a header, a refusal. */
+        if (c->hdr_len == 0)
+            client_free(c, "closed by peer");
+        else
+            proxy_refuse(c, c->peer, "PROXY header cut short", proxy_line);
+        return;
+    }
+    c->hdr_len += (size_t)n;
+    struct proxy_info pi;
+    int r = proxy_parse(c->hdr, c->hdr_len, &pi);
+    if (r < 0)
+        proxy_refuse(c, c->peer, proxy_strerror(r), proxy_line);
+    else if (r > 0)
+        proxy_done(c, &pi, (size_t)r);
+}
+
+/* What followed the header in its read, taken whole into in (it fits:
+ * less than PROXY_HEADER_MAX <= SESSION_READ_MAX bytes; it may overdraw
+ * the input-rate bucket, which then refills first). */
+static ssize_t proxy_rest(struct client *c, unsigned char *in)
+{
+    _Static_assert(PROXY_HEADER_MAX <= SESSION_READ_MAX,
+                   "what follows a PROXY header fits one read");
+    size_t n = c->hdr_len;
+    memcpy(in, c->hdr, n);
+    c->hdr_len = 0;
+    return (ssize_t)n;
 }
 
 /* Out of descriptors: give the spare one up for a moment to accept the
@@ -1086,6 +1257,14 @@ static bool housekeeping(struct client *c, double now)
     log_limit_roll(c->srv->log, &c->log_size, now);
     log_limit_roll(c->srv->log, &c->log_resize, now);
     log_limit_roll(c->srv->log, &c->log_rate, now);
+    if (c->proxy_wait) {
+        if (now - c->connected <= proxy_timeout)
+            return true;
+        snprintf(line, sizeof line, "no PROXY header within %.0f s",
+                 proxy_timeout);
+        proxy_refuse(c, c->peer, line, proxy_line);
+        return false;
+    }
     if (c->closing) {
         if (now > c->close_by) {
             client_free(c, c->close_reason);
@@ -1480,6 +1659,11 @@ int server_run(const struct config *cfg, const struct map *m,
             cfg->input_flood_timeout, cfg->idle_timeout,
             cfg->negotiation_timeout, cfg->stall_timeout, cfg->output_cap,
             SESSION_W_MIN, SESSION_H_MIN, SESSION_W_MAX, SESSION_H_MAX);
+    if (cfg->proxy_protocol)
+        log_msg(log, LOG_INFO,
+                "proxy-protocol on: every connection must open with a PROXY "
+                "v1 or v2 header within %.0f s, whose client address is its "
+                "peer", proxy_timeout);
     srv.loop = ev_default_loop(EVFLAG_AUTO);
     if (!srv.loop || (srv.lfd = open_listener(&srv)) < 0) {
         server_free(&srv);
