@@ -588,3 +588,20 @@ const char *__lsan_default_options(void)
 {
     return "print_suppressions=0";
 }
+
+int tclient_connect_from(struct tclient *c, const char *src, int port,
+                         enum tclient_mode mode, int w, int h)
+{
+    memset(c, 0, sizeof *c);
+    c->mode = mode;
+    c->w = w;
+    c->h = h;
+    c->fd = tclient_socket_from(src, port, 0);
+    if (c->fd < 0)
+        return -1;
+    fcntl(c->fd, F_SETFL, 0); /* blocking, as tclient_connect()'s */
+    int one = 1;
+    setsockopt(c->fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+    c->vt = vt_new(w, h);
+    return c->vt ? 0 : -1;
+}

@@ -176,6 +176,12 @@ int tclient_socket(int port, int rcvbuf);
  * 127.0.0.0/8 such as 127.0.0.2; NULL: the kernel's choice). */
 int tclient_socket_from(const char *src, int port, int rcvbuf);
 
+/* tclient_connect() from source address src (dotted quad of 127.0.0.0/8,
+ * as tclient_socket_from() takes it), without SO_RCVBUF.  Returns 0 or -1
+ * (errno says why). */
+int tclient_connect_from(struct tclient *c, const char *src, int port,
+                         enum tclient_mode mode, int w, int h);
+
 /* Milliseconds on a monotonic clock. */
 int64_t tclient_now_ms(void);
 
