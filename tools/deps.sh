@@ -12,7 +12,8 @@
 set -eu
 RUN="build-essential libev-dev"
 TEST="pkg-config libcriterion-dev libvterm-dev libgmp-dev inetutils-telnet tmux
-gnuplot-nox clang libclang-rt-14-dev valgrind libncurses-dev ncurses-term"
+gnuplot-nox clang libclang-rt-14-dev valgrind libncurses-dev ncurses-term
+haproxy"
 
 case "${1:-all}" in
 run) want="$RUN" ;;

@@ -110,7 +110,8 @@ static const char *haproxy_output(const struct haproxy *h)
 }
 
 /* Write the configuration of docs/operations.md ("Scaling out"), with
- * these ports and a short check interval, and start haproxy -db on it. */
+ * these ports, a short check interval and no syslog, and start haproxy
+ * -db (in the foreground, its messages to h->log) on it. */
 static void haproxy_start(struct haproxy *h, int world1, int world2)
 {
     char bin[512];
@@ -128,7 +129,7 @@ static void haproxy_start(struct haproxy *h, int world1, int world2)
     cr_assert(f);
     fprintf(f,
             "global\n"
-            "    maxconn 1000\n"
+            "    maxconn 4000\n"
             "\n"
             "defaults\n"
             "    mode tcp\n"
@@ -144,7 +145,7 @@ static void haproxy_start(struct haproxy *h, int world1, int world2)
             "\n"
             "backend worlds\n"
             "    balance leastconn\n"
-            "    default-server send-proxy-v2 check inter %dms\n"
+            "    default-server send-proxy-v2 check inter %dms fall 3 rise 2\n"
             "    server world1 127.0.0.1:%d\n"
             "    server world2 127.0.0.1:%d\n",
             h->port, CHECK_MS, world1, world2);
@@ -268,8 +269,9 @@ static size_t v2_local(unsigned char *h)
 
 static size_t v1_header(char *h, const char *src, int sport)
 {
-    return (size_t)snprintf(h, HDR_MAX, "PROXY TCP4 %s 198.51.100.1 %d 2323\r\n",
-                            src, sport);
+    return (size_t)snprintf(h, HDR_MAX,
+                            "PROXY TCP4 %s 198.51.100.1 %d 2323\r\n", src,
+                            sport);
 }
 
 /* A telnet client from 127.0.0.1 to the server that first sends the n
@@ -445,17 +447,17 @@ Test(haproxy, a_connection_without_a_valid_header_is_closed, .timeout = 60)
     cr_assert_eq(tclient_send_str(&junk, "\xff\xfd\x01hello\r\n"), 0);
     cr_assert(tclient_wait_closed(&junk, 5000), "junk was not closed");
     cr_assert(tclient_screen_has(&junk, "through its load balancer only"));
-    cr_assert(wait_count(&s, "not a PROXY protocol header", 0, 1, 5000),
+    cr_assert(wait_count(&s, "warn refuse 127.0.0.1 ", 0, 1, 5000),
               "no log line for junk:\n%s", s.log);
-    cr_assert(strstr(s.log, "warn refuse 127.0.0.1 "));
+    cr_assert(strstr(s.log, "reason=\"not a PROXY protocol header"));
 
     /* A header cut short by the peer's close. */
     struct tclient cut;
     cr_assert_eq(tclient_connect(&cut, s.port, TCLIENT_RAW, 80, 24, 0), 0);
     cr_assert_eq(tclient_send_str(&cut, "PROXY TCP4 192.0.2"), 0);
     shutdown(cut.fd, SHUT_WR);
-    cr_assert(wait_count(&s, "reason=\"PROXY header cut short\"", 0, 1,
-                         5000));
+    cr_assert(wait_count(&s, "reason=\"PROXY header cut short\" clients=",
+                         0, 1, 5000));
     cr_assert(tclient_wait_closed(&cut, 5000));
 
     /* Silence, as a telnet client that waits for the server: closed after
@@ -465,8 +467,9 @@ Test(haproxy, a_connection_without_a_valid_header_is_closed, .timeout = 60)
                  0);
     cr_assert(tclient_wait_closed(&quiet, 15000),
               "a silent connection was kept");
-    cr_assert(wait_count(&s, "reason=\"no PROXY header within 5 s\"", 0, 1,
-                         5000));
+    cr_assert(wait_count(&s,
+                         "reason=\"no PROXY header within 5 s\" clients=", 0,
+                         1, 5000));
     cr_assert_eq(quiet.bytes,
                  strlen("w3d: this server takes players through its load "
                         "balancer only.\r\n"),
@@ -494,11 +497,13 @@ Test(haproxy, headers_v1_v2_ipv6_local_and_max_per_ip, .timeout = 60)
     /* v1 from 192.0.2.7, twice: both in; a third from there is refused,
      * while 127.0.0.1 itself (the TCP peer of all three) is no limit. */
     struct tclient c[3];
-    for (int i = 0; i < 3; i++)
+    for (int i = 0; i < 3; i++) {
         connect_with(&c[i], s.port, v1,
                      v1_header(v1, "192.0.2.7", 40001 + i));
-    cr_assert(tclient_wait_text(&c[0], "Online=", 5000));
-    cr_assert(tclient_wait_text(&c[1], "Online=", 5000));
+        if (i < 2)
+            cr_assert(tclient_wait_text(&c[i], "Online=", 5000),
+                      "192.0.2.7 #%d was not let in", i + 1);
+    }
     cr_assert(tclient_wait_closed(&c[2], 5000), "the third was let in");
     cr_assert(tclient_screen_has(&c[2], "too many connections from your"));
     cr_assert(wait_count(&s, "refuse 192.0.2.7 40003 reason=\"too many "
