@@ -195,8 +195,9 @@ struct client {
      * above debug) and its first bytes gather here; peer is the
      * balancer's until then. */
     bool proxy_wait;
-    bool quiet;              /* never announced (awaiting its header, or a
-                              * health check): its end is logged at debug */
+    bool quiet;              /* not announced (awaiting its header, or a
+                              * health check): its end is logged at debug
+                              * unless it became a player */
     size_t hdr_len;
     unsigned char hdr[PROXY_HEADER_MAX];
 };
@@ -468,7 +469,7 @@ static void client_free(struct client *c, const char *reason)
     log_limit_end(srv->log, &c->log_size, now);
     log_limit_end(srv->log, &c->log_resize, now);
     log_limit_end(srv->log, &c->log_rate, now);
-    log_msg(srv->log, c->quiet ? LOG_DEBUG : LOG_INFO,
+    log_msg(srv->log, c->quiet && !p ? LOG_DEBUG : LOG_INFO,
             "disconnect %s player=%c reason=\"%s\" seconds=%.1f bytes_in=%llu "
             "bytes_out=%llu frames=%llu renders=%llu clients=%d",
             c->peer, who, reason, now - c->connected,
@@ -1081,8 +1082,14 @@ static void proxy_done(struct client *c, const struct proxy_info *pi,
     unsigned char key[IPKEY_MAX];
     format_peer(&pi->src, ip, sizeof ip, peer, sizeof peer);
     size_t keylen = ip_key(&pi->src, key);
+    /* A header that names this very connection (its source is our peer,
+     * port and all) relays nobody: HAProxy's health checks with
+     * send-proxy (v1) say that, where v2's are LOCAL.  It is the
+     * balancer's own connection: not limited (the balancer never is) and
+     * not announced, only a player if it sends a byte. */
+    bool self = strcmp(peer, c->peer) == 0;
     const char *line = NULL;
-    const char *why = admit(srv, &pi->src, key, keylen, &line);
+    const char *why = self ? NULL : admit(srv, &pi->src, key, keylen, &line);
     if (why) {
         proxy_refuse(c, peer, why, line);
         return;
@@ -1092,13 +1099,19 @@ static void proxy_done(struct client *c, const struct proxy_info *pi,
     snprintf(c->peer, sizeof c->peer, "%s", peer);
     memcpy(c->ipkey, key, keylen);
     c->ipkey_len = keylen;
-    c->proxy_wait = c->quiet = false;
+    c->proxy_wait = false;
+    c->quiet = self;
     if (telnet_start_out(c) < 0) {
         client_free(c, "out of memory");
         return;
     }
-    log_msg(srv->log, LOG_INFO, "connect %s via=\"%s\" clients=%d", peer, via,
-            srv->nclients);
+    if (self)
+        log_msg(srv->log, LOG_DEBUG,
+                "health-check %s: the PROXY v%d header names this connection "
+                "itself", peer, pi->version);
+    else
+        log_msg(srv->log, LOG_INFO, "connect %s via=\"%s\" clients=%d", peer,
+                via, srv->nclients);
     c->hdr_len -= hlen;
     memmove(c->hdr, c->hdr + hlen, c->hdr_len);
     if (c->hdr_len > 0) /* the client's first bytes came with the header */

@@ -13,15 +13,18 @@
  * logs only as debug `health-check` lines, never as a connect or a join;
  * and --max-per-ip must count the clients' addresses: all 20 get in
  * although all come from haproxy, while of 5 clients from one address at
- * most 2 per server do.
+ * most 2 per server do.  The second runs haproxy with `send-proxy` (v1),
+ * whose checks send a line naming their own connection instead of a
+ * LOCAL header: 4 clients get in and the checks stay as quiet.
  *
  * The other tests talk to a server directly, writing the headers by hand
  * (from the spec, not from server/proxy.c): a connection without a valid
  * header is closed with a log line (junk at once, silence after 5 s, a
  * header cut short); v1 and v2 headers, IPv4 and IPv6, bytes after the
- * header in the same packet, and LOCAL; --connect-rate keyed on the
- * header's address (and its exemption of 127.0.0.1 too); and a server
- * without the flag, to which a header is just bytes.
+ * header in the same packet, LOCAL and UNKNOWN, a header naming its own
+ * connection; --connect-rate keyed on the header's address (and its
+ * exemption of 127.0.0.1 too); and a server without the flag, to which a
+ * header is just bytes.
  *
  * haproxy must be installed (tools/deps.sh lists it): without it the test
  * fails and says so.  Everything listens on loopback only; every wait is
@@ -111,8 +114,10 @@ static const char *haproxy_output(const struct haproxy *h)
 
 /* Write the configuration of docs/operations.md ("Scaling out"), with
  * these ports, a short check interval and no syslog, and start haproxy
- * -db (in the foreground, its messages to h->log) on it. */
-static void haproxy_start(struct haproxy *h, int world1, int world2)
+ * -db (in the foreground, its messages to h->log) on it.  send is
+ * "send-proxy-v2" as there, or "send-proxy" (v1). */
+static void haproxy_start(struct haproxy *h, int world1, int world2,
+                          const char *send)
 {
     char bin[512];
     cr_assert(find_haproxy(bin, sizeof bin),
@@ -134,6 +139,7 @@ static void haproxy_start(struct haproxy *h, int world1, int world2)
             "defaults\n"
             "    mode tcp\n"
             "    option tcpka\n"
+            "    option redispatch\n"
             "    timeout connect 5s\n"
             "    timeout client 1h\n"
             "    timeout server 1h\n"
@@ -145,10 +151,10 @@ static void haproxy_start(struct haproxy *h, int world1, int world2)
             "\n"
             "backend worlds\n"
             "    balance leastconn\n"
-            "    default-server send-proxy-v2 check inter %dms fall 3 rise 2\n"
+            "    default-server %s check inter %dms fall 3 rise 2\n"
             "    server world1 127.0.0.1:%d\n"
             "    server world2 127.0.0.1:%d\n",
-            h->port, CHECK_MS, world1, world2);
+            h->port, send, CHECK_MS, world1, world2);
     fclose(f);
     h->pid = fork();
     cr_assert(h->pid >= 0);
@@ -315,7 +321,7 @@ Test(haproxy, two_worlds_behind_haproxy, .timeout = 120)
     struct haproxy h;
     start_server(&a, flags);
     start_server(&b, flags);
-    haproxy_start(&h, a.port, b.port);
+    haproxy_start(&h, a.port, b.port, "send-proxy-v2");
 
     /* haproxy is up and checking both: health checks arrive, each a
      * debug line only. */
@@ -426,6 +432,48 @@ Test(haproxy, two_worlds_behind_haproxy, .timeout = 120)
     for (int i = 0; i < SAME_ADDR; i++)
         tclient_close(&same[i]);
     for (int i = 0; i < CLIENTS; i++)
+        tclient_close(&cs[i]);
+    cr_assert(haproxy_alive(&h), "haproxy died:\n%s", haproxy_output(&h));
+    haproxy_stop(&h);
+    stop_server(&a);
+    stop_server(&b);
+}
+
+Test(haproxy, send_proxy_v1_behind_haproxy, .timeout = 60)
+{
+    /* With send-proxy (v1) HAProxy's checks send a TCP4 line naming
+     * their own connection (no UNKNOWN): the servers must take that as a
+     * check too. */
+    enum { N = 4 };
+    static const char *const flags[] = {"--proxy-protocol", NULL};
+    struct tserver a, b;
+    struct haproxy h;
+    start_server(&a, flags);
+    start_server(&b, flags);
+    haproxy_start(&h, a.port, b.port, "send-proxy");
+    cr_assert(wait_count(&a, "health-check ", 0, 2, 10000) &&
+                  wait_count(&b, "health-check ", 0, 2, 10000),
+              "no health checks from haproxy within 10 s (running: %d):\n%s",
+              haproxy_alive(&h), haproxy_output(&h));
+    cr_assert(strstr(a.log, "PROXY v1 header names this connection itself"),
+              "%s", a.log);
+    static struct tclient cs[N];
+    for (int i = 0; i < N; i++) {
+        char src[16];
+        snprintf(src, sizeof src, "127.0.0.%d", 60 + i);
+        cr_assert_eq(tclient_connect_from(&cs[i], src, h.port,
+                                          TCLIENT_TELNET, 80, 24),
+                     0);
+    }
+    cr_assert(tclient_wait_all(cs, N, "Online=", 10000));
+    tserver_read_log(&a);
+    tserver_read_log(&b);
+    cr_assert_eq(count2(&a, 0, &b, 0, "info join 127.0.0.6"), N);
+    cr_assert_eq(count2(&a, 0, &b, 0, "info connect "), N);
+    cr_assert_eq(count2(&a, 0, &b, 0, "info disconnect "), 0,
+                 "a health check was logged as a client");
+    cr_assert_eq(count2(&a, 0, &b, 0, "warn "), 0);
+    for (int i = 0; i < N; i++)
         tclient_close(&cs[i]);
     cr_assert(haproxy_alive(&h), "haproxy died:\n%s", haproxy_output(&h));
     haproxy_stop(&h);
@@ -548,7 +596,44 @@ Test(haproxy, headers_v1_v2_ipv6_local_and_max_per_ip, .timeout = 60)
                  s.log + mark);
     cr_assert_eq(tserver_count_log(&s, "warn ", mark), 0);
 
-    cr_assert_eq(tserver_count_log(&s, "join 127.0.0.1 ", 0), 0);
+    /* A header naming its own connection (HAProxy's v1 checks): quiet
+     * unless it sends a byte, and then a player at that address. */
+    for (int i = 0; i < 2; i++) {
+        struct tclient me;
+        struct sockaddr_in sa;
+        socklen_t len = sizeof sa;
+        cr_assert_eq(tclient_connect(&me, s.port, TCLIENT_RAW, 80, 24, 0), 0);
+        cr_assert_eq(getsockname(me.fd, (struct sockaddr *)&sa, &len), 0);
+        int port = ntohs(sa.sin_port);
+        int k = snprintf(v1, sizeof v1,
+                         "PROXY TCP4 127.0.0.1 127.0.0.1 %d %d\r\n%s", port,
+                         s.port, i == 0 ? "" : "\r");
+        cr_assert_eq(tclient_send(&me, v1, (size_t)k), 0);
+        char needle[96];
+        snprintf(needle, sizeof needle,
+                 "health-check 127.0.0.1 %d: the PROXY v1 header names this "
+                 "connection itself", port);
+        cr_assert(wait_count(&s, needle, mark, 1, 5000), "%s", s.log + mark);
+        if (i == 0) {
+            tclient_close(&me);
+            snprintf(needle, sizeof needle, "debug disconnect 127.0.0.1 %d ",
+                     port);
+            cr_assert(wait_count(&s, needle, mark, 1, 5000));
+            cr_assert_eq(tserver_count_log(&s, "info ", mark), 0, "%s",
+                         s.log + mark);
+        } else {
+            cr_assert(tclient_wait_text(&me, "Online=", 5000));
+            snprintf(needle, sizeof needle, "info join 127.0.0.1 %d ", port);
+            cr_assert(wait_count(&s, needle, mark, 1, 5000), "%s",
+                      s.log + mark);
+            tclient_close(&me);
+            snprintf(needle, sizeof needle, "info disconnect 127.0.0.1 %d ",
+                     port);
+            cr_assert(wait_count(&s, needle, mark, 1, 5000));
+        }
+    }
+
+    cr_assert_eq(tserver_count_log(&s, "join 127.0.0.1 ", 0), 1);
     for (int i = 0; i < 3; i++)
         tclient_close(&c[i]);
     tclient_close(&six);
