@@ -20,6 +20,9 @@ struct config {
     const char *bind;          /* address to listen on; NULL = all (IPv6 and
                                 * IPv4) */
     int port;                  /* TCP port; 0 picks a free one */
+    int ssh_port;              /* TCP port for SSH players; 0 = no SSH */
+    const char *host_key;      /* the SSH host key's file, made (Ed25519,
+                                * mode 0600) if missing */
     const char *map_path;      /* NULL = the built-in map */
     int tick_hz;               /* simulation ticks (and most frames) per second */
     int max_clients;           /* players at once; more get a polite line */
@@ -49,7 +52,8 @@ struct config {
     uint64_t seed;             /* world seed (spawn tie-breaks, headings) */
     bool seed_set;             /* --seed given; else the server picks one */
     enum log_level log_level;
-    bool proxy_protocol;       /* every connection starts with a PROXY
+    bool proxy_protocol;       /* every connection to port (telnet; not
+                                * ssh_port) starts with a PROXY
                                 * protocol header (v1 or v2, from a load
                                 * balancer such as HAProxy): its source
                                 * address is the peer for the logs and the

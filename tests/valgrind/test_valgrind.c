@@ -41,18 +41,17 @@ Test(valgrind, scenario_is_clean, .timeout = 180)
     cr_assert_eq(tclient_connect(&a, srv.port, TCLIENT_TELNET, 80, 24, 0), 0);
     cr_assert_eq(tclient_connect(&b, srv.port, TCLIENT_TELNET, 100, 30, 0), 0);
     cr_assert_eq(tclient_connect(&nc, srv.port, TCLIENT_RAW, 80, 24, 0), 0);
-    /* netcat sends nothing until Enter, and a connection is a player only
-     * from its first byte */
-    cr_assert_eq(tclient_send_str(&nc, "\n"), 0);
-    /* (each answers the server only when pumped: pump all three) */
+    /* A client answers only when pumped, and a netcat one joins at its
+     * first byte: pump all three until each shows all three. */
+    tclient_send_str(&nc, "\n");
     int64_t end = tclient_now_ms() + SLOW_MS;
     while (!(tclient_screen_has(&a, "Online=3") &&
              tclient_screen_has(&b, "Online=3") &&
              tclient_screen_has(&nc, "Online=3")) &&
            tclient_now_ms() < end) {
-        tclient_pump(&a, 30);
-        tclient_pump(&b, 30);
-        tclient_pump(&nc, 30);
+        tclient_pump(&a, 10);
+        tclient_pump(&b, 10);
+        tclient_pump(&nc, 10);
     }
     cr_assert(tclient_screen_has(&a, "Online=3"), "A: no frame");
     cr_assert(tclient_screen_has(&b, "Online=3"), "B: no frame");
