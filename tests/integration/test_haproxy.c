@@ -334,7 +334,7 @@ Test(haproxy, two_worlds_behind_haproxy, .timeout = 120)
 
     /* 20 players, each from an address of its own. */
     static struct tclient cs[CLIENTS];
-    char src[CLIENTS][16];
+    char src[CLIENTS][24];
     for (int i = 0; i < CLIENTS; i++) {
         snprintf(src[i], sizeof src[i], "127.0.0.%d", 10 + i);
         cr_assert_eq(tclient_connect_from(&cs[i], src[i], h.port,
@@ -375,11 +375,11 @@ Test(haproxy, two_worlds_behind_haproxy, .timeout = 120)
     cr_assert_eq(count2(&a, a0, &b, b0, "via=\"127.0.0.1 "), CLIENTS);
     for (int i = 0; i < CLIENTS; i++) {
         char needle[64];
-        snprintf(needle, sizeof needle, "info join %.15s ", src[i]);
+        snprintf(needle, sizeof needle, "info join %.23s ", src[i]);
         cr_assert_eq(count2(&a, a0, &b, b0, needle), 1,
                      "%s joined %d times", src[i],
                      count2(&a, a0, &b, b0, needle));
-        snprintf(needle, sizeof needle, "info connect %.15s ", src[i]);
+        snprintf(needle, sizeof needle, "info connect %.23s ", src[i]);
         cr_assert_eq(count2(&a, a0, &b, b0, needle), 1);
     }
     cr_assert_eq(count2(&a, a0, &b, b0, "join 127.0.0.1 "), 0);
@@ -459,7 +459,7 @@ Test(haproxy, send_proxy_v1_behind_haproxy, .timeout = 60)
               "%s", a.log);
     static struct tclient cs[N];
     for (int i = 0; i < N; i++) {
-        char src[16];
+        char src[24];
         snprintf(src, sizeof src, "127.0.0.%d", 60 + i);
         cr_assert_eq(tclient_connect_from(&cs[i], src, h.port,
                                           TCLIENT_TELNET, 80, 24),
