@@ -200,6 +200,7 @@ static void haproxy_stop(struct haproxy *h)
     unlink(h->cfg);
     unlink(h->log);
     rmdir(h->dir);
+    h->dir[0] = 0;
 }
 
 /* --- servers and their logs --------------------------------------------------- */
@@ -313,22 +314,31 @@ static char raw_try(const char *src, int port, const void *hdr, size_t n,
 
 /* --- behind haproxy ---------------------------------------------------------- */
 
-Test(haproxy, two_worlds_behind_haproxy, .timeout = 120)
+/* The haproxy of the running test, stopped (and its files removed) after
+ * it even when an assertion ended it early. */
+static struct haproxy hap;
+
+static void haproxy_fini(void)
+{
+    if (hap.dir[0])
+        haproxy_stop(&hap);
+}
+
+Test(haproxy, two_worlds_behind_haproxy, .timeout = 120, .fini = haproxy_fini)
 {
     static const char *const flags[] = {"--proxy-protocol", "--max-per-ip",
                                         "2", NULL};
     struct tserver a, b;
-    struct haproxy h;
     start_server(&a, flags);
     start_server(&b, flags);
-    haproxy_start(&h, a.port, b.port, "send-proxy-v2");
+    haproxy_start(&hap, a.port, b.port, "send-proxy-v2");
 
     /* haproxy is up and checking both: health checks arrive, each a
      * debug line only. */
     cr_assert(wait_count(&a, "health-check ", 0, 2, 10000) &&
                   wait_count(&b, "health-check ", 0, 2, 10000),
               "no health checks from haproxy within 10 s (running: %d):\n%s",
-              haproxy_alive(&h), haproxy_output(&h));
+              haproxy_alive(&hap), haproxy_output(&hap));
     cr_assert(strstr(a.log, "PROXY v2 header without a client address"));
     size_t a0 = a.log_len, b0 = b.log_len;
 
@@ -337,7 +347,7 @@ Test(haproxy, two_worlds_behind_haproxy, .timeout = 120)
     char src[CLIENTS][24];
     for (int i = 0; i < CLIENTS; i++) {
         snprintf(src[i], sizeof src[i], "127.0.0.%d", 10 + i);
-        cr_assert_eq(tclient_connect_from(&cs[i], src[i], h.port,
+        cr_assert_eq(tclient_connect_from(&cs[i], src[i], hap.port,
                                           TCLIENT_TELNET, 80, 24),
                      0, "connect from %s to haproxy: %s", src[i],
                      strerror(errno));
@@ -393,7 +403,7 @@ Test(haproxy, two_worlds_behind_haproxy, .timeout = 120)
     int joined = 0, refused = 0;
     size_t a1 = a.log_len, b1 = b.log_len;
     for (int i = 0; i < SAME_ADDR; i++) {
-        cr_assert_eq(tclient_connect_from(&same[i], "127.0.0.50", h.port,
+        cr_assert_eq(tclient_connect_from(&same[i], "127.0.0.50", hap.port,
                                           TCLIENT_TELNET, 80, 24),
                      0);
         if (tclient_wait_text(&same[i], "Online=", 5000))
@@ -422,7 +432,7 @@ Test(haproxy, two_worlds_behind_haproxy, .timeout = 120)
     cr_assert_eq(count2(&a, a1, &b, b1, "info join 127.0.0.50 "), joined);
     /* Another address still gets in. */
     struct tclient other;
-    cr_assert_eq(tclient_connect_from(&other, "127.0.0.51", h.port,
+    cr_assert_eq(tclient_connect_from(&other, "127.0.0.51", hap.port,
                                       TCLIENT_TELNET, 80, 24),
                  0);
     cr_assert(tclient_wait_text(&other, "Online=", 5000),
@@ -433,13 +443,14 @@ Test(haproxy, two_worlds_behind_haproxy, .timeout = 120)
         tclient_close(&same[i]);
     for (int i = 0; i < CLIENTS; i++)
         tclient_close(&cs[i]);
-    cr_assert(haproxy_alive(&h), "haproxy died:\n%s", haproxy_output(&h));
-    haproxy_stop(&h);
+    cr_assert(haproxy_alive(&hap), "haproxy died:\n%s", haproxy_output(&hap));
+    haproxy_stop(&hap);
     stop_server(&a);
     stop_server(&b);
 }
 
-Test(haproxy, send_proxy_v1_behind_haproxy, .timeout = 60)
+Test(haproxy, send_proxy_v1_behind_haproxy, .timeout = 60,
+     .fini = haproxy_fini)
 {
     /* With send-proxy (v1) HAProxy's checks send a TCP4 line naming
      * their own connection (no UNKNOWN): the servers must take that as a
@@ -447,21 +458,20 @@ Test(haproxy, send_proxy_v1_behind_haproxy, .timeout = 60)
     enum { N = 4 };
     static const char *const flags[] = {"--proxy-protocol", NULL};
     struct tserver a, b;
-    struct haproxy h;
     start_server(&a, flags);
     start_server(&b, flags);
-    haproxy_start(&h, a.port, b.port, "send-proxy");
+    haproxy_start(&hap, a.port, b.port, "send-proxy");
     cr_assert(wait_count(&a, "health-check ", 0, 2, 10000) &&
                   wait_count(&b, "health-check ", 0, 2, 10000),
               "no health checks from haproxy within 10 s (running: %d):\n%s",
-              haproxy_alive(&h), haproxy_output(&h));
+              haproxy_alive(&hap), haproxy_output(&hap));
     cr_assert(strstr(a.log, "PROXY v1 header names this connection itself"),
               "%s", a.log);
     static struct tclient cs[N];
     for (int i = 0; i < N; i++) {
         char src[24];
         snprintf(src, sizeof src, "127.0.0.%d", 60 + i);
-        cr_assert_eq(tclient_connect_from(&cs[i], src, h.port,
+        cr_assert_eq(tclient_connect_from(&cs[i], src, hap.port,
                                           TCLIENT_TELNET, 80, 24),
                      0);
     }
@@ -475,8 +485,8 @@ Test(haproxy, send_proxy_v1_behind_haproxy, .timeout = 60)
     cr_assert_eq(count2(&a, 0, &b, 0, "warn "), 0);
     for (int i = 0; i < N; i++)
         tclient_close(&cs[i]);
-    cr_assert(haproxy_alive(&h), "haproxy died:\n%s", haproxy_output(&h));
-    haproxy_stop(&h);
+    cr_assert(haproxy_alive(&hap), "haproxy died:\n%s", haproxy_output(&hap));
+    haproxy_stop(&hap);
     stop_server(&a);
     stop_server(&b);
 }
