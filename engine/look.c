@@ -59,14 +59,15 @@ static const struct rgb tones[LOOK_SURFACES][LOOK_TONES] = {
     {{120, 100, 60}, {160, 134, 86}, {190, 166, 108}, {214, 194, 136}}, /* 7 sand */
     {{36, 32, 30}, {58, 52, 48}, {80, 72, 66}, {104, 96, 88}},        /* 8 rock */
     {{130, 130, 140}, {176, 176, 184}, {206, 206, 212}, {232, 232, 238}}, /* 9 marble */
-    {{46, 56, 66}, {76, 90, 104}, {104, 120, 136}, {146, 162, 178}},  /* door */
-    {{40, 44, 52}, {62, 66, 76}, {84, 88, 98}, {106, 110, 120}},      /* jamb */
+    {{14, 44, 52}, {26, 92, 104}, {40, 130, 144}, {120, 196, 204}},   /* door */
+    {{60, 44, 8}, {104, 76, 20}, {140, 104, 36}, {196, 160, 80}},     /* jamb */
 };
 
-/* ANSI colours (normal, bright) per surface, for the ASCII looks. */
+/* ANSI colours (normal, bright) per surface, for the ASCII looks: a door
+ * is the one cyan surface, its jamb yellow (the bronze frame). */
 static const unsigned char ansi_pair[LOOK_SURFACES][2] = {
     {7, 15}, {1, 9}, {3, 11}, {4, 12}, {2, 10}, {5, 13},
-    {3, 11}, {8, 7}, {7, 15}, {6, 14}, {8, 7},
+    {3, 11}, {8, 7}, {7, 15}, {6, 14}, {3, 11},
 };
 
 /* Players' colours by slot: distinct hues, then their ANSI forms (the
@@ -236,40 +237,43 @@ static const char textures[LOOK_SURFACES][LOOK_TEX * LOOK_TEX + 1] = {
      "3331333322222221"
      "3113333322222222"
      "3131333322222222"},
-    /* door */
+    /* door: a steel door in its frame, two panels lit from the top left
+     * and a band across the middle with a rivet at each end; column 0 is
+     * the door's leading edge, so the picture slides with the door */
     {"0000000000000000"
      "0333333333333330"
-     "0322222222222230"
-     "0322222222222230"
-     "0322222222222230"
-     "0322222222222230"
-     "0322222222222330"
+     "0322222222222210"
+     "0322222222222210"
+     "0322222222222210"
+     "0322222222222210"
+     "0311111111111110"
+     "0131111111111310"
      "0111111111111110"
-     "0111111111111110"
-     "0322222222222330"
-     "0322222222222230"
-     "0322222222222230"
-     "0322222222222230"
-     "0322222222222230"
      "0333333333333330"
+     "0322222222222210"
+     "0322222222222210"
+     "0322222222222210"
+     "0322222222222210"
+     "0311111111111110"
      "0000000000000000"},
-    /* door jamb */
-    {"0322222103222221"
-     "0322222103222221"
-     "0322222103222221"
-     "0322222103222221"
-     "0322222103222221"
-     "0322222103222221"
-     "0322222103222221"
-     "0322222103222221"
-     "0322222103222221"
-     "0322222103222221"
-     "0322222103222221"
-     "0322222103222221"
-     "0322222103222221"
-     "0322222103222221"
-     "0322222103222221"
-     "0322222103222221"},
+    /* door jamb: the frame's steel in the wall's side, a light stripe
+     * where the door runs */
+    {"1222222103222221"
+     "1222222103222221"
+     "1222222103222221"
+     "1222222103222221"
+     "1222222103222221"
+     "1222222103222221"
+     "1222222103222221"
+     "1222222103222221"
+     "1222222103222221"
+     "1222222103222221"
+     "1222222103222221"
+     "1222222103222221"
+     "1222222103222221"
+     "1222222103222221"
+     "1222222103222221"
+     "1222222103222221"},
 };
 
 const char *look_name(enum look l)
@@ -402,6 +406,9 @@ static void build_rgb(enum look l, struct look_colors *c)
         .me = in_look(l, (struct rgb){255, 255, 255}),
         .text_fg = in_look(l, (struct rgb){232, 232, 232}),
         .panel_bg = in_look(l, (struct rgb){0, 0, 95}),
+        .aim = in_look(l, (struct rgb){255, 255, 255}),
+        .aim_flash = in_look(l, (struct rgb){255, 255, 95}),
+        .aim_hit = in_look(l, (struct rgb){255, 0, 0}),
     };
 }
 
@@ -446,6 +453,8 @@ static void build_ansi(enum look l, struct look_colors *c)
         .map_bg = COLOR_DEFAULT, .map_frame = COLOR_INDEX(6),
         .me = COLOR_INDEX(15), .text_fg = COLOR_INDEX(15),
         .panel_bg = COLOR_INDEX(4),
+        .aim = COLOR_INDEX(15), .aim_flash = COLOR_INDEX(11),
+        .aim_hit = COLOR_INDEX(9),
     };
 }
 

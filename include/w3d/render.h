@@ -44,6 +44,8 @@
 struct palette {
     char wall[6];        /* shades near..far, wall[4] beyond wall_max[3] */
     double wall_max[4];  /* upper distance of wall shades 0..3 */
+    char door[6];        /* a door's closed part, shaded as walls are (by
+                          * wall_max), so it reads apart from the walls */
     char floor[6];       /* shades near..far, floor[4] beyond floor_max[3] */
     double floor_max[4]; /* upper "brightness" (0 at the bottom row, 1 at
                           * the horizon) of floor shades 0..3 */
@@ -71,8 +73,9 @@ struct render_opts {
                           * no edges) */
     enum ray_algo algo;  /* RAY_DDA */
     double march_step;   /* RAY_MARCH step (0.1, the seed's) */
-    struct palette pal;  /* seed's: "#Xx. " at 4,5,8,16; "_:;, " at
-                          * .25,.5,.75,.9; ceiling ' '; edge ' ' */
+    struct palette pal;  /* seed's: "#Xx. " at 4,5,8,16; doors "HHh- ";
+                          * "_:;, " at .25,.5,.75,.9; ceiling ' ';
+                          * edge ' ' */
     double sprite_width; /* a player's billboard, map units (0.5) */
     double sprite_height;/* ... standing on the floor; walls are 1 (0.9) */
     double sprite_near;  /* sprites nearer than this are not drawn (0.1) */
@@ -97,8 +100,12 @@ struct column {
     int top, bottom;       /* wall rows, inclusive, clipped to the frame;
                             * top > bottom when no wall is drawn */
     int surface;           /* what was hit, for its colour and texture: a
-                            * look surface (look.h: material - 1, or a
-                            * door or jamb); 0 without a hit */
+                            * look surface (look.h: material - 1, or
+                            * LOOK_SURF_DOOR, LOOK_SURF_JAMB); 0 without a
+                            * hit */
+    double face_len;       /* how long the hit face is along hit.offset:
+                            * 1, or a door's closed part, 1 - f (so its
+                            * two ends get tile edges); 0 without a hit */
 };
 
 /* Where the minimap sits on the frame and how much it shows. */
@@ -120,6 +127,17 @@ struct hud_message {
     const char *text;  /* printable ASCII */
     int colour;        /* a player's colour number for the text, or -1 for
                         * the message colour */
+    int name_len;      /* only its first name_len characters (a name) in
+                        * that colour; 0: all of it */
+};
+
+/* The mark at the centre of the view, where shots go. */
+enum hud_aim {
+    HUD_AIM_NONE,      /* no crosshair */
+    HUD_AIM_PLAIN,
+    HUD_AIM_FLASH,     /* the player's own shot, a moment */
+    HUD_AIM_HIT,       /* it hit someone */
+    HUD_AIM_MISS       /* it hit nobody */
 };
 
 /* One key hint of the help line: shown left to right in array order; when
@@ -170,7 +188,26 @@ struct hud {
     int pointer_colour;
     double pointer_dist; /* ... its distance, map units, */
     double pointer_bearing; /* ... and where: degrees, 0 ahead, 90 right */
+    /* The game (each NULL or 0 hides its part). */
+    const char *score;   /* "Score=3" on the stats line */
+    const char *deaths;  /* "Deaths=1" there, if the row has room */
+    const char *round;   /* "R2 4m" on the stats line */
+    enum hud_aim aim;    /* the crosshair */
+    const char *status;  /* a line under the notice ("protected 2s") */
+    const char *const *banner; /* a panel over the view (hit, round over) */
+    int n_banner;
+    const char *line_label; /* a line being typed, on the bottom row: */
+    const char *line_text;  /* "Say: " and the text, a cursor after it */
 };
+
+/*
+ * The name prompt before a player joins: the frame blank but for a panel
+ * with the n lines and, last, label and the text typed so far with a
+ * cursor after it.
+ */
+void render_prompt(const struct render_opts *o, const struct style *st,
+                   const char *const *lines, int n, const char *label,
+                   const char *text, struct frame *f);
 
 /*
  * Another player, drawn as a billboard: a figure facing the viewer, placed

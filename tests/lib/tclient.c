@@ -30,6 +30,8 @@
 
 #include <libssh/libssh.h>
 
+#include "w3d/render.h"
+
 enum {
     IAC = 255, DONT = 254, DO = 253, WONT = 252, WILL = 251, SB = 250,
     SE = 240,
@@ -608,6 +610,12 @@ static void process(struct tclient *c, const unsigned char *in, size_t n)
     }
     count_frames(c, data, d);
     vt_feed(c->vt, data, d);
+    if (!c->named && !c->manual_name && tclient_screen_has(c, "Name: ")) {
+        c->named = true;
+        if (c->name)
+            tclient_send_str(c, c->name);
+        tclient_send_str(c, "\r");
+    }
 }
 
 long tclient_pump_for(struct tclient *c, int ms)
@@ -807,4 +815,18 @@ int tclient_connect_from(struct tclient *c, const char *src, int port,
     setsockopt(c->fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
     c->vt = vt_new(w, h);
     return c->vt ? 0 : -1;
+}
+
+void tclient_minimap(const struct tclient *c, char *out)
+{
+    struct rect r;
+    render_minimap_rect(c->w, c->h, HUD_MINIMAP_SMALL, &r);
+    size_t n = 0;
+    for (int y = r.y; y < r.y + r.h; y++) {
+        char row[512];
+        tclient_row(c, y, row, sizeof row);
+        for (int x = r.x; x < r.x + r.w && row[x]; x++)
+            out[n++] = row[x];
+    }
+    out[n] = 0;
 }
