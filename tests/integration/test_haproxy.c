@@ -571,10 +571,10 @@ Test(haproxy, headers_v1_v2_ipv6_local_and_max_per_ip, .timeout = 60)
     cr_assert_eq(tserver_count_log(&s, "info join 192.0.2.7 4000", 0), 2);
     cr_assert(strstr(s.log, "info connect 192.0.2.7 40001 via=\"127.0.0.1 "));
 
-    /* v2 over IPv6 with a key in the same packet: joins as 2001:db8::5. */
+    /* v2 over IPv6 with an Enter in the same packet: joins as 2001:db8::5. */
     struct tclient six;
     size_t n = v2_header(v2, AF_INET6, "2001:db8::5", 40100, "2001:db8::1");
-    v2[n++] = 'w';
+    v2[n++] = '\r';
     connect_with(&six, s.port, v2, n);
     cr_assert(tclient_wait_text(&six, "Online=", 5000));
     cr_assert(wait_count(&s, "info join 2001:db8::5 40100 ", 0, 1, 5000),
