@@ -1,29 +1,59 @@
 /*
  * loadgen.c - w3d-loadgen: many telnet players against one w3d-server on
- * loopback, and what each of them gets.
+ * loopback, what each of them gets, and how long a key takes to show.
  *
  *     w3d-loadgen [--server PATH [--map FILE] | --pid PID --port N]
  *                 [--clients N] [--seconds S] [--mix T,W,I,S] [--size WxH]
- *                 [--key-hz HZ] [--slow-rate BYTES] [--connect-timeout S]
+ *                 [--look seed|256|truecolor] [--key-hz HZ]
+ *                 [--repeat-delay S] [--probes N] [--probe-every S]
+ *                 [--slow-rate BYTES] [--connect-timeout S]
  *                 [--csv FILE] [--label TEXT] [--no-pin]
  *     w3d-loadgen -h | --help | --version
  *
  * It starts the server itself as a child (on 127.0.0.1, a free port,
  * --max-per-ip 0, its log in a temporary file), or measures one already
- * running (--pid, --port), opens N clients to 127.0.0.1 only, and plays:
+ * running (--pid, --port), opens N clients to 127.0.0.1 only, and plays.
+ * Every client types like a terminal: a key held down is one byte, then
+ * nothing for --repeat-delay (0.5 s), then repeats at --key-hz (30/s), as
+ * long as it is held; the server's hold tracker (docs/world.md) turns that
+ * into movement at a fixed speed.
  *
- *   turn   presses 'd' (turn right) at --key-hz (30/s, a key held down)
- *   walk   presses 'w' at the same rate, with a burst of 'd' every second
- *          so that a walker stuck at a wall keeps changing its view
+ *   turn   holds 'd' (turn right) all the time
+ *   walk   holds 'w' for WALK_HOLD_S seconds, then 'd' for TURN_HOLD_S, and
+ *          again, so that a walker stuck at a wall keeps changing its view
  *   idle   never presses anything
  *   slow   turns like `turn` but reads only --slow-rate bytes per second
  *          (in 10 slices), with a small receive buffer
  *
- * in the proportions of --mix (percentages, default 60,20,10,10).  Each
- * client negotiates like a real telnet client, written here independently of
- * server/telnet.c: DO ECHO and DO SGA for the server's WILLs, WILL NAWS with
- * its size for DO NAWS, WILL TTYPE for DO TTYPE and "IS XTERM" for TTYPE
- * SEND; anything else is refused once.
+ * in the proportions of --mix (percentages, default 60,20,10,10).  Besides
+ * them, --probes clients (4) measure key-to-screen latency: each taps 'd'
+ * and 'a' in turn, --probe-every seconds apart (0.6) give or take
+ * probe_jitter (0.1, uniformly, so that taps fall at every phase of the
+ * server's tick), and times the first frame whose stats line shows the
+ * heading moved that way.  Each key's own taps are then at least 1.0 s
+ * apart, well over the server's 0.7 s wait for a first repeat
+ * (docs/world.md, "Held keys"), so that every tap is a fresh press, which
+ * turns the player on the next tick (1 degree a tick for three ticks),
+ * and never a repeat, which a tap too soon after the last one would be.
+ *
+ * Each client negotiates like a real telnet client, written here
+ * independently of server/telnet.c: DO ECHO and DO SGA for the server's
+ * WILLs, WILL NAWS with its size for DO NAWS, WILL TTYPE for DO TTYPE and
+ * for TTYPE SEND the name of --look (terminal/caps.c has the table):
+ *
+ *   seed        VT100           no colours the server knows of: the seed look
+ *   256         XTERM-256COLOR  the 256-colour look (inetutils telnet in an
+ *                               xterm-256color terminal)
+ *   truecolor   XTERM-DIRECT    24-bit colour
+ *
+ * anything else is refused once.  Like a terminal it follows the cursor
+ * (CUP, the relative moves, CR, LF, BS, printing, UTF-8 as one column) and
+ * answers a cursor position request (CSI 6 n) with where the cursor is, so
+ * a 256 or truecolor client answers the server's UTF-8 probe as a UTF-8
+ * terminal does (the second report one column right of the first) and gets
+ * half blocks.  It keeps the text of the screen's first row, the stats
+ * line, and checks at the end that every client got the look it asked for
+ * (half blocks and 256 colours, 24-bit colours, or neither).
  *
  * Phases: connect (until every client has had its first frame, or
  * --connect-timeout), one second of warm-up, then --seconds of measurement,
@@ -32,15 +62,22 @@
  *
  * What it measures, per client over the measurement window:
  *   - frames: synchronized-output starts (ESC [ ? 2026 h) received;
- *   - input-to-frame latency: a key sent while no key is awaiting a frame
- *     starts a sample, the first frame start received after it ends it;
+ *   - key to next frame: a key sent while no key is awaiting a frame
+ *     starts a sample, the first frame start received after it ends it
+ *     (whether or not that frame shows the key: the rate frames come at);
  *   - bytes received per second;
- * and for the server process: its CPU share over the window (utime + stime
- * from /proc/PID/stat) and its resident memory per client (VmRSS after
- * connecting minus VmRSS before, over N).  The load generator pins itself to
- * CPU 0 and the server to CPU 1 where the machine has two, and reports its
- * own CPU share too: if it is near 100% the figures say more about the load
- * generator than about the server.
+ * for the probes, key to screen: from the send() of a tap to the arrival
+ * of the end (ESC [ ? 2026 l) of the first frame whose stats line shows
+ * "Heading=" moved the tap's way, the arrival taken from the kernel's
+ * receive timestamp (SO_TIMESTAMPNS), so that time this program spends on
+ * other clients does not count; and for the server process: its CPU share
+ * over the window (utime + stime from /proc/PID/stat) and its resident
+ * memory per client (VmRSS after connecting minus VmRSS before, over the
+ * clients).  The load generator pins itself to CPU 0 and the server to
+ * CPU 1 where the machine has two, and reports its own CPU share too: if
+ * it is near 100% the figures say more about the load generator than
+ * about the server.  The probes' watchers have the loop's highest
+ * priority, so that their keys and reads come first in every turn of it.
  */
 #define _GNU_SOURCE /* sched_setaffinity, CPU_SET */
 
@@ -48,6 +85,7 @@
 #include <errno.h>
 #include <ev.h>
 #include <fcntl.h>
+#include <math.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <sched.h>
@@ -68,17 +106,29 @@
 
 enum {
     CLIENTS_MAX = 10000,
+    PROBES_MAX = 64,
     READ_CHUNK = 65536,
     SB_MAX = 64,
+    SIZE_MAX_CELLS = 254, /* NAWS sizes below 255: no IAC to double */
+    PAR_MAX = 16,         /* CSI parameters kept */
+    PAR_VALUE_MAX = 9999,
+    REPLY_MAX = 256,      /* bytes of telnet and terminal answers per read */
     SLOW_RCVBUF = 4096,   /* bytes: a slow reader's receive buffer */
-    SLOW_SLICES = 10,     /* reads per second of a slow reader */
-    WALK_CYCLE = 30,      /* keys in one walker cycle ... */
-    WALK_TURNS = 6        /* ... of which the last ones are turns */
+    SLOW_SLICES = 10      /* reads per second of a slow reader */
 };
 
 static const double start_timeout = 5.0;  /* s for the server to listen */
 static const double stop_timeout = 3.0;   /* s for it to exit on SIGTERM */
 static const double warmup = 1.0;         /* s between connect and measure */
+static const double walk_hold = 2.0;      /* s a walker holds 'w' ... */
+static const double turn_hold = 1.0;      /* ... then 'd', in turn */
+static const double probe_jitter = 0.1;   /* s: a probe's gaps are
+                                           * --probe-every +- this */
+static const double probe_miss = 2.0;     /* s after which a tap that has not
+                                           * shown is missed: infinitely
+                                           * late in the percentiles */
+static const double stamp_slack = 0.001;  /* s a kernel timestamp may be
+                                           * later than our clock reads */
 
 /* Telnet bytes (RFC 854), on the client's side. */
 enum {
@@ -87,12 +137,34 @@ enum {
     TTYPE_IS = 0, TTYPE_SEND = 1
 };
 
-enum kind { TURN, WALK, IDLE, SLOW, NKIND };
-static const char *const kind_names[NKIND] = {"turn", "walk", "idle", "slow"};
+enum kind { TURN, WALK, IDLE, SLOW, PROBE, NKIND };
+static const char *const kind_names[NKIND] = {"turn", "walk", "idle", "slow",
+                                              "probe"};
+
+/* The look a client asks for, by the terminal type it answers. */
+enum look_kind { LOOK_K_SEED, LOOK_K_256, LOOK_K_RGB, NLOOK };
+static const char *const look_names[NLOOK] = {"seed", "256", "truecolor"};
+static const char *const look_ttype[NLOOK] = {"VT100", "XTERM-256COLOR",
+                                              "XTERM-DIRECT"};
 
 enum tstate { T_DATA, T_IAC, T_VERB, T_SB, T_SB_IAC };
+enum vstate { V_GROUND, V_ESC, V_CSI };
 
-static const char frame_start[] = "\033[?2026h";
+/* What a terminal would make of the server's bytes, as far as this needs:
+ * the cursor, the first row's text, frame boundaries, the colours seen. */
+struct screen {
+    unsigned char vs;      /* enum vstate */
+    bool priv;             /* CSI ? ... (a DEC private mode) */
+    bool other;            /* CSI with another prefix or intermediate */
+    bool wrap;             /* the last column was written: the next
+                            * printable goes to the next row first */
+    bool in_frame;         /* between ESC [ ? 2026 h and ... l */
+    int row, col;          /* the cursor, from 0 */
+    int par[PAR_MAX], npar;
+    char top[SIZE_MAX_CELLS + 1]; /* row 0 as ASCII ('?' for the rest) */
+    /* what frames held (the look check) */
+    bool saw_utf8, saw_256, saw_rgb;
+};
 
 struct client {
     int id, fd;
@@ -105,13 +177,25 @@ struct client {
     unsigned char sb[SB_MAX];
     int sb_len;
     bool answered[2][256]; /* [0] DO/DONT sent for a WILL, [1] WILL/WONT */
-    size_t match;          /* progress through frame_start */
+    struct screen scr;
     bool closed, first_frame;
+    /* typing: the key held and since when */
+    char held;             /* 0: none */
+    double held_at, play_at;
+    double walk_phase;     /* s into the walker's cycle at play_at */
     unsigned long keys;
     /* measured */
     uint64_t frames, bytes;
-    bool waiting;          /* a key awaits its frame */
+    bool waiting;          /* a key awaits its next frame */
     double key_at;
+    /* a probe */
+    uint64_t rng;
+    int dir;               /* +1: the last tap was 'd' (right), -1 'a' */
+    double shown;          /* Heading= on the last whole frame, or NAN */
+    bool pending;          /* a tap awaits the frame that shows it */
+    double pend_at, pend_from;
+    int pend_dir;
+    double read_at;        /* when the bytes being fed were read */
 };
 
 struct lat {               /* latency samples, seconds */
@@ -122,9 +206,10 @@ struct lat {               /* latency samples, seconds */
 struct run {
     struct ev_loop *loop;
     struct client *c;
-    int n, port;
+    int n, np, port;       /* load clients c[0..n-1], probes after them */
     int w, h;
-    double key_hz;
+    enum look_kind look;
+    double key_hz, repeat_delay, probe_every;
     int slow_rate;
     double seconds, connect_timeout;
     int mix[NKIND];
@@ -132,6 +217,9 @@ struct run {
     int got_first, closed;
     double t_connect0, t_connected, t_measure0, t_measure1;
     struct lat lat[NKIND];
+    struct lat screen;     /* key to screen, the probes' samples */
+    struct lat lag;        /* probes: read time - kernel arrival */
+    unsigned long taps, missed, skipped, unstamped;
     ev_timer phase_w;
     int phase;             /* 0 connect, 1 warm-up, 2 measure, 3 done */
     pid_t pid;             /* the server */
@@ -156,7 +244,6 @@ static void lat_add(struct lat *l, double v)
     l->v[l->n++] = v;
 }
 
-/* The p-quantile (0..1) of v[0..n-1], sorted in place; 0 for n == 0. */
 static double quantile(double *v, size_t n, double p)
 {
     if (n == 0)
@@ -264,7 +351,7 @@ static int server_start(struct run *r, const char *path, const char *map,
         return -1;
     }
     char maxc[16];
-    snprintf(maxc, sizeof maxc, "%d", r->n > 1000 ? r->n : 1000);
+    snprintf(maxc, sizeof maxc, "%d", r->n + r->np > 1000 ? r->n + r->np : 1000);
     const char *argv[16] = {path, "--bind", "127.0.0.1", "--port", "0",
                             "--max-per-ip", "0", "--max-clients", maxc,
                             "--seed", "1", "--log-level", "info"};
@@ -354,8 +441,7 @@ static void client_close(struct run *r, struct client *c)
     r->closed++;
 }
 
-static void put(unsigned char *out, int *n, int cap, const unsigned char *p,
-                int len)
+static void put(unsigned char *out, int *n, int cap, const void *p, int len)
 {
     if (*n + len <= cap) {
         memcpy(out + *n, p, (size_t)len);
@@ -392,6 +478,82 @@ static void negotiate(struct run *r, struct client *c, unsigned char verb,
     }
 }
 
+/* TTYPE IS <the look's name>, into out. */
+static void ttype_is(struct run *r, unsigned char *out, int *n, int cap)
+{
+    static const unsigned char head[] = {IAC, SB, OPT_TTYPE, TTYPE_IS};
+    static const unsigned char tail[] = {IAC, SE};
+    const char *name = look_ttype[r->look];
+    if (*n + (int)(sizeof head + strlen(name) + sizeof tail) > cap)
+        return;
+    put(out, n, cap, head, (int)sizeof head);
+    put(out, n, cap, name, (int)strlen(name));
+    put(out, n, cap, tail, (int)sizeof tail);
+}
+
+/* --- the probes' measurement ------------------------------------------------ */
+
+/* The Heading= figure of the stats line, or NAN if it has none. */
+static double stats_heading(const struct screen *s)
+{
+    const char *p = strstr(s->top, "Heading=");
+    if (!p)
+        return NAN;
+    char *end;
+    double v = strtod(p + 8, &end);
+    return end == p + 8 ? NAN : v;
+}
+
+/* b - a in degrees, in (-180, 180]. */
+static double turned(double a, double b)
+{
+    double d = fmod(b - a, 360.0);
+    if (d > 180)
+        d -= 360;
+    else if (d <= -180)
+        d += 360;
+    return d;
+}
+
+/* A probe's tap that has waited too long for its frame is a miss: a
+ * sample of infinity, so that the percentiles do not hide it. */
+static void probe_expire(struct run *r, struct client *c, double now)
+{
+    if (c->pending && now - c->pend_at > probe_miss) {
+        c->pending = false;
+        r->missed++;
+        lat_add(&r->screen, INFINITY);
+    }
+}
+
+/* A probe has a whole frame (its end arrived at t): has the tap shown? */
+static void probe_frame(struct run *r, struct client *c, double t)
+{
+    double h = stats_heading(&c->scr);
+    if (isnan(h))
+        return;
+    probe_expire(r, c, t);
+    if (c->pending && turned(c->pend_from, h) * c->pend_dir > 0) {
+        lat_add(&r->screen, t - c->pend_at);
+        lat_add(&r->lag, c->read_at - t);
+        c->pending = false;
+    }
+    c->shown = h;
+}
+
+/* --- what the terminal does with the data -------------------------------- */
+
+static void top_clear(struct screen *s, int from, int to)
+{
+    for (int x = from; x < to; x++)
+        s->top[x] = ' ';
+}
+
+static int clampi(int v, int lo, int hi)
+{
+    return v < lo ? lo : v > hi ? hi : v;
+}
+
 static void on_frame(struct run *r, struct client *c, double t)
 {
     if (!c->first_frame) {
@@ -407,14 +569,182 @@ static void on_frame(struct run *r, struct client *c, double t)
     }
 }
 
-/* Feed bytes from the server through the telnet parser and the frame
- * counter; replies go out at once. */
-static void feed(struct run *r, struct client *c, const unsigned char *p,
-                 size_t n)
+/* SGR parameters: which colour forms a frame uses. */
+static void sgr_seen(struct screen *s)
 {
-    unsigned char out[256];
+    for (int i = 0; i + 1 < s->npar; i++) {
+        if (s->par[i] != 38 && s->par[i] != 48)
+            continue;
+        if (s->par[i + 1] == 5) {
+            s->saw_256 = true;
+            i += 2;
+        } else if (s->par[i + 1] == 2) {
+            s->saw_rgb = true;
+            i += 4;
+        }
+    }
+}
+
+/* A control sequence ended with `f`: follow the cursor, the frame
+ * boundaries and the first row; answer a cursor position request. */
+static void csi(struct run *r, struct client *c, unsigned char f, double t,
+                unsigned char *out, int *no)
+{
+    struct screen *s = &c->scr;
+    int p0 = s->par[0], p1 = s->npar > 1 ? s->par[1] : 0;
+    int k = p0 > 0 ? p0 : 1;
+    if (s->priv) {
+        if ((f == 'h' || f == 'l') && s->npar == 1 && p0 == 2026) {
+            s->in_frame = f == 'h';
+            if (f == 'h') {
+                on_frame(r, c, t);
+            } else if (c->kind == PROBE) {
+                probe_frame(r, c, t);
+            }
+        }
+        return; /* other modes, the kitty query (CSI ? u): nothing here */
+    }
+    if (s->other)
+        return;
+    switch (f) {
+    case 'H':
+    case 'f':
+        s->row = clampi(k - 1, 0, r->h - 1);
+        s->col = clampi((p1 > 0 ? p1 : 1) - 1, 0, r->w - 1);
+        s->wrap = false;
+        break;
+    case 'A':
+        s->row = clampi(s->row - k, 0, r->h - 1);
+        s->wrap = false;
+        break;
+    case 'B':
+        s->row = clampi(s->row + k, 0, r->h - 1);
+        s->wrap = false;
+        break;
+    case 'C':
+        s->col = clampi(s->col + k, 0, r->w - 1);
+        s->wrap = false;
+        break;
+    case 'D':
+        s->col = clampi(s->col - k, 0, r->w - 1);
+        s->wrap = false;
+        break;
+    case 'J': /* erase in display: 0 from the cursor, 1 to it, 2 all */
+        if (p0 == 2 || p0 == 3 || (p0 == 1 && s->row > 0))
+            top_clear(s, 0, r->w);
+        else if (p0 == 0 && s->row == 0)
+            top_clear(s, s->col, r->w);
+        else if (p0 == 1)
+            top_clear(s, 0, s->col + 1);
+        break;
+    case 'K': /* erase in line */
+        if (s->row == 0)
+            top_clear(s, p0 == 0 ? s->col : 0, p0 == 1 ? s->col + 1 : r->w);
+        break;
+    case 'm':
+        if (s->in_frame)
+            sgr_seen(s);
+        break;
+    case 'n':
+        if (p0 == 6) { /* where the cursor is, as a terminal answers */
+            char a[24];
+            int n = snprintf(a, sizeof a, "\033[%d;%dR", s->row + 1,
+                             s->col + 1);
+            put(out, no, REPLY_MAX, a, n);
+        }
+        break;
+    default:
+        break;
+    }
+}
+
+/* One data byte (telnet stripped) through the terminal. */
+static void screen_byte(struct run *r, struct client *c, unsigned char b,
+                        double t, unsigned char *out, int *no)
+{
+    struct screen *s = &c->scr;
+    switch (s->vs) {
+    case V_ESC:
+        if (b == '[') {
+            s->vs = V_CSI;
+            s->priv = s->other = false;
+            s->npar = 1;
+            s->par[0] = 0;
+        } else {
+            s->vs = V_GROUND; /* ESC 7, ESC ( B ...: none move the cursor
+                               * in what the server sends */
+        }
+        return;
+    case V_CSI:
+        if (b >= '0' && b <= '9') {
+            int *p = &s->par[s->npar - 1];
+            *p = *p * 10 + (b - '0');
+            if (*p > PAR_VALUE_MAX)
+                *p = PAR_VALUE_MAX;
+        } else if (b == ';') {
+            if (s->npar < PAR_MAX)
+                s->par[s->npar++] = 0;
+        } else if (b == '?' && s->npar == 1 && s->par[0] == 0) {
+            s->priv = true;
+        } else if (b >= 0x40 && b <= 0x7e) {
+            s->vs = V_GROUND;
+            csi(r, c, b, t, out, no);
+        } else if (b == 0x1b) {
+            s->vs = V_ESC; /* a sequence cut short by another */
+        } else {
+            s->other = true; /* <, =, >, intermediates */
+        }
+        return;
+    default:
+        break;
+    }
+    if (b == 0x1b) {
+        s->vs = V_ESC;
+        return;
+    }
+    if (b < 0x20 || b == 0x7f) {
+        if (b == '\r') {
+            s->col = 0;
+            s->wrap = false;
+        } else if (b == '\n') {
+            if (s->row < r->h - 1)
+                s->row++;
+            else
+                top_clear(s, 0, r->w); /* a scroll: row 0 left the screen */
+            s->wrap = false;
+        } else if (b == '\b' && s->col > 0) {
+            s->col--;
+            s->wrap = false;
+        }
+        return;
+    }
+    if (b >= 0x80 && b < 0xc0)
+        return; /* a UTF-8 continuation byte: no column of its own */
+    if (b >= 0xc0 && s->in_frame)
+        s->saw_utf8 = true;
+    if (s->wrap) {
+        s->wrap = false;
+        s->col = 0;
+        if (s->row < r->h - 1)
+            s->row++;
+        else
+            top_clear(s, 0, r->w);
+    }
+    if (s->row == 0)
+        s->top[s->col] = b < 0x80 ? (char)b : '?';
+    if (s->col == r->w - 1)
+        s->wrap = true;
+    else
+        s->col++;
+}
+
+/* Feed bytes from the server (arrived at t) through the telnet parser and
+ * the terminal; replies go out at once. */
+static void feed(struct run *r, struct client *c, const unsigned char *p,
+                 size_t n, double t)
+{
+    unsigned char out[REPLY_MAX];
     int no = 0;
-    double t = bench_now();
     if (r->measuring)
         c->bytes += n;
     for (size_t i = 0; i < n; i++) {
@@ -425,7 +755,7 @@ static void feed(struct run *r, struct client *c, const unsigned char *p,
                 c->ts = T_IAC;
                 continue;
             }
-            break; /* data: to the frame counter below */
+            break; /* data: to the terminal below */
         case T_IAC:
             c->ts = T_DATA;
             if (b == WILL || b == WONT || b == DO || b == DONT) {
@@ -457,27 +787,56 @@ static void feed(struct run *r, struct client *c, const unsigned char *p,
             }
             c->ts = T_DATA;
             if (b == SE && c->sb_len >= 2 && c->sb[0] == OPT_TTYPE &&
-                c->sb[1] == TTYPE_SEND) {
-                static const unsigned char is[] = {IAC, SB, OPT_TTYPE, TTYPE_IS,
-                                                   'X', 'T', 'E', 'R', 'M',
-                                                   IAC, SE};
-                put(out, &no, (int)sizeof out, is, (int)sizeof is);
-            }
+                c->sb[1] == TTYPE_SEND)
+                ttype_is(r, out, &no, (int)sizeof out);
             continue;
         }
-        /* a data byte: look for the frame start */
-        if (b == (unsigned char)frame_start[c->match]) {
-            if (++c->match == sizeof frame_start - 1) {
-                c->match = 0;
-                on_frame(r, c, t);
-            }
-        } else {
-            c->match = b == '\033' ? 1 : 0;
+        if (c->scr.vs == V_GROUND && b >= 0x20 && b < 0x7f && c->scr.row &&
+            c->scr.col < r->w - 1) {
+            c->scr.col++; /* the common case, printing below row 0 */
+            continue;
         }
+        screen_byte(r, c, b, t, out, &no);
     }
     if (no > 0 && send(c->fd, out, (size_t)no, MSG_NOSIGNAL) < 0 &&
         errno != EAGAIN)
         client_close(r, c);
+}
+
+/* recv() for a probe: the time the bytes arrived, from the kernel's
+ * receive timestamp (SO_TIMESTAMPNS, on CLOCK_REALTIME) moved to our
+ * monotonic clock, else the time of the read. */
+static ssize_t recv_stamped(struct run *r, struct client *c,
+                            unsigned char *buf, size_t max, double *t)
+{
+    union {
+        struct cmsghdr align;
+        char b[CMSG_SPACE(sizeof(struct timespec))];
+    } ctl;
+    struct iovec iov = {buf, max};
+    struct msghdr m = {.msg_iov = &iov, .msg_iovlen = 1,
+                       .msg_control = ctl.b, .msg_controllen = sizeof ctl.b};
+    ssize_t n = recvmsg(c->fd, &m, 0);
+    double now = bench_now();
+    *t = c->read_at = now;
+    if (n <= 0)
+        return n;
+    for (struct cmsghdr *h = CMSG_FIRSTHDR(&m); h; h = CMSG_NXTHDR(&m, h)) {
+        if (h->cmsg_level != SOL_SOCKET || h->cmsg_type != SCM_TIMESTAMPNS)
+            continue;
+        struct timespec ts, real;
+        memcpy(&ts, CMSG_DATA(h), sizeof ts);
+        clock_gettime(CLOCK_REALTIME, &real);
+        double ago = (double)(real.tv_sec - ts.tv_sec) +
+                     (double)(real.tv_nsec - ts.tv_nsec) * 1e-9;
+        if (ago >= -stamp_slack && ago < 1.0) {
+            *t = now - (ago > 0 ? ago : 0);
+            return n;
+        }
+    }
+    if (r->measuring)
+        r->unstamped++;
+    return n;
 }
 
 /* Read what is there (at most `max` bytes); false if c closed. */
@@ -486,9 +845,16 @@ static bool client_read(struct run *r, struct client *c, size_t max)
     static unsigned char buf[READ_CHUNK];
     if (max > sizeof buf)
         max = sizeof buf;
-    ssize_t n = recv(c->fd, buf, max, 0);
+    double t;
+    ssize_t n;
+    if (c->kind == PROBE) {
+        n = recv_stamped(r, c, buf, max, &t);
+    } else {
+        n = recv(c->fd, buf, max, 0);
+        t = c->read_at = bench_now();
+    }
     if (n > 0) {
-        feed(r, c, buf, (size_t)n);
+        feed(r, c, buf, (size_t)n, t);
         return !c->closed;
     }
     if (n == 0 || (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)) {
@@ -515,6 +881,35 @@ static void on_slow_read(struct ev_loop *loop, ev_timer *w, int revents)
     client_read(r, c, budget > 0 ? budget : 1);
 }
 
+/* --- typing ---------------------------------------------------------------- */
+
+/* Send one key byte; false if c closed.  *sent says whether it went. */
+static bool send_key(struct run *r, struct client *c, char key, bool *sent)
+{
+    ssize_t n = send(c->fd, &key, 1, MSG_NOSIGNAL | MSG_DONTWAIT);
+    *sent = n == 1;
+    if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK) {
+        client_close(r, c);
+        return false;
+    }
+    if (*sent)
+        c->keys++;
+    return true;
+}
+
+/* The key the script of c holds at time t (0: none). */
+static char script_key(const struct run *r, const struct client *c, double t)
+{
+    (void)r;
+    if (c->kind == WALK) {
+        double p = fmod(t - c->play_at + c->walk_phase, walk_hold + turn_hold);
+        return p < walk_hold ? 'w' : 'd';
+    }
+    return c->kind == IDLE ? 0 : 'd';
+}
+
+/* Every 1/--key-hz: as a terminal, a new key goes out at once, a held one
+ * again only after the repeat delay, then on every call. */
 static void on_key(struct ev_loop *loop, ev_timer *w, int revents)
 {
     (void)revents;
@@ -522,21 +917,61 @@ static void on_key(struct ev_loop *loop, ev_timer *w, int revents)
     struct run *r = ev_userdata(loop);
     if (!c->first_frame)
         return; /* not playing yet */
-    char key = 'd';
-    if (c->kind == WALK)
-        key = c->keys % WALK_CYCLE < WALK_CYCLE - WALK_TURNS ? 'w' : 'd';
-    ssize_t n = send(c->fd, &key, 1, MSG_NOSIGNAL | MSG_DONTWAIT);
-    if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK) {
-        client_close(r, c);
+    double t = bench_now();
+    if (c->play_at == 0)
+        c->play_at = t;
+    char key = script_key(r, c, t);
+    if (!key)
+        return;
+    if (key == c->held && t - c->held_at < r->repeat_delay)
+        return; /* the terminal's repeat delay */
+    bool sent;
+    if (!send_key(r, c, key, &sent) || !sent)
+        return;
+    if (key != c->held) {
+        c->held = key;
+        c->held_at = t;
+    }
+    if (r->measuring && !c->waiting) {
+        c->waiting = true;
+        c->key_at = t;
+    }
+}
+
+/* A probe's next gap: --probe-every +- probe_jitter. */
+static double probe_gap(const struct run *r, struct client *c)
+{
+    return r->probe_every - probe_jitter +
+           2 * probe_jitter * bench_unit(&c->rng);
+}
+
+/* A probe taps the other turn key, and times it if nothing is pending. */
+static void on_probe(struct ev_loop *loop, ev_timer *w, int revents)
+{
+    (void)revents;
+    struct client *c = w->data;
+    struct run *r = ev_userdata(loop);
+    ev_timer_set(w, probe_gap(r, c), 0);
+    ev_timer_start(loop, w);
+    if (!c->first_frame)
+        return;
+    c->dir = c->dir > 0 ? -1 : 1;
+    double t = bench_now();
+    bool sent;
+    if (!send_key(r, c, c->dir > 0 ? 'd' : 'a', &sent) || !sent)
+        return;
+    if (!r->measuring)
+        return;
+    r->taps++;
+    probe_expire(r, c, t);
+    if (c->pending || isnan(c->shown)) {
+        r->skipped++; /* its turn is not timed: the last one still is */
         return;
     }
-    if (n == 1) {
-        c->keys++;
-        if (r->measuring && !c->waiting) {
-            c->waiting = true;
-            c->key_at = bench_now();
-        }
-    }
+    c->pending = true;
+    c->pend_at = t;
+    c->pend_from = c->shown;
+    c->pend_dir = c->dir;
 }
 
 /* The kind of client i: the kind furthest behind its share of the mix. */
@@ -544,7 +979,7 @@ static enum kind kind_of(const int mix[NKIND], const int counts[NKIND], int i)
 {
     int best = 0;
     double best_gap = -1e9;
-    for (int k = 0; k < NKIND; k++) {
+    for (int k = 0; k < PROBE; k++) {
         double gap = mix[k] / 100.0 * (i + 1) - counts[k];
         if (mix[k] > 0 && gap > best_gap) {
             best = k;
@@ -565,6 +1000,8 @@ static int client_open(struct run *r, struct client *c)
         int rcv = SLOW_RCVBUF;
         setsockopt(c->fd, SOL_SOCKET, SO_RCVBUF, &rcv, sizeof rcv);
     }
+    if (c->kind == PROBE)
+        setsockopt(c->fd, SOL_SOCKET, SO_TIMESTAMPNS, &one, sizeof one);
     struct sockaddr_in sa = {.sin_family = AF_INET,
                              .sin_port = htons((uint16_t)r->port)};
     sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK); /* loopback only */
@@ -573,16 +1010,27 @@ static int client_open(struct run *r, struct client *c)
         close(c->fd);
         return -1;
     }
+    top_clear(&c->scr, 0, r->w);
+    c->scr.top[r->w] = 0;
+    c->shown = NAN;
+    c->rng = 0x9e3779b97f4a7c15u * (uint64_t)(c->id + 1);
     ev_io_init(&c->rio, on_readable, c->fd, EV_READ);
     c->rio.data = c;
-    /* every client presses at the same rate, at its own phase */
-    double period = 1.0 / r->key_hz;
-    double phase = period * (double)((c->id * 7919) % 1000) / 1000.0;
-    ev_timer_init(&c->key_w, on_key, period + phase, period);
-    c->key_w.data = c;
+    c->key_w.data = c->slow_w.data = c;
+    if (c->kind == PROBE) {
+        ev_timer_init(&c->key_w, on_probe, probe_gap(r, c), 0);
+        ev_set_priority(&c->key_w, EV_MAXPRI);
+        ev_set_priority(&c->rio, EV_MAXPRI);
+    } else {
+        /* every client types at the same rate, at its own phase */
+        double period = 1.0 / r->key_hz;
+        double phase = period * (double)((c->id * 7919) % 1000) / 1000.0;
+        ev_timer_init(&c->key_w, on_key, period + phase, period);
+        c->walk_phase = (walk_hold + turn_hold) *
+                        (double)((c->id * 104729) % 1000) / 1000.0;
+    }
     ev_timer_init(&c->slow_w, on_slow_read, 1.0 / SLOW_SLICES,
                   1.0 / SLOW_SLICES);
-    c->slow_w.data = c;
     if (c->kind == SLOW)
         ev_timer_start(r->loop, &c->slow_w);
     else
@@ -590,6 +1038,17 @@ static int client_open(struct run *r, struct client *c)
     if (c->kind != IDLE)
         ev_timer_start(r->loop, &c->key_w);
     return 0;
+}
+
+/* Did c's frames come in the look it asked for? */
+static bool look_ok(const struct run *r, const struct client *c)
+{
+    const struct screen *s = &c->scr;
+    switch (r->look) {
+    case LOOK_K_SEED: return !s->saw_utf8 && !s->saw_256 && !s->saw_rgb;
+    case LOOK_K_256: return s->saw_utf8 && s->saw_256 && !s->saw_rgb;
+    default: return s->saw_utf8 && s->saw_rgb;
+    }
 }
 
 /* --- phases -------------------------------------------------------------- */
@@ -601,7 +1060,7 @@ static void on_phase(struct ev_loop *loop, ev_timer *w, int revents)
     double t = bench_now();
     if (r->phase == 0) {
         /* connecting: go on once everyone has a frame, or at the timeout */
-        if (r->got_first + r->closed < r->n &&
+        if (r->got_first + r->closed < r->n + r->np &&
             t - r->t_connect0 < r->connect_timeout)
             return;
         r->t_connected = t;
@@ -640,6 +1099,7 @@ struct row {
     size_t samples;
 };
 
+/* One kind of load client (or, for kind -1, turn and walk together). */
 static void summarise(struct run *r, int kind, struct row *row)
 {
     double secs = r->t_measure1 - r->t_measure0;
@@ -668,7 +1128,7 @@ static void summarise(struct run *r, int kind, struct row *row)
     }
     /* latency: one kind, or turn and walk together */
     struct lat all = {0};
-    for (int q = 0; q < NKIND; q++)
+    for (int q = 0; q < PROBE; q++)
         if (kind >= 0 ? q == kind : q <= WALK)
             for (size_t i = 0; i < r->lat[q].n; i++)
                 lat_add(&all, r->lat[q].v[i]);
@@ -680,24 +1140,61 @@ static void summarise(struct run *r, int kind, struct row *row)
     free(bps);
 }
 
-static void report(struct run *r, FILE *csv, const char *label)
+/* The probes' key-to-screen figures, ms. */
+struct screen_row {
+    double p50, p90, p99, lag50, lag99;
+    size_t samples;
+};
+
+static void summarise_screen(struct run *r, struct screen_row *s)
+{
+    s->samples = r->screen.n;
+    s->p50 = quantile(r->screen.v, r->screen.n, 0.5) * 1e3;
+    s->p90 = quantile(r->screen.v, r->screen.n, 0.9) * 1e3;
+    s->p99 = quantile(r->screen.v, r->screen.n, 0.99) * 1e3;
+    s->lag50 = quantile(r->lag.v, r->lag.n, 0.5) * 1e3;
+    s->lag99 = quantile(r->lag.v, r->lag.n, 0.99) * 1e3;
+}
+
+static const char csv_header[] =
+    "label,clients,kind,n,fps_p50,fps_p5,fps_min,lat_p50_ms,lat_p99_ms,"
+    "lat_samples,bytes_per_s_p50,server_cpu_pct,server_kib_per_client,"
+    "loadgen_cpu_pct,seconds,other_on_server_cpu_pct,look,screen_p50_ms,"
+    "screen_p90_ms,screen_p99_ms,screen_samples,screen_missed\n";
+
+/* Returns the number of clients that got a frame in another look. */
+static int report(struct run *r, FILE *csv, const char *label)
 {
     double secs = r->t_measure1 - r->t_measure0;
     double cpu = r->cpu0 >= 0 && r->cpu1 >= 0 ? (r->cpu1 - r->cpu0) / secs : -1;
     double self = (r->self1 - r->self0) / secs;
+    int all = r->n + r->np;
     double per_kib = r->rss0_kib > 0 && r->rss1_kib > 0
-                         ? (double)(r->rss1_kib - r->rss0_kib) / r->n
+                         ? (double)(r->rss1_kib - r->rss0_kib) / all
                          : -1;
-    int counts[NKIND] = {0};
-    for (int i = 0; i < r->n; i++)
+    int counts[NKIND] = {0}, framed = 0, right = 0;
+    for (int i = 0; i < all; i++) {
         counts[r->c[i].kind]++;
-    printf("\n## w3d-loadgen: %d clients (turn %d, walk %d, idle %d, slow %d), "
-           "%dx%d, keys %.0f/s, %.1f s measured\n\n",
-           r->n, counts[TURN], counts[WALK], counts[IDLE], counts[SLOW], r->w,
-           r->h, r->key_hz, secs);
+        if (r->c[i].first_frame) {
+            framed++;
+            right += look_ok(r, &r->c[i]);
+        }
+    }
+    printf("\n## w3d-loadgen: %d clients (turn %d, walk %d, idle %d, slow %d) "
+           "and %d probes, %dx%d, look %s (TTYPE %s), keys: repeats at %.0f/s "
+           "after %.2f s, %.1f s measured\n\n",
+           r->n, counts[TURN], counts[WALK], counts[IDLE], counts[SLOW], r->np,
+           r->w, r->h, look_names[r->look], look_ttype[r->look], r->key_hz,
+           r->repeat_delay, secs);
     printf("connected and first frame: %d of %d in %.2f s; closed by the "
            "server: %d\n",
-           r->got_first, r->n, r->t_connected - r->t_connect0, r->closed);
+           r->got_first, all, r->t_connected - r->t_connect0, r->closed);
+    static const char *const look_said[NLOOK] = {
+        "no UTF-8 and no 256 or 24-bit colours",
+        "half blocks (UTF-8) and 256 colours",
+        "half blocks (UTF-8) and 24-bit colours"};
+    printf("look: %d of %d clients got frames with %s%s\n", right, framed,
+           look_said[r->look], right < framed ? " (WRONG LOOK)" : "");
     printf("server: CPU %.0f%% of one core; RSS %ld KiB before, %ld KiB with "
            "the clients: %.0f KiB per client\n",
            cpu * 100, r->rss0_kib, r->rss1_kib, per_kib);
@@ -715,11 +1212,27 @@ static void report(struct run *r, FILE *csv, const char *label)
                r->server_cpu, busy * 100, cpu * 100, other * 100,
                steal * 100);
     }
+    struct screen_row sc;
+    summarise_screen(r, &sc);
+    if (r->np > 0)
+        printf("key to screen (%d probes tapping every %.2f-%.2f s, to the "
+               "end of the first frame that shows the turn): p50 %.1f ms, "
+               "p90 %.1f, p99 %.1f; %zu samples of %lu taps (%lu missed: not "
+               "shown in %.0f s; %lu not timed: the one before had not shown "
+               "yet); probe "
+               "reads came %.2f ms (p50), %.2f ms (p99) after the kernel "
+               "had the bytes%s\n",
+               r->np, r->probe_every - probe_jitter,
+               r->probe_every + probe_jitter, sc.p50, sc.p90, sc.p99,
+               sc.samples, r->taps, r->missed, probe_miss, r->skipped,
+               sc.lag50,
+               sc.lag99,
+               r->unstamped ? " (some reads had no kernel timestamp)" : "");
     printf("\n");
-    printf("| clients | n | frames/s p50 | p5 | min | latency ms p50 | p99 | "
-           "samples | KB/s p50 |\n");
+    printf("| clients | n | frames/s p50 | p5 | min | key to next frame ms "
+           "p50 | p99 | samples | KB/s p50 |\n");
     printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
-    for (int kind = -1; kind < NKIND; kind++) {
+    for (int kind = -1; kind < PROBE; kind++) {
         struct row row;
         summarise(r, kind, &row);
         if (row.n == 0)
@@ -734,13 +1247,15 @@ static void report(struct run *r, FILE *csv, const char *label)
                    row.lat_p50, row.lat_p99, row.samples, row.bps_p50 / 1e3);
         if (csv)
             fprintf(csv, "%s,%d,%s,%d,%.2f,%.2f,%.2f,%.2f,%.2f,%zu,%.0f,%.1f,"
-                         "%.1f,%.1f,%.2f,%.1f\n",
+                         "%.1f,%.1f,%.2f,%.1f,%s,%.2f,%.2f,%.2f,%zu,%lu\n",
                     label, r->n, name, row.n, row.fps_p50, row.fps_p5,
                     row.fps_min, row.lat_p50, row.lat_p99, row.samples,
                     row.bps_p50, cpu * 100, per_kib, self * 100, secs,
-                    other * 100);
+                    other * 100, look_names[r->look], sc.p50, sc.p90, sc.p99,
+                    sc.samples, r->missed);
     }
     fflush(stdout);
+    return framed - right;
 }
 
 /* --- main ---------------------------------------------------------------- */
@@ -748,19 +1263,28 @@ static void report(struct run *r, FILE *csv, const char *label)
 static const char usage[] =
     "usage: w3d-loadgen [--server PATH [--map FILE] | --pid PID --port N]\n"
     "                   [--clients N] [--seconds S] [--mix T,W,I,S]\n"
-    "                   [--size WxH] [--key-hz HZ] [--slow-rate BYTES]\n"
+    "                   [--size WxH] [--look seed|256|truecolor]\n"
+    "                   [--key-hz HZ] [--repeat-delay S] [--probes N]\n"
+    "                   [--probe-every S] [--slow-rate BYTES]\n"
     "                   [--connect-timeout S] [--csv FILE] [--label TEXT]\n"
     "                   [--no-pin]\n"
     "       w3d-loadgen -h | --help | --version\n"
     "  --server PATH   start this w3d-server (default build/w3d-server)\n"
     "  --map FILE      ... with this map (default: its built-in map)\n"
     "  --pid, --port   measure a server already listening on 127.0.0.1\n"
-    "  --clients N     clients, 1..10000 (10)\n"
+    "  --clients N     load clients, 1..10000 (10)\n"
     "  --seconds S     measurement time (10)\n"
     "  --mix T,W,I,S   percentages of turning, walking, idle and slow-reading\n"
     "                  clients (60,20,10,10)\n"
     "  --size WxH      window size sent with NAWS (80x24)\n"
-    "  --key-hz HZ     key presses per second of a playing client (30)\n"
+    "  --look L        the terminal every client is: seed (TTYPE VT100), 256\n"
+    "                  (XTERM-256COLOR, answers the UTF-8 probe: half\n"
+    "                  blocks) or truecolor (XTERM-DIRECT) (256)\n"
+    "  --key-hz HZ     key repeats per second of a held key (30)\n"
+    "  --repeat-delay S  seconds from a key's press to its first repeat (0.5)\n"
+    "  --probes N      extra clients timing key to screen, 0..64 (4)\n"
+    "  --probe-every S  a probe taps a turn key every S (+-0.1) seconds,\n"
+    "                  0.5..60 (0.6)\n"
     "  --slow-rate B   bytes per second a slow reader reads (2000)\n"
     "  --connect-timeout S  at most this long for all first frames (20)\n"
     "  --csv FILE      append one line per kind of client to FILE\n"
@@ -777,9 +1301,20 @@ static bool num(const char *s, double lo, double hi, double *v)
     return *s && !*end && *v >= lo && *v <= hi;
 }
 
+static bool look_from(const char *s, enum look_kind *l)
+{
+    for (int i = 0; i < NLOOK; i++)
+        if (strcmp(s, look_names[i]) == 0) {
+            *l = (enum look_kind)i;
+            return true;
+        }
+    return false;
+}
+
 int main(int argc, char **argv)
 {
-    struct run r = {.n = 10, .w = 80, .h = 24, .key_hz = 30,
+    struct run r = {.n = 10, .np = 4, .w = 80, .h = 24, .look = LOOK_K_256,
+                    .key_hz = 30, .repeat_delay = 0.5, .probe_every = 0.6,
                     .slow_rate = 2000, .seconds = 10, .connect_timeout = 20,
                     .mix = {60, 20, 10, 10}};
     const char *server = "build/w3d-server", *map = NULL, *csv_path = NULL;
@@ -819,12 +1354,21 @@ int main(int argc, char **argv)
             ok = num(val, 0.1, 600, &r.connect_timeout);
         } else if (strcmp(a, "--key-hz") == 0) {
             ok = num(val, 0.1, 1000, &r.key_hz);
+        } else if (strcmp(a, "--repeat-delay") == 0) {
+            ok = num(val, 0, 10, &r.repeat_delay);
+        } else if (strcmp(a, "--probes") == 0) {
+            ok = num(val, 0, PROBES_MAX, &v);
+            r.np = (int)v;
+        } else if (strcmp(a, "--probe-every") == 0) {
+            ok = num(val, 0.5, 60, &r.probe_every);
+        } else if (strcmp(a, "--look") == 0) {
+            ok = look_from(val, &r.look);
         } else if (strcmp(a, "--slow-rate") == 0) {
             ok = num(val, 10, 1e9, &v);
             r.slow_rate = (int)v;
         } else if (strcmp(a, "--size") == 0) {
             ok = sscanf(val, "%dx%d", &r.w, &r.h) == 2 && r.w >= 1 &&
-                 r.w < 255 && r.h >= 1 && r.h < 255;
+                 r.w <= SIZE_MAX_CELLS && r.h >= 1 && r.h <= SIZE_MAX_CELLS;
         } else if (strcmp(a, "--mix") == 0) {
             int *m = r.mix;
             ok = sscanf(val, "%d,%d,%d,%d", &m[0], &m[1], &m[2], &m[3]) == 4 &&
@@ -847,16 +1391,17 @@ int main(int argc, char **argv)
         fprintf(stderr, "w3d-loadgen: --pid and --port go together\n");
         return 2;
     }
+    int all = r.n + r.np;
     signal(SIGPIPE, SIG_IGN);
     struct rlimit rl;
     if (getrlimit(RLIMIT_NOFILE, &rl) == 0 && rl.rlim_cur < rl.rlim_max) {
         rl.rlim_cur = rl.rlim_max;
         setrlimit(RLIMIT_NOFILE, &rl);
     }
-    if (getrlimit(RLIMIT_NOFILE, &rl) == 0 && rl.rlim_cur < (rlim_t)r.n + 16) {
+    if (getrlimit(RLIMIT_NOFILE, &rl) == 0 && rl.rlim_cur < (rlim_t)all + 16) {
         fprintf(stderr, "w3d-loadgen: %d clients need more descriptors than "
                         "the limit of %llu\n",
-                r.n, (unsigned long long)rl.rlim_cur);
+                all, (unsigned long long)rl.rlim_cur);
         return 1;
     }
     bool pinned = do_pin && pin(0, 0);
@@ -870,7 +1415,7 @@ int main(int argc, char **argv)
         r.server_cpu = 1;
     r.rss0_kib = proc_rss_kib(r.pid);
 
-    r.c = calloc((size_t)r.n, sizeof *r.c);
+    r.c = calloc((size_t)all, sizeof *r.c);
     r.loop = ev_default_loop(EVFLAG_AUTO);
     if (!r.c || !r.loop) {
         fprintf(stderr, "w3d-loadgen: out of memory\n");
@@ -885,10 +1430,10 @@ int main(int argc, char **argv)
     int counts[NKIND] = {0};
     r.t_connect0 = bench_now();
     int status = 0;
-    for (int i = 0; i < r.n; i++) {
+    for (int i = 0; i < all; i++) {
         struct client *c = &r.c[i];
         c->id = i;
-        c->kind = kind_of(r.mix, counts, i);
+        c->kind = i < r.n ? kind_of(r.mix, counts, i) : PROBE;
         counts[c->kind]++;
         if (client_open(&r, c) != 0) {
             fprintf(stderr, "w3d-loadgen: connect: %s\n", strerror(errno));
@@ -908,20 +1453,26 @@ int main(int argc, char **argv)
         if (!csv)
             perror(csv_path);
         else if (fseek(csv, 0, SEEK_END) == 0 && ftell(csv) == 0)
-            fprintf(csv, "label,clients,kind,n,fps_p50,fps_p5,fps_min,"
-                         "lat_p50_ms,lat_p99_ms,lat_samples,bytes_per_s_p50,"
-                         "server_cpu_pct,server_kib_per_client,"
-                         "loadgen_cpu_pct,seconds,other_on_server_cpu_pct\n");
+            fputs(csv_header, csv);
     }
-    report(&r, csv, label);
+    int wrong = report(&r, csv, label);
     if (csv)
         fclose(csv);
-    if (r.got_first < r.n) {
+    if (r.got_first < all) {
         fprintf(stderr, "w3d-loadgen: only %d of %d clients got a frame\n",
-                r.got_first, r.n);
+                r.got_first, all);
         status = 1;
     }
-    for (int i = 0; i < r.n; i++)
+    if (wrong > 0) {
+        fprintf(stderr, "w3d-loadgen: %d clients got frames in another look "
+                        "than %s\n", wrong, look_names[r.look]);
+        status = 1;
+    }
+    if (r.np > 0 && r.screen.n == 0) {
+        fprintf(stderr, "w3d-loadgen: no probe saw a tap on its screen\n");
+        status = 1;
+    }
+    for (int i = 0; i < all; i++)
         client_close(&r, &r.c[i]);
     if (started) {
         int st = server_stop(&r);
@@ -932,6 +1483,8 @@ int main(int argc, char **argv)
     }
     for (int k = 0; k < NKIND; k++)
         free(r.lat[k].v);
+    free(r.screen.v);
+    free(r.lag.v);
     free(r.c);
     ev_loop_destroy(r.loop);
     return status;
