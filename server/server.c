@@ -1321,6 +1321,7 @@ int server_run(const struct config *cfg, const struct map *m,
         srv.shutdown_w.data = srv.sigint_w.data = srv.sigterm_w.data =
         srv.sigusr1_w.data = &srv;
     ev_io_start(srv.loop, &srv.accept_w);
+    ev_set_priority(&srv.tick_w, EV_MINPRI); /* reads before the tick */
     ev_timer_start(srv.loop, &srv.tick_w);
     ev_signal_start(srv.loop, &srv.sigint_w);
     ev_signal_start(srv.loop, &srv.sigterm_w);
