@@ -161,11 +161,16 @@ test-san:
 # the sources of the figures in docs/benchmarks.md: docs/bench-*.csv and the
 # plots docs/bench-rays.png and docs/bench-load.png; the printed tables go to
 # $(BUILD)/bench/*.txt.  The load test uses maps/big.map: the built-in map
-# has 832 floor cells, fewer than 1000 players need.  `make test-bench` (part
-# of `make check`) runs each at smoke size, a few seconds in all: it asserts
-# nothing about speed, but fails if a program or a libvterm check fails.
+# has 832 floor cells, fewer than 1000 players need.  Its clients are 256
+# look terminals (--look 256, half blocks) in the mixed series and in the
+# all-turning one, which also runs in each other look of LOAD_LOOKS (the
+# look column of the CSV tells them apart).  `make test-bench` (part of
+# `make check`) runs each at smoke size, a few seconds in all: it asserts
+# nothing about speed, but fails if a program or a libvterm check fails
+# (or a load client gets the wrong look, or no probe sees its key).
 LOAD_CLIENTS ?= 1 10 100 500 1000
 LOAD_TURN    ?= 100 500 1000
+LOAD_LOOKS   ?= 256 seed
 LOAD_SECONDS ?= 10
 BENCH_OUT    := $(BUILD)/bench
 LOAD_RUN      = $(LOADGEN) --server $(SERVER) --map maps/big.map \
@@ -185,9 +190,9 @@ bench: $(BENCH) $(LOADGEN) $(SERVER)
 	rm -f docs/bench-load.csv $(BENCH_OUT)/load.txt
 	for n in $(LOAD_CLIENTS); do \
 	  $(LOAD_RUN) --clients $$n --label mix >> $(BENCH_OUT)/load.txt || exit 1; done; \
-	for n in $(LOAD_TURN); do \
-	  $(LOAD_RUN) --clients $$n --mix 100,0,0,0 --label turn \
-	    >> $(BENCH_OUT)/load.txt || exit 1; done; \
+	for n in $(LOAD_TURN); do for l in $(LOAD_LOOKS); do \
+	  $(LOAD_RUN) --clients $$n --mix 100,0,0,0 --look $$l --label turn \
+	    >> $(BENCH_OUT)/load.txt || exit 1; done; done; \
 	cat $(BENCH_OUT)/load.txt
 	gnuplot -e "csv='docs/bench-load.csv'; out='docs/bench-load.png'" bench/load.gp
 
@@ -195,7 +200,9 @@ test-bench: $(BENCH) $(LOADGEN) $(SERVER)
 	@echo "bench: smoke runs (figures not checked) into $(BUILD)/bench-smoke.txt"
 	@{ $(BENCH) rays --smoke && $(BENCH) frame --smoke && \
 	   $(BENCH) wire --smoke && $(BENCH) hold --smoke && \
-	   $(LOADGEN) --server $(SERVER) --clients 5 --seconds 2; \
+	   $(LOADGEN) --server $(SERVER) --clients 5 --seconds 2 && \
+	   $(LOADGEN) --server $(SERVER) --clients 2 --seconds 1 --probes 2 \
+	     --look seed; \
 	 } > $(BUILD)/bench-smoke.txt 2>&1 || \
 	 { cat $(BUILD)/bench-smoke.txt; echo "bench: a smoke run FAILED"; exit 1; }
 

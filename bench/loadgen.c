@@ -26,7 +26,7 @@
  *          (in 10 slices), with a small receive buffer
  *
  * in the proportions of --mix (percentages, default 60,20,10,10).  Besides
- * them, --probes clients (4) measure key-to-screen latency: each taps 'd'
+ * them, --probes clients (8) measure key-to-screen latency: each taps 'd'
  * and 'a' in turn, --probe-every seconds apart (0.6) give or take
  * probe_jitter (0.1, uniformly, so that taps fall at every phase of the
  * server's tick), and times the first frame whose stats line shows the
@@ -1282,7 +1282,7 @@ static const char usage[] =
     "                  blocks) or truecolor (XTERM-DIRECT) (256)\n"
     "  --key-hz HZ     key repeats per second of a held key (30)\n"
     "  --repeat-delay S  seconds from a key's press to its first repeat (0.5)\n"
-    "  --probes N      extra clients timing key to screen, 0..64 (4)\n"
+    "  --probes N      extra clients timing key to screen, 0..64 (8)\n"
     "  --probe-every S  a probe taps a turn key every S (+-0.1) seconds,\n"
     "                  0.5..60 (0.6)\n"
     "  --slow-rate B   bytes per second a slow reader reads (2000)\n"
@@ -1313,7 +1313,7 @@ static bool look_from(const char *s, enum look_kind *l)
 
 int main(int argc, char **argv)
 {
-    struct run r = {.n = 10, .np = 4, .w = 80, .h = 24, .look = LOOK_K_256,
+    struct run r = {.n = 10, .np = 8, .w = 80, .h = 24, .look = LOOK_K_256,
                     .key_hz = 30, .repeat_delay = 0.5, .probe_every = 0.6,
                     .slow_rate = 2000, .seconds = 10, .connect_timeout = 20,
                     .mix = {60, 20, 10, 10}};
