@@ -7,7 +7,8 @@
 #   make check      unit, integration and end-to-end tests (they and the
 #                   benchmark programs need the packages of `deps.sh all`)
 #   make test       check, then all of it again built with ASan + UBSan
-#   make bench      the benchmarks of docs/benchmarks.md
+#   make bench      the benchmarks of docs/benchmarks.md (bench-load: the
+#                   load runs alone)
 #   make fuzz       libFuzzer targets (clang) for a set time each
 
 BUILD    ?= build
@@ -60,7 +61,7 @@ BENCH_PROGRAMS := $(if $(BENCH_SRC),$(BENCH)) \
 
 .SECONDARY:
 .PHONY: all run deps golden test check test-unit test-integration test-e2e test-san \
-	bench test-bench fuzz test-fuzz test-valgrind clean
+	bench bench-load test-bench fuzz test-fuzz test-valgrind clean
 all: $(PROGRAMS)
 
 # --- the engine -------------------------------------------------------------
@@ -187,6 +188,11 @@ bench: $(BENCH) $(LOADGEN) $(SERVER)
 	  s=$$?; cat $(BENCH_OUT)/wire.txt; test $$s = 0
 	$(BENCH) hold --csv docs/bench-hold.csv > $(BENCH_OUT)/hold.txt; \
 	  s=$$?; cat $(BENCH_OUT)/hold.txt; test $$s = 0
+	$(MAKE) --no-print-directory bench-load
+
+# The load runs alone (section 4 of docs/benchmarks.md), a few minutes.
+bench-load: $(LOADGEN) $(SERVER)
+	@mkdir -p $(BENCH_OUT)
 	rm -f docs/bench-load.csv $(BENCH_OUT)/load.txt
 	for n in $(LOAD_CLIENTS); do \
 	  $(LOAD_RUN) --clients $$n --label mix >> $(BENCH_OUT)/load.txt || exit 1; done; \
