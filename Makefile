@@ -11,7 +11,8 @@
 #   make check      unit, integration and end-to-end tests (they and the
 #                   benchmark programs need the packages of `deps.sh all`)
 #   make test       check, then all of it again built with ASan + UBSan
-#   make bench      the benchmarks of docs/benchmarks.md
+#   make bench      the benchmarks of docs/benchmarks.md (bench-load: the
+#                   load runs alone)
 #   make fuzz       libFuzzer targets (clang) for a set time each
 #   make screenshots  docs/screenshot-LOOK.png of every look, from a real
 #                   xterm under Xvfb (tools/screenshots.sh; not in make test)
@@ -73,7 +74,7 @@ BENCH_PROGRAMS := $(if $(BENCH_SRC),$(BENCH)) \
 
 .SECONDARY:
 .PHONY: all run play deps golden test check test-unit test-integration test-e2e test-san \
-	bench test-bench fuzz test-fuzz test-valgrind screenshots clean
+	bench bench-load test-bench fuzz test-fuzz test-valgrind screenshots clean
 all: $(PROGRAMS)
 
 # --- the engine -------------------------------------------------------------
@@ -192,11 +193,16 @@ test-san:
 # the sources of the figures in docs/benchmarks.md: docs/bench-*.csv and the
 # plots docs/bench-rays.png and docs/bench-load.png; the printed tables go to
 # $(BUILD)/bench/*.txt.  The load test uses maps/big.map: the built-in map
-# has 832 floor cells, fewer than 1000 players need.  `make test-bench` (part
-# of `make check`) runs each at smoke size, a few seconds in all: it asserts
-# nothing about speed, but fails if a program or a libvterm check fails.
+# has 832 floor cells, fewer than 1000 players need.  Its clients are 256
+# look terminals (--look 256, half blocks) in the mixed series and in the
+# all-turning one, which also runs in each other look of LOAD_LOOKS (the
+# look column of the CSV tells them apart).  `make test-bench` (part of
+# `make check`) runs each at smoke size, a few seconds in all: it asserts
+# nothing about speed, but fails if a program or a libvterm check fails
+# (or a load client gets the wrong look, or no probe sees its key).
 LOAD_CLIENTS ?= 1 10 100 500 1000
 LOAD_TURN    ?= 100 500 1000
+LOAD_LOOKS   ?= 256 seed
 LOAD_SECONDS ?= 10
 BENCH_OUT    := $(BUILD)/bench
 LOAD_RUN      = $(LOADGEN) --server $(SERVER) --map maps/big.map \
@@ -213,12 +219,17 @@ bench: $(BENCH) $(LOADGEN) $(SERVER)
 	  s=$$?; cat $(BENCH_OUT)/wire.txt; test $$s = 0
 	$(BENCH) hold --csv docs/bench-hold.csv > $(BENCH_OUT)/hold.txt; \
 	  s=$$?; cat $(BENCH_OUT)/hold.txt; test $$s = 0
+	$(MAKE) --no-print-directory bench-load
+
+# The load runs alone (section 4 of docs/benchmarks.md), a few minutes.
+bench-load: $(LOADGEN) $(SERVER)
+	@mkdir -p $(BENCH_OUT)
 	rm -f docs/bench-load.csv $(BENCH_OUT)/load.txt
 	for n in $(LOAD_CLIENTS); do \
 	  $(LOAD_RUN) --clients $$n --label mix >> $(BENCH_OUT)/load.txt || exit 1; done; \
-	for n in $(LOAD_TURN); do \
-	  $(LOAD_RUN) --clients $$n --mix 100,0,0,0 --label turn \
-	    >> $(BENCH_OUT)/load.txt || exit 1; done; \
+	for n in $(LOAD_TURN); do for l in $(LOAD_LOOKS); do \
+	  $(LOAD_RUN) --clients $$n --mix 100,0,0,0 --look $$l --label turn \
+	    >> $(BENCH_OUT)/load.txt || exit 1; done; done; \
 	cat $(BENCH_OUT)/load.txt
 	gnuplot -e "csv='docs/bench-load.csv'; out='docs/bench-load.png'" bench/load.gp
 
@@ -227,7 +238,9 @@ test-bench: $(BENCH) $(LOADGEN) $(SERVER)
 	@{ $(BENCH) rays --smoke && $(BENCH) frame --smoke && \
 	   $(BENCH) wire --smoke && $(BENCH) hold --smoke && \
 	   $(BENCH) dda --smoke && $(BENCH) encode --smoke && \
-	   $(LOADGEN) --server $(SERVER) --clients 5 --seconds 2; \
+	   $(LOADGEN) --server $(SERVER) --clients 5 --seconds 2 && \
+	   $(LOADGEN) --server $(SERVER) --clients 2 --seconds 1 --probes 2 \
+	     --look seed; \
 	 } > $(BUILD)/bench-smoke.txt 2>&1 || \
 	 { cat $(BUILD)/bench-smoke.txt; echo "bench: a smoke run FAILED"; exit 1; }
 

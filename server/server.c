@@ -2012,6 +2012,7 @@ int server_run(const struct config *cfg, const struct map *m,
     ev_io_start(srv.loop, &srv.accept_w);
     if (ssh)
         ev_io_start(srv.loop, &srv.ssh_accept_w);
+    ev_set_priority(&srv.tick_w, EV_MINPRI); /* reads before the tick */
     ev_timer_start(srv.loop, &srv.tick_w);
 
     ev_run(srv.loop, 0);
