@@ -891,17 +891,41 @@ static bool start(struct session *s, const struct session_env *env,
     return true;
 }
 
-/* The frame of a window below the minimum: what it needs, centred. */
+/* The frame of a window below the minimum: what it needs, centred, in
+ * words wrapped to the width (a 15-column window cannot hold the line:
+ * "window too" / "small: 15x8," / "need 20x10"); a word wider than the
+ * window is clipped, and lines below the last row are lost. */
 static void too_small_frame(struct session *s)
 {
     char text[64];
     snprintf(text, sizeof text, "window too small: %dx%d, need %dx%d",
              s->win_w, s->win_h, SESSION_W_MIN, SESSION_H_MIN);
     frame_fill(&s->next, blank);
-    int n = (int)strlen(text);
-    int x = n < s->next.w ? (s->next.w - n) / 2 : 0;
-    frame_text(&s->next, x, s->next.h / 2, text, 0, COLOR_DEFAULT,
-               COLOR_DEFAULT);
+    int w = s->next.w;
+    /* lines[i]: the start and length of line i in text */
+    int start[sizeof text], len[sizeof text], n = 0;
+    for (int i = 0; text[i];) {
+        int k = i, end = i; /* end: after the last word that fits */
+        while (text[k]) {
+            int e = k;
+            while (text[e] && text[e] != ' ')
+                e++;
+            if (e - i > w && end > i)
+                break;
+            end = e;
+            k = text[e] ? e + 1 : e;
+        }
+        start[n] = i;
+        len[n++] = end - i;
+        i = text[end] ? end + 1 : end;
+    }
+    int y = n < s->next.h ? (s->next.h - n) / 2 : 0;
+    for (int l = 0; l < n; l++) {
+        char line[sizeof text];
+        snprintf(line, sizeof line, "%.*s", len[l], text + start[l]);
+        int x = len[l] < w ? (w - len[l]) / 2 : 0;
+        frame_text(&s->next, x, y + l, line, 0, COLOR_DEFAULT, COLOR_DEFAULT);
+    }
 }
 
 /* The players online for the Tab list, best first (game_ranking()). */
