@@ -270,6 +270,8 @@ Test(keys, q_asks_n_resumes_y_quits_and_restores, .timeout = 30)
     cr_assert(tclient_wait_text(&c, "Quit? (y/n)", 3000), "no question");
     tclient_send_str(&c, "n");
     cr_assert(tclient_wait_gone(&c, "Quit? (y/n)", 3000), "n kept it");
+    tclient_pump(&c, 200);
+    cr_assert_not(c.closed, "n quit");
     /* resumed: the game goes on (a turn) and the connection stays */
     double x, y, h;
     cr_assert(tclient_pose(&c, &x, &y, &h));
