@@ -1,8 +1,11 @@
 #!/bin/sh
 # End to end with a real client: inetutils telnet running in tmux against
 # w3d-server.  Keys are typed with `tmux send-keys`; the screen is read with
-# `tmux capture-pane`.  It must show the view in the look of each
-# terminal, tell one player of the other, react to W and quit on Q, y.
+# `tmux capture-pane`.  It must ask each player's name, show the view in
+# the look of each terminal, tell one player of the other, walk smoothly
+# while W is held (repeats as a terminal sends them), and quit on Q, y
+# with the terminal restored (tmux's own flags: the alternate screen left,
+# the cursor shown).
 # Bounded: every wait gives up after a few seconds.  Uses its own tmux
 # server (-L) so it never touches anyone's tmux sessions.
 set -eu
@@ -39,9 +42,13 @@ port=$(sed -n 's/.*listening on .* port \([0-9]*\).*/\1/p' "$log" | head -n 1)
 
 # Player A: a 256-colour terminal with UTF-8 (the half-block picture);
 # player B, in a second window: a VT100 (the seed's ASCII shades).
+# (A's shell stays after telnet: a dead pane's flags say the cursor is
+# hidden whatever the client left.)
 tmux -L "$sock" new-session -d -s e2e -x 100 -y 30 \
-    "env TERM=xterm-256color LANG=C.UTF-8 telnet 127.0.0.1 $port"
+    "env TERM=xterm-256color LANG=C.UTF-8 telnet 127.0.0.1 $port; sleep 60"
 tmux -L "$sock" set-option -t e2e remain-on-exit on >/dev/null
+wait_for 'Name: ' || fail "no name prompt"
+tmux -L "$sock" send-keys -t e2e Enter   # Enter alone: a made-up name
 wait_for 'Player A \| X=' || fail "no stats line"
 wait_for 'Online=1' || fail "no players-online field"
 wait_for 'Q quit' || fail "no help line"
@@ -53,21 +60,59 @@ tmux -L "$sock" new-window -d -t e2e:1 -n b \
     "env TERM=vt100 LANG=C telnet 127.0.0.1 $port"
 screen_b() { tmux -L "$sock" capture-pane -p -t e2e:1; }
 i=0
+until screen_b | grep -q 'Name: '; do
+    i=$((i + 1)); [ $i -gt 100 ] && fail "B: no name prompt ($(screen_b))"
+    sleep 0.1
+done
+tmux -L "$sock" send-keys -t e2e:1 bob Enter
+i=0
 until screen_b | grep -Eq '[#Xx%]{3}' && screen_b | grep -q 'Player B'; do
     i=$((i + 1)); [ $i -gt 100 ] && fail "B: no seed walls ($(screen_b))"
     sleep 0.1
 done
 screen_b | grep -q '▀\|┌' && fail "B (vt100) got UTF-8: $(screen_b)"
-wait_for 'B joined' || fail "A was not told that B joined"
+wait_for 'bob joined' || fail "A was not told that B joined"
 echo "e2e: B (vt100) sees ASCII shades; A is told B joined"
 
+# Hold W as a terminal does: one press, the repeat delay (0.5 s), then
+# repeats (about 25 a second: each send-keys is a process of its own), the
+# position read every few repeats.  It must advance in several steps,
+# never back, none of them most of the way (no single jump), and at least
+# half the walking speed (3 units a second) over the time held: a player
+# moved a tap per repeat gets a third of that here.  (The room's wall
+# stops a walk at 10.4 units: at most 8 is asked.)
 before=$(stats)
-tmux -L "$sock" send-keys -t e2e w w w
-i=0
-while [ "$(stats)" = "$before" ]; do
-    i=$((i + 1)); [ $i -gt 50 ] && fail "W did not move ($before)"; sleep 0.1
+samples=$(mktemp)
+t0=$(date +%s.%N)
+tmux -L "$sock" send-keys -t e2e w
+sleep 0.5
+k=0
+while [ $k -lt 40 ]; do
+    tmux -L "$sock" send-keys -t e2e w
+    [ $((k % 4)) = 0 ] && stats >>"$samples"
+    sleep 0.03
+    k=$((k + 1))
 done
-echo "e2e: W moved the player: $before -> $(stats)"
+t1=$(date +%s.%N)
+sleep 1
+stats >>"$samples"
+verdict=$(awk -v start="$before" '
+    function dist(s,   a) { split(s, a, /[ =]/); return sqrt((a[2] - x0)^2 + (a[4] - y0)^2) }
+    BEGIN { split(start, a, /[ =]/); x0 = a[2]; y0 = a[4] }
+    { d = dist($0); if (d < last - 0.005) back = 1
+      if (d - last > big) big = d - last
+      if (d != last) steps++; last = d }
+    END { printf "%d %.2f %.2f %d\n", steps, last, big, back }' "$samples")
+set -- $verdict
+rm -f "$samples"
+[ "$4" = 0 ] || fail "the position went back while W was held"
+[ "$1" -ge 4 ] || fail "W held: $1 distinct positions, not several"
+want=$(awk -v a="$t0" -v b="$t1" 'BEGIN { w = 1.5 * (b - a); printf "%.2f", w < 8 ? w : 8 }')
+awk -v d="$2" -v w="$want" 'BEGIN { exit !(d >= w) }' ||
+    fail "W held $t0..$t1 walked only $2 (want $want)"
+awk -v d="$2" -v b="$3" 'BEGIN { exit !(b <= d / 2) }' ||
+    fail "W held: one jump of $3 of $2"
+echo "e2e: W held walked $2 units in $1 steps (largest $3): $before -> $(stats)"
 
 tmux -L "$sock" send-keys -t e2e q
 wait_for 'Quit\? \(y/n\)' || fail "no quit confirmation after Q"
@@ -75,10 +120,14 @@ tmux -L "$sock" send-keys -t e2e y
 wait_for 'Goodbye' || fail "no goodbye after Q, y"
 wait_for 'Connection closed' || fail "telnet was not disconnected"
 grep -q 'reason="quit"' "$log" || fail "server did not log the quit"
+[ "$(tmux -L "$sock" display-message -p -t e2e '#{alternate_on}')" = 0 ] ||
+    fail "the terminal is still on the alternate screen"
+[ "$(tmux -L "$sock" display-message -p -t e2e '#{cursor_flag}')" = 1 ] ||
+    fail "the cursor is still hidden"
 
 kill -TERM "$pid"
 status=0
 wait "$pid" || status=$?
 pid=
 [ "$status" = 0 ] || fail "server exit status $status"
-echo "e2e: telnet in tmux: two players, both looks, W and Q, y work"
+echo "e2e: telnet in tmux: two players, both looks, W held and Q, y (terminal restored) work"
