@@ -191,6 +191,12 @@ Test(map, a_missing_file_is_named, .timeout = 20)
 {
     refused_at_once("/nonexistent/w3d.map", "No such file or directory");
     refused_at_once("maps/no-such.map", "No such file or directory");
+    /* the server and the local game say it in the same words */
+    expect("w3d-server", ARGS("--map", "maps/no-such.map", "--port", "0",
+                              "--ssh-port", "0"),
+           2, "maps/no-such.map: No such file or directory");
+    expect("w3d", ARGS("--map", "maps/no-such.map"), 2,
+           "maps/no-such.map: No such file or directory");
 }
 
 /* --- help and version ---------------------------------------------------- */
