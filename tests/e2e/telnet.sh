@@ -1,11 +1,9 @@
 #!/bin/sh
 # End to end with a real client: inetutils telnet running in tmux against
 # w3d-server.  Keys are typed with `tmux send-keys`; the screen is read with
-# `tmux capture-pane`.  It must ask each player's name, show the view in
-# the look of each terminal, tell one player of the other, walk smoothly
-# while W is held (repeats as a terminal sends them), and quit on Q, y
-# with the terminal restored (tmux's own flags: the alternate screen left,
-# the cursor shown).
+# `tmux capture-pane`.  It must show the view in the look of each
+# terminal after the name prompt, tell one player of the other by name,
+# react to W and quit on Q, y.
 # Bounded: every wait gives up after a few seconds.  Uses its own tmux
 # server (-L) so it never touches anyone's tmux sessions.
 set -eu
@@ -48,7 +46,7 @@ tmux -L "$sock" new-session -d -s e2e -x 100 -y 30 \
     "env TERM=xterm-256color LANG=C.UTF-8 telnet 127.0.0.1 $port; sleep 60"
 tmux -L "$sock" set-option -t e2e remain-on-exit on >/dev/null
 wait_for 'Name: ' || fail "no name prompt"
-tmux -L "$sock" send-keys -t e2e Enter   # Enter alone: a made-up name
+tmux -L "$sock" send-keys -t e2e alice Enter
 wait_for 'Player A \| X=' || fail "no stats line"
 wait_for 'Online=1' || fail "no players-online field"
 wait_for 'Q quit' || fail "no help line"
@@ -71,8 +69,8 @@ until screen_b | grep -Eq '[#Xx%]{3}' && screen_b | grep -q 'Player B'; do
     sleep 0.1
 done
 screen_b | grep -q '▀\|┌' && fail "B (vt100) got UTF-8: $(screen_b)"
-wait_for 'bob joined' || fail "A was not told that B joined"
-echo "e2e: B (vt100) sees ASCII shades; A is told B joined"
+wait_for 'bob joined' || fail "A was not told that bob joined"
+echo "e2e: B (vt100) sees ASCII shades; A is told bob joined"
 
 # Hold W as a terminal does: one press, the repeat delay (0.5 s), then
 # repeats (about 25 a second: each send-keys is a process of its own), the
@@ -120,6 +118,7 @@ tmux -L "$sock" send-keys -t e2e y
 wait_for 'Goodbye' || fail "no goodbye after Q, y"
 wait_for 'Connection closed' || fail "telnet was not disconnected"
 grep -q 'reason="quit"' "$log" || fail "server did not log the quit"
+# the terminal restored: tmux's own flags for the pane
 [ "$(tmux -L "$sock" display-message -p -t e2e '#{alternate_on}')" = 0 ] ||
     fail "the terminal is still on the alternate screen"
 [ "$(tmux -L "$sock" display-message -p -t e2e '#{cursor_flag}')" = 1 ] ||
