@@ -73,6 +73,9 @@ tmux -L "$sock" start-server \; \
 tmux -L "$sock" set-option -t e2e remain-on-exit on >/dev/null
 tmux -L "$sock" pipe-pane -t e2e "cat > '$raw'"
 term=$(tmux -L "$sock" show-options -gv default-terminal)
+# The name prompt offers the SSH user name: Enter takes it.
+wait_for 'Name: alice' || fail "the prompt did not offer alice"
+tmux -L "$sock" send-keys -t e2e Enter
 wait_for 'Player A \| X=' || fail "no stats line"
 wait_for 'Online=1' || fail "no players-online field"
 screen | tail -n 1 | grep -q 'Q quit' || fail "frame does not fill the 30 rows"
@@ -96,7 +99,7 @@ ansi16) grep -Eq "$esc\[([0-9]*;)*(3[0-7]|9[0-7])m" "$raw" ;;
 truecolor) grep -Eq "$esc\[([0-9]*;)*[34]8;2;" "$raw" ;;
 esac || fail "the frames are not in the $want look's colours"
 echo "e2e-ssh: TERM=$term gives the $want look"
-wait_log 'join .* via=ssh user="alice" name=alice' || fail "not named alice"
+wait_log 'join .* name=alice .*via=ssh user="alice"' || fail "not named alice"
 
 before=$(stats)
 tmux -L "$sock" send-keys -t e2e w w w

@@ -2,7 +2,8 @@
 # End to end with a real client: inetutils telnet running in tmux against
 # w3d-server.  Keys are typed with `tmux send-keys`; the screen is read with
 # `tmux capture-pane`.  It must show the view in the look of each
-# terminal, tell one player of the other, react to W and quit on Q, y.
+# terminal after the name prompt, tell one player of the other by name,
+# react to W and quit on Q, y.
 # Bounded: every wait gives up after a few seconds.  Uses its own tmux
 # server (-L) so it never touches anyone's tmux sessions.
 set -eu
@@ -42,6 +43,8 @@ port=$(sed -n 's/.*listening on .* port \([0-9]*\).*/\1/p' "$log" | head -n 1)
 tmux -L "$sock" new-session -d -s e2e -x 100 -y 30 \
     "env TERM=xterm-256color LANG=C.UTF-8 telnet 127.0.0.1 $port"
 tmux -L "$sock" set-option -t e2e remain-on-exit on >/dev/null
+wait_for 'Name: ' || fail "no name prompt"
+tmux -L "$sock" send-keys -t e2e alice Enter
 wait_for 'Player A \| X=' || fail "no stats line"
 wait_for 'Online=1' || fail "no players-online field"
 wait_for 'Q quit' || fail "no help line"
@@ -53,13 +56,19 @@ tmux -L "$sock" new-window -d -t e2e:1 -n b \
     "env TERM=vt100 LANG=C telnet 127.0.0.1 $port"
 screen_b() { tmux -L "$sock" capture-pane -p -t e2e:1; }
 i=0
+until screen_b | grep -q 'Name: '; do
+    i=$((i + 1)); [ $i -gt 100 ] && fail "B: no name prompt ($(screen_b))"
+    sleep 0.1
+done
+tmux -L "$sock" send-keys -t e2e:1 bob Enter
+i=0
 until screen_b | grep -Eq '[#Xx%]{3}' && screen_b | grep -q 'Player B'; do
     i=$((i + 1)); [ $i -gt 100 ] && fail "B: no seed walls ($(screen_b))"
     sleep 0.1
 done
 screen_b | grep -q '▀\|┌' && fail "B (vt100) got UTF-8: $(screen_b)"
-wait_for 'B joined' || fail "A was not told that B joined"
-echo "e2e: B (vt100) sees ASCII shades; A is told B joined"
+wait_for 'bob joined' || fail "A was not told that bob joined"
+echo "e2e: B (vt100) sees ASCII shades; A is told bob joined"
 
 before=$(stats)
 tmux -L "$sock" send-keys -t e2e w w w

@@ -87,8 +87,10 @@ Test(ssh, a_player_joins_with_its_terminal_size_and_name, .timeout = 30)
     /* The frame is the PTY's 100x30: the help line is the last row. */
     cr_assert(tclient_row_has(&c, 29, "Q quit"), "help line not on row 29");
     tserver_read_log(&srv);
-    cr_assert(strstr(srv.log, "via=ssh user=\"alice\" name=alice"),
-              "no name in the join line:\n%s", srv.log);
+    /* The prompt offered the user name; Enter took it. */
+    cr_assert(strstr(srv.log, "name=alice x="), "no name in the join "
+              "line:\n%s", srv.log);
+    cr_assert(strstr(srv.log, "via=ssh user=\"alice\""), "%s", srv.log);
     /* xterm-256color chooses the 256 look, as over telnet. */
     cr_assert(strstr(srv.log, "term=\"xterm-256color\" size=100x30 "
                               "lang=\"C.UTF-8\" look=256"), "%s", srv.log);
@@ -241,17 +243,24 @@ Test(ssh, user_names_become_player_names_or_none, .timeout = 30)
     start(NULL);
     static const char *const users[] = {"x", "a-very-long-user-name", "a b",
                                         "Zed_9.x-y"};
-    static const char *const want[] = {"user=\"x\" name=-",
-                                       "user=\"a-very-long-user-name\" name=-",
-                                       "user=\"a b\" name=-",
-                                       "user=\"Zed_9.x-y\" name=Zed_9.x-y"};
+    /* An unusable user name is not offered: Enter at the prompt then
+     * takes a generated name. */
+    static const char *const name[] = {NULL, NULL, NULL, "Zed_9.x-y"};
     for (int i = 0; i < 4; i++) {
         const struct tclient_ssh_opts o = {.user = users[i]};
         struct tclient c;
         join_ssh(&c, 80, 24, &o, "Online=1");
         tserver_read_log(&srv);
-        cr_assert(strstr(srv.log, want[i]), "want '%s':\n%s", want[i],
-                  srv.log);
+        char user[64], named[64];
+        snprintf(user, sizeof user, "via=ssh user=\"%s\"", users[i]);
+        snprintf(named, sizeof named, "name=%s x=", users[i]);
+        cr_assert(strstr(srv.log, user), "want '%s':\n%s", user, srv.log);
+        if (name[i])
+            cr_assert(strstr(srv.log, named), "want '%s':\n%s", named,
+                      srv.log);
+        else
+            cr_assert_null(strstr(srv.log, named), "'%s' offered:\n%s",
+                           users[i], srv.log);
         tclient_close(&c);
         cr_assert(tserver_wait_log(&srv, "clients=0", 0, 3000));
     }
@@ -380,9 +389,11 @@ Test(ssh, openssh_forwarding_is_refused, .timeout = 40)
     cr_assert(strstr(out, "remote port forwarding failed"), "%s", out);
     cr_assert(tserver_wait_log(&srv, "request=\"port forwarding\"", 0, 2000));
     /* -X: x11-req (then a shell without a PTY: the usual line); ssh asks
-     * only with a display to forward to */
+     * only with a display to forward to, and, untrusted, only once xauth
+     * made a key with that display's X server: trusted, it sends fake
+     * data when there is no X server or no xauth */
     setenv("DISPLAY", ":99", 1);
-    st = run_ssh("-X -T -o ForwardX11Trusted=no x@127.0.0.1", out,
+    st = run_ssh("-X -T -o ForwardX11Trusted=yes x@127.0.0.1", out,
                  sizeof out);
     unsetenv("DISPLAY");
     cr_assert(tserver_wait_log(&srv, "request=\"x11 forwarding\"", 0, 2000),

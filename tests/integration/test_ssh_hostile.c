@@ -432,8 +432,10 @@ Test(ssh_hostile, two_hundred_connect_disconnect_cycles, .timeout = 120)
     cr_assert(wait_log_count(&a, "disconnect ", mark, CYCLES, 10000),
               "%d disconnects", tserver_count_log(&srv, "disconnect ", mark));
     tserver_read_log(&srv);
-    cr_assert_geq(tserver_count_log(&srv, "via=ssh user=", mark), x.logins,
-                  "joins");
+    /* every login reached its shell (a player only once it answers the
+     * name prompt, which these never read) */
+    cr_assert_geq(tserver_count_log(&srv, "debug pty 127.0.0.1", mark),
+                  x.logins, "shells");
     int connects = tserver_count_log(&srv, "info connect 127.0.0.1", mark);
     int disconnects = tserver_count_log(&srv, "info disconnect 127.0.0.1",
                                         mark);

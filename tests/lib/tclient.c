@@ -660,11 +660,18 @@ static void process(struct tclient *c, const unsigned char *in, size_t n)
         }
     }
     flush_data(c, data, &d);
-    if (!c->named && !c->manual_name && tclient_screen_has(c, "Name: ")) {
+    if (c->manual_name || !tclient_screen_has(c, "Name: "))
+        return;
+    if (!c->named) {
         c->named = true;
         if (c->name)
             tclient_send_str(c, c->name);
         tclient_send_str(c, "\r");
+    } else if (!c->renamed && tclient_screen_has(c, "taken by another")) {
+        /* The name offered (an SSH user name, as several clients of one
+         * user have) is in use: clear it, Enter takes a generated one. */
+        c->renamed = true;
+        tclient_send_str(c, "\x15\r");
     }
 }
 

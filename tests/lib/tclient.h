@@ -131,9 +131,10 @@ struct tclient {
     void *ssh, *channel;      /* TCLIENT_SSH: libssh's session, channel */
     /* The name prompt ("Name: ") is answered as a player would, once: with
      * `name` and Enter (NULL: Enter alone, a made-up name), unless
-     * manual_name is set (the test types it itself). */
+     * manual_name is set (the test types it itself); a name refused as
+     * taken is cleared once, and Enter takes a made-up one. */
     const char *name;
-    bool manual_name, named;
+    bool manual_name, named, renamed;
     /* tclient_connect_as(): the terminal's answers */
     const char *const *ttypes;
     int next_ttype;
