@@ -583,6 +583,8 @@ static void data_byte(struct tclient *c, unsigned char b, unsigned char *data,
     data[(*d)++] = b;
     c->data_bytes++;
     c->high_bytes += b >= 0x80;
+    if (c->capture && c->capture_len < c->capture_cap)
+        c->capture[c->capture_len++] = b;
     if (b == (unsigned char)dsr[c->dsr_match])
         c->dsr_match++;
     else

@@ -142,6 +142,11 @@ struct tclient {
     int cpr_answers;          /* position reports sent */
     uint64_t data_bytes;      /* bytes for the screen (telnet removed) */
     uint64_t high_bytes;      /* of them, bytes 0x80..0xff */
+    /* With capture set (caller-owned, capture_cap bytes), the bytes for
+     * the screen (telnet removed) are also kept there as they come, in
+     * order, until it is full (capture_len stops growing). */
+    unsigned char *capture;
+    size_t capture_len, capture_cap;
 };
 
 /*
