@@ -331,9 +331,9 @@ static void finish(struct local *l, int status, int signum)
 /* What the session asked for with its keys. */
 static void act(struct local *l, int r)
 {
-    if (r & SESSION_CHAT) /* (talking to the bots) */
+    for (int i = 0; (r & SESSION_CHAT) && i < session_chats(&l->s); i++)
         news_chat(&l->news, game_name(&l->world, l->s.player), l->s.player,
-                  session_chat(&l->s), ev_now(l->loop));
+                  session_chat(&l->s, i), ev_now(l->loop)); /* (to the bots) */
     if (r & SESSION_QUIT)
         finish(l, LOCAL_EXIT_OK, 0);
     else if (r & SESSION_SUSPEND)

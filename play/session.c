@@ -446,10 +446,9 @@ static int chat_given(struct session *s, const char *text, double now)
     }
     s->chat_at[s->chat_head] = now;
     s->chat_head = (s->chat_head + 1) % SESSION_CHAT_BURST;
-    size_t n = strlen(text);
-    n = n < SESSION_CHAT_MAX ? n : SESSION_CHAT_MAX; /* (the editor's cap) */
-    memcpy(s->chat, text, n);
-    s->chat[n] = 0;
+    /* (the limit lets at most SESSION_CHAT_BURST through at once) */
+    snprintf(s->chat[s->n_chat++], sizeof s->chat[0], "%.*s",
+             SESSION_CHAT_MAX, text);
     return SESSION_CHAT;
 }
 
@@ -501,6 +500,7 @@ int session_input(struct session *s, struct world *w, const unsigned char *in,
     bool moved = false;
     if (n > SESSION_READ_MAX)
         n = SESSION_READ_MAX;
+    s->n_chat = 0;
     if (n > 0)
         s->last_input = now;
 
@@ -553,6 +553,7 @@ size_t session_frame_max(int w, int h)
 
 int session_tick(struct session *s, struct world *w, double now)
 {
+    s->n_chat = 0;
     if (!keys_pending(&s->keys) || now - s->last_input < escape_wait)
         return 0;
     struct keys_event e;

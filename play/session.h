@@ -99,7 +99,7 @@ enum {
     SESSION_JOINED = 1u << 4,  /* the name prompt was answered: the player
                                 * is in the world now, with its name */
     SESSION_FULL = 1u << 5,    /* ... or could not get in: no room */
-    SESSION_CHAT = 1u << 6     /* a chat line was sent: session_chat() */
+    SESSION_CHAT = 1u << 6     /* chat lines were sent: session_chats() */
 };
 
 /* What a line being typed is for. */
@@ -176,7 +176,11 @@ struct session {
     char line_error[64];  /* why the name typed was refused, or "" */
     double chat_at[SESSION_CHAT_BURST]; /* when the last lines were sent */
     int chat_head;
-    char chat[SESSION_CHAT_MAX + 1]; /* the line sent (SESSION_CHAT) */
+    char chat[SESSION_CHAT_BURST][SESSION_CHAT_MAX + 1]; /* the lines sent
+                          * by the last session_input() or session_tick()
+                          * (SESSION_CHAT): as many as the limit lets
+                          * through at once */
+    int n_chat;
     struct session_note notes[SESSION_NOTES]; /* oldest first */
     int n_notes;
     struct session_game game; /* the shown frame's */
@@ -219,11 +223,16 @@ int session_join(struct session *s, struct world *w);
  * SESSION_JOINED, or SESSION_FULL when there is no room). */
 void session_ask_name(struct session *s, const char *suggest);
 
-/* The chat line that SESSION_CHAT says was sent: printable ASCII, at most
- * SESSION_CHAT_MAX characters. */
-static inline const char *session_chat(const struct session *s)
+/* The chat lines that SESSION_CHAT says the last session_input() or
+ * session_tick() sent (one read may hold several), and line i of them,
+ * oldest first: printable ASCII, at most SESSION_CHAT_MAX characters. */
+static inline int session_chats(const struct session *s)
 {
-    return s->chat;
+    return s->n_chat;
+}
+static inline const char *session_chat(const struct session *s, int i)
+{
+    return s->chat[i];
 }
 
 /* Show a line to this player alone until `until` (the front end's clock)

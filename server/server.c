@@ -646,16 +646,17 @@ static void joined(struct client *c, double now)
     }
 }
 
-/* Player c said something. */
+/* Player c said something (a line or a few). */
 static void chat(struct client *c, double now)
 {
     struct server *srv = c->srv;
     const char *name = game_name(&srv->world, c->s.player);
-    if (news_chat(&srv->news, name, c->s.player, session_chat(&c->s), now) ==
-        0)
-        log_msg(srv->log, LOG_INFO, "chat %s name=%s: %s", c->peer, name,
-                srv->news.history[srv->news.n_history - 1].text +
-                    strlen(name) + 2);
+    for (int i = 0; i < session_chats(&c->s); i++)
+        if (news_chat(&srv->news, name, c->s.player, session_chat(&c->s, i),
+                      now) == 0)
+            log_msg(srv->log, LOG_INFO, "chat %s name=%s: %s", c->peer, name,
+                    srv->news.history[srv->news.n_history - 1].text +
+                        strlen(name) + 2);
 }
 
 /* Act on what session_input() or session_tick() said.  Returns false if
