@@ -12,7 +12,8 @@
  * tests/integration/maps/corridor.map where the first two players spawn
  * facing each other: A fires, scores, B sees who hit it and respawns.
  * Bots: --bots 3 with one client shows Online=4 and the bots walking on
- * its minimap.
+ * its minimap (in the small room of tests/integration/maps/box.map, all of
+ * which the minimap shows).
  */
 #include <criterion/criterion.h>
 #include <signal.h>
@@ -24,6 +25,7 @@
 
 #define ROOM "tests/integration/maps/room.map"
 #define CORRIDOR "tests/integration/maps/corridor.map"
+#define BOX "tests/integration/maps/box.map"
 
 static struct tserver srv;
 
@@ -136,13 +138,9 @@ Test(game, chat_reaches_others_as_printable_characters_only, .timeout = 60)
     /* What is left printable: ESC [ 2 J is one key sequence (nothing
      * typed), ESC ] an Alt-] (not text), BEL and 0xFF nothing. */
     const char *want = "alice: hi 0;pwn  there";
-    cr_assert(tclient_wait_text(&b, want, 3000), "bob never saw the line");
-    cr_assert(tclient_wait_text(&a, want, 3000), "alice never saw it");
-    char row[256];
-    cr_assert_not_null(row_with(&b, want, row, sizeof row));
-    const char *at = strstr(row, want);
-    cr_assert(at > row && at[-1] == ' ' && at[strlen(want)] == ' ',
-              "more on the row: '%s'", row);
+    cr_assert(tclient_wait_text(&b, "alice: hi", 3000),
+              "bob never saw the line");
+    pump_both(&a, &b, 300);
 
     /* B's bytes since: none A chose outside printable ASCII */
     cr_assert_gt(b.capture_len, 0);
@@ -153,6 +151,14 @@ Test(game, chat_reaches_others_as_printable_characters_only, .timeout = 60)
                   "an OSC reached bob");
     cr_assert_not(holds(seen, b.capture_len, "\x1b[2J", 4),
                   "a clear reached bob");
+    /* and the screens show the printable rest, alone on its row */
+    cr_assert(tclient_wait_text(&a, want, 3000), "alice never saw it");
+    char row[256];
+    cr_assert_not_null(row_with(&b, want, row, sizeof row), "bob sees '%s'",
+                       row_with(&b, "alice: hi", row, sizeof row));
+    const char *at = strstr(row, want);
+    cr_assert(at > row && at[-1] == ' ' && at[strlen(want)] == ' ',
+              "more on the row: '%s'", row);
     b.capture = NULL;
     tserver_read_log(&srv);
     cr_assert(strstr(srv.log, "name=alice: hi 0;pwn  there\n"),
@@ -283,7 +289,7 @@ static void minimap_places(const struct tclient *c, char own, int at[26])
 
 Test(game, bots_fill_the_server_and_walk, .timeout = 60)
 {
-    static const char *const flags[] = {"--map", ROOM, "--bots", "3", NULL};
+    static const char *const flags[] = {"--map", BOX, "--bots", "3", NULL};
     start(flags);
     struct tclient a;
     join_as(&a, "alice", 80, 24);
@@ -292,11 +298,12 @@ Test(game, bots_fill_the_server_and_walk, .timeout = 60)
     const char *p = strstr(tclient_row(&a, 0, row, sizeof row), "Player ");
     cr_assert_not_null(p);
     char own = p[7];
+    /* the whole box is on the minimap: three letters, then one moves */
     int first[26], now[26], seen = 0;
     minimap_places(&a, own, first);
     for (int k = 0; k < 26; k++)
         seen += first[k] >= 0;
-    cr_assert_geq(seen, 1, "no bot on the minimap");
+    cr_assert_eq(seen, 3, "%d bots on the minimap, not 3", seen);
     bool moved = false;
     int64_t end = tclient_now_ms() + 5000;
     while (!moved && tclient_now_ms() < end) {
@@ -309,8 +316,8 @@ Test(game, bots_fill_the_server_and_walk, .timeout = 60)
     /* and they are in the list under their names */
     tclient_send_str(&a, "\t");
     cr_assert(tclient_wait_text(&a, "hits", 2000), "no list");
-    cr_assert(tclient_screen_has(&a, "bot-1"));
-    cr_assert(tclient_screen_has(&a, "bot-2") &&
+    cr_assert(tclient_screen_has(&a, "bot-1") &&
+              tclient_screen_has(&a, "bot-2") &&
               tclient_screen_has(&a, "bot-3"));
     tclient_close(&a);
     stop_clean();
