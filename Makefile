@@ -237,7 +237,7 @@ test-bench: $(BENCH) $(LOADGEN) $(SERVER)
 	@echo "bench: smoke runs (figures not checked) into $(BUILD)/bench-smoke.txt"
 	@{ $(BENCH) rays --smoke && $(BENCH) frame --smoke && \
 	   $(BENCH) wire --smoke && $(BENCH) hold --smoke && \
-	   $(BENCH) dda --smoke && $(BENCH) encode --smoke && \
+	   $(BENCH) dda --smoke && $(BENCH) encode --smoke && $(BENCH) bots --smoke && \
 	   $(LOADGEN) --server $(SERVER) --clients 5 --seconds 2 && \
 	   $(LOADGEN) --server $(SERVER) --clients 2 --seconds 1 --probes 2 \
 	     --look seed; \
