@@ -50,7 +50,7 @@ Test(news, chat_keeps_only_printable_ascii_for_every_byte)
         news_init(&n, &world);
         char text[4] = {'a', (char)b, 'z', 0};
         cr_assert_eq(news_chat(&n, "alice", 0, text, 0), 0);
-        char want[16];
+        char want[32];
         if (b >= 0x20 && b <= 0x7e)
             snprintf(want, sizeof want, "alice: a%cz", b);
         else
@@ -125,7 +125,7 @@ Test(news, chat_lines_carry_the_name_colour_and_the_stack_keeps_four)
     struct news n;
     news_init(&n, &world);
     for (int i = 1; i <= 6; i++) {
-        char t[8];
+        char t[16];
         snprintf(t, sizeof t, "m%d", i);
         unsigned seq = n.seq;
         cr_assert_eq(news_chat(&n, "carol", 2, t, i), 0);
@@ -134,7 +134,7 @@ Test(news, chat_lines_carry_the_name_colour_and_the_stack_keeps_four)
     cr_assert_eq(n.n, NEWS_LINES);
     cr_assert_eq(NEWS_LINES, 4);
     for (int i = 0; i < 4; i++) {
-        char want[16];
+        char want[32];
         snprintf(want, sizeof want, "carol: m%d", i + 3);
         cr_assert_str_eq(n.lines[i].text, want);
         const struct hud_message *m = &news_messages(&n)[i];
@@ -215,7 +215,7 @@ Test(news, a_joiner_gets_the_last_five_chat_lines)
     cr_assert_str_eq(n.history[0].text, "ann: first");
     news_init(&n, &world);
     for (int i = 1; i <= 7; i++) {
-        char t[8];
+        char t[16];
         snprintf(t, sizeof t, "m%d", i);
         cr_assert_eq(news_chat(&n, i % 2 ? "ann" : "bo", i % 2 ? 0 : 1, t, i),
                      0);
@@ -226,7 +226,7 @@ Test(news, a_joiner_gets_the_last_five_chat_lines)
     cr_assert_eq(n.n_history, 5);
     for (int k = 0; k < 5; k++) {
         int i = k + 3;
-        char want[16];
+        char want[32];
         snprintf(want, sizeof want, "%s: m%d", i % 2 ? "ann" : "bo", i);
         cr_assert_str_eq(n.history[k].text, want, "history %d", k);
         cr_assert_eq(n.history[k].colour, i % 2 ? 0 : 1);

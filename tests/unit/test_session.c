@@ -188,7 +188,7 @@ Test(prompt, every_byte_value_in_one_read_and_byte_by_byte)
         else
             cr_assert_str_eq(whole.name, bytes.name, "byte %02x", b);
         const struct outcome *o = &whole;
-        char want[8];
+        char want[16];
         if (in_name_set(b)) {
             snprintf(want, sizeof want, "ab%c", b);
             cr_assert(o->joined, "byte %02x", b);
@@ -293,11 +293,11 @@ Test(chat, five_lines_in_ten_seconds_and_the_sixth_refused)
     struct session s;
     player(&s, &w);
     for (int i = 0; i < 5; i++) {
-        char in[16];
+        char in[32];
         int n = snprintf(in, sizeof in, "tline %d\r", i);
         int r = type(&s, &w, in, (size_t)n, i % 2, 10.0 + i);
         cr_assert(r & SESSION_CHAT, "line %d refused", i);
-        char want[16];
+        char want[32];
         snprintf(want, sizeof want, "line %d", i);
         cr_assert_eq(session_chats(&s), 1);
         cr_assert_str_eq(session_chat(&s, 0), want);
