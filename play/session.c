@@ -152,6 +152,8 @@ int session_open(struct session *s, enum look look_max)
     s->look_max = look_max;
     s->player = -1;
     lineedit_init(&s->line, NAME_LEN_MAX);
+    for (int i = 0; i < SESSION_CHAT_BURST; i++)
+        s->chat_at[i] = -INFINITY; /* no line yet (any time, 0 too, is one) */
     choose_style(s);
     if (resize(s, SESSION_W_DEFAULT, SESSION_H_DEFAULT) < 0)
         return -2;
@@ -435,7 +437,7 @@ static int chat_given(struct session *s, const char *text, double now)
     if (!text[0] || strspn(text, " ") == strlen(text))
         return 0;
     double oldest = s->chat_at[s->chat_head];
-    if (oldest > 0 && now - oldest < SESSION_CHAT_WINDOW) {
+    if (now - oldest < SESSION_CHAT_WINDOW) {
         char why[SESSION_NOTE_TEXT];
         snprintf(why, sizeof why,
                  "not sent: at most %d lines in %d s (wait %.0f s)",

@@ -363,7 +363,7 @@ Test(chat, several_lines_in_one_read_are_all_sent)
     static const char seven[] = "ta\rtb\rtc\rtd\rte\rtf\rtg\r";
     session_close(&s, &w);
     player(&s, &w);
-    r = type(&s, &w, seven, sizeof seven - 1, false, 1);
+    r = type(&s, &w, seven, sizeof seven - 1, false, 0); /* (at time 0) */
     cr_assert_eq(session_chats(&s), 5);
     cr_assert_str_eq(session_chat(&s, 4), "e");
     cr_assert_eq(s.n_notes, 2, "two refusals, two notes");
