@@ -91,9 +91,11 @@ Test(valgrind, scenario_is_clean, .timeout = 180)
     close(r);
     close(g);
 
-    /* Stats, then A quits with Q. */
+    /* Stats, then A quits with Q, y. */
     kill(srv.pid, SIGUSR1);
     tclient_send_str(&a, "q");
+    cr_assert(tclient_wait_text(&a, "Quit? (y/n)", SLOW_MS), "no Quit?");
+    tclient_send_str(&a, "y");
     cr_assert(tclient_wait_closed(&a, SLOW_MS), "A was not let go");
     cr_assert(tserver_wait_log(&srv, "reason=\"quit\"", 0, SLOW_MS));
 

@@ -99,7 +99,8 @@ Test(valgrind, ssh_scenario_is_clean, .timeout = 240)
         tclient_pump(&b, 50);
     tserver_read_log(&srv);
     cr_assert(strstr(srv.log, "no-pty ") && strstr(srv.log, "request=\"exec\"")
-              && strstr(srv.log, "user=\"alice\" name=alice"), "%s",
+              && strstr(srv.log, "name=alice x=") &&
+              strstr(srv.log, "via=ssh user=\"alice\""), "%s",
               srv.log);
     cr_assert_eq(tserver_stop(&srv, 0, SLOW_MS), 0,
                  "valgrind found something (report above)");
