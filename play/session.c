@@ -152,6 +152,8 @@ int session_open(struct session *s, enum look look_max)
     s->look_max = look_max;
     s->player = -1;
     lineedit_init(&s->line, NAME_LEN_MAX);
+    for (int i = 0; i < SESSION_CHAT_BURST; i++)
+        s->chat_at[i] = -INFINITY; /* no line yet (any time, 0 too, is one) */
     choose_style(s);
     if (resize(s, SESSION_W_DEFAULT, SESSION_H_DEFAULT) < 0)
         return -2;
@@ -435,7 +437,7 @@ static int chat_given(struct session *s, const char *text, double now)
     if (!text[0] || strspn(text, " ") == strlen(text))
         return 0;
     double oldest = s->chat_at[s->chat_head];
-    if (oldest > 0 && now - oldest < SESSION_CHAT_WINDOW) {
+    if (now - oldest < SESSION_CHAT_WINDOW) {
         char why[SESSION_NOTE_TEXT];
         snprintf(why, sizeof why,
                  "not sent: at most %d lines in %d s (wait %.0f s)",
@@ -446,10 +448,9 @@ static int chat_given(struct session *s, const char *text, double now)
     }
     s->chat_at[s->chat_head] = now;
     s->chat_head = (s->chat_head + 1) % SESSION_CHAT_BURST;
-    size_t n = strlen(text);
-    n = n < SESSION_CHAT_MAX ? n : SESSION_CHAT_MAX; /* (the editor's cap) */
-    memcpy(s->chat, text, n);
-    s->chat[n] = 0;
+    /* (the limit lets at most SESSION_CHAT_BURST through at once) */
+    snprintf(s->chat[s->n_chat++], sizeof s->chat[0], "%.*s",
+             SESSION_CHAT_MAX, text);
     return SESSION_CHAT;
 }
 
@@ -501,6 +502,7 @@ int session_input(struct session *s, struct world *w, const unsigned char *in,
     bool moved = false;
     if (n > SESSION_READ_MAX)
         n = SESSION_READ_MAX;
+    s->n_chat = 0;
     if (n > 0)
         s->last_input = now;
 
@@ -553,6 +555,7 @@ size_t session_frame_max(int w, int h)
 
 int session_tick(struct session *s, struct world *w, double now)
 {
+    s->n_chat = 0;
     if (!keys_pending(&s->keys) || now - s->last_input < escape_wait)
         return 0;
     struct keys_event e;

@@ -131,9 +131,10 @@ struct tclient {
     void *ssh, *channel;      /* TCLIENT_SSH: libssh's session, channel */
     /* The name prompt ("Name: ") is answered as a player would, once: with
      * `name` and Enter (NULL: Enter alone, a made-up name), unless
-     * manual_name is set (the test types it itself). */
+     * manual_name is set (the test types it itself); a name refused as
+     * taken is cleared once, and Enter takes a made-up one. */
     const char *name;
-    bool manual_name, named;
+    bool manual_name, named, renamed;
     /* tclient_connect_as(): the terminal's answers */
     const char *const *ttypes;
     int next_ttype;
@@ -142,6 +143,11 @@ struct tclient {
     int cpr_answers;          /* position reports sent */
     uint64_t data_bytes;      /* bytes for the screen (telnet removed) */
     uint64_t high_bytes;      /* of them, bytes 0x80..0xff */
+    /* With capture set (caller-owned, capture_cap bytes), the bytes for
+     * the screen (telnet removed) are also kept there as they come, in
+     * order, until it is full (capture_len stops growing). */
+    unsigned char *capture;
+    size_t capture_len, capture_cap;
 };
 
 /*
