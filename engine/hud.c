@@ -30,6 +30,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "w3d/fmt.h"
+
 enum {
     MINIMAP_X = 0,       /* left column of the box */
     MINIMAP_Y = 1,       /* top row: just below the stats line */
@@ -275,43 +277,58 @@ static void draw_stats(const struct style *st, const struct look_hud *hc,
      * goes first (rank 0 never). */
     enum { FIELDS = 8, FIELD_MAX = 48 };
     char text[FIELDS][FIELD_MAX];
+    struct fmt t[FIELDS];
     int rank[FIELDS], n = 0;
+    for (int i = 0; i < FIELDS; i++)
+        fmt_init(&t[i], text[i], FIELD_MAX);
     if (hud->letter) {
-        snprintf(text[n], FIELD_MAX, "Player %c", hud->letter);
+        fmt_str(&t[n], "Player ");
+        fmt_char(&t[n], hud->letter);
         rank[n++] = 0;
     }
-    snprintf(text[n], FIELD_MAX, "X=%.2f Y=%.2f Heading=%.1f", hud->x,
-             hud->y, hud->heading_deg);
+    fmt_str(&t[n], "X=");
+    fmt_fixed(&t[n], hud->x, 2);
+    fmt_str(&t[n], " Y=");
+    fmt_fixed(&t[n], hud->y, 2);
+    fmt_str(&t[n], " Heading=");
+    fmt_fixed(&t[n], hud->heading_deg, 1);
     rank[n++] = 0;
     if (hud->score) {
-        snprintf(text[n], FIELD_MAX, "%s", hud->score);
+        fmt_str(&t[n], hud->score);
         rank[n++] = 1;
     }
     if (hud->deaths) {
-        snprintf(text[n], FIELD_MAX, "%s", hud->deaths);
+        fmt_str(&t[n], hud->deaths);
         rank[n++] = 6;
     }
     if (hud->round) {
-        snprintf(text[n], FIELD_MAX, "%s", hud->round);
+        fmt_str(&t[n], hud->round);
         rank[n++] = 3;
     }
     if (hud->fps >= 0) {
-        snprintf(text[n], FIELD_MAX, "FPS=%.0f", hud->fps);
+        fmt_str(&t[n], "FPS=");
+        fmt_fixed(&t[n], hud->fps, 0);
         rank[n++] = 4;
     }
     if (hud->online >= 0) {
-        snprintf(text[n], FIELD_MAX, "Online=%d", hud->online);
+        fmt_str(&t[n], "Online=");
+        fmt_int(&t[n], hud->online);
         rank[n++] = 2;
     }
     if (hud->rtt_ms > 0) {
-        snprintf(text[n], FIELD_MAX, "RTT=%.0fms", hud->rtt_ms);
+        fmt_str(&t[n], "RTT=");
+        fmt_fixed(&t[n], hud->rtt_ms, 0);
+        fmt_str(&t[n], "ms");
         rank[n++] = 5;
     }
+    /* A field's length as shown (cut at FIELD_MAX - 1). */
+    int shown[FIELDS];
     bool keep[FIELDS];
     int width = -3;
     for (int i = 0; i < n; i++) {
         keep[i] = true;
-        width += (int)strlen(text[i]) + 3;
+        shown[i] = t[i].len < FIELD_MAX ? (int)t[i].len : FIELD_MAX - 1;
+        width += shown[i] + 3;
     }
     while (width > f->w - 2) {
         int worst = -1;
@@ -321,14 +338,17 @@ static void draw_stats(const struct style *st, const struct look_hud *hc,
         if (worst < 0)
             break;
         keep[worst] = false;
-        width -= (int)strlen(text[worst]) + 3;
+        width -= shown[worst] + 3;
     }
     char line[STATS_MAX];
-    size_t len = 0;
+    struct fmt l;
+    fmt_init(&l, line, sizeof line);
     for (int i = 0; i < n; i++)
-        if (keep[i] && len < sizeof line)
-            len += (size_t)snprintf(line + len, sizeof line - len, "%s%s",
-                                    len ? " | " : "", text[i]);
+        if (keep[i] && l.len < sizeof line) {
+            if (l.len)
+                fmt_str(&l, " | ");
+            fmt_str(&l, text[i]);
+        }
     unsigned attr = seed_only(st, ATTR_REVERSE);
     blank_row(f, 0, attr, hc->stats_fg, hc->stats_bg);
     frame_text(f, 1, 0, line, attr, hc->stats_fg, hc->stats_bg);
@@ -345,9 +365,14 @@ static void draw_pointer(const struct style *st, const struct look_colors *lc,
     const struct look_hud *hc = &lc->hud;
     char s[32];
     double d = hud->pointer_dist;
-    snprintf(s, sizeof s, " %c %.0f ", hud->pointer_letter,
-             d < 0 ? 0 : d > 9999 ? 9999 : d);
-    int n = (int)strlen(s);
+    struct fmt t;
+    fmt_init(&t, s, sizeof s);
+    fmt_char(&t, ' ');
+    fmt_char(&t, hud->pointer_letter);
+    fmt_char(&t, ' ');
+    fmt_fixed(&t, d < 0 ? 0 : d > 9999 ? 9999 : d, 0);
+    fmt_char(&t, ' ');
+    int n = (int)strlen(s); /* a letter 0 ends it, as before */
     int x = f->w - n - 2;
     if (x < 0)
         return;
