@@ -109,7 +109,7 @@ enum {
     PROBES_MAX = 64,
     READ_CHUNK = 65536,
     SB_MAX = 64,
-    SIZE_MAX_CELLS = 254, /* NAWS sizes below 255: no IAC to double */
+    SIZE_MAX_CELLS = 400, /* the server's largest frame side */
     PAR_MAX = 16,         /* CSI parameters kept */
     PAR_VALUE_MAX = 9999,
     REPLY_MAX = 256,      /* bytes of telnet and terminal answers per read */
@@ -465,11 +465,17 @@ static void negotiate(struct run *r, struct client *c, unsigned char verb,
         unsigned char a[3] = {IAC, yes ? DO : DONT, opt};
         put(out, n, cap, a, 3);
     } else if (opt == OPT_NAWS) {
-        unsigned char a[12] = {IAC, WILL, OPT_NAWS, IAC, SB, OPT_NAWS,
-                               (unsigned char)(r->w >> 8), (unsigned char)r->w,
-                               (unsigned char)(r->h >> 8), (unsigned char)r->h,
-                               IAC, SE};
-        put(out, n, cap, a, 12); /* sizes below 255: no IAC to double */
+        unsigned char a[16] = {IAC, WILL, OPT_NAWS, IAC, SB, OPT_NAWS};
+        size_t k = 6;
+        const int v[4] = {r->w >> 8, r->w & 0xff, r->h >> 8, r->h & 0xff};
+        for (int i = 0; i < 4; i++) {
+            a[k++] = (unsigned char)v[i];
+            if (v[i] == IAC) /* 255 in the payload is doubled */
+                a[k++] = IAC;
+        }
+        a[k++] = IAC;
+        a[k++] = SE;
+        put(out, n, cap, a, (int)k);
     } else if (opt == OPT_TTYPE) {
         unsigned char a[3] = {IAC, WILL, OPT_TTYPE};
         put(out, n, cap, a, 3);

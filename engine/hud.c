@@ -270,8 +270,8 @@ static void draw_minimap(const struct render_opts *o, const struct style *st,
 
 /* --- the stats line, the pointer, the notice ----------------------------------- */
 
-static void draw_stats(const struct style *st, const struct look_hud *hc,
-                       const struct hud *hud, struct frame *f)
+size_t render_stats_text(const struct hud *hud, int w, char *line,
+                         size_t cap)
 {
     /* Fields left to right; when the row is too narrow the highest rank
      * goes first (rank 0 never). */
@@ -330,7 +330,7 @@ static void draw_stats(const struct style *st, const struct look_hud *hc,
         shown[i] = t[i].len < FIELD_MAX ? (int)t[i].len : FIELD_MAX - 1;
         width += shown[i] + 3;
     }
-    while (width > f->w - 2) {
+    while (width > w - 2) {
         int worst = -1;
         for (int i = 0; i < n; i++)
             if (keep[i] && rank[i] > 0 && (worst < 0 || rank[i] > rank[worst]))
@@ -340,15 +340,22 @@ static void draw_stats(const struct style *st, const struct look_hud *hc,
         keep[worst] = false;
         width -= shown[worst] + 3;
     }
-    char line[STATS_MAX];
     struct fmt l;
-    fmt_init(&l, line, sizeof line);
+    fmt_init(&l, line, cap);
     for (int i = 0; i < n; i++)
-        if (keep[i] && l.len < sizeof line) {
+        if (keep[i] && l.len < cap) {
             if (l.len)
                 fmt_str(&l, " | ");
             fmt_str(&l, text[i]);
         }
+    return l.len;
+}
+
+static void draw_stats(const struct style *st, const struct look_hud *hc,
+                       const struct hud *hud, struct frame *f)
+{
+    char line[STATS_MAX];
+    render_stats_text(hud, f->w, line, sizeof line);
     unsigned attr = seed_only(st, ATTR_REVERSE);
     blank_row(f, 0, attr, hc->stats_fg, hc->stats_bg);
     frame_text(f, 1, 0, line, attr, hc->stats_fg, hc->stats_bg);

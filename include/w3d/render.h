@@ -346,6 +346,13 @@ void render_hud(const struct render_opts *o, const struct style *st,
                 const struct map *m, const struct hud *hud,
                 struct sprite *others, int n, struct frame *f);
 
+/* The stats line's text (row 0 of render_hud(), from column 1) for a frame
+ * w columns wide: the fields of hud that fit, " | " between them, into
+ * line (cap bytes, NUL-terminated, cut like snprintf()).  Returns the
+ * length of the whole text. */
+size_t render_stats_text(const struct hud *hud, int w, char *line,
+                         size_t cap);
+
 /*
  * The players of world w, other than slot self, that a viewer at (x, y) on
  * a fw x fh frame with minimap mode m might see: near enough to be a sprite

@@ -17,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "../lib/hud_ref.h"
 #include "../lib/rng.h"
 #include "w3d/angle.h"
 #include "w3d/fmt.h"
@@ -135,68 +136,6 @@ Test(fmt, int_and_strings_and_truncation)
 
 /* --- the stats line ---------------------------------------------------- */
 
-/* The stats line's text as engine/hud.c made it with snprintf() before
- * fmt.h (commit 6fee316), kept here as the reference. */
-static void old_stats(const struct hud *hud, int w, char *line, size_t cap)
-{
-    enum { FIELDS = 8, FIELD_MAX = 48 };
-    char text[FIELDS][FIELD_MAX];
-    int rank[FIELDS], n = 0;
-    if (hud->letter) {
-        snprintf(text[n], FIELD_MAX, "Player %c", hud->letter);
-        rank[n++] = 0;
-    }
-    snprintf(text[n], FIELD_MAX, "X=%.2f Y=%.2f Heading=%.1f", hud->x,
-             hud->y, hud->heading_deg);
-    rank[n++] = 0;
-    if (hud->score) {
-        snprintf(text[n], FIELD_MAX, "%s", hud->score);
-        rank[n++] = 1;
-    }
-    if (hud->deaths) {
-        snprintf(text[n], FIELD_MAX, "%s", hud->deaths);
-        rank[n++] = 6;
-    }
-    if (hud->round) {
-        snprintf(text[n], FIELD_MAX, "%s", hud->round);
-        rank[n++] = 3;
-    }
-    if (hud->fps >= 0) {
-        snprintf(text[n], FIELD_MAX, "FPS=%.0f", hud->fps);
-        rank[n++] = 4;
-    }
-    if (hud->online >= 0) {
-        snprintf(text[n], FIELD_MAX, "Online=%d", hud->online);
-        rank[n++] = 2;
-    }
-    if (hud->rtt_ms > 0) {
-        snprintf(text[n], FIELD_MAX, "RTT=%.0fms", hud->rtt_ms);
-        rank[n++] = 5;
-    }
-    bool keep[FIELDS];
-    int width = -3;
-    for (int i = 0; i < n; i++) {
-        keep[i] = true;
-        width += (int)strlen(text[i]) + 3;
-    }
-    while (width > w - 2) {
-        int worst = -1;
-        for (int i = 0; i < n; i++)
-            if (keep[i] && rank[i] > 0 && (worst < 0 || rank[i] > rank[worst]))
-                worst = i;
-        if (worst < 0)
-            break;
-        keep[worst] = false;
-        width -= (int)strlen(text[worst]) + 3;
-    }
-    size_t len = 0;
-    line[0] = 0;
-    for (int i = 0; i < n; i++)
-        if (keep[i] && len < cap)
-            len += (size_t)snprintf(line + len, cap - len, "%s%s",
-                                    len ? " | " : "", text[i]);
-}
-
 /* Row y of f from column x0, n characters, as ASCII. */
 static void row_chars(const struct frame *f, int x0, int y, int n, char *out)
 {
@@ -257,7 +196,10 @@ Test(fmt, stats_line_as_before)
         cr_assert_eq(frame_resize(&f, w, 10), 0);
         render_hud(&o, &seed, &m, &h, NULL, 0, &f);
         char want[160], got[201];
-        old_stats(&h, w, want, sizeof want);
+        hud_stats_ref(&h, w, want, sizeof want);
+        size_t len = render_stats_text(&h, w, got, 160);
+        cr_assert_eq(len < 160 ? len : 159, strlen(want));
+        cr_assert_str_eq(got, want, "stats text at width %d", w);
         int n = (int)strlen(want);
         if (n > w - 1)
             n = w - 1;
