@@ -115,8 +115,9 @@ enum {
     CONNECT_BURST = 4,          /* --connect-rate bucket: this many seconds */
     FD_RESERVE = 16,            /* descriptors the process needs besides its
                                  * clients (stdio, listener, loop, spare) */
-    OUT_KEEP_MAX = 64 * 1024,   /* an emptied output buffer larger than
-                                 * this is given back */
+    OUT_KEEP_MAX = 16 * 1024,   /* an emptied output buffer larger than
+                                 * this is given back (a frame's rest at
+                                 * 120x40 and up: docs/benchmarks.md 6) */
     OUT_MIN = 256,              /* smallest output buffer allocated */
     TRIM_BYTES = 4 * 1024 * 1024 /* after this many bytes of frames and
                                   * buffers are freed, hand memory back to
@@ -327,6 +328,18 @@ static void compact(struct client *c)
     }
 }
 
+/* The size of a new output buffer for `need` bytes: an empty buffer gets
+ * what it needs (rounded up to OUT_MIN), so the rest of a frame the kernel
+ * did not take costs its own size, not the next power of two; one that
+ * holds bytes at least doubles, so that many small appends stay cheap. */
+static size_t out_size(const struct client *c, size_t need)
+{
+    size_t want = (need + OUT_MIN - 1) / OUT_MIN * OUT_MIN;
+    if (c->len > 0 && want < 2 * c->cap)
+        want = 2 * c->cap;
+    return want;
+}
+
 /* Append n bytes to what is pending, growing the buffer as needed.
  * Returns 0, or -1 (nothing appended) when memory runs out. */
 static int out_put(struct client *c, const void *p, size_t n)
@@ -335,12 +348,18 @@ static int out_put(struct client *c, const void *p, size_t n)
         return 0;
     compact(c);
     if (c->cap - c->len < n) {
-        size_t want = c->cap ? c->cap : OUT_MIN;
-        while (want - c->len < n)
-            want *= 2;
-        unsigned char *b = realloc(c->out, want);
-        if (!b)
-            return -1;
+        size_t want = out_size(c, c->len + n);
+        unsigned char *b;
+        if (c->len == 0) { /* nothing to keep: no copy of the old bytes */
+            b = malloc(want);
+            if (!b)
+                return -1;
+            free(c->out);
+        } else {
+            b = realloc(c->out, want);
+            if (!b)
+                return -1;
+        }
         c->out = b;
         c->cap = want;
     }
