@@ -354,6 +354,7 @@ static int out_put(struct client *c, const void *p, size_t n)
             b = malloc(want);
             if (!b)
                 return -1;
+            c->srv->freed += c->cap;
             free(c->out);
         } else {
             b = realloc(c->out, want);
