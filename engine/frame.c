@@ -6,6 +6,7 @@
  */
 #include "w3d/frame.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -93,9 +94,8 @@ static const unsigned char ansi16_rgb[16][3] = {
 static const unsigned char cube_level[6] = {0, 95, 135, 175, 215, 255};
 enum { CUBE_FIRST = 16, GREY_FIRST = 232, GREY_BASE = 8, GREY_STEP = 10 };
 
-/* The nearest of 0..15 for every palette entry, by the distance of
- * rgb_dist() over the RGB values above (tests/unit/test_frame.c checks it
- * against a search). */
+/* The nearest of 0..15 for every palette entry, by the distance
+ * 3 dr^2 + 4 dg^2 + 2 db^2 over the RGB values above. */
 static const unsigned char to16[256] = {
      0,  1,  2,  3,  4,  5,  6,  7,  8,  9, 10, 11, 12, 13, 14, 15,
      0,  0,  4,  4,  4,  4,  0,  0,  8, 12, 12, 12,  2,  2,  6,  6,
@@ -129,38 +129,65 @@ uint32_t color_xterm_rgb(int i)
     return COLOR_RGB(g, g, g);
 }
 
-/* Distance between two colours, weighted roughly as the eye weighs the
- * channels (green most, blue least). */
-static long rgb_dist(int r1, int g1, int b1, int r2, int g2, int b2)
+/*
+ * The nearest palette entry.  The cube's levels are coarse where muted
+ * colours live (0, 95, 135: nothing between black and 95), so the entry
+ * nearest by plain RGB distance to a dark brick red or a brown floor is a
+ * grey, and a look of muted colours turns grey in 256 colours.  What a
+ * player reads from a wall's colour is its hue (brick, wood, metal), so
+ * the distance here is taken in an opponent-colour space, hue counts
+ * double, and losing chroma costs far more than gaining it:
+ *
+ *   l = (3r + 4g + 2b) / 9            lightness (the eye weighs green most)
+ *   a = r - g,  b' = (r + g)/2 - b    red-green and yellow-blue axes
+ *   c = |(a, b')|                     chroma
+ *
+ *   d = dl^2 + 2 dh^2 + k dc^2,   dh^2 = da^2 + db'^2 - dc^2 (the hue part),
+ *   k = 16 when the entry has less chroma than the colour, 1 when more.
+ *
+ * Greys still win for the colours of little chroma (the far bands, near
+ * the fog, and marble), but a brick stays red, wood brown, metal blue.
+ * The search is exhaustive over the 240 entries 16..255 (a few
+ * microseconds): it runs when the looks' tables are made, once, and for
+ * 24-bit cells sent to a 256-colour terminal, which no look makes.
+ */
+enum { HUE_WEIGHT = 2, CHROMA_LOSS = 16, CHROMA_GAIN = 1 };
+
+struct opponent {
+    double l, a, b, c;
+};
+
+static struct opponent opponent_of(int r, int g, int b)
 {
-    long dr = r1 - r2, dg = g1 - g2, db = b1 - b2;
-    return 3 * dr * dr + 4 * dg * dg + 2 * db * db;
+    struct opponent o = {(3 * r + 4 * g + 2 * b) / 9.0, r - g,
+                         (r + g) / 2.0 - b, 0.0};
+    o.c = sqrt(o.a * o.a + o.b * o.b);
+    return o;
 }
 
-/* The cube level (0..5) nearest to a channel value. */
-static int cube_index(int v)
+static double opponent_dist(struct opponent x, struct opponent y)
 {
-    if (v < 48)
-        return 0;
-    if (v < 115)
-        return 1;
-    return (v - 35) / 40;
+    double dl = x.l - y.l, da = x.a - y.a, db = x.b - y.b, dc = x.c - y.c;
+    double dh2 = da * da + db * db - dc * dc;
+    return dl * dl + HUE_WEIGHT * (dh2 > 0 ? dh2 : 0) +
+           (dc > 0 ? CHROMA_LOSS : CHROMA_GAIN) * dc * dc;
 }
 
 int color_nearest_256(int r, int g, int b)
 {
-    /* The nearest cube colour (channel by channel), and the nearest grey
-     * to the mean: whichever of the two is nearer. */
-    int ir = cube_index(r), ig = cube_index(g), ib = cube_index(b);
-    int cube = CUBE_FIRST + 36 * ir + 6 * ig + ib;
-    int mean = (r + g + b) / 3;
-    int k = mean < GREY_BASE ? 0 : (mean - GREY_BASE + GREY_STEP / 2) / GREY_STEP;
-    if (k > 23)
-        k = 23;
-    int grey = GREY_BASE + GREY_STEP * k;
-    long dc = rgb_dist(r, g, b, cube_level[ir], cube_level[ig], cube_level[ib]);
-    long dg = rgb_dist(r, g, b, grey, grey, grey);
-    return dg < dc ? GREY_FIRST + k : cube;
+    struct opponent want = opponent_of(r, g, b);
+    int best = CUBE_FIRST;
+    double best_d = -1;
+    for (int i = CUBE_FIRST; i < 256; i++) {
+        uint32_t p = color_xterm_rgb(i);
+        double d = opponent_dist(
+            want, opponent_of(color_r(p), color_g(p), color_b(p)));
+        if (best_d < 0 || d < best_d) {
+            best = i;
+            best_d = d;
+        }
+    }
+    return best;
 }
 
 int color_index_to_16(int i)

@@ -19,7 +19,7 @@ RUN="build-essential libev-dev libssh-dev"
 TEST="pkg-config libcriterion-dev libvterm-dev libgmp-dev inetutils-telnet tmux
 gnuplot-nox clang libclang-rt-14-dev valgrind libncurses-dev ncurses-term
 openssh-client haproxy"
-SHOTS="xvfb xterm inetutils-telnet fonts-dejavu-core imagemagick"
+SHOTS="xvfb xterm inetutils-telnet fonts-dejavu-core imagemagick xdotool"
 
 case "${1:-all}" in
 run) want="$RUN" ;;

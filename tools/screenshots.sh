@@ -10,13 +10,15 @@
 # (UTF-8, DejaVu Sans Mono, $COLS x $ROWS cells) running inetutils telnet
 # with the TERM a user of that look would have (vt100, ansi, xterm-256color,
 # xterm-direct), so the server chooses the look from telnet's terminal
-# type and xterm's answer to the UTF-8 probe, as for anyone; waits for the
-# player to join and the first frames to arrive; and captures the xterm
+# type and xterm's answer to the UTF-8 probe, as for anyone; answers the
+# name prompt with Enter (xdotool, through the XTEST extension: xterm
+# ignores synthetic key events); waits for the player to join and the
+# first frames to arrive; and captures the xterm
 # window with ImageMagick's import.  Everything it started is stopped on
 # the way out, however it ends.
 #
 # Packages: tools/deps.sh screenshots (xterm, xvfb, imagemagick,
-# fonts-dejavu-core, inetutils-telnet).  Not part of make test: it needs
+# fonts-dejavu-core, inetutils-telnet, xdotool).  Not part of make test: it needs
 # an X server and takes about ten seconds a look.
 set -eu
 
@@ -69,7 +71,7 @@ wait_for() {
 has_line() { grep -q "$2" "$1" 2>/dev/null; }
 nonempty() { [ -s "$1" ]; }
 
-for tool in "$SERVER" xterm Xvfb import telnet; do
+for tool in "$SERVER" xterm Xvfb import telnet xdotool; do
     command -v "$tool" >/dev/null 2>&1 || [ -x "$tool" ] ||
         die "$tool not found (sh tools/deps.sh screenshots; make)"
 done
@@ -105,6 +107,9 @@ shoot() {
         sh "$work/window" "$term" "$port" 2>"$work/xterm.log" &
     xterm_pid=$!
     wait_for nonempty "$work/window" || die "$look: xterm did not start"
+    wait_for has_line "$log" "ttype " || die "$look: telnet did not connect"
+    sleep 0.5 # the name prompt is on screen
+    DISPLAY=$display xdotool mousemove 10 10 key Return
     wait_for has_line "$log" "join " || die "$look: nobody joined the server"
     sleep "$SETTLE"
     got=$(sed -n 's/.*ttype .* look=\([a-z0-9]*\).*/\1/p' "$log" | tail -n 1)

@@ -88,7 +88,9 @@ enum color_depth {
 uint32_t color_xterm_rgb(int i);
 
 /* The xterm palette entry among 16..255 (the cube and the greys, which
- * every terminal shows alike) nearest to (r, g, b). */
+ * every terminal shows alike) nearest to (r, g, b), by a distance that
+ * keeps hue: losing chroma costs more than gaining it, so a muted colour
+ * takes a coloured entry rather than a grey (frame.c says how). */
 int color_nearest_256(int r, int g, int b);
 
 /* The entry among 0..15 nearest to palette entry i (0..255), from a table
