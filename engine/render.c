@@ -18,7 +18,12 @@
  *    exact offset of the hit along the face instead, and how fast that offset
  *    changes from one column to the next (derivation below), so a column is an
  *    edge when its hit lies within half an edge width (in columns) of a
- *    corner.  No trigonometry per column.
+ *    corner.  No trigonometry per column.  The ASCII looks draw them (the
+ *    seed's picture); the half-block looks do not: the textured walls show
+ *    their texture's own seams, and the flat-shaded look is Lode's
+ *    untextured raycaster (a colour per face and distance band, no tile
+ *    seams), because a seam a walking step moves costs two SGRs on every
+ *    row of the wall (docs/benchmarks.md, "256 flat walking").
  */
 #include "w3d/render.h"
 
@@ -258,7 +263,6 @@ static void fill_halfblock(const struct render_opts *o,
     const int hp = 2 * f->h;             /* pixel rows */
     const double horizon = hp / 2.0;
     const double rows1 = 2.0 * rows_at_one(o, f->w); /* in pixel rows */
-    const double tan_half = half_fov_tan(o->fov_deg);
     /* The backdrop of each pixel row: the ceiling above the horizon, the
      * floor below, each in the band of the distance that row of it lies
      * at (a row dy pixels from the horizon shows the floor at distance
@@ -285,8 +289,6 @@ static void fill_halfblock(const struct render_opts *o,
             tone = lc->wall[surface][h->side][band];
             flat = lc->flat[surface][h->side][band];
             textured = st->textures;
-            if (!textured && is_edge(o, col, f->w, tan_half))
-                flat = tone[0];
             if (textured) {
                 /* The wall's exact top and height in pixel rows, and the
                  * texture row of each pixel centre below it. */

@@ -1145,3 +1145,46 @@ Test(render, look_tables)
     cr_assert_eq(look_band(0), 0);
     cr_assert_eq(look_band(1e9), LOOK_BANDS - 1);
 }
+
+/* The flat look (half blocks, textures off) draws no tile edges: a long
+ * wall of many tiles is one colour per face and distance band, so every
+ * pixel of a column's wall is that column's flat colour (a tile edge
+ * would be a column of the darkest tone, a band edge more on the wire). */
+Test(render, flat_look_has_no_tile_edges)
+{
+    struct map m = grid(24, 5, "########################"
+                               "#......................#"
+                               "#......................#"
+                               "#......................#"
+                               "########################");
+    struct render_opts o;
+    render_opts_default(&o);
+    const struct style flat = {LOOK_256, true, false};
+    const struct look_colors *lc = &o.looks.c[LOOK_256];
+    struct frame f;
+    cr_assert_eq(frame_init(&f, 120, 40), 0);
+    struct column cols[120];
+    int walls = 0;
+    for (int deg = -80; deg <= 80; deg += 20) {
+        view_in(&o, &flat, &m, 2.5, 2.5, deg, &f, cols);
+        for (int x = 0; x < f.w; x++) {
+            const struct column *c = &cols[x];
+            if (!c->hit.hit)
+                continue;
+            uint32_t want = lc->flat[c->surface][c->hit.side]
+                                    [look_band(c->hit.dist)];
+            /* the wall's rows of cells (render_cast's, which are not quite
+             * the pixel rows of the fill), but for the one at either end */
+            for (int y = c->top + 1; y < c->bottom; y++) {
+                const struct cell *cell = frame_at(&f, x, y);
+                cr_assert_eq(cell->bg, want, "%d deg, column %d row %d", deg,
+                             x, y);
+                cr_assert_eq(cell_ch(cell), (uint32_t)' ');
+                walls++;
+            }
+        }
+    }
+    cr_assert_gt(walls, 1000);
+    frame_free(&f);
+    free(m.cells);
+}
