@@ -254,7 +254,22 @@ static void fill_ascii(const struct render_opts *o, const struct style *st,
 /* Fixed-point texture rows: 16 fraction bits. */
 enum { TEX_FRAC = 16 };
 
-/* The half-block looks: two pixels per cell, textured walls. */
+/* The texture row at fixed-point v (the last row past the end). */
+static inline int tex_row(uint32_t v)
+{
+    int ty = (int)(v >> TEX_FRAC);
+    return ty < LOOK_TEX - 1 ? ty : LOOK_TEX - 1;
+}
+
+/*
+ * The half-block looks: two pixels per cell, textured walls.
+ *
+ * Filled column by column in spans: the cells above and below the wall
+ * are backdrop only and depend on their row alone (worked out once per
+ * frame), the cells wholly inside a flat wall are one cell; only the
+ * textured cells and the one or two cells at either end of a wall, where
+ * the wall meets the backdrop, are made pixel by pixel.
+ */
 static void fill_halfblock(const struct render_opts *o,
                            const struct style *st, const struct column *cols,
                            struct frame *f)
@@ -266,30 +281,38 @@ static void fill_halfblock(const struct render_opts *o,
     /* The backdrop of each pixel row: the ceiling above the horizon, the
      * floor below, each in the band of the distance that row of it lies
      * at (a row dy pixels from the horizon shows the floor at distance
-     * rows1 / (2 dy), by the projection of render.h). */
+     * rows1 / (2 dy), by the projection of render.h); and of each row of
+     * cells. */
     uint32_t backdrop[2 * FRAME_SIDE_MAX];
+    struct cell back_cell[FRAME_SIDE_MAX];
     for (int p = 0; p < hp; p++) {
         double dy = p + 0.5 - horizon;
         int band = look_band(rows1 / (2.0 * fabs(dy)));
         backdrop[p] = dy < 0 ? lc->ceiling[band] : lc->floor[band];
     }
+    for (int y = 0; y < f->h; y++)
+        back_cell[y] = pixel_pair(backdrop[2 * y], backdrop[2 * y + 1], false);
     for (int x = 0; x < f->w; x++) {
         const struct column *col = &cols[x];
         const struct ray_hit *h = &col->hit;
         int top = hp, bottom = -1;  /* wall pixel rows, inclusive */
-        const uint32_t *tone = NULL; /* tone colours of this column */
-        uint32_t flat = 0;
-        const char *texcol = NULL;
-        uint32_t v = 0, dv = 0;      /* texture row, fixed point */
-        bool textured = false;
-        if (h->hit) {
+        if (h->hit)
             wall_span(o, rows1, hp, h->dist, &top, &bottom);
+        /* the cells with a wall pixel: rows first..last */
+        int first = top / 2, last = bottom < 0 ? -1 : bottom / 2;
+        int y = 0;
+        for (; y < first && y < f->h; y++)
+            *frame_at(f, x, y) = back_cell[y];
+        if (first <= last) {
             int surface = col->surface;
             int band = look_band(h->dist);
-            tone = lc->wall[surface][h->side][band];
-            flat = lc->flat[surface][h->side][band];
-            textured = st->textures;
-            if (textured) {
+            const uint32_t *tone = lc->wall[surface][h->side][band];
+            /* the column's colour for each texture row (a flat wall: one
+             * row), and the texture row of each pixel, fixed point */
+            uint32_t texel[LOOK_TEX];
+            uint32_t v = 0, dv = 0;
+            texel[0] = lc->flat[surface][h->side][band];
+            if (st->textures) {
                 /* The wall's exact top and height in pixel rows, and the
                  * texture row of each pixel centre below it. */
                 double z = h->dist > o->min_dist ? h->dist : o->min_dist;
@@ -302,29 +325,43 @@ static void fill_halfblock(const struct render_opts *o,
                 int tx = look_tex_column(h->offset, h->side == SIDE_X,
                                          h->side == SIDE_X ? col->ray_dx
                                                            : col->ray_dy);
-                texcol = &look_texture(surface)[tx];
+                const char *texcol = &look_texture(surface)[tx];
+                for (int ty = 0; ty < LOOK_TEX; ty++)
+                    texel[ty] = tone[texcol[ty * LOOK_TEX] - '0'];
             }
-        }
-        for (int y = 0; y < f->h; y++) {
-            uint32_t px[2];
-            bool back[2];
-            for (int k = 0; k < 2; k++) {
-                int p = 2 * y + k;
-                back[k] = p < top || p > bottom;
-                if (back[k]) {
-                    px[k] = backdrop[p];
-                } else if (textured) {
-                    int ty = (int)(v >> TEX_FRAC);
-                    if (ty > LOOK_TEX - 1)
-                        ty = LOOK_TEX - 1;
-                    px[k] = tone[texcol[ty * LOOK_TEX] - '0'];
-                    v += dv;
-                } else {
-                    px[k] = flat;
+            const struct cell flat_cell = pixel_pair(texel[0], texel[0], false);
+            for (; y <= last; y++) {
+                int p0 = 2 * y;
+                if (p0 >= top && p0 + 1 <= bottom) {
+                    /* both pixels wall */
+                    if (!st->textures) {
+                        *frame_at(f, x, y) = flat_cell;
+                        continue;
+                    }
+                    uint32_t up = texel[tex_row(v)];
+                    uint32_t lo = texel[tex_row(v + dv)];
+                    v += 2 * dv;
+                    *frame_at(f, x, y) = pixel_pair(up, lo, false);
+                    continue;
                 }
+                uint32_t px[2];
+                bool back[2];
+                for (int k = 0; k < 2; k++) {
+                    int p = p0 + k;
+                    back[k] = p < top || p > bottom;
+                    if (back[k]) {
+                        px[k] = backdrop[p];
+                    } else {
+                        px[k] = texel[tex_row(v)];
+                        v += dv;
+                    }
+                }
+                *frame_at(f, x, y) =
+                    pixel_pair(px[0], px[1], back[0] && !back[1]);
             }
-            *frame_at(f, x, y) = pixel_pair(px[0], px[1], back[0] && !back[1]);
         }
+        for (; y < f->h; y++)
+            *frame_at(f, x, y) = back_cell[y];
     }
 }
 
