@@ -306,7 +306,6 @@ static void fill_halfblock(const struct render_opts *o,
         if (first <= last) {
             int surface = col->surface;
             int band = look_band(h->dist);
-            const uint32_t *tone = lc->wall[surface][h->side][band];
             /* the column's colour for each texture row (a flat wall: one
              * row), and the texture row of each pixel, fixed point */
             uint32_t texel[LOOK_TEX];
@@ -325,6 +324,7 @@ static void fill_halfblock(const struct render_opts *o,
                 int tx = look_tex_column(h->offset, h->side == SIDE_X,
                                          h->side == SIDE_X ? col->ray_dx
                                                            : col->ray_dy);
+                const uint32_t *tone = lc->wall[surface][h->side][band];
                 const char *texcol = &look_texture(surface)[tx];
                 for (int ty = 0; ty < LOOK_TEX; ty++)
                     texel[ty] = tone[texcol[ty * LOOK_TEX] - '0'];
