@@ -30,7 +30,11 @@ enum {
     W = 80,
     H = 24,
     WAIT_MS = 5000,  /* bound on any wait for the server */
-    SETTLE_MS = 400  /* a fixed period for frames to arrive */
+    SETTLE_MS = 400, /* a fixed period for frames to arrive */
+    /* half blocks that make a half-block view: a wall's top and bottom
+     * rows in most columns (the ASCII looks have none; how many more the
+     * textures and band edges add depends on the look's colours) */
+    HALVES_MIN = 2 * W
 };
 
 static struct tserver srv;
@@ -111,7 +115,7 @@ Test(looks, xterm_256color_gets_256_colour_half_blocks)
     /* the probe asked twice, before and after its 3-byte character */
     cr_assert_eq(t.cpr_answers, 2, "%d position requests", t.cpr_answers);
     struct scan s = scan(&t);
-    cr_assert_geq(s.halves, W * 4, "%d half blocks: not a half-block view",
+    cr_assert_geq(s.halves, HALVES_MIN, "%d half blocks: not a half-block view",
                   s.halves);
     cr_assert_gt(s.pal256, W * H / 2, "%d colours of the 256 palette",
                  s.pal256);
@@ -131,7 +135,7 @@ Test(looks, xterm_direct_gets_24_bit_half_blocks)
     join(&t, names);
     cr_assert_eq(t.cpr_answers, 2);
     struct scan s = scan(&t);
-    cr_assert_geq(s.halves, W * 4, "%d half blocks", s.halves);
+    cr_assert_geq(s.halves, HALVES_MIN, "%d half blocks", s.halves);
     cr_assert_gt(s.rgb, W * H / 2, "%d 24-bit colours", s.rgb);
     tclient_close(&t);
     stop_clean();
@@ -182,7 +186,7 @@ Test(looks, c_cycles_the_looks_and_names_them)
     static const char *const names[] = {"XTERM-256COLOR", NULL};
     struct tclient t;
     join(&t, names);
-    cr_assert_geq(scan(&t).halves, W * 4);
+    cr_assert_geq(scan(&t).halves, HALVES_MIN);
 
     press_c(&t, "seed");
     struct scan s = scan(&t);
@@ -199,7 +203,7 @@ Test(looks, c_cycles_the_looks_and_names_them)
 
     press_c(&t, "256");
     s = scan(&t);
-    cr_assert_geq(s.halves, W * 4);
+    cr_assert_geq(s.halves, HALVES_MIN);
     cr_assert_gt(s.pal256, W * H / 2);
 
     /* the best this terminal shows is 256: round to the seed's again */
