@@ -147,11 +147,24 @@ uint32_t color_xterm_rgb(int i)
  *
  * Greys still win for the colours of little chroma (the far bands, near
  * the fog, and marble), but a brick stays red, wood brown, metal blue.
+ *
+ * That is right for a wall, read by its hue, and wrong for the floor and
+ * the ceiling, which fill half the screen with a dark, barely coloured
+ * shade: the cube's nearest hued entries are far lighter (nothing between
+ * 0 and 95), and a dark slate ceiling became a bright lavender.  For them
+ * (COLOR_KEEP_LIGHT) lightness weighs 3 and lost chroma 8, so they keep
+ * their darkness, in greys where the palette has no dark hue.
+ *
  * The search is exhaustive over the 240 entries 16..255 (a few
  * microseconds): it runs when the looks' tables are made, once, and for
  * 24-bit cells sent to a 256-colour terminal, which no look makes.
  */
-enum { HUE_WEIGHT = 2, CHROMA_LOSS = 16, CHROMA_GAIN = 1 };
+static const struct {
+    double light, hue, chroma_loss, chroma_gain;
+} keep_weights[] = {
+    [COLOR_KEEP_HUE] = {1, 2, 16, 1},
+    [COLOR_KEEP_LIGHT] = {3, 2, 8, 1},
+};
 
 struct opponent {
     double l, a, b, c;
@@ -165,15 +178,18 @@ static struct opponent opponent_of(int r, int g, int b)
     return o;
 }
 
-static double opponent_dist(struct opponent x, struct opponent y)
+static double opponent_dist(struct opponent x, struct opponent y,
+                            enum color_keep keep)
 {
     double dl = x.l - y.l, da = x.a - y.a, db = x.b - y.b, dc = x.c - y.c;
     double dh2 = da * da + db * db - dc * dc;
-    return dl * dl + HUE_WEIGHT * (dh2 > 0 ? dh2 : 0) +
-           (dc > 0 ? CHROMA_LOSS : CHROMA_GAIN) * dc * dc;
+    return keep_weights[keep].light * dl * dl +
+           keep_weights[keep].hue * (dh2 > 0 ? dh2 : 0) +
+           (dc > 0 ? keep_weights[keep].chroma_loss
+                   : keep_weights[keep].chroma_gain) * dc * dc;
 }
 
-int color_nearest_256(int r, int g, int b)
+int color_nearest_256(int r, int g, int b, enum color_keep keep)
 {
     struct opponent want = opponent_of(r, g, b);
     int best = CUBE_FIRST;
@@ -181,7 +197,7 @@ int color_nearest_256(int r, int g, int b)
     for (int i = CUBE_FIRST; i < 256; i++) {
         uint32_t p = color_xterm_rgb(i);
         double d = opponent_dist(
-            want, opponent_of(color_r(p), color_g(p), color_b(p)));
+            want, opponent_of(color_r(p), color_g(p), color_b(p)), keep);
         if (best_d < 0 || d < best_d) {
             best = i;
             best_d = d;
@@ -201,7 +217,8 @@ uint32_t color_reduce(uint32_t c, enum color_depth depth)
     if (kind == COLOR_KIND_RGB) {
         if (depth == COLOR_DEPTH_RGB)
             return c;
-        c = COLOR_INDEX(color_nearest_256(color_r(c), color_g(c), color_b(c)));
+        c = COLOR_INDEX(color_nearest_256(color_r(c), color_g(c), color_b(c),
+                                             COLOR_KEEP_HUE));
     } else if (kind != COLOR_KIND_INDEX) {
         return COLOR_DEFAULT;
     }

@@ -340,12 +340,18 @@ static struct rgb fade(struct rgb c, int pct)
     return o;
 }
 
-/* The look's colour for an RGB value (truecolor and 256). */
-static uint32_t in_look(enum look l, struct rgb c)
+/* The look's colour for an RGB value (truecolor and 256, keeping in 256
+ * colours the hue or the lightness first). */
+static uint32_t in_look_keep(enum look l, struct rgb c, enum color_keep keep)
 {
     if (l == LOOK_TRUECOLOR)
         return COLOR_RGB(c.r, c.g, c.b);
-    return COLOR_INDEX(color_nearest_256(c.r, c.g, c.b));
+    return COLOR_INDEX(color_nearest_256(c.r, c.g, c.b, keep));
+}
+
+static uint32_t in_look(enum look l, struct rgb c)
+{
+    return in_look_keep(l, c, COLOR_KEEP_HUE);
 }
 
 /* A surface's ANSI colour for the ASCII looks: bright near and on x
@@ -372,8 +378,10 @@ static void build_rgb(enum look l, struct look_colors *c)
                 c->flat[s][f][b] = in_look(l, fade(tones[s][2], pct));
             }
     for (int b = 0; b < LOOK_BANDS; b++) {
-        c->floor[b] = in_look(l, fade(floor_rgb, band_percent[b]));
-        c->ceiling[b] = in_look(l, fade(ceiling_rgb, band_percent[b]));
+        c->floor[b] = in_look_keep(l, fade(floor_rgb, band_percent[b]),
+                                   COLOR_KEEP_LIGHT);
+        c->ceiling[b] = in_look_keep(l, fade(ceiling_rgb, band_percent[b]),
+                                     COLOR_KEEP_LIGHT);
         for (int p = 0; p < LOOK_PLAYER_COLOURS; p++) {
             struct rgb body = fade(player_rgb[p], band_percent[b]);
             struct rgb head = {

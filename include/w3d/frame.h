@@ -87,11 +87,17 @@ enum color_depth {
 /* The 24-bit colour xterm's default palette gives entry i (0..255). */
 uint32_t color_xterm_rgb(int i);
 
+/* What the nearest 256-colour entry keeps first: the hue (a wall, read
+ * by its colour), or the lightness (the floor and the ceiling, which fill
+ * half the screen with a dark shade). */
+enum color_keep { COLOR_KEEP_HUE, COLOR_KEEP_LIGHT };
+
 /* The xterm palette entry among 16..255 (the cube and the greys, which
  * every terminal shows alike) nearest to (r, g, b), by a distance that
- * keeps hue: losing chroma costs more than gaining it, so a muted colour
- * takes a coloured entry rather than a grey (frame.c says how). */
-int color_nearest_256(int r, int g, int b);
+ * keeps hue or lightness first: losing chroma costs more than gaining it,
+ * so a muted colour takes a coloured entry rather than a grey (frame.c
+ * says how). */
+int color_nearest_256(int r, int g, int b, enum color_keep keep);
 
 /* The entry among 0..15 nearest to palette entry i (0..255), from a table
  * made once. */

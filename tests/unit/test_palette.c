@@ -56,25 +56,32 @@ static int chroma(struct rgb c)
     return max3(c.r, c.g, c.b) - min3(c.r, c.g, c.b);
 }
 
-/* The distance of frame.c, from its comment: lightness, hue weighted 2,
- * and chroma weighted 16 when lost and 1 when gained. */
-static double dist(struct rgb x, struct rgb y)
+static double lightness(struct rgb c)
 {
-    double xl = (3 * x.r + 4 * x.g + 2 * x.b) / 9.0;
-    double yl = (3 * y.r + 4 * y.g + 2 * y.b) / 9.0;
+    return (3 * c.r + 4 * c.g + 2 * c.b) / 9.0;
+}
+
+/* The distance of frame.c, from its comment: keeping the hue (walls),
+ * lightness weighs 1, hue 2, and chroma 16 when lost and 1 when gained;
+ * keeping the lightness (floor, ceiling), lightness weighs 3 and lost
+ * chroma 8. */
+static double dist(struct rgb x, struct rgb y, bool keep_light)
+{
     double xa = x.r - x.g, xb = (x.r + x.g) / 2.0 - x.b;
     double ya = y.r - y.g, yb = (y.r + y.g) / 2.0 - y.b;
+    double dl = lightness(x) - lightness(y);
     double dc = hypot(xa, xb) - hypot(ya, yb);
     double dh2 = (xa - ya) * (xa - ya) + (xb - yb) * (xb - yb) - dc * dc;
-    return (xl - yl) * (xl - yl) + 2 * fmax(dh2, 0.0) +
-           (dc > 0 ? 16.0 : 1.0) * dc * dc;
+    return (keep_light ? 3.0 : 1.0) * dl * dl + 2 * fmax(dh2, 0.0) +
+           (dc > 0 ? (keep_light ? 8.0 : 16.0) : 1.0) * dc * dc;
 }
 
 enum { PAIRS_MAX = 1024 };
 
-/* Every wall, floor and ceiling colour: the truecolor look's RGB in rgb[],
- * the 256 look's entry for it in idx[]; how many. */
-static size_t surfaces(uint32_t *rgb, uint32_t *idx)
+/* Every wall colour (and with floors, every floor and ceiling colour
+ * after them): the truecolor look's RGB in rgb[], the 256 look's entry for
+ * it in idx[]; how many.  *walls: how many of them are walls'. */
+static size_t surfaces(uint32_t *rgb, uint32_t *idx, size_t *walls)
 {
     struct looks *l = malloc(sizeof *l);
     cr_assert(l);
@@ -90,42 +97,49 @@ static size_t surfaces(uint32_t *rgb, uint32_t *idx)
         {t->ceiling, p->ceiling, sizeof t->ceiling},
     };
     size_t n = 0;
-    for (size_t i = 0; i < sizeof part / sizeof part[0]; i++)
+    for (size_t i = 0; i < sizeof part / sizeof part[0]; i++) {
+        if (i == 2)
+            *walls = n;
         for (size_t k = 0; k < part[i].n / sizeof(uint32_t); k++) {
             cr_assert_lt(n, PAIRS_MAX);
             rgb[n] = part[i].t[k];
             idx[n++] = part[i].p[k];
         }
+    }
     free(l);
     return n;
 }
 
 /* The 256 entry chosen for every surface colour is the nearest by the
- * distance, searched over the whole palette. */
+ * distance (keeping the hue of walls, the lightness of floor and
+ * ceiling), searched over the whole palette. */
 Test(palette, nearest_by_exhaustive_search)
 {
     uint32_t rgb[PAIRS_MAX], idx[PAIRS_MAX];
-    size_t n = surfaces(rgb, idx);
+    size_t walls, n = surfaces(rgb, idx, &walls);
     cr_assert_gt(n, 600u);
     for (size_t k = 0; k < n; k++) {
         struct rgb c = of(rgb[k]);
         int got = color_index(idx[k]);
         cr_assert(got >= 16, "colour %zu: entry %d", k, got);
         double best = INFINITY;
+        bool light = k >= walls;
         for (int i = 16; i < 256; i++)
-            best = fmin(best, dist(c, xterm(i)));
-        cr_assert_eq(dist(c, xterm(got)), best,
+            best = fmin(best, dist(c, xterm(i), light));
+        cr_assert_eq(dist(c, xterm(got), light), best,
                      "(%d,%d,%d): entry %d is not the nearest", c.r, c.g, c.b,
                      got);
     }
 }
 
-/* A colour with a hue keeps it: never a grey (of the ramp or the cube),
- * and its strongest channel stays the strongest. */
+/* A wall colour with a hue keeps it: never a grey (of the ramp or the
+ * cube), and its strongest channel stays the strongest. */
 Test(palette, hue_kept)
 {
     uint32_t rgb[PAIRS_MAX], idx[PAIRS_MAX];
-    size_t n = surfaces(rgb, idx), hued = 0;
+    size_t walls, hued = 0;
+    surfaces(rgb, idx, &walls);
+    size_t n = walls;
     for (size_t k = 0; k < n; k++) {
         struct rgb c = of(rgb[k]), p = xterm(color_index(idx[k]));
         if (chroma(c) < CHROMA_MIN)
@@ -158,4 +172,21 @@ Test(palette, brick_stays_red)
                           c.g, c.b);
             }
     free(l);
+}
+
+/* The floor and the ceiling fill half the screen: their entries stay
+ * near their lightness (within LIGHT_SLACK), not lifted to a bright
+ * pastel for the sake of a hue they barely have. */
+Test(palette, floor_and_ceiling_keep_their_lightness)
+{
+    enum { LIGHT_SLACK = 25 };
+    uint32_t rgb[PAIRS_MAX], idx[PAIRS_MAX];
+    size_t walls, n = surfaces(rgb, idx, &walls);
+    cr_assert_gt(n, walls);
+    for (size_t k = walls; k < n; k++) {
+        struct rgb c = of(rgb[k]), e = xterm(color_index(idx[k]));
+        cr_assert_leq(fabs(lightness(c) - lightness(e)), LIGHT_SLACK,
+                      "(%d,%d,%d) became (%d,%d,%d)", c.r, c.g, c.b, e.r, e.g,
+                      e.b);
+    }
 }
