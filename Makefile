@@ -43,7 +43,7 @@ CURSES_LIBS = $(shell pkg-config --libs ncursesw 2>/dev/null || echo -lncursesw)
 ENGINE_SRC  := $(wildcard engine/*.c)
 TERM_SRC    := $(wildcard terminal/*.c)
 PLAY_SRC    := $(wildcard play/*.c)
-NET_SRC     := $(wildcard server/telnet.c server/proxy.c)
+NET_SRC     := $(wildcard server/telnet.c server/proxy.c server/pool.c)
 SERVER_SRC  := $(filter-out $(NET_SRC),$(wildcard server/*.c))
 LOCAL_SRC   := $(wildcard local/*.c)
 TESTLIB_SRC := $(wildcard tests/lib/*.c)
@@ -127,8 +127,9 @@ $(LOCAL): $(call obj,$(LOCAL_SRC)) $(LIBPLAY) $(LIBTERM) $(LIBW3D)
 # key-timing simulation; its byte benchmark has ncurses as a peer.
 $(BENCH): $(call obj,$(BENCH_SRC)) $(BUILD)/obj/tests/lib/ref_ray.o \
 	  $(BUILD)/obj/tests/lib/vt.o $(BUILD)/obj/tests/lib/holdsim.o \
-	  $(LIBPLAY) $(LIBTERM) $(LIBW3D)
-	$(CC) $(ALL_LDFLAGS) -o $@ $^ $(VTERM_LIBS) $(CURSES_LIBS) -lgmp -lm
+	  $(LIBNET) $(LIBPLAY) $(LIBTERM) $(LIBW3D)
+	$(CC) $(ALL_LDFLAGS) -o $@ $^ $(VTERM_LIBS) $(CURSES_LIBS) -lgmp -lm \
+	  -pthread
 
 $(LOADGEN): $(call obj,bench/loadgen.c bench/common.c)
 	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lev -lm

@@ -14,6 +14,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "w3d/world.h"
 
@@ -42,6 +43,13 @@ static const double default_fov = 60.0;                  /* degrees */
 /* In the working directory, like a map given without a path. */
 static const char default_host_key[] = "w3d_host_ed25519";
 
+/* One frame thread per online CPU, within 1..SERVER_THREADS_MAX. */
+static int default_threads(void)
+{
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    return n < 1 ? 1 : n > SERVER_THREADS_MAX ? SERVER_THREADS_MAX : (int)n;
+}
+
 void config_default(struct config *c)
 {
     *c = (struct config){
@@ -64,6 +72,7 @@ void config_default(struct config *c)
         .look_max = LOOK_TRUECOLOR,
         .seed = 0,
         .log_level = LOG_INFO,
+        .threads = default_threads(),
         .proxy_protocol = false,
     };
     struct game_config g;
@@ -117,6 +126,9 @@ static const char usage[] =
     "                          terminal shows up to it (truecolor)\n"
     "  --seed N                world seed (default: from the clock; logged)\n"
     "  --log-level L           error, warn, info or debug (info)\n"
+    "  --threads N             threads that render, encode and send the\n"
+    "                          frames, 1..256; the world steps on one\n"
+    "                          (default: the online CPUs)\n"
     "  --proxy-protocol        behind a load balancer (HAProxy send-proxy or\n"
     "                          send-proxy-v2): every connection to --port\n"
     "                          must start with a PROXY v1 or v2 header,\n"
@@ -181,7 +193,7 @@ int config_parse(struct config *c, int argc, char **argv)
         OPT_CONNECT_RATE,
         OPT_IDLE, OPT_NEGOTIATION, OPT_STALL, OPT_INPUT, OPT_FLOOD,
         OPT_OUTPUT, OPT_FOV, OPT_LOOK, OPT_BOTS, OPT_ROUND,
-        OPT_SEED, OPT_LOG, OPT_PROXY, OPT_HELP, OPT_VERSION
+        OPT_SEED, OPT_LOG, OPT_THREADS, OPT_PROXY, OPT_HELP, OPT_VERSION
     };
     static const struct option longopts[] = {
         {"bind", required_argument, 0, OPT_BIND},
@@ -205,6 +217,7 @@ int config_parse(struct config *c, int argc, char **argv)
         {"round", required_argument, 0, OPT_ROUND},
         {"seed", required_argument, 0, OPT_SEED},
         {"log-level", required_argument, 0, OPT_LOG},
+        {"threads", required_argument, 0, OPT_THREADS},
         {"proxy-protocol", no_argument, 0, OPT_PROXY},
         {"help", no_argument, 0, OPT_HELP},
         {"version", no_argument, 0, OPT_VERSION},
@@ -336,6 +349,11 @@ int config_parse(struct config *c, int argc, char **argv)
             c->log_level = (enum log_level)i;
             break;
         }
+        case OPT_THREADS:
+            if (parse_long(optarg, 1, SERVER_THREADS_MAX, &v) < 0)
+                return bad("--threads", optarg, "want a number from 1 to 256");
+            c->threads = (int)v;
+            break;
         case OPT_PROXY: c->proxy_protocol = true; break;
         case 'h':
         case OPT_HELP: fputs(usage, stdout); return 1;

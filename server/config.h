@@ -11,6 +11,8 @@
 #include "w3d/look.h"
 #include "w3d/version.h"
 
+enum { SERVER_THREADS_MAX = 256 }; /* --threads at most */
+
 enum log_level { LOG_ERROR, LOG_WARN, LOG_INFO, LOG_DEBUG, LOG_LEVELS };
 
 /* Their names, as --log-level takes them and log lines show them (log.c). */
@@ -54,6 +56,10 @@ struct config {
     uint64_t seed;             /* world seed (spawn tie-breaks, headings) */
     bool seed_set;             /* --seed given; else the server picks one */
     enum log_level log_level;
+    int threads;               /* threads that render, encode and send the
+                                * tick's frames (the main one among them),
+                                * 1..SERVER_THREADS_MAX; default the online
+                                * CPUs */
     bool proxy_protocol;       /* every connection to port (telnet; not
                                 * ssh_port) starts with a PROXY
                                 * protocol header (v1 or v2, from a load

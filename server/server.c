@@ -92,6 +92,7 @@
 #include "caps.h"
 #include "encode.h"
 #include "news.h"
+#include "pool.h"
 #include "proxy.h"
 #include "session.h"
 #include "telnet.h"
@@ -163,6 +164,16 @@ static const double refuse_linger = 1.0;      /* s a refused SSH socket is
 struct server;
 
 /* One address's new-connection bucket (--connect-rate). */
+/* What became of a client's frame of the tick on a frame worker
+ * (frame_make()), for the main thread to act on (frame_done()). */
+enum frame_fate {
+    FRAME_NONE,              /* no frame (nothing changed on the screen) */
+    FRAME_SENT,              /* the kernel took it all */
+    FRAME_QUEUED,            /* the rest waits in the client's buffer */
+    FRAME_SSH,               /* it waits in the client's buffer for libssh */
+    FRAME_FAILED             /* send() failed, or memory ran out */
+};
+
 struct connect_slot {
     unsigned char key[IPKEY_MAX];
     size_t len;              /* 0: free */
@@ -201,6 +212,9 @@ struct client {
     bool frame_pending;      /* a frame is in out, not yet fully sent */
     size_t frame_queued;     /* bytes of that frame the kernel did not take
                               * at once: they lead out (0: none) */
+    enum frame_fate fate;    /* of the tick's frame, until frame_done() */
+    int fail_errno;          /* FRAME_FAILED: send()'s errno, if no ... */
+    const char *fail_why;    /* ... static reason instead (NULL: errno) */
     bool blocked;            /* frames held back: the kernel queue is long */
     size_t last_queued;      /* kernel queue when last looked at */
     size_t queue_bound;      /* the kernel queue is at most this: what it
@@ -233,6 +247,12 @@ struct lingering {
     double until;
 };
 
+/* What one frame worker has of its own (worker 0 is the main thread). */
+struct frame_seat {
+    struct sprite *sprites;  /* scratch for sessions' sprite pass */
+    unsigned char *scratch;  /* one frame's bytes at the largest size */
+};
+
 struct server {
     struct ev_loop *loop;
     const struct config *cfg;
@@ -240,9 +260,12 @@ struct server {
     const struct map *map;
     struct world world;
     struct render_opts ropts;
-    struct sprite *sprites;  /* scratch for sessions' sprite pass */
-    unsigned char *scratch;  /* one frame's bytes at the largest size */
-    size_t scratch_cap;
+    struct pool *pool;       /* --threads frame workers */
+    struct frame_seat *seats; /* one per worker */
+    size_t scratch_cap;      /* bytes of each seat's scratch */
+    struct client **batch;   /* the tick's clients due a frame, in order */
+    int nbatch, batch_cap;
+    const struct session_env *env; /* what the batch's frames show */
     size_t freed;            /* frame and buffer bytes freed since the
                               * last trim */
     double trimmed_at;       /* when the last trim was */
@@ -1634,53 +1657,123 @@ static bool housekeeping(struct client *c, double now)
     return c->ssh ? ssh_update(c) : true;
 }
 
-/* Send a frame's n bytes from the scratch buffer; what the kernel does not
- * take is kept in c's own buffer (c has nothing else pending).  Returns
- * false if c was freed. */
-static bool send_frame(struct client *c, const unsigned char *p, size_t n)
+/* Make c's frame of the tick against env into scratch (a frame worker's,
+ * cap bytes) and send it; what the kernel does not take is kept in c's own
+ * buffer (c has nothing else pending).  On any worker thread: touches
+ * only c and what env shows, read-only (no loop, no log, no other
+ * client), and leaves in c->fate what frame_done() is to do on the main
+ * thread.  An SSH client's frame waits in its buffer: libssh is used on
+ * the main thread only. */
+static void frame_make(struct client *c, const struct session_env *env,
+                       unsigned char *scratch, size_t cap)
 {
-    struct server *srv = c->srv;
-    size_t sent = 0;
+    c->fate = FRAME_NONE;
+    struct buf b = buf_over(scratch, cap);
+    if (session_frame(&c->s, env, &b) < 0 || b.len == 0)
+        return;
     c->frame_pending = true;
+    c->fate = FRAME_FAILED;
+    c->fail_why = "out of memory";
     if (c->ssh) {
-        /* As much as the channel's window takes; the rest waits here. */
-        long k = sshd_conn_write(c->ssh, p, n);
-        if (k < 0) {
-            client_free(c, sshd_conn_why(c->ssh));
-            return false;
-        }
-        if ((size_t)k < n && out_put(c, p + k, n - (size_t)k) < 0) {
-            client_free(c, "out of memory");
-            return false;
-        }
-        return ssh_update(c);
+        if (out_put(c, b.data, b.len) == 0)
+            c->fate = FRAME_SSH;
+        return;
     }
-    while (sent < n) {
-        ssize_t k = send(c->fd, p + sent, n - sent, MSG_NOSIGNAL);
+    size_t sent = 0;
+    while (sent < b.len) {
+        ssize_t k = send(c->fd, b.data + sent, b.len - sent, MSG_NOSIGNAL);
         if (k > 0) {
             sent += (size_t)k;
             c->bytes_out += (uint64_t)k;
             c->queue_bound += (size_t)k;
-            c->last_progress = ev_now(srv->loop);
+            c->last_progress = env->now;
             continue;
         }
         if (k < 0 && errno == EINTR)
             continue;
         if (k < 0 && (errno == EAGAIN || errno == EWOULDBLOCK))
             break;
-        client_free(c, k < 0 ? strerror(errno) : "send returned 0");
-        return false;
+        c->fail_errno = k < 0 ? errno : 0;
+        c->fail_why = k < 0 ? NULL : "send returned 0";
+        return;
     }
-    if (sent == n) {
-        note_delivery(c, ev_now(srv->loop));
+    if (sent == b.len) {
+        c->fate = FRAME_SENT;
+        return;
+    }
+    if (out_put(c, b.data + sent, b.len - sent) < 0)
+        return;
+    c->frame_queued = b.len - sent;
+    c->fate = FRAME_QUEUED;
+}
+
+/* On the main thread, after frame_make(): what c's frame needs of the
+ * loop, libssh and the log.  Returns false if c was freed. */
+static bool frame_done(struct client *c, double now)
+{
+    enum frame_fate fate = c->fate;
+    c->fate = FRAME_NONE;
+    switch (fate) {
+    case FRAME_NONE:
         return true;
+    case FRAME_SENT:
+        note_delivery(c, now);
+        return true;
+    case FRAME_QUEUED:
+        ev_io_start(c->srv->loop, &c->wio);
+        return true;
+    case FRAME_SSH:
+        return ssh_update(c); /* into the channel, as far as it takes */
+    case FRAME_FAILED:
+        break;
     }
-    if (out_put(c, p + sent, n - sent) < 0) {
-        client_free(c, "out of memory");
+    client_free(c, c->fail_why ? c->fail_why : strerror(c->fail_errno));
+    return false;
+}
+
+/* Does c get a frame this tick?  Its housekeeping, HUD refresh and the
+ * checks of whether a frame may go and would show anything new, on the
+ * main thread; false also if c was freed. */
+static bool frame_due(struct client *c, const struct session_env *env,
+                      bool hud_second, double now)
+{
+    if (!housekeeping(c, now))
         return false;
+    if (hud_second && session_joined(&c->s))
+        session_refresh(&c->s, env, rtt_ms(c));
+    /* Latest frame wins: a frame only once the previous one has left our
+     * buffer, and only if something it shows changed. */
+    if (c->closing || pending(c) > 0 ||
+        (c->ssh && sshd_conn_busy(c->ssh)) || !session_dirty(&c->s, env))
+        return false;
+    /* The kernel still holds a lot for this client: it is reading slowly,
+     * so skip this frame rather than queue behind it. */
+    check_queue(c, now);
+    return !c->blocked;
+}
+
+/* A pool job: the batch's client `item`, on frame worker `worker`. */
+static void frame_job(void *ctx, int worker, int item)
+{
+    struct server *srv = ctx;
+    struct frame_seat *seat = &srv->seats[worker];
+    struct session_env env = *srv->env;
+    env.sprites = seat->sprites;
+    frame_make(srv->batch[item], &env, seat->scratch, srv->scratch_cap);
+}
+
+/* Add c to the tick's batch; false if there is no room (no memory). */
+static bool batch_add(struct server *srv, struct client *c)
+{
+    if (srv->nbatch == srv->batch_cap) {
+        int cap = srv->batch_cap ? 2 * srv->batch_cap : 64;
+        struct client **b = realloc(srv->batch, (size_t)cap * sizeof *b);
+        if (!b)
+            return false;
+        srv->batch = b;
+        srv->batch_cap = cap;
     }
-    c->frame_queued = n - sent;
-    ev_io_start(srv->loop, &c->wio);
+    srv->batch[srv->nbatch++] = c;
     return true;
 }
 
@@ -1707,7 +1800,7 @@ static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
         .world = &srv->world,
         .map = srv->map,
         .ropts = &srv->ropts,
-        .sprites = srv->sprites,
+        .sprites = srv->seats[0].sprites,
         .messages = news_messages(&srv->news),
         .n_messages = srv->news.n,
         .message_seq = srv->news.seq,
@@ -1715,29 +1808,27 @@ static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
         .roster_seq = srv->news.roster_seq,
         .now = now,
     };
+    /* Each client's frame is made and sent on a frame worker (with one
+     * thread, at once on this one): then, in client order, what it needs
+     * of the loop, libssh and the log is done here (docs/architecture.md,
+     * "Threads"). */
+    bool serial = pool_threads(srv->pool) == 1;
+    srv->nbatch = 0;
     struct client *next;
     for (struct client *c = srv->clients; c; c = next) {
         next = c->next;
-        if (!housekeeping(c, now))
+        if (!frame_due(c, &env, hud_second, now) ||
+            (!serial && batch_add(srv, c)))
             continue;
-        if (hud_second && session_joined(&c->s))
-            session_refresh(&c->s, &env, rtt_ms(c));
-        /* Latest frame wins: a frame only once the previous one has left
-         * our buffer, and only if something it shows changed. */
-        if (c->closing || pending(c) > 0 ||
-            (c->ssh && sshd_conn_busy(c->ssh)) || !session_dirty(&c->s, &env))
-            continue;
-        /* The kernel still holds a lot for this client: it is reading
-         * slowly, so skip this frame rather than queue behind it. */
-        check_queue(c, now);
-        if (c->blocked)
-            continue;
-
-        struct buf b = buf_over(srv->scratch, srv->scratch_cap);
-        if (session_frame(&c->s, &env, &b) < 0 ||
-            b.len == 0)
-            continue;
-        send_frame(c, b.data, b.len);
+        frame_make(c, &env, srv->seats[0].scratch, srv->scratch_cap);
+        frame_done(c, now);
+    }
+    if (srv->nbatch > 0) {
+        srv->env = &env;
+        pool_run(srv->pool, srv->nbatch, frame_job, srv);
+        srv->env = NULL;
+        for (int i = 0; i < srv->nbatch; i++)
+            frame_done(srv->batch[i], now);
     }
     trim(srv); /* what resizes and departures freed */
 }
@@ -1908,9 +1999,14 @@ static void server_free(struct server *srv)
     if (srv->spare_fd >= 0)
         close(srv->spare_fd);
     world_free(&srv->world);
-    free(srv->sprites);
+    pool_close(srv->pool);
+    for (int i = 0; srv->seats && i < srv->cfg->threads; i++) {
+        free(srv->seats[i].sprites);
+        free(srv->seats[i].scratch);
+    }
+    free(srv->seats);
+    free(srv->batch);
     free(srv->connects);
-    free(srv->scratch);
     if (srv->loop)
         ev_loop_destroy(srv->loop);
 }
@@ -1938,12 +2034,27 @@ int server_run(const struct config *cfg, const struct map *m,
     srv.ropts.max_depth = render_view_depth(m);
     srv.ropts.doors = srv.world.doors;
     news_init(&srv.news, &srv.world);
-    srv.sprites = calloc((size_t)wc.capacity, sizeof *srv.sprites);
     srv.connects = calloc(CONNECT_SLOTS, sizeof *srv.connects);
     srv.scratch_cap = session_frame_max(SESSION_W_MAX, SESSION_H_MAX);
-    srv.scratch = malloc(srv.scratch_cap);
-    if (!srv.sprites || !srv.connects || !srv.scratch) {
+    srv.seats = calloc((size_t)cfg->threads, sizeof *srv.seats);
+    bool ok = srv.connects && srv.seats;
+    for (int i = 0; ok && i < cfg->threads; i++) {
+        srv.seats[i].sprites = calloc((size_t)wc.capacity,
+                                      sizeof *srv.seats[i].sprites);
+        srv.seats[i].scratch = malloc(srv.scratch_cap);
+        ok = srv.seats[i].sprites && srv.seats[i].scratch;
+    }
+    if (!ok) {
         log_msg(log, LOG_ERROR, "out of memory");
+        server_free(&srv);
+        return 1;
+    }
+    /* The frame workers (none with --threads 1).  Every table the
+     * engine, the session and the encoder read is built by now: they keep
+     * no state of their own (docs/architecture.md, "Threads"). */
+    if (!(srv.pool = pool_open(cfg->threads))) {
+        log_msg(log, LOG_ERROR, "cannot start %d frame threads",
+                cfg->threads);
         server_free(&srv);
         return 1;
     }
@@ -1996,9 +2107,10 @@ int server_run(const struct config *cfg, const struct map *m,
     }
     log_msg(log, LOG_INFO,
             "start w3d-server " W3D_VERSION " map=%s (%dx%d) tick=%d Hz "
-            "max-clients=%d seed=%llu",
+            "max-clients=%d seed=%llu threads=%d",
             cfg->map_path ? cfg->map_path : "built-in", m->w, m->h,
-            cfg->tick_hz, cfg->max_clients, (unsigned long long)cfg->seed);
+            cfg->tick_hz, cfg->max_clients, (unsigned long long)cfg->seed,
+            cfg->threads);
     take_spare(&srv);
 
     ev_io_init(&srv.accept_w, on_accept, srv.lfd, EV_READ);
