@@ -7,7 +7,7 @@
  *                 [--look seed|256|truecolor] [--key-hz HZ]
  *                 [--repeat-delay S] [--probes N] [--probe-every S]
  *                 [--slow-rate BYTES] [--connect-timeout S]
- *                 [--csv FILE] [--label TEXT] [--no-pin]
+ *                 [--csv FILE] [--label TEXT] [--threads N] [--no-pin]
  *     w3d-loadgen -h | --help | --version
  *
  * It starts the server itself as a child (on 127.0.0.1, a free port,
@@ -229,6 +229,7 @@ struct run {
     bool cpu_ok;           /* the server's CPU, from /proc/stat: */
     double busy0, busy1, steal0, steal1;
     int server_cpu;        /* the CPU the server is pinned to, or -1 */
+    int threads;           /* --threads of a server we start */
 };
 
 static void lat_add(struct lat *l, double v)
@@ -352,11 +353,13 @@ static int server_start(struct run *r, const char *path, const char *map,
     }
     char maxc[16];
     snprintf(maxc, sizeof maxc, "%d", r->n + r->np > 1000 ? r->n + r->np : 1000);
-    const char *argv[18] = {path, "--bind", "127.0.0.1", "--port", "0",
+    char threads[16];
+    snprintf(threads, sizeof threads, "%d", r->threads);
+    const char *argv[20] = {path, "--bind", "127.0.0.1", "--port", "0",
                             "--ssh-port", "0", "--max-per-ip", "0",
                             "--max-clients", maxc, "--seed", "1",
-                            "--log-level", "info"};
-    int k = 15;
+                            "--log-level", "info", "--threads", threads};
+    int k = 17;
     if (map) {
         argv[k++] = "--map";
         argv[k++] = map;
@@ -1272,7 +1275,7 @@ static const char usage[] =
     "                   [--key-hz HZ] [--repeat-delay S] [--probes N]\n"
     "                   [--probe-every S] [--slow-rate BYTES]\n"
     "                   [--connect-timeout S] [--csv FILE] [--label TEXT]\n"
-    "                   [--no-pin]\n"
+    "                   [--threads N] [--no-pin]\n"
     "       w3d-loadgen -h | --help | --version\n"
     "  --server PATH   start this w3d-server (default build/w3d-server)\n"
     "  --map FILE      ... with this map (default: its built-in map)\n"
@@ -1294,6 +1297,9 @@ static const char usage[] =
     "  --connect-timeout S  at most this long for all first frames (20)\n"
     "  --csv FILE      append one line per kind of client to FILE\n"
     "  --label TEXT    first column of those lines\n"
+    "  --threads N     the server's --threads, 1..256 (1); above 1 the\n"
+    "                  server is not pinned: its threads share the CPUs\n"
+    "                  with the load generator\n"
     "  --no-pin        do not pin the load generator and server to CPUs\n"
     "  -h, --help      this text\n"
     "  --version       the version\n"
@@ -1321,7 +1327,7 @@ int main(int argc, char **argv)
     struct run r = {.n = 10, .np = 8, .w = 80, .h = 24, .look = LOOK_K_256,
                     .key_hz = 30, .repeat_delay = 0.5, .probe_every = 0.6,
                     .slow_rate = 2000, .seconds = 10, .connect_timeout = 20,
-                    .mix = {60, 20, 10, 10}};
+                    .mix = {60, 20, 10, 10}, .threads = 1};
     const char *server = "build/w3d-server", *map = NULL, *csv_path = NULL;
     const char *label = "";
     bool do_pin = true;
@@ -1350,6 +1356,9 @@ int main(int argc, char **argv)
         } else if (strcmp(a, "--port") == 0) {
             ok = num(val, 1, 65535, &v);
             r.port = (int)v;
+        } else if (strcmp(a, "--threads") == 0) {
+            ok = num(val, 1, 256, &v);
+            r.threads = (int)v;
         } else if (strcmp(a, "--clients") == 0) {
             ok = num(val, 1, CLIENTS_MAX, &v);
             r.n = (int)v;
@@ -1412,11 +1421,14 @@ int main(int argc, char **argv)
     bool pinned = do_pin && pin(0, 0);
     r.server_cpu = -1;
     bool started = r.pid == 0;
-    if (started && (r.port = server_start(&r, server, map, do_pin)) < 0) {
+    /* A server of several threads gets every CPU, the load generator's
+     * too: on a small machine they compete (docs/benchmarks.md). */
+    bool pin_server = do_pin && r.threads == 1;
+    if (started && (r.port = server_start(&r, server, map, pin_server)) < 0) {
         server_stop(&r);
         return 1;
     }
-    if (started ? pinned : do_pin && pin(r.pid, 1))
+    if (started ? pinned && pin_server : pin_server && pin(r.pid, 1))
         r.server_cpu = 1;
     r.rss0_kib = proc_rss_kib(r.pid);
 
@@ -1431,7 +1443,7 @@ int main(int argc, char **argv)
     printf("w3d-loadgen: server pid %d on 127.0.0.1 port %d%s; load "
            "generator %s\n",
            (int)r.pid, r.port, started ? " (started here)" : "",
-           pinned ? "on CPU 0, server on CPU 1" : "not pinned");
+           !pinned ? "not pinned" : r.server_cpu >= 0 ? "on CPU 0, server on CPU 1" : "on CPU 0, server not pinned");
     int counts[NKIND] = {0};
     r.t_connect0 = bench_now();
     int status = 0;
