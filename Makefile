@@ -127,7 +127,7 @@ $(LOCAL): $(call obj,$(LOCAL_SRC)) $(LIBPLAY) $(LIBTERM) $(LIBW3D)
 # key-timing simulation; its byte benchmark has ncurses as a peer.
 $(BENCH): $(call obj,$(BENCH_SRC)) $(BUILD)/obj/tests/lib/ref_ray.o \
 	  $(BUILD)/obj/tests/lib/vt.o $(BUILD)/obj/tests/lib/holdsim.o \
-	  $(LIBNET) $(LIBPLAY) $(LIBTERM) $(LIBW3D)
+	  $(BUILD)/obj/tests/lib/crowd.o $(LIBNET) $(LIBPLAY) $(LIBTERM) $(LIBW3D)
 	$(CC) $(ALL_LDFLAGS) -o $@ $^ $(VTERM_LIBS) $(CURSES_LIBS) -lgmp -lm \
 	  -pthread
 
@@ -239,6 +239,7 @@ test-bench: $(BENCH) $(LOADGEN) $(SERVER)
 	@{ $(BENCH) rays --smoke && $(BENCH) frame --smoke && \
 	   $(BENCH) wire --smoke && $(BENCH) hold --smoke && \
 	   $(BENCH) dda --smoke && $(BENCH) encode --smoke && \
+	   $(BENCH) threads --smoke && \
 	   $(LOADGEN) --server $(SERVER) --clients 5 --seconds 2 && \
 	   $(LOADGEN) --server $(SERVER) --clients 2 --seconds 1 --probes 2 \
 	     --look seed; \

@@ -70,5 +70,6 @@ int bench_wire(const struct bench_args *args);
 int bench_hold(const struct bench_args *args);
 int bench_dda(const struct bench_args *args);
 int bench_encode(const struct bench_args *args);
+int bench_threads(const struct bench_args *args);
 
 #endif

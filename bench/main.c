@@ -7,6 +7,7 @@
  *     w3d-bench hold  [--smoke] [--csv FILE]
  *     w3d-bench dda   [--smoke] [--reps N] [--csv FILE]
  *     w3d-bench encode [--smoke] [--reps N]
+ *     w3d-bench threads [--smoke] [--reps N] [--csv FILE]
  *     w3d-bench -h | --help | --version
  *
  * Each part prints the machine and its tables to stdout (Markdown) and, with
@@ -23,7 +24,7 @@
 #include "w3d/version.h"
 
 static const char usage[] =
-    "usage: w3d-bench rays|frame|wire|hold|dda|encode [--smoke] [--reps N] [--csv FILE]\n"
+    "usage: w3d-bench rays|frame|wire|hold|dda|encode|threads [--smoke] [--reps N] [--csv FILE]\n"
     "       w3d-bench -h | --help | --version\n"
     "  rays   run time against error of the ray casters (march, march +\n"
     "         bisection, float DDA, double DDA) vs an exact reference\n"
@@ -36,6 +37,8 @@ static const char usage[] =
     "         side on the same rays (answers compared bit for bit)\n"
     "  encode the encoder's change scan against its previous version,\n"
     "         side by side on scripted frames (bytes compared)\n"
+    "  threads one tick's frames (render + encode, no sockets) on 1 and 2\n"
+    "         frame workers, side by side (frames compared)\n"
     "  --smoke     tiny sizes, a few seconds: does it still run?\n"
     "  --reps N    timed repetitions, 1..64 (default per part)\n"
     "  --csv FILE  write the figures as CSV\n"
@@ -98,6 +101,8 @@ int main(int argc, char **argv)
         return bench_dda(&args);
     if (strcmp(argv[1], "encode") == 0)
         return bench_encode(&args);
+    if (strcmp(argv[1], "threads") == 0)
+        return bench_threads(&args);
     fprintf(stderr, "w3d-bench: unknown part '%s'\n%s", argv[1], usage);
     return 2;
 }

@@ -8,6 +8,8 @@
 
 #include "caps.h"
 
+enum { CROWD_WARMUP_TICKS = 30 };
+
 static const uint64_t fnv_basis = 0xcbf29ce484222325u;
 
 static uint64_t fnv(uint64_t h, const void *p, size_t n)
@@ -76,6 +78,17 @@ int crowd_open(struct crowd *c, int n, int bots, int w, int h,
         .world = &c->world, .map = &c->map, .ropts = &c->ropts,
         .sprites = c->seats[0].sprites, .messages = NULL, .n_messages = 0,
         .message_seq = 0, .online = n + bots, .roster_seq = 0, .now = 0};
+    /* Past the start: the UTF-8 probe, which nobody answers, times out
+     * (so the look is 256 colours in ASCII) and the first whole screens
+     * are made. */
+    struct pool *one = pool_open(1);
+    if (!one) {
+        crowd_close(c);
+        return -1;
+    }
+    for (int t = 0; t < CROWD_WARMUP_TICKS; t++)
+        crowd_step(c, one);
+    pool_close(one);
     return 0;
 }
 

@@ -49,9 +49,10 @@ struct crowd {
     uint64_t frames, bytes;   /* made so far */
 };
 
-/* A crowd on the built-in map: n clients of w x h in the 256 look and
- * `bots` bots, world seed `seed`, frames for pools of up to `threads`
- * workers.  Returns 0, or -1 (out of memory, no room: nothing left
+/* A crowd on the built-in map: n clients of w x h of a 256-colour
+ * terminal (TTYPE XTERM-256COLOR, no answer to the UTF-8 probe) and `bots`
+ * bots, world seed `seed`, frames for pools of up to `threads` workers,
+ * stepped one second (30 ticks) on one thread past the start.  Returns 0, or -1 (out of memory, no room: nothing left
  * allocated). */
 int crowd_open(struct crowd *c, int n, int bots, int w, int h,
                uint64_t seed, enum crowd_script script, int threads);
