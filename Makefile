@@ -26,6 +26,10 @@ SSH_PORT ?= 2222
 ifeq ($(SAN),1)
 SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 endif
+# TSAN=1 builds with ThreadSanitizer instead (make test-tsan: clang).
+ifeq ($(TSAN),1)
+SANFLAGS := -fsanitize=thread -fno-omit-frame-pointer
+endif
 W3D_CFLAGS := -std=c11 -Wall -Wextra -Werror -D_POSIX_C_SOURCE=200809L \
 	-Iinclude -Iterminal -Iplay -Iserver -Ilocal -MMD -MP
 ALL_CFLAGS  = $(W3D_CFLAGS) $(CFLAGS) $(SANFLAGS)
@@ -73,7 +77,7 @@ BENCH_PROGRAMS := $(if $(BENCH_SRC),$(BENCH)) \
 	$(if $(wildcard bench/loadgen.c),$(LOADGEN))
 
 .SECONDARY:
-.PHONY: all run play deps golden test check test-unit test-integration test-e2e test-san \
+.PHONY: all run play deps golden test check test-unit test-integration test-e2e test-san test-tsan \
 	bench bench-load test-bench fuzz test-fuzz test-valgrind screenshots clean
 all: $(PROGRAMS)
 
@@ -185,6 +189,29 @@ test-integration: $(INTEG_BINS) $(PRELOADS) all $(BENCH_PROGRAMS)
 test-e2e: all
 	@for t in $(wildcard tests/e2e/*.sh); do \
 	  echo "e2e: $$t"; W3D_BUILD=$(BUILD) sh $$t || exit 1; done
+
+# The frame threads under ThreadSanitizer (clang): w3d-bench threads
+# --smoke (the crowd's frames on 1 and 2 workers; Criterion does not start
+# under TSan: its arena), then 20 turning clients and 2 probes of w3d-loadgen against a server of
+# --threads 2 for 5 s.  A race makes the server exit 66 (TSan's report in
+# $(BUILD)/tsan/server.*), and w3d-loadgen then fails.  Not part of `make
+# test` (a separate build with another compiler).
+TSAN_BUILD := $(BUILD)/tsan
+test-tsan: $(LOADGEN)
+	$(MAKE) --no-print-directory TSAN=1 CC=clang BUILD=$(TSAN_BUILD) \
+	  CFLAGS='-O1 -g' $(TSAN_BUILD)/w3d-server \
+	  $(TSAN_BUILD)/w3d-bench
+	rm -f $(TSAN_BUILD)/server.* $(TSAN_BUILD)/bench.*
+	TSAN_OPTIONS="exitcode=66 log_path=$(TSAN_BUILD)/bench" \
+	  $(TSAN_BUILD)/w3d-bench threads --smoke > $(TSAN_BUILD)/bench.txt
+	TSAN_OPTIONS="exitcode=66 log_path=$(CURDIR)/$(TSAN_BUILD)/server" \
+	  $(LOADGEN) --server $(TSAN_BUILD)/w3d-server --threads 2 \
+	  --clients 20 --mix 100,0,0,0 --seconds 5 --probes 2 --no-pin \
+	  > $(TSAN_BUILD)/loadgen.txt || \
+	  { cat $(TSAN_BUILD)/loadgen.txt $(TSAN_BUILD)/server.* 2>/dev/null; \
+	    exit 1; }
+	@! ls $(TSAN_BUILD)/server.* $(TSAN_BUILD)/bench.[0-9]* 2>/dev/null
+	@echo "test-tsan: no data race reported"
 
 test-san:
 	$(MAKE) --no-print-directory SAN=1 BUILD=$(BUILD)/san CFLAGS='-O1 -g' check
