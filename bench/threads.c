@@ -14,7 +14,9 @@
  * Quoted: microseconds per frame and frames per second, medians of the
  * repetitions, the median of the per-repetition speedups, and the CPU
  * time of the process per frame (all threads: what the threads cost on
- * top).  Verification: at the end both crowds' frames, byte for byte
+ * top), and how much of the wall time was the part before the frames
+ * (keys, world step, dirty checks), which the calling thread does alone:
+ * the serial share of Amdahl's law.  Verification: at the end both crowds' frames, byte for byte
  * (a digest), and both worlds are the same.
  */
 #include <stdio.h>
@@ -69,17 +71,23 @@ int bench_threads(const struct bench_args *args)
         crowd_step(&c[s], p[s]); /* the first frames: whole screens */
     }
     double us[NSIDE][BENCH_REPS_MAX], cpu[NSIDE][BENCH_REPS_MAX];
+    double serial[NSIDE][BENCH_REPS_MAX];
     double speedup[BENCH_REPS_MAX];
     for (int k = 0; k < reps; k++) {
         for (int j = 0; j < NSIDE; j++) {
             int s = (k + j) % NSIDE;
             uint64_t f0 = c[s].frames;
-            double t0 = bench_now(), c0 = process_cpu();
-            for (int t = 0; t < ticks; t++)
-                crowd_step(&c[s], p[s]);
+            double t0 = bench_now(), c0 = process_cpu(), alone = 0;
+            for (int t = 0; t < ticks; t++) {
+                double a = bench_now();
+                crowd_prepare(&c[s]);
+                alone += bench_now() - a;
+                crowd_frames(&c[s], p[s]);
+            }
             double n = (double)(c[s].frames - f0);
             us[s][k] = (bench_now() - t0) * 1e6 / n;
             cpu[s][k] = (process_cpu() - c0) * 1e6 / n;
+            serial[s][k] = alone * 1e6 / n;
         }
         speedup[k] = us[0][k] / us[1][k];
     }
@@ -87,17 +95,20 @@ int bench_threads(const struct bench_args *args)
                 crowd_world_digest(&c[0]) == crowd_world_digest(&c[1]) &&
                 c[0].frames == c[1].frames;
     printf("| threads | us/frame (wall) | frames/s | CPU us/frame (all "
-           "threads) |\n|---:|---:|---:|---:|\n");
+           "threads) | of it alone on the calling thread, us/frame |\n"
+           "|---:|---:|---:|---:|---:|\n");
     FILE *csv = bench_csv_open(args);
     if (csv)
-        fprintf(csv, "threads,rep,us_per_frame,cpu_us_per_frame\n");
+        fprintf(csv, "threads,rep,us_per_frame,cpu_us_per_frame,"
+                "serial_us_per_frame\n");
     for (int s = 0; s < NSIDE; s++) {
         double m = bench_median(us[s], reps);
-        printf("| %d | %.2f | %.0f | %.2f |\n", side_threads[s], m, 1e6 / m,
-               bench_median(cpu[s], reps));
+        printf("| %d | %.2f | %.0f | %.2f | %.2f |\n", side_threads[s], m,
+               1e6 / m, bench_median(cpu[s], reps),
+               bench_median(serial[s], reps));
         for (int k = 0; csv && k < reps; k++)
-            fprintf(csv, "%d,%d,%.3f,%.3f\n", side_threads[s], k, us[s][k],
-                    cpu[s][k]);
+            fprintf(csv, "%d,%d,%.3f,%.3f,%.3f\n", side_threads[s], k,
+                    us[s][k], cpu[s][k], serial[s][k]);
     }
     if (csv)
         fclose(csv);

@@ -115,7 +115,7 @@ static void frame_job(void *ctx, int worker, int item)
         c->hash[i] = fnv(c->hash[i], b.data, b.len);
 }
 
-void crowd_step(struct crowd *c, struct pool *p)
+void crowd_prepare(struct crowd *c)
 {
     struct world *w = &c->world;
     double now = (double)w->tick / w->cfg.tick_hz;
@@ -133,10 +133,20 @@ void crowd_step(struct crowd *c, struct pool *p)
     for (int i = 0; i < c->n; i++)
         if (session_dirty(&c->s[i], &c->env))
             c->batch[c->nbatch++] = i;
+}
+
+void crowd_frames(struct crowd *c, struct pool *p)
+{
     pool_run(p, c->nbatch, frame_job, c);
     for (int k = 0; k < c->nbatch; k++)
-        session_sent(&c->s[c->batch[k]], now);
+        session_sent(&c->s[c->batch[k]], c->env.now);
     c->frames += (uint64_t)c->nbatch;
+}
+
+void crowd_step(struct crowd *c, struct pool *p)
+{
+    crowd_prepare(c);
+    crowd_frames(c, p);
 }
 
 uint64_t crowd_world_digest(const struct crowd *c)

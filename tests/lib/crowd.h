@@ -57,8 +57,12 @@ struct crowd {
 int crowd_open(struct crowd *c, int n, int bots, int w, int h,
                uint64_t seed, enum crowd_script script, int threads);
 
-/* One tick as above, the frames on pool p (pool_threads(p) <= threads). */
+/* One tick as above, the frames on pool p (pool_threads(p) <= threads):
+ * crowd_prepare() (the keys, the world step, the dirty checks: what the
+ * server's main thread does alone), then crowd_frames(). */
 void crowd_step(struct crowd *c, struct pool *p);
+void crowd_prepare(struct crowd *c);
+void crowd_frames(struct crowd *c, struct pool *p);
 
 /* A digest of the world's state: every player's place, heading, keys'
  * effect and score, the tick, the generator and the doors. */
