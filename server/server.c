@@ -1,12 +1,18 @@
 /*
  * server.c - the event loop: a listener, one read watcher per client, a
  * write watcher only while output is pending, one repeating tick timer and
- * the signal watchers, all on one libev loop in one thread.
+ * the signal watchers, all on one libev loop in one thread; only the
+ * tick's frames are made on --threads frame workers (pool.h), the main
+ * thread among them.
  *
  * Each tick the world steps once; then every client whose output has left
  * (our buffer empty and the kernel's queue short) and whose view may have
  * changed gets one frame: rendered, diffed against what its screen shows,
- * encoded and written with one send().  A client that cannot keep up simply
+ * encoded and written with one send(), on whichever frame worker is free;
+ * what the frame then needs of the loop, libssh or the log (a write
+ * watcher, an error's close and log line) is done on the main thread
+ * after all have finished, in client order (docs/architecture.md,
+ * "Threads").  A client that cannot keep up simply
  * gets fewer frames (latest frame wins, decided when the frame is made; no
  * byte already queued is ever dropped, because the terminal's state depends
  * on all of them).  One whose output makes no progress for --stall-timeout
@@ -14,8 +20,8 @@
  *
  * Every client owns one struct client (its telnet state and its session,
  * with the session's frames) and an output buffer for what the kernel has
- * not taken yet.  A frame is encoded into one scratch buffer the server
- * keeps for the largest frame there can be, sent from there, and only
+ * not taken yet.  A frame is encoded into a scratch buffer (one per frame
+ * worker) for the largest frame there can be, sent from there, and only
  * what the kernel does not take is copied to the client's own buffer,
  * which grows as needed and is given back once empty if it grew large:
  * so a client costs memory for its frames, not for a worst-case frame of
@@ -163,7 +169,6 @@ static const double refuse_linger = 1.0;      /* s a refused SSH socket is
 
 struct server;
 
-/* One address's new-connection bucket (--connect-rate). */
 /* What became of a client's frame of the tick on a frame worker
  * (frame_make()), for the main thread to act on (frame_done()). */
 enum frame_fate {
@@ -174,6 +179,7 @@ enum frame_fate {
     FRAME_FAILED             /* send() failed, or memory ran out */
 };
 
+/* One address's new-connection bucket (--connect-rate). */
 struct connect_slot {
     unsigned char key[IPKEY_MAX];
     size_t len;              /* 0: free */
