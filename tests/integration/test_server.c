@@ -411,6 +411,10 @@ Test(server, bad_flags_and_bad_maps_exit_2_with_a_message, .timeout = 30)
     cr_assert_eq(run_server("--fov 200", out, sizeof out), 2);
     cr_assert_eq(run_server("--log-level loud", out, sizeof out), 2);
     cr_assert_eq(run_server("stray", out, sizeof out), 2);
+    cr_assert_eq(run_server("--threads 0", out, sizeof out), 2);
+    cr_assert(strstr(out, "--threads"), "'%s'", out);
+    cr_assert_eq(run_server("--threads 257", out, sizeof out), 2);
+    cr_assert_eq(run_server("--threads two", out, sizeof out), 2);
 
     char path[] = "/tmp/w3d-bad-XXXXXX";
     int fd = mkstemp(path);

@@ -21,14 +21,20 @@ enum { CLIENTS = 20, ROUNDS = 3 };
 
 static struct tserver srv;
 
+/* Start the server with --threads `threads` (NULL: the default, which
+ * is then logged as the online CPUs). */
 static void start(const char *threads)
 {
-    const char *const flags[] = {"--threads", threads, "--bots", "5",
-                                 "--max-clients", "64", NULL};
+    const char *const flags[] = {"--bots", "5", "--max-clients", "64",
+                                 threads ? "--threads" : NULL, threads, NULL};
     cr_assert_eq(tserver_start(&srv, flags), 0, "server did not start:\n%s",
                  srv.log ? srv.log : "");
     char want[32];
-    snprintf(want, sizeof want, "threads=%s", threads);
+    if (threads)
+        snprintf(want, sizeof want, "threads=%s", threads);
+    else
+        snprintf(want, sizeof want, "threads=%ld\n",
+                 sysconf(_SC_NPROCESSORS_ONLN));
     cr_assert(tserver_wait_log(&srv, want, 0, 2000), "no '%s' logged", want);
 }
 
@@ -89,6 +95,12 @@ Test(threads, a_crowd_turns_with_three_frame_threads, .timeout = 60)
 Test(threads, a_crowd_turns_with_one_thread, .timeout = 60)
 {
     turning_crowd("1");
+}
+
+Test(threads, the_default_is_the_online_cpus, .timeout = 30)
+{
+    start(NULL);
+    stop_clean();
 }
 
 /* Half of the clients reset their connections while every client is
