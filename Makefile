@@ -192,10 +192,11 @@ test-e2e: all
 
 # The frame threads under ThreadSanitizer (clang): w3d-bench threads
 # --smoke (the crowd's frames on 1 and 2 workers; Criterion does not start
-# under TSan: its arena), then 20 turning clients and 2 probes of w3d-loadgen against a server of
-# --threads 2 for 5 s.  A race makes the server exit 66 (TSan's report in
-# $(BUILD)/tsan/server.*), and w3d-loadgen then fails.  Not part of `make
-# test` (a separate build with another compiler).
+# under TSan: its arena), then 20 turning clients and 2 probes of
+# w3d-loadgen against a server of --threads 2 for 5 s.  A race makes the
+# program exit 66 (TSan's report in $(BUILD)/tsan/server.* or bench.*),
+# and the target fails.  Not part of `make test`: a separate build with
+# another compiler, about 30 s, then 10-15 s a run.
 TSAN_BUILD := $(BUILD)/tsan
 test-tsan: $(LOADGEN)
 	$(MAKE) --no-print-directory TSAN=1 CC=clang BUILD=$(TSAN_BUILD) \

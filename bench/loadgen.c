@@ -1297,9 +1297,10 @@ static const char usage[] =
     "  --connect-timeout S  at most this long for all first frames (20)\n"
     "  --csv FILE      append one line per kind of client to FILE\n"
     "  --label TEXT    first column of those lines\n"
-    "  --threads N     the server's --threads, 1..256 (1); above 1 the\n"
-    "                  server is not pinned: its threads share the CPUs\n"
-    "                  with the load generator\n"
+    "  --threads N     the server's --threads, 1..256 (1), for a server\n"
+    "                  started here (with --pid: what it runs with); above\n"
+    "                  1 the server is not pinned: its threads share the\n"
+    "                  CPUs with the load generator\n"
     "  --no-pin        do not pin the load generator and server to CPUs\n"
     "  -h, --help      this text\n"
     "  --version       the version\n"
@@ -1443,7 +1444,9 @@ int main(int argc, char **argv)
     printf("w3d-loadgen: server pid %d on 127.0.0.1 port %d%s; load "
            "generator %s\n",
            (int)r.pid, r.port, started ? " (started here)" : "",
-           !pinned ? "not pinned" : r.server_cpu >= 0 ? "on CPU 0, server on CPU 1" : "on CPU 0, server not pinned");
+           !pinned               ? "not pinned"
+           : r.server_cpu >= 0 ? "on CPU 0, server on CPU 1"
+                               : "on CPU 0, server not pinned");
     int counts[NKIND] = {0};
     r.t_connect0 = bench_now();
     int status = 0;
