@@ -26,6 +26,10 @@ SSH_PORT ?= 2222
 ifeq ($(SAN),1)
 SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 endif
+# TSAN=1 builds with ThreadSanitizer instead (make test-tsan: clang).
+ifeq ($(TSAN),1)
+SANFLAGS := -fsanitize=thread -fno-omit-frame-pointer
+endif
 W3D_CFLAGS := -std=c11 -Wall -Wextra -Werror -D_POSIX_C_SOURCE=200809L \
 	-Iinclude -Iterminal -Iplay -Iserver -Ilocal -MMD -MP
 ALL_CFLAGS  = $(W3D_CFLAGS) $(CFLAGS) $(SANFLAGS)
@@ -43,7 +47,7 @@ CURSES_LIBS = $(shell pkg-config --libs ncursesw 2>/dev/null || echo -lncursesw)
 ENGINE_SRC  := $(wildcard engine/*.c)
 TERM_SRC    := $(wildcard terminal/*.c)
 PLAY_SRC    := $(wildcard play/*.c)
-NET_SRC     := $(wildcard server/telnet.c server/proxy.c)
+NET_SRC     := $(wildcard server/telnet.c server/proxy.c server/pool.c)
 SERVER_SRC  := $(filter-out $(NET_SRC),$(wildcard server/*.c))
 LOCAL_SRC   := $(wildcard local/*.c)
 TESTLIB_SRC := $(wildcard tests/lib/*.c)
@@ -73,7 +77,7 @@ BENCH_PROGRAMS := $(if $(BENCH_SRC),$(BENCH)) \
 	$(if $(wildcard bench/loadgen.c),$(LOADGEN))
 
 .SECONDARY:
-.PHONY: all run play deps golden test check test-unit test-integration test-e2e test-san \
+.PHONY: all run play deps golden test check test-unit test-integration test-e2e test-san test-tsan \
 	bench bench-load test-bench fuzz test-fuzz test-valgrind screenshots clean
 all: $(PROGRAMS)
 
@@ -127,8 +131,10 @@ $(LOCAL): $(call obj,$(LOCAL_SRC)) $(LIBPLAY) $(LIBTERM) $(LIBW3D)
 # key-timing simulation; its byte benchmark has ncurses as a peer.
 $(BENCH): $(call obj,$(BENCH_SRC)) $(BUILD)/obj/tests/lib/ref_ray.o \
 	  $(BUILD)/obj/tests/lib/vt.o $(BUILD)/obj/tests/lib/holdsim.o \
-	  $(BUILD)/obj/tests/lib/hud_ref.o $(LIBPLAY) $(LIBTERM) $(LIBW3D)
-	$(CC) $(ALL_LDFLAGS) -o $@ $^ $(VTERM_LIBS) $(CURSES_LIBS) -lgmp -lm
+	  $(BUILD)/obj/tests/lib/hud_ref.o $(BUILD)/obj/tests/lib/crowd.o \
+	  $(LIBNET) $(LIBPLAY) $(LIBTERM) $(LIBW3D)
+	$(CC) $(ALL_LDFLAGS) -o $@ $^ $(VTERM_LIBS) $(CURSES_LIBS) -lgmp -lm \
+	  -pthread
 
 $(LOADGEN): $(call obj,bench/loadgen.c bench/common.c)
 	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lev -lm
@@ -185,6 +191,30 @@ test-e2e: all
 	@for t in $(wildcard tests/e2e/*.sh); do \
 	  echo "e2e: $$t"; W3D_BUILD=$(BUILD) sh $$t || exit 1; done
 
+# The frame threads under ThreadSanitizer (clang): w3d-bench threads
+# --smoke (the crowd's frames on 1 and 2 workers; Criterion does not start
+# under TSan: its arena), then 20 turning clients and 2 probes of
+# w3d-loadgen against a server of --threads 2 for 5 s.  A race makes the
+# program exit 66 (TSan's report in $(BUILD)/tsan/server.* or bench.*),
+# and the target fails.  Not part of `make test`: a separate build with
+# another compiler, about 30 s, then 10-15 s a run.
+TSAN_BUILD := $(BUILD)/tsan
+test-tsan: $(LOADGEN)
+	$(MAKE) --no-print-directory TSAN=1 CC=clang BUILD=$(TSAN_BUILD) \
+	  CFLAGS='-O1 -g' $(TSAN_BUILD)/w3d-server \
+	  $(TSAN_BUILD)/w3d-bench
+	rm -f $(TSAN_BUILD)/server.* $(TSAN_BUILD)/bench.*
+	TSAN_OPTIONS="exitcode=66 log_path=$(TSAN_BUILD)/bench" \
+	  $(TSAN_BUILD)/w3d-bench threads --smoke > $(TSAN_BUILD)/bench.txt
+	TSAN_OPTIONS="exitcode=66 log_path=$(CURDIR)/$(TSAN_BUILD)/server" \
+	  $(LOADGEN) --server $(TSAN_BUILD)/w3d-server --threads 2 \
+	  --clients 20 --mix 100,0,0,0 --seconds 5 --probes 2 --no-pin \
+	  > $(TSAN_BUILD)/loadgen.txt || \
+	  { cat $(TSAN_BUILD)/loadgen.txt $(TSAN_BUILD)/server.* 2>/dev/null; \
+	    exit 1; }
+	@! ls $(TSAN_BUILD)/server.* $(TSAN_BUILD)/bench.[0-9]* 2>/dev/null
+	@echo "test-tsan: no data race reported"
+
 test-san:
 	$(MAKE) --no-print-directory SAN=1 BUILD=$(BUILD)/san CFLAGS='-O1 -g' check
 
@@ -237,9 +267,9 @@ test-bench: $(BENCH) $(LOADGEN) $(SERVER)
 	@echo "bench: smoke runs (figures not checked) into $(BUILD)/bench-smoke.txt"
 	@{ $(BENCH) rays --smoke && $(BENCH) frame --smoke && \
 	   $(BENCH) wire --smoke && $(BENCH) hold --smoke && \
-	   $(BENCH) dda --smoke && $(BENCH) encode --smoke && $(BENCH) bots --smoke && \
 	   $(BENCH) dda --smoke && $(BENCH) encode --smoke && \
-	   $(BENCH) hud --smoke && \
+	   $(BENCH) bots --smoke && $(BENCH) hud --smoke && \
+	   $(BENCH) threads --smoke && \
 	   $(LOADGEN) --server $(SERVER) --clients 5 --seconds 2 && \
 	   $(LOADGEN) --server $(SERVER) --clients 2 --seconds 1 --probes 2 \
 	     --look seed; \

@@ -72,5 +72,6 @@ int bench_dda(const struct bench_args *args);
 int bench_encode(const struct bench_args *args);
 int bench_bots(const struct bench_args *args);
 int bench_hud(const struct bench_args *args);
+int bench_threads(const struct bench_args *args);
 
 #endif

@@ -9,6 +9,7 @@
  *     w3d-bench encode [--smoke] [--reps N]
  *     w3d-bench bots  [--smoke]
  *     w3d-bench hud   [--smoke] [--reps N]
+ *     w3d-bench threads [--smoke] [--reps N] [--csv FILE]
  *     w3d-bench -h | --help | --version
  *
  * Each part prints the machine and its tables to stdout (Markdown) and, with
@@ -25,8 +26,8 @@
 #include "w3d/version.h"
 
 static const char usage[] =
-    "usage: w3d-bench rays|frame|wire|hold|dda|encode|bots|hud [--smoke] [--reps N]\n"
-    "                 [--csv FILE]\n"
+    "usage: w3d-bench rays|frame|wire|hold|dda|encode|bots|hud|threads [--smoke]\n"
+    "                 [--reps N] [--csv FILE]\n"
     "       w3d-bench -h | --help | --version\n"
     "  rays   run time against error of the ray casters (march, march +\n"
     "         bisection, float DDA, double DDA) vs an exact reference\n"
@@ -43,6 +44,8 @@ static const char usage[] =
     "         client, side by side: median us per tick and the ratio\n"
     "  hud    the stats line's text by fmt.h against snprintf(), side by\n"
     "         side (texts compared), and the whole HUD\n"
+    "  threads one tick's frames (render + encode, no sockets) on 1 and 2\n"
+    "         frame workers, side by side (frames compared)\n"
     "  --smoke     tiny sizes, a few seconds: does it still run?\n"
     "  --reps N    timed repetitions, 1..64 (default per part)\n"
     "  --csv FILE  write the figures as CSV\n"
@@ -109,6 +112,8 @@ int main(int argc, char **argv)
         return bench_bots(&args);
     if (strcmp(argv[1], "hud") == 0)
         return bench_hud(&args);
+    if (strcmp(argv[1], "threads") == 0)
+        return bench_threads(&args);
     fprintf(stderr, "w3d-bench: unknown part '%s'\n%s", argv[1], usage);
     return 2;
 }
