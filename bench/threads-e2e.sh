@@ -2,7 +2,7 @@
 # bench/threads-e2e.sh - w3d-server --threads 1 against --threads 2 end to
 # end: turning clients of w3d-loadgen over loopback, the two thread counts
 # in turn at each client count, one line per run (docs/benchmarks.md,
-# section 6).
+# section 8).
 #
 #   sh bench/threads-e2e.sh [CLIENT COUNTS ...]     (default: 500 700 900)
 #   REPS=2 SECS=5 sh bench/threads-e2e.sh 600
