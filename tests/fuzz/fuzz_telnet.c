@@ -34,7 +34,10 @@
  *    (printable ASCII, CR, LF, Tab, Backspace, Ctrl-letter) and nothing
  *    for the others (NUL, 0x1c-0x1f, bytes >= 0x80); a flush yields an
  *    event only if keys_pending() said so, and then only an Escape press;
- *  - the decoder's state is the same after the pieces as after one piece.
+ *  - the decoder's state is the same after the pieces as after one piece;
+ *  - the events of the pieces are those of the whole, but TTYPE_DONE,
+ *    which a later WILL TTYPE in the same call takes back: split, it may
+ *    come in a piece before the WILL (see the check).
  */
 #include <stdbool.h>
 #include <string.h>
@@ -310,7 +313,17 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
           "data differs when split (%zu vs %zu bytes)", da.len, db.len);
     CHECK(ra.len == rb.len && (ra.len == 0 || !memcmp(ra.p, rb.p, ra.len)),
           "replies differ when split (%zu vs %zu bytes)", ra.len, rb.len);
-    CHECK(eva == evb, "events %x split, %x whole", eva, evb);
+    /* The same events, but for one that a call can take back: a client
+     * that refused TTYPE (the cycle ends: TTYPE_DONE) and then agrees
+     * starts the cycle again, and a feed holding both reports neither
+     * (the server reads telnet_ttype_done(), compared with the state
+     * below, not the event).  Cut between the two, the first piece
+     * reports the end; a whole feed that reports it, a split one must. */
+    CHECK((eva & ~(unsigned)TELNET_EV_TTYPE_DONE) ==
+              (evb & ~(unsigned)TELNET_EV_TTYPE_DONE),
+          "events %x split, %x whole", eva, evb);
+    CHECK(!(evb & TELNET_EV_TTYPE_DONE) || (eva & TELNET_EV_TTYPE_DONE),
+          "TTYPE_DONE whole, not split");
     CHECK(memcmp(&ta, &tb, sizeof ta) == 0, "state differs when split");
     check_replies(rb.p, rb.len);
 
