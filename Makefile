@@ -289,22 +289,26 @@ FUZZ_CC      ?= clang
 FUZZ_SECONDS ?= 60
 FUZZ_JOBS    ?= 1
 FUZZ_REPLAY_RANDOM ?= 5000
-FUZZ_NAMES   := telnet map encode proxy lineedit
+FUZZ_NAMES   := telnet map encode proxy lineedit session
 FUZZ_SRC_telnet := server/telnet.c terminal/keys.c
 FUZZ_SRC_lineedit := terminal/lineedit.c terminal/keys.c
 FUZZ_SRC_map    := engine/map.c $(BUILD)/gen/default_map.c
 FUZZ_SRC_encode := terminal/encode.c engine/frame.c
 FUZZ_SRC_proxy  := server/proxy.c
+FUZZ_SRC_session := play/session.c play/news.c $(wildcard engine/*.c) \
+	terminal/keys.c terminal/lineedit.c terminal/encode.c terminal/caps.c \
+	$(BUILD)/gen/default_map.c
 FUZZ_ARGS_telnet := -max_len=4096 -dict=tests/fuzz/telnet.dict
 FUZZ_ARGS_map    := -max_len=16384 -dict=tests/fuzz/map.dict
 FUZZ_ARGS_encode := -max_len=8192
 FUZZ_ARGS_proxy  := -max_len=2048 -dict=tests/fuzz/proxy.dict
 FUZZ_ARGS_lineedit := -max_len=2048 -dict=tests/fuzz/lineedit.dict
+FUZZ_ARGS_session := -max_len=4096 -dict=tests/fuzz/lineedit.dict
 # The encoder target runs without comparison tracing: it would cost three
 # quarters of the time, and its input is frame contents, not magic values.
 FUZZ_CFLAGS_encode := -fno-sanitize-coverage=trace-cmp
 FUZZ_CFLAGS := -std=c11 -Wall -Wextra -Werror -D_POSIX_C_SOURCE=200809L \
-	-Iinclude -Iterminal -Iserver -O1 -g -fno-omit-frame-pointer \
+	-Iinclude -Iterminal -Iserver -Iplay -O1 -g -fno-omit-frame-pointer \
 	-fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
 FUZZ_BINS   := $(patsubst %,$(BUILD)/fuzz/fuzz-%,$(FUZZ_NAMES))
 REPLAY_BINS := $(patsubst %,$(BUILD)/replay/%,$(FUZZ_NAMES))
@@ -316,7 +320,7 @@ $(BUILD)/fuzz/fuzz-%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $$(FUZZ_SRC_$$*) \
 	$(FUZZ_CC) $(FUZZ_CFLAGS) $(FUZZ_CFLAGS_$*) -o $@ $(filter %.c,$^) -lm
 
 $(BUILD)/replay/%: $(BUILD)/obj/tests/fuzz/fuzz_%.o $(BUILD)/obj/tests/fuzz/replay.o \
-		$(LIBNET) $(LIBTERM) $(LIBW3D)
+		$(LIBNET) $(LIBPLAY) $(LIBTERM) $(LIBW3D)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_LDFLAGS) -o $@ $^ -lm
 

@@ -7,7 +7,9 @@ having to discover them: a real telnet client's negotiation cut in pieces,
 netcat keys, NAWS with doubled IAC, endless subnegotiations; every map of
 maps/ that fits and one file per map error; encoder frame pairs in every
 mode; HAProxy's own PROXY headers and one of each kind of bad header; lines
-typed into the line editor with edits, escape sequences and kitty keys.  Re-running it rewrites the same files (the fuzzers' own finds are
+typed into the line editor with edits, escape sequences and kitty keys;
+two players' sessions from the name prompt on (names taken and kept, chat
+bursts, keys of play).  Re-running it rewrites the same files (the fuzzers' own finds are
 kept in build/fuzz/corpus/, not here).
 """
 import os
@@ -202,3 +204,38 @@ lineedit('tiny', b'abc\x7fd\r', cap=0)
 lineedit('paste', b'\x1b[200~pasted text\x1b[201~\r', splits=(2,))
 lineedit('bytes', bytes(range(256)), cap=5, splits=(1,) * 15)
 lineedit('utf8', 'zoë → ok\r'.encode(), cap=3)
+
+
+# --- two players' sessions (fuzz_session) ------------------------------------
+# A read: a header byte (length 0..63, bit 6 player B, bit 7 the clock on
+# by 3 s and a tick), then its bytes.
+
+
+def session(name, reads):
+    data = []
+    for who, later, b in reads:
+        for i in range(0, max(len(b), 1), 63):
+            part = b[i:i + 63]
+            data += [len(part) | (0x40 if who else 0) |
+                     (0x80 if later and i == 0 else 0)] + list(part)
+    put('session', name, data)
+
+
+session('names', [(0, 0, b'bob\r'), (1, 0, b'\r')])
+session('taken', [(0, 0, b'Alice\r'), (1, 0, b'\r'), (0, 0, b'\x15carol\r')])
+session('generated', [(0, 0, b'\x1b'), (1, 1, b'\x15\r')])
+session('refused', [(0, 0, b'a\r'), (0, 0, b'a b\r'), (0, 0, b'bot-9\r'),
+                    (0, 0, b'x' * 20 + b'\r'), (0, 0, b'\x15ok\r')])
+session('chat', [(0, 0, b'\r'), (1, 0, b'\r'),
+                 (0, 1, b'thello \x1b[2J\x1b]0;pwn\x07 \xff there\r'),
+                 (1, 0, b'tgg\r')])
+session('burst', [(0, 0, b'\r')] +
+        [(0, 0, b'tline %d\r' % i) for i in range(8)] +
+        [(0, 1, b'tlater\r')])
+session('lines', [(0, 0, b'\r'), (0, 0, b'tone\rttwo\rtthree\r')])
+session('play', [(0, 0, b'\r'), (1, 0, b'\r'),
+                 (0, 1, b'wwwddd\x1b[A\x1b[C,.f e'),
+                 (1, 1, b'\t?\x1bmMcq\x1bn'), (0, 1, b'Q y')])
+session('split', [(0, 0, b'b'), (0, 0, b'o'), (0, 0, b'b\r'),
+                  (0, 0, b't'), (0, 0, b'\x1b'), (0, 0, b'[2J'),
+                  (0, 0, b'hi\r')])
