@@ -153,8 +153,10 @@ static void run_job(struct job *j, const struct map *m, struct world *world,
         nspr[i] = render_others(&j->o, world, 0, j->w, j->h,
                                 HUD_MINIMAP_SMALL, p[i].cam.x, p[i].cam.y,
                                 spr[i]);
-        render_sprites(&j->o, &j->st, &p[i].cam, j->cols + (size_t)i * j->w,
-                       spr[i], nspr[i], &j->f);
+        double depth[FRAME_SIDE_MAX];
+        render_depth(j->cols + (size_t)i * j->w, j->w, depth);
+        render_sprites(&j->o, &j->st, &p[i].cam, depth, spr[i], nspr[i],
+                       &j->f);
     }
     double t3 = bench_cpu();
     for (int i = 0; i < np; i++)
@@ -186,14 +188,15 @@ static int crowd_row(const struct map *big, int n, int viewers, int reps,
     const struct style st = {LOOK_SEED, false, false};
     struct frame f;
     struct column *cols = malloc((size_t)viewers * 80 * sizeof *cols);
+    double *depth = malloc((size_t)viewers * 80 * sizeof *depth);
     struct camera *cam = malloc((size_t)viewers * sizeof *cam);
     struct hud *hud = malloc((size_t)viewers * sizeof *hud);
     struct sprite *spr = malloc((size_t)viewers * (size_t)(n + 1) *
                                 sizeof *spr);
     int *nspr = malloc((size_t)viewers * sizeof *nspr);
-    if (!cols || !cam || !hud || !spr || !nspr ||
+    if (!cols || !depth || !cam || !hud || !spr || !nspr ||
         frame_init(&f, 80, 24) != 0) {
-        free(cols), free(cam), free(hud), free(spr), free(nspr);
+        free(cols), free(depth), free(cam), free(hud), free(spr), free(nspr);
         world_free(&w);
         return -1;
     }
@@ -203,6 +206,7 @@ static int crowd_row(const struct map *big, int n, int viewers, int reps,
         angle_dir(p->heading, &dx, &dy);
         camera_init(&cam[v], p->x, p->y, dx, dy, o.fov_deg);
         render_cast(&o, big, &cam[v], 80, 24, cols + (size_t)v * 80);
+        render_depth(cols + (size_t)v * 80, 80, depth + (size_t)v * 80);
         hud[v] = (struct hud){.x = p->x, .y = p->y,
                               .heading_deg = angle_degrees(p->heading),
                               .letter = p->letter, .fps = 30,
@@ -218,7 +222,7 @@ static int crowd_row(const struct map *big, int n, int viewers, int reps,
                 nspr[v] = render_others(&o, &w, v, 80, 24, HUD_MINIMAP_SMALL,
                                         cam[v].x, cam[v].y, sv);
                 drawn += render_sprites(&o, &st, &cam[v],
-                                        cols + (size_t)v * 80, sv, nspr[v],
+                                        depth + (size_t)v * 80, sv, nspr[v],
                                         &f);
             }
         double t1 = bench_cpu();
@@ -238,7 +242,7 @@ static int crowd_row(const struct map *big, int n, int viewers, int reps,
            ms + mh);
     if (csv)
         fprintf(csv, "crowd,%d,80x24,%.3f,%.3f\n", n, ms, mh);
-    free(cols), free(cam), free(hud), free(spr), free(nspr);
+    free(cols), free(depth), free(cam), free(hud), free(spr), free(nspr);
     frame_free(&f);
     world_free(&w);
     return 0;

@@ -217,7 +217,8 @@ static void draw(const struct map *m, const struct world *w,
     struct sprite spr[CAPACITY];
     struct camera cam;
     struct hud hud = {.fps = TICK_HZ, .online = w->count, .help = KEYS_HELP};
-    render_player(o, st, m, w, 0, &hud, spr, &cam, cols, f);
+    double depth[FRAME_SIDE_MAX];
+    render_player(o, st, m, w, 0, &hud, spr, &cam, cols, depth, f);
 }
 
 /* Simulate scenario sc for n ticks into frames[0..n-1] and what changed on

@@ -381,3 +381,9 @@ void render_view(const struct render_opts *o, const struct style *st,
     render_cast(o, m, cam, f->w, f->h, cols);
     render_fill(o, st, cols, f);
 }
+
+void render_depth(const struct column *cols, int w, double *depth)
+{
+    for (int x = 0; x < w; x++)
+        depth[x] = cols[x].depth;
+}

@@ -176,7 +176,7 @@ static struct cell small_letter(const struct look_colors *lc,
  * f NULL only find out whether any cell would be drawn: one loop serves
  * both, so "visible" and "drawn" can never disagree. */
 static bool draw_one(const struct render_opts *o, const struct style *st,
-                     const struct column *cols, const struct sprite *s,
+                     const double *depth, const struct sprite *s,
                      const struct sprite_box *b, struct frame *f)
 {
     const struct look_colors *lc = &o->looks.c[st->look];
@@ -186,7 +186,7 @@ static bool draw_one(const struct render_opts *o, const struct style *st,
     bool drawn = false;
     double width = b->right - b->left, height = b->bottom - b->top;
     for (int x = b->x0; x <= b->x1; x++) {
-        if (cols[x].depth <= b->depth)
+        if (depth[x] <= b->depth)
             continue; /* a wall is nearer in this column */
         double u = (x + 0.5 - b->left) / width;
         for (int y = b->y0; y <= b->y1; y++) {
@@ -218,7 +218,7 @@ static bool draw_one(const struct render_opts *o, const struct style *st,
     int ly = (int)floor(big ? b->top + chest_v * height
                             : (b->y0 + b->y1 + 1) / 2.0) / vs;
     if (drawn && lx >= 0 && lx < f->w && ly >= 0 && ly < f->h &&
-        cols[lx].depth > b->depth)
+        depth[lx] > b->depth)
         *frame_at(f, lx, ly) =
             big ? letter_cell(lc, st, s)
                 : small_letter(lc, st, s, s->letter, b->depth,
@@ -231,7 +231,7 @@ static bool draw_one(const struct render_opts *o, const struct style *st,
         ty < f->h) {
         int len = (int)strlen(s->name);
         for (int i = 0, x = lx - len / 2; i < len; i++, x++)
-            if (x >= 0 && x < f->w && cols[x].depth > b->depth)
+            if (x >= 0 && x < f->w && depth[x] > b->depth)
                 *frame_at(f, x, ty) = small_letter(
                     lc, st, s, s->name[i], b->depth,
                     vs > 1 ? frame_at(f, x, ty)->bg : COLOR_DEFAULT);
@@ -240,17 +240,17 @@ static bool draw_one(const struct render_opts *o, const struct style *st,
 }
 
 bool sprite_visible(const struct render_opts *o, const struct style *st,
-                    const struct camera *cam, const struct column *cols,
-                    int w, int h, double x, double y)
+                    const struct camera *cam, const double *depth, int w,
+                    int h, double x, double y)
 {
     struct sprite_box b;
     int vs = vscale_of(st);
     return project(o, cam, w, h * vs, vs, x, y, &b) &&
-           draw_one(o, st, cols, NULL, &b, NULL);
+           draw_one(o, st, depth, NULL, &b, NULL);
 }
 
 int render_sprites(const struct render_opts *o, const struct style *st,
-                   const struct camera *cam, const struct column *cols,
+                   const struct camera *cam, const double *depth,
                    struct sprite *s, int n, struct frame *f)
 {
     /* Cull first, moving the ones that survive to the front: with many
@@ -274,7 +274,7 @@ int render_sprites(const struct render_opts *o, const struct style *st,
     int drawn = 0;
     for (int i = 0; i < live; i++) {
         project(o, cam, f->w, h, vs, s[i].x, s[i].y, &box);
-        s[i].drawn = draw_one(o, st, cols, &s[i], &box, f);
+        s[i].drawn = draw_one(o, st, depth, &s[i], &box, f);
         drawn += s[i].drawn;
     }
     return drawn;

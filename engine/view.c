@@ -50,7 +50,7 @@ int render_others(const struct render_opts *o, const struct world *w,
 int render_player(const struct render_opts *o, const struct style *st,
                   const struct map *m, const struct world *w, int self,
                   struct hud *hud, struct sprite *others, struct camera *cam,
-                  struct column *cols, struct frame *f)
+                  struct column *cols, double *depth, struct frame *f)
 {
     const struct player *me = world_player(w, self);
     if (!me)
@@ -59,9 +59,10 @@ int render_player(const struct render_opts *o, const struct style *st,
     angle_dir(me->heading, &dx, &dy);
     camera_init(cam, me->x, me->y, dx, dy, o->fov_deg);
     render_view(o, st, m, cam, cols, f);
+    render_depth(cols, f->w, depth);
     int n = render_others(o, w, self, f->w, f->h, hud->minimap, me->x, me->y,
                           others);
-    render_sprites(o, st, cam, cols, others, n, f);
+    render_sprites(o, st, cam, depth, others, n, f);
     hud->x = me->x;
     hud->y = me->y;
     hud->heading_deg = angle_degrees(me->heading);

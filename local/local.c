@@ -154,6 +154,7 @@ struct local {
     struct world world;
     struct render_opts ropts;
     struct sprite *sprites;   /* scratch for the session, one per slot */
+    struct session_scratch draw; /* where the session draws its frames */
     struct session s;
     int out_fd;               /* the terminal, for writing */
     bool own_out;             /* out_fd is ours to close */
@@ -392,6 +393,7 @@ static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
         .online = l->news.online,
         .roster_seq = l->news.roster_seq,
         .sprites = l->sprites,
+        .scratch = &l->draw,
         .now = now,
     };
     if (now >= l->refresh_at) {
@@ -487,7 +489,7 @@ static int setup(struct local *l)
     l->cap = session_frame_max(SESSION_W_MAX, SESSION_H_MAX);
     l->out = malloc(l->cap);
     l->sprites = calloc((size_t)wc.capacity, sizeof *l->sprites);
-    if (!l->out || !l->sprites ||
+    if (!l->out || !l->sprites || session_scratch_init(&l->draw) < 0 ||
         session_open(&l->s, l->opt->look_max) < 0) {
         fputs("w3d: out of memory\n", stderr);
         return -1;
@@ -518,6 +520,7 @@ static void teardown(struct local *l)
     session_close(&l->s, &l->world);
     world_free(&l->world);
     free(l->sprites);
+    session_scratch_free(&l->draw);
     free(l->out);
     if (l->own_out)
         close(l->out_fd);

@@ -103,27 +103,20 @@ static int clamp(int v, int lo, int hi)
     return v < lo ? lo : v > hi ? hi : v;
 }
 
-/* Give the session w x h frames and columns.  All or nothing: on failure
- * the old ones stay. */
+/* Give the session a w x h frame and depth buffer.  All or nothing: on
+ * failure the old ones stay. */
 static int resize(struct session *s, int w, int h)
 {
-    struct frame a, b;
-    struct column *cols = malloc((size_t)w * sizeof *cols);
-    if (!cols || frame_init(&a, w, h) < 0) {
-        free(cols);
-        return -1;
-    }
-    if (frame_init(&b, w, h) < 0) {
-        frame_free(&a);
-        free(cols);
+    struct frame a;
+    double *depth = malloc((size_t)w * sizeof *depth);
+    if (!depth || frame_init(&a, w, h) < 0) {
+        free(depth);
         return -1;
     }
     frame_free(&s->shown);
-    frame_free(&s->next);
-    free(s->cols);
+    free(s->depth);
     s->shown = a;
-    s->next = b;
-    s->cols = cols;
+    s->depth = depth;
     s->rendered = false;
     return 0;
 }
@@ -211,7 +204,7 @@ int session_resize(struct session *s, int w, int h)
                                                         SESSION_H_MAX);
     s->win_w = w;
     s->win_h = h;
-    if (fw == s->next.w && fh == s->next.h && small == s->too_small)
+    if (fw == s->shown.w && fh == s->shown.h && small == s->too_small)
         return 0;
     if (resize(s, fw, fh) < 0)
         return -2;
@@ -246,10 +239,9 @@ void session_close(struct session *s, struct world *w)
         world_leave(w, s->player);
     s->player = -1;
     frame_free(&s->shown);
-    frame_free(&s->next);
-    free(s->cols);
+    free(s->depth);
     free(s->drawn);
-    s->cols = NULL;
+    s->depth = NULL;
     s->drawn = NULL;
 }
 
@@ -619,8 +611,8 @@ static bool shows(const struct session *s, const struct session_env *env,
                   const struct minimap_window *mw, const struct player *q)
 {
     return render_minimap_at(mw, q->x, q->y, NULL, NULL) ||
-           sprite_visible(env->ropts, &s->style, &s->cam, s->cols, s->next.w,
-                          s->next.h, q->x, q->y);
+           sprite_visible(env->ropts, &s->style, &s->cam, s->depth,
+                          s->shown.w, s->shown.h, q->x, q->y);
 }
 
 /* Is the start due a step: enter and probe, or the end of the probe? */
@@ -738,7 +730,7 @@ bool session_dirty(const struct session *s, const struct session_env *env)
             return true;
     }
     struct minimap_window mw;
-    render_minimap_window(s->next.w, s->next.h, s->minimap, me->x, me->y,
+    render_minimap_window(s->shown.w, s->shown.h, s->minimap, me->x, me->y,
                           &mw);
     /* A door that moved, where the view or the minimap can show it. */
     if (w->doors_changed > s->key.tick)
@@ -748,7 +740,7 @@ bool session_dirty(const struct session *s, const struct session_env *env)
     /* So does one that moved to where the view can show it: it is among
      * the players near enough to be drawn at all, those a render looks at,
      * so that players far away cost nothing here either. */
-    int n = render_others(env->ropts, w, s->player, s->next.w, s->next.h,
+    int n = render_others(env->ropts, w, s->player, s->shown.w, s->shown.h,
                           s->minimap, me->x, me->y, env->sprites);
     for (int k = 0; k < n; k++) {
         const struct player *q = &w->players[env->sprites[k].id];
@@ -898,13 +890,13 @@ static bool start(struct session *s, const struct session_env *env,
  * words wrapped to the width (a 15-column window cannot hold the line:
  * "window too" / "small: 15x8," / "need 20x10"); a word wider than the
  * window is clipped, and lines below the last row are lost. */
-static void too_small_frame(struct session *s)
+static void too_small_frame(const struct session *s, struct frame *f)
 {
     char text[64];
     snprintf(text, sizeof text, "window too small: %dx%d, need %dx%d",
              s->win_w, s->win_h, SESSION_W_MIN, SESSION_H_MIN);
-    frame_fill(&s->next, blank);
-    int w = s->next.w;
+    frame_fill(f, blank);
+    int w = f->w;
     /* lines[i]: the start and length of line i in text */
     int start[sizeof text], len[sizeof text], n = 0;
     for (int i = 0; text[i];) {
@@ -922,12 +914,12 @@ static void too_small_frame(struct session *s)
         len[n++] = end - i;
         i = text[end] ? end + 1 : end;
     }
-    int y = n < s->next.h ? (s->next.h - n) / 2 : 0;
+    int y = n < f->h ? (f->h - n) / 2 : 0;
     for (int l = 0; l < n; l++) {
         char line[sizeof text];
         snprintf(line, sizeof line, "%.*s", len[l], text + start[l]);
         int x = len[l] < w ? (w - len[l]) / 2 : 0;
-        frame_text(&s->next, x, y + l, line, 0, COLOR_DEFAULT, COLOR_DEFAULT);
+        frame_text(f, x, y + l, line, 0, COLOR_DEFAULT, COLOR_DEFAULT);
     }
 }
 
@@ -994,10 +986,10 @@ static void game_hud_parts(const struct session_game *g, struct hud *hud,
     hud->n_banner = n;
 }
 
-/* The world as player s sees it, HUD and all, into s->next.  Returns the
- * sprites considered (in env->sprites). */
+/* The world as player s sees it, HUD and all, into f (its depth buffer
+ * into s->depth).  Returns the sprites considered (in env->sprites). */
 static int draw_game(struct session *s, const struct session_env *env,
-                     bool notice_on)
+                     bool notice_on, struct frame *f)
 {
     enum { LIST_MAX = 40, BANNER_MAX = 4 + GAME_TOP };
     const struct world *w = env->world;
@@ -1040,11 +1032,13 @@ static int draw_game(struct session *s, const struct session_env *env,
         hud.pointer_bearing = s->pointer.bearing * 45.0;
     }
     return render_player(env->ropts, &s->style, env->map, w, s->player, &hud,
-                         env->sprites, &s->cam, s->cols, &s->next);
+                         env->sprites, &s->cam, env->scratch->cols, s->depth,
+                         f);
 }
 
-/* The name prompt, into s->next. */
-static void draw_prompt(struct session *s, const struct session_env *env)
+/* The name prompt, into f. */
+static void draw_prompt(const struct session *s,
+                        const struct session_env *env, struct frame *f)
 {
     enum { N = sizeof prompt_lines / sizeof prompt_lines[0] };
     const char *lines[N + 1];
@@ -1054,7 +1048,7 @@ static void draw_prompt(struct session *s, const struct session_env *env)
     if (s->line_error[0])
         lines[n++] = s->line_error;
     render_prompt(env->ropts, &s->style, lines, n, "Name: ",
-                  lineedit_text(&s->line), &s->next);
+                  lineedit_text(&s->line), f);
 }
 
 int session_frame(struct session *s, const struct session_env *env,
@@ -1063,7 +1057,7 @@ int session_frame(struct session *s, const struct session_env *env,
     const struct world *w = env->world;
     const struct player *me = world_player(w, s->player);
     if ((!me && s->line_mode != SESSION_LINE_NAME) ||
-        buf_room(out) < session_frame_max(s->next.w, s->next.h))
+        buf_room(out) < session_frame_max(s->shown.w, s->shown.h))
         return -1;
     if (s->state != SESSION_PLAYING && !start(s, env, out))
         return 0;
@@ -1083,13 +1077,18 @@ int session_frame(struct session *s, const struct session_env *env,
                   notice_on == s->key.notice &&
                   memcmp(&g, &s->game, sizeof g) == 0);
     s->game = g;
+    /* Drawn in the thread's scratch, at the shown frame's size (its cells
+     * have room for the largest). */
+    struct frame *next = &env->scratch->frame;
+    next->w = s->shown.w;
+    next->h = s->shown.h;
     int n = 0;
     if (s->too_small)
-        too_small_frame(s);
+        too_small_frame(s, next);
     else if (!me)
-        draw_prompt(s, env);
+        draw_prompt(s, env, next);
     else
-        n = draw_game(s, env, notice_on);
+        n = draw_game(s, env, notice_on, next);
     /* Out of memory for the list, the frame is simply made again next
      * time (rendered stays false). */
     bool listed = reserve_drawn(s, n) == 0;
@@ -1128,11 +1127,27 @@ int session_frame(struct session *s, const struct session_env *env,
      * the pop at the end leaves from). */
     if (s->ctl_len > 0 && buf_put(out, s->ctl, s->ctl_len) == 0)
         s->ctl_len = 0;
-    encode_diff(&s->term, &s->shown, &s->next, out);
-    struct frame t = s->shown;
-    s->shown = s->next;
-    s->next = t;
+    encode_diff(&s->term, &s->shown, next, out);
+    frame_copy(&s->shown, next);
     return 0;
+}
+
+int session_scratch_init(struct session_scratch *sc)
+{
+    sc->cols = malloc(SESSION_W_MAX * sizeof *sc->cols);
+    if (!sc->cols || frame_init(&sc->frame, SESSION_W_MAX, SESSION_H_MAX) < 0) {
+        free(sc->cols);
+        *sc = (struct session_scratch){0};
+        return -2;
+    }
+    return 0;
+}
+
+void session_scratch_free(struct session_scratch *sc)
+{
+    frame_free(&sc->frame);
+    free(sc->cols);
+    *sc = (struct session_scratch){0};
 }
 
 int session_goodbye(struct session *s, const char *line, struct buf *out)

@@ -26,9 +26,9 @@
  * in the 3D view).  session_dirty() re-renders only when one of these
  * changed.
  *
- * Memory: session_open() allocates the two frames and the column array,
+ * Memory: session_open() allocates the shown frame and the depth buffer,
  * session_frame() the list of the players drawn; session_close() frees
- * them.  The caller owns the struct session.
+ * them.  The frame being drawn is the thread's (struct session_scratch).  The caller owns the struct session.
  */
 #ifndef W3D_SESSION_H
 #define W3D_SESSION_H
@@ -86,8 +86,25 @@ struct session_env {
     struct sprite *sprites; /* scratch for render_player() and
                              * session_dirty(): one per world slot, shared
                              * by the sessions of one thread */
+    struct session_scratch *scratch; /* where session_frame() draws: one
+                             * per thread, shared by its sessions */
     double now;           /* the front end's clock, seconds */
 };
+
+/* What session_frame() draws a frame in before it is encoded against the
+ * shown one: a frame's cells and columns at the largest size, kept by the
+ * front end once per thread, so that a session holds one frame (what its
+ * client shows) and the depth buffer, not two frames and the columns
+ * (docs/architecture.md, "Memory"). */
+struct session_scratch {
+    struct frame frame;   /* cells for SESSION_W_MAX x SESSION_H_MAX */
+    struct column *cols;  /* SESSION_W_MAX entries */
+};
+
+/* Allocate or free a scratch.  session_scratch_init() returns 0, or -2 if
+ * memory ran out (then nothing is held). */
+int session_scratch_init(struct session_scratch *sc);
+void session_scratch_free(struct session_scratch *sc);
 
 /* Result bits of session_input(). */
 enum {
@@ -185,16 +202,16 @@ struct session {
     int n_notes;
     struct session_game game; /* the shown frame's */
     struct frame shown;   /* what the client's screen shows */
-    struct frame next;    /* where the next frame is drawn */
-    struct column *cols;  /* next.w entries */
+    double *depth;        /* shown.w entries: the shown view's depth
+                           * buffer (render_depth()) */
     int *drawn;           /* the player slots on the shown frame (as a */
     int n_drawn, drawn_cap; /* sprite or on the minimap), n_drawn of them */
     bool need_clear;      /* the screen must be cleared and redrawn */
     bool entered;         /* the enter sequence went out */
     bool rendered;        /* `key`, `cam` and `drawn` describe the shown
                            * frame */
-    struct camera cam;    /* the shown frame's camera; with `cols`, its
-                           * depth buffer, it says what the view can show */
+    struct camera cam;    /* the shown frame's camera; with `depth`, it
+                           * says what the view can show */
     struct {              /* what the shown frame was made from */
         double x, y;
         int heading;
@@ -325,8 +342,8 @@ int session_restore(const struct session *s, struct buf *out);
 size_t session_frame_max(int w, int h);
 
 /* The current frame size. */
-static inline int session_w(const struct session *s) { return s->next.w; }
-static inline int session_h(const struct session *s) { return s->next.h; }
+static inline int session_w(const struct session *s) { return s->shown.w; }
+static inline int session_h(const struct session *s) { return s->shown.h; }
 
 /* True when session_frame() has something to do: the start (enter, probe)
  * is due, or something the client's frame depends on has changed since

@@ -257,6 +257,7 @@ struct lingering {
 /* What one frame worker has of its own (worker 0 is the main thread). */
 struct frame_seat {
     struct sprite *sprites;  /* scratch for sessions' sprite pass */
+    struct session_scratch draw; /* where sessions' frames are drawn */
     unsigned char *scratch;  /* one frame's bytes at the largest size */
 };
 
@@ -1786,6 +1787,7 @@ static void frame_job(void *ctx, int worker, int item)
     struct frame_seat *seat = &srv->seats[worker];
     struct session_env env = *srv->env;
     env.sprites = seat->sprites;
+    env.scratch = &seat->draw;
     frame_make(srv->batch[item], &env, seat->scratch, srv->scratch_cap);
 }
 
@@ -1828,6 +1830,7 @@ static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
         .map = srv->map,
         .ropts = &srv->ropts,
         .sprites = srv->seats[0].sprites,
+        .scratch = &srv->seats[0].draw,
         .messages = news_messages(&srv->news),
         .n_messages = srv->news.n,
         .message_seq = srv->news.seq,
@@ -2029,6 +2032,7 @@ static void server_free(struct server *srv)
     pool_close(srv->pool);
     for (int i = 0; srv->seats && i < srv->cfg->threads; i++) {
         free(srv->seats[i].sprites);
+        session_scratch_free(&srv->seats[i].draw);
         free(srv->seats[i].scratch);
     }
     free(srv->seats);
@@ -2069,7 +2073,8 @@ int server_run(const struct config *cfg, const struct map *m,
         srv.seats[i].sprites = calloc((size_t)wc.capacity,
                                       sizeof *srv.seats[i].sprites);
         srv.seats[i].scratch = malloc(srv.scratch_cap);
-        ok = srv.seats[i].sprites && srv.seats[i].scratch;
+        ok = srv.seats[i].sprites && srv.seats[i].scratch &&
+             session_scratch_init(&srv.seats[i].draw) == 0;
     }
     if (!ok) {
         log_msg(log, LOG_ERROR, "out of memory");

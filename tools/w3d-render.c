@@ -443,7 +443,9 @@ int main(int argc, char **argv)
     angle_dir_deg(heading, &dx, &dy);
     camera_init(&cam, x, y, dx, dy, o.fov_deg);
     render_view(&o, &st, &m, &cam, cols, &f);
-    render_sprites(&o, &st, &cam, cols, players, nplayers, &f);
+    double depth[FRAME_SIDE_MAX];
+    render_depth(cols, w, depth);
+    render_sprites(&o, &st, &cam, depth, players, nplayers, &f);
 
     if (rays) {
         print_rays(cols, w);

@@ -286,22 +286,28 @@ void render_view(const struct render_opts *o, const struct style *st,
 bool sprite_project(const struct render_opts *o, const struct camera *cam,
                     int w, int h, double x, double y, struct sprite_box *b);
 
+/* The depth buffer of a view: depth[x] = cols[x].depth for x < w.  The
+ * sprite functions read only this, so a session keeps it (w doubles) and
+ * the columns, 88 bytes each, can be scratch. */
+void render_depth(const struct column *cols, int w, double *depth);
+
 /* Whether a sprite at (x, y) would show at least one cell (a pixel, in a
- * half-block style), given the depth buffer cols of a view rendered from
- * cam at w x h cells in style st. */
+ * half-block style), given the depth buffer (w entries, render_depth()) of
+ * a view rendered from cam at w x h cells in style st. */
 bool sprite_visible(const struct render_opts *o, const struct style *st,
-                    const struct camera *cam, const struct column *cols,
-                    int w, int h, double x, double y);
+                    const struct camera *cam, const double *depth, int w,
+                    int h, double x, double y);
 
 /*
- * Draw the n sprites s[] into f (rendered from cam, cols its depth buffer):
+ * Draw the n sprites s[] into f (rendered from cam, depth its depth buffer:
+ * f->w entries, render_depth()):
  * far to near, so near ones cover far ones, each cell only where the wall in
  * that column is farther than the sprite.  Reorders s[] (by depth, far
  * first, culled last) and sets each one's depth and drawn.  Returns how many
  * were drawn.
  */
 int render_sprites(const struct render_opts *o, const struct style *st,
-                   const struct camera *cam, const struct column *cols,
+                   const struct camera *cam, const double *depth,
                    struct sprite *s, int n, struct frame *f);
 
 /* The minimap of one viewer: its box on the frame and the map cells it
@@ -367,7 +373,8 @@ int render_others(const struct render_opts *o, const struct world *w,
 
 /*
  * Everything player `self` of w sees, into f, in style st: the 3D view from its pose
- * (cam and cols receive its camera and depth buffer), the other players as
+ * (cam and depth, f->w entries, receive its camera and depth buffer; cols,
+ * f->w entries, is scratch for its columns), the other players as
  * sprites, then the HUD (hud gives fps, online, message and help; its pose
  * and letter are filled in here).  others is scratch with room for
  * w->count entries; on return its first n entries (n returned) are the
@@ -377,6 +384,6 @@ int render_others(const struct render_opts *o, const struct world *w,
 int render_player(const struct render_opts *o, const struct style *st,
                   const struct map *m, const struct world *w, int self,
                   struct hud *hud, struct sprite *others, struct camera *cam,
-                  struct column *cols, struct frame *f);
+                  struct column *cols, double *depth, struct frame *f);
 
 #endif

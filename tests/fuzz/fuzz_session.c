@@ -91,8 +91,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     struct render_opts o;
     render_opts_default(&o);
     struct sprite sprites[4];
-    struct session_env env = {
-        .world = &w, .map = &m, .ropts = &o, .sprites = sprites};
+    static struct session_scratch draw; /* kept from run to run */
+    if (!draw.cols)
+        CHECK(session_scratch_init(&draw) == 0, "session_scratch_init");
+    struct session_env env = {.world = &w, .map = &m, .ropts = &o,
+                              .sprites = sprites, .scratch = &draw};
     static struct session s[PLAYERS];
     static struct player_log logs[PLAYERS];
     static struct news news;

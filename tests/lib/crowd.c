@@ -51,7 +51,8 @@ int crowd_open(struct crowd *c, int n, int bots, int w, int h,
     for (int i = 0; ok && i < threads; i++) {
         c->seats[i].sprites = calloc((size_t)wc.capacity, sizeof(struct sprite));
         c->seats[i].scratch = malloc(c->cap);
-        ok = c->seats[i].sprites && c->seats[i].scratch;
+        ok = c->seats[i].sprites && c->seats[i].scratch &&
+             session_scratch_init(&c->seats[i].draw) == 0;
     }
     /* As a telnet client of the 256 look that said its size. */
     struct caps caps;
@@ -76,7 +77,8 @@ int crowd_open(struct crowd *c, int n, int bots, int w, int h,
     }
     c->env = (struct session_env){
         .world = &c->world, .map = &c->map, .ropts = &c->ropts,
-        .sprites = c->seats[0].sprites, .messages = NULL, .n_messages = 0,
+        .sprites = c->seats[0].sprites, .scratch = &c->seats[0].draw,
+        .messages = NULL, .n_messages = 0,
         .message_seq = 0, .online = n + bots, .roster_seq = 0, .now = 0};
     /* Past the start: the UTF-8 probe, which nobody answers, times out
      * (so the look is 256 colours in ASCII) and the first whole screens
@@ -109,6 +111,7 @@ static void frame_job(void *ctx, int worker, int item)
     struct crowd_seat *seat = &c->seats[worker];
     struct session_env env = c->env;
     env.sprites = seat->sprites;
+    env.scratch = &seat->draw;
     int i = c->batch[item];
     struct buf b = buf_over(seat->scratch, c->cap);
     if (session_frame(&c->s[i], &env, &b) == 0)
@@ -184,6 +187,7 @@ void crowd_close(struct crowd *c)
         session_close(&c->s[i], &c->world);
     for (int i = 0; c->seats && i < c->nseats; i++) {
         free(c->seats[i].sprites);
+        session_scratch_free(&c->seats[i].draw);
         free(c->seats[i].scratch);
     }
     free(c->seats);

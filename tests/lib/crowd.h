@@ -30,6 +30,7 @@ enum crowd_script {
 
 struct crowd_seat {
     struct sprite *sprites;
+    struct session_scratch draw;
     unsigned char *scratch;
 };
 

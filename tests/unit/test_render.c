@@ -366,7 +366,9 @@ static void guarded(const struct style *st, const struct map *m,
         double dx, dy;
         angle_dir_deg(deg, &dx, &dy);
         camera_init(&cam, x, y, dx, dy, o.fov_deg);
-        render_sprites(&o, st, &cam, cols, others, k, &f);
+        double depth[FRAME_SIDE_MAX];
+        render_depth(cols, w, depth);
+        render_sprites(&o, st, &cam, depth, others, k, &f);
     }
     struct hud hud = {.x = x, .y = y, .heading_deg = deg, .letter = 'A',
                       .fps = 30, .online = 3, .message = "B joined",
@@ -731,6 +733,7 @@ struct scene {
     struct camera cam;
     struct frame f;
     struct column cols[200];
+    double depth[200];
 };
 
 /* Render the hall from (x, y) facing east at w x h, with n sprites, in
@@ -744,7 +747,8 @@ static void scene_in(struct scene *s, const struct style *st,
     camera_init(&s->cam, x, y, 1, 0, s->o.fov_deg);
     cr_assert_eq(frame_init(&s->f, w, h), 0);
     render_view(&s->o, st, m, &s->cam, s->cols, &s->f);
-    render_sprites(&s->o, st, &s->cam, s->cols, sp, n, &s->f);
+    render_depth(s->cols, w, s->depth);
+    render_sprites(&s->o, st, &s->cam, s->depth, sp, n, &s->f);
 }
 
 static void scene(struct scene *s, const struct map *m, double x, double y,
@@ -833,7 +837,7 @@ Test(render, sprite_fully_behind_a_wall_is_not_drawn)
     scene(&s, &m, 7.5, 6.5, 80, 24, &sp, 1);
     cr_assert(frame_equal(&s.f, &bare.f));
     cr_assert_not(sp.drawn);
-    cr_assert_not(sprite_visible(&s.o, &SEED, &s.cam, s.cols, 80, 24, 13.5,
+    cr_assert_not(sprite_visible(&s.o, &SEED, &s.cam, s.depth, 80, 24, 13.5,
                                  6.5));
     frame_free(&bare.f);
     frame_free(&s.f);
@@ -971,8 +975,10 @@ static void visible_agrees(const struct style *st)
         cr_assert_eq(frame_init(&bare, 100, 30), 0);
         frame_copy(&bare, &f);
         struct sprite sp = {.x = sx, .y = sy, .letter = 'B'};
-        render_sprites(&o, st, &cam, cols, &sp, 1, &f);
-        cr_assert_eq(sprite_visible(&o, st, &cam, cols, 100, 30, sx, sy),
+        double depth[100];
+        render_depth(cols, 100, depth);
+        render_sprites(&o, st, &cam, depth, &sp, 1, &f);
+        cr_assert_eq(sprite_visible(&o, st, &cam, depth, 100, 30, sx, sy),
                      sp.drawn, "pose %d", k);
         cr_assert_eq(sp.drawn, !frame_equal(&bare, &f),
                      "drawn is what changed the frame, pose %d", k);

@@ -64,8 +64,10 @@ Test(session, a_player_walking_into_view_makes_the_frame_dirty)
         world_step(&w);
     cr_assert_eq(world_place(&w, a.player, 1.5, 1.5, 0), 0); /* east */
     cr_assert_eq(world_place(&w, b, 68.5, 1.5, ANGLE_UNITS / 2), 0);
-    struct session_env env = {
-        .world = &w, .map = &m, .ropts = &o, .sprites = sprites};
+    struct session_scratch draw;
+    cr_assert_eq(session_scratch_init(&draw), 0);
+    struct session_env env = {.world = &w, .map = &m, .ropts = &o,
+                              .sprites = sprites, .scratch = &draw};
     cr_assert(session_dirty(&a, &env), "no frame yet");
     out.len = 0;
     cr_assert_eq(session_frame(&a, &env, &out), 0);
@@ -96,6 +98,7 @@ Test(session, a_player_walking_into_view_makes_the_frame_dirty)
     cr_assert_eq(session_frame(&a, &env, &out), 0);
     cr_assert_gt(out.len, 0, "B came into view and nothing was sent");
     session_close(&a, &w);
+    session_scratch_free(&draw);
     world_free(&w);
     map_free(&m);
 }

@@ -204,6 +204,7 @@ struct tgame {
     struct world w;
     struct render_opts o;
     struct sprite sprites[1];
+    struct session_scratch draw;
     struct session s;
     struct session_env env;
 };
@@ -223,13 +224,16 @@ static void game_open(struct tgame *g, const struct tty_env *e)
     session_terminal(&g->s, &c);
     cr_assert_eq(session_resize(&g->s, 80, 24), 0);
     session_ready(&g->s);
+    cr_assert_eq(session_scratch_init(&g->draw), 0);
     g->env = (struct session_env){.world = &g->w, .map = &g->m,
-                                  .ropts = &g->o, .sprites = g->sprites};
+                                  .ropts = &g->o, .sprites = g->sprites,
+                                  .scratch = &g->draw};
 }
 
 static void game_close(struct tgame *g)
 {
     session_close(&g->s, &g->w);
+    session_scratch_free(&g->draw);
     world_free(&g->w);
     map_free(&g->m);
 }
