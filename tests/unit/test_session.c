@@ -103,6 +103,121 @@ Test(session, a_player_walking_into_view_makes_the_frame_dirty)
     map_free(&m);
 }
 
+/* --- the frame drawn in a scratch shared by sessions ------------------------------ */
+
+enum { SHARE_N = 4, SHARE_TICKS = 90 };
+
+/* SHARE_N sessions of different sizes and terminals on the built-in map,
+ * all turning (one of them in a window below the minimum). */
+struct share {
+    struct map m;
+    struct world w;
+    struct render_opts o;
+    struct sprite sprites[SHARE_N];
+    struct session s[SHARE_N];
+};
+
+static void share_open(struct share *g)
+{
+    static const int size[SHARE_N][2] = {{80, 24}, {120, 40}, {40, 14},
+                                         {15, 8}};
+    char err[MAP_ERR_MAX];
+    cr_assert_eq(map_load_default(&g->m, err, sizeof err), 0, "%s", err);
+    struct world_config cfg;
+    world_config_default(&cfg);
+    cfg.capacity = SHARE_N;
+    cr_assert_eq(world_init(&g->w, &g->m, &cfg), 0);
+    render_opts_default(&g->o);
+    for (int i = 0; i < SHARE_N; i++) {
+        struct caps caps;
+        caps_init(&caps);
+        if (i % 2)
+            caps_add_name(&caps, "XTERM-256COLOR");
+        cr_assert_eq(session_open(&g->s[i], LOOK_TRUECOLOR), 0);
+        session_terminal(&g->s[i], &caps);
+        cr_assert_geq(session_resize(&g->s[i], size[i][0], size[i][1]), 0);
+        cr_assert_eq(session_join(&g->s[i], &g->w), 0);
+        session_ready(&g->s[i]);
+    }
+}
+
+static void share_close(struct share *g)
+{
+    for (int i = 0; i < SHARE_N; i++)
+        session_close(&g->s[i], &g->w);
+    world_free(&g->w);
+    map_free(&g->m);
+}
+
+/* One tick of g: every session turns, then its frame's bytes into out[i]
+ * (drawn in draw[i]; with `dirty`, that scratch is first filled with a
+ * cell no frame has). */
+static void share_tick(struct share *g, int t, struct session_scratch *draw[],
+                       bool dirty, struct buf out[])
+{
+    double now = t / 30.0;
+    for (int i = 0; i < SHARE_N; i++) {
+        session_input(&g->s[i], &g->w, (const unsigned char *)(i % 2 ? "d" : "a"),
+                      1, now);
+        session_tick(&g->s[i], &g->w, now);
+    }
+    world_step(&g->w);
+    struct session_env env = {.world = &g->w, .map = &g->m, .ropts = &g->o,
+                              .sprites = g->sprites, .now = now};
+    for (int i = 0; i < SHARE_N; i++) {
+        if (dirty)
+            frame_fill(&draw[i]->frame,
+                       cell_make('%', ATTR_BOLD, COLOR_INDEX(9),
+                                 COLOR_RGB(1, 2, 3)));
+        env.scratch = draw[i];
+        out[i].len = 0;
+        cr_assert_eq(session_frame(&g->s[i], &env, &out[i]), 0);
+    }
+}
+
+/* A session's frame is drawn in its thread's scratch, which the other
+ * sessions of the thread (of other sizes) used before: what it sends must
+ * not depend on what the scratch held.  The same sessions, in two worlds
+ * in step, one with a fresh scratch each and one with a single scratch
+ * filled with a foreign cell before every frame, send the same bytes. */
+Test(scratch, frames_do_not_depend_on_what_the_scratch_held)
+{
+    static struct share a, b;
+    share_open(&a);
+    share_open(&b);
+    static struct session_scratch own[SHARE_N], shared;
+    struct session_scratch *pa[SHARE_N], *pb[SHARE_N];
+    cr_assert_eq(session_scratch_init(&shared), 0);
+    for (int i = 0; i < SHARE_N; i++) {
+        cr_assert_eq(session_scratch_init(&own[i]), 0);
+        pa[i] = &own[i];
+        pb[i] = &shared;
+    }
+    static unsigned char bytes[2][SHARE_N][1 << 18];
+    struct buf oa[SHARE_N], ob[SHARE_N];
+    for (int i = 0; i < SHARE_N; i++) {
+        oa[i] = buf_over(bytes[0][i], sizeof bytes[0][i]);
+        ob[i] = buf_over(bytes[1][i], sizeof bytes[1][i]);
+    }
+    size_t sent = 0;
+    for (int t = 1; t <= SHARE_TICKS; t++) {
+        share_tick(&a, t, pa, false, oa);
+        share_tick(&b, t, pb, true, ob);
+        for (int i = 0; i < SHARE_N; i++) {
+            cr_assert_eq(oa[i].len, ob[i].len, "tick %d session %d", t, i);
+            cr_assert_eq(memcmp(oa[i].data, ob[i].data, oa[i].len), 0,
+                         "tick %d session %d", t, i);
+            sent += oa[i].len;
+        }
+    }
+    cr_assert_gt(sent, 10000, "the sessions sent frames");
+    for (int i = 0; i < SHARE_N; i++)
+        session_scratch_free(&own[i]);
+    session_scratch_free(&shared);
+    share_close(&a);
+    share_close(&b);
+}
+
 /* --- the name prompt and the chat line ------------------------------------------ */
 
 /* A small room for the prompt tests. */
