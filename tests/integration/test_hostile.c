@@ -14,7 +14,9 @@
  *
  * The hostile clients are bare sockets driven between A's pumps, so that
  * one thread of the test plays everyone and each run does the same things
- * in the same order.  Everything is bounded in time.
+ * in the same order.  Everything is bounded in time.  A's side (its frame
+ * rate, the server's resources, the log) is measured with the helpers of
+ * tests/lib/attack.h.
  */
 #include <criterion/criterion.h>
 #include <errno.h>
@@ -29,16 +31,15 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
-#include "../lib/tclient.h"
+#include "../lib/attack.h"
 #include "../lib/rng.h"
+#include "../lib/tclient.h"
 
 #define ROOM "tests/integration/maps/room.map"
 
 enum {
     IAC = 255, DONT = 254, DO = 253, WONT = 252, WILL = 251, SB = 250,
     SE = 240, OPT_NAWS = 31,
-    MEASURE_MS = 1500,     /* each measurement of A's frame rate */
-    RSS_SLACK_KIB = 4096,  /* RSS may stay this much above the baseline */
     HOSTILE_MAX = 256
 };
 
@@ -66,92 +67,6 @@ static void stop_clean(void)
 {
     cr_assert_eq(tserver_stop(&srv, SIGTERM, 5000), 0,
                  "server did not exit cleanly (status above)");
-}
-
-static void join(struct tclient *a)
-{
-    cr_assert_eq(tclient_connect(a, srv.port, TCLIENT_TELNET, 80, 24, 0), 0);
-    cr_assert(tclient_wait_text(a, "Online=1", 5000), "A got no frame");
-}
-
-/* What one hostile step does; called between A's pumps, about every
- * 33 ms, with the time (tclient_now_ms()). */
-typedef void step_fn(void *ctx, int64_t ms);
-
-/* Frames A receives over ms milliseconds while it turns (one key per
- * 33 ms, a tick's worth), with step run between pumps. */
-static uint64_t frames_while(struct tclient *a, int ms, step_fn *step,
-                             void *ctx)
-{
-    uint64_t f0 = a->frames;
-    int64_t end = tclient_now_ms() + ms;
-    while (tclient_now_ms() < end) {
-        tclient_send_str(a, "d");
-        if (step)
-            step(ctx, tclient_now_ms());
-        tclient_pump(a, 33);
-    }
-    cr_assert_not(a->closed, "the server closed A");
-    return a->frames - f0;
-}
-
-/* A alone, then under attack: the rate must hold. */
-static void assert_rate_held(uint64_t alone, uint64_t attacked,
-                             const char *what)
-{
-    cr_assert_gt(alone, 10, "A's baseline is only %llu frames",
-                 (unsigned long long)alone);
-    cr_assert_geq(attacked * 10, alone * 7,
-                  "%s: A got %llu frames, %llu alone", what,
-                  (unsigned long long)attacked, (unsigned long long)alone);
-}
-
-/* The server's resources, before the attack and after it. */
-struct usage {
-    int fds;
-    long rss;
-};
-
-static struct usage usage_now(void)
-{
-    struct usage u = {tserver_fds(&srv), tserver_rss_kib(&srv)};
-    return u;
-}
-
-/* Wait (keeping A busy) until the descriptors are back to u0.fds, then
- * compare the memory. */
-static void assert_recovered(struct tclient *a, struct usage u0)
-{
-    int64_t end = tclient_now_ms() + 8000;
-    int fds;
-    while ((fds = tserver_fds(&srv)) != u0.fds && tclient_now_ms() < end)
-        frames_while(a, 100, NULL, NULL);
-    cr_assert_eq(fds, u0.fds, "descriptors: %d before, %d after", u0.fds,
-                 fds);
-#ifndef __SANITIZE_ADDRESS__
-    long rss = tserver_rss_kib(&srv);
-    cr_assert_lt(rss - u0.rss, RSS_SLACK_KIB, "RSS grew from %ld to %ld KiB",
-                 u0.rss, rss);
-#endif
-}
-
-/* Every attack scenario begins the same way: A joins, the server's
- * resources are noted in *u0, and A's frames are counted with nobody
- * attacking (the return value, for assert_rate_held). */
-static uint64_t join_and_measure(struct tclient *a, struct usage *u0)
-{
-    join(a);
-    *u0 = usage_now();
-    return frames_while(a, MEASURE_MS, NULL, NULL);
-}
-
-/* ... and ends the same way: the server back to u0, A leaves, the server
- * exits cleanly. */
-static void leave_recovered(struct tclient *a, struct usage u0)
-{
-    assert_recovered(a, u0);
-    tclient_close(a);
-    stop_clean();
 }
 
 /* --- hostile sockets ------------------------------------------------------------ */
@@ -242,11 +157,11 @@ static int hostile_open_count(const struct hostile *h)
 /* Keep A playing, with step between its pumps, until every connection of
  * h is closed or ms have passed; returns how many are still open. */
 static int play_until_closed(struct tclient *a, struct hostile *h, int ms,
-                             step_fn *step, void *ctx)
+                             attack_step_fn *step, void *ctx)
 {
     int64_t end = tclient_now_ms() + ms;
     while (hostile_open_count(h) > 0 && tclient_now_ms() < end)
-        frames_while(a, 100, step, ctx);
+        attack_frames_while(a, 100, step, ctx);
     return hostile_open_count(h);
 }
 
@@ -265,22 +180,6 @@ static void hostile_reset(struct hostile *h, int i)
     setsockopt(h->fd[i], SOL_SOCKET, SO_LINGER, &l, sizeof l);
     close(h->fd[i]);
     h->fd[i] = -1;
-}
-
-/* Wait (A turning) until the log holds `want` lines with needle after
- * byte `from`. */
-static bool wait_log_count(struct tclient *a, const char *needle, size_t from,
-                           int want, int timeout_ms)
-{
-    int64_t end = tclient_now_ms() + timeout_ms;
-    for (;;) {
-        tserver_read_log(&srv);
-        if (tserver_count_log(&srv, needle, from) >= want)
-            return true;
-        if (tclient_now_ms() >= end)
-            return false;
-        frames_while(a, 100, NULL, NULL);
-    }
 }
 
 /* --- random bytes ------------------------------------------------------------- */
@@ -308,18 +207,19 @@ Test(hostile, random_bytes, .timeout = 60)
     static const char *const flags[] = {"--max-per-ip", "0", NULL};
     start(flags);
     struct tclient a;
-    struct usage u0;
-    uint64_t alone = join_and_measure(&a, &u0);
+    struct attack_usage u0;
+    uint64_t alone = attack_join_and_measure(&srv, &a, &u0);
 
     struct hostile h = {.rng = 0x9E3779B97F4A7C15u};
     for (int i = 0; i < 6; i++)
         hostile_open(&h, 0);
-    uint64_t attacked = frames_while(&a, MEASURE_MS * 2, random_step, &h);
-    assert_rate_held(alone, attacked, "random bytes");
+    uint64_t attacked = attack_frames_while(&a, ATTACK_MEASURE_MS * 2,
+                                            random_step, &h);
+    attack_assert_rate_held(alone, attacked, "random bytes");
     cr_assert_gt(h.sent, 6 * 10000, "only %llu random bytes sent",
                  (unsigned long long)h.sent);
     hostile_close_all(&h);
-    leave_recovered(&a, u0);
+    attack_leave_recovered(&srv, &a, u0, stop_clean);
 }
 
 /* --- subnegotiation without an end ------------------------------------------- */
@@ -351,8 +251,8 @@ Test(hostile, endless_subnegotiation, .timeout = 60)
                                         NULL};
     start(flags);
     struct tclient a;
-    struct usage u0;
-    uint64_t alone = join_and_measure(&a, &u0);
+    struct attack_usage u0;
+    uint64_t alone = attack_join_and_measure(&srv, &a, &u0);
 
     size_t mark = srv.log_len;
     struct sb_ctx x;
@@ -362,19 +262,22 @@ Test(hostile, endless_subnegotiation, .timeout = 60)
     hostile_open(&x.h, 0);
     hostile_send(&x.h, 0, start_sb, sizeof start_sb);
     hostile_send(&x.h, 1, start_sb, sizeof start_sb);
-    uint64_t attacked = frames_while(&a, MEASURE_MS * 2, endless_sb_step, &x);
-    assert_rate_held(alone, attacked, "endless subnegotiation");
+    uint64_t attacked = attack_frames_while(&a, ATTACK_MEASURE_MS * 2,
+                                            endless_sb_step, &x);
+    attack_assert_rate_held(alone, attacked, "endless subnegotiation");
     /* The fast one is closed as a flood, the slow one for never
      * negotiating (an unfinished NAWS is no window size). */
     cr_assert_eq(play_until_closed(&a, &x.h, 5000, endless_sb_step, &x), 0,
                  "an endless SB still open");
-    cr_assert(wait_log_count(&a, "reason=\"input flood\"", mark, 1, 3000));
-    cr_assert(wait_log_count(&a, "reason=\"negotiation timeout\"", mark, 1,
-                             3000));
+    cr_assert(attack_wait_log_count(&srv, &a, "reason=\"input flood\"", mark,
+                                    1, 3000));
+    cr_assert(attack_wait_log_count(&srv, &a,
+                                    "reason=\"negotiation timeout\"", mark, 1,
+                                    3000));
     cr_assert(strstr(srv.log + mark, "warn input-flood"));
     cr_assert(strstr(srv.log + mark, "warn negotiation-timeout"));
     hostile_close_all(&x.h);
-    leave_recovered(&a, u0);
+    attack_leave_recovered(&srv, &a, u0, stop_clean);
 }
 
 /* --- a flood of option requests ---------------------------------------------- */
@@ -408,18 +311,19 @@ Test(hostile, option_request_flood, .timeout = 60)
     static const char *const flags[] = {"--input-flood-timeout", "1", NULL};
     start(flags);
     struct tclient a;
-    struct usage u0;
-    uint64_t alone = join_and_measure(&a, &u0);
+    struct attack_usage u0;
+    uint64_t alone = attack_join_and_measure(&srv, &a, &u0);
 
     size_t mark = srv.log_len;
     struct hostile h = {.rng = 12345};
     for (int i = 0; i < 4; i++)
         hostile_open(&h, 0);
-    uint64_t attacked = frames_while(&a, MEASURE_MS * 2, option_step, &h);
-    assert_rate_held(alone, attacked, "option flood");
+    uint64_t attacked = attack_frames_while(&a, ATTACK_MEASURE_MS * 2,
+                                            option_step, &h);
+    attack_assert_rate_held(alone, attacked, "option flood");
     cr_assert_eq(play_until_closed(&a, &h, 5000, option_step, &h), 0,
                  "an option flooder still open");
-    cr_assert(wait_log_count(&a, "disconnect ", mark, 4, 3000));
+    cr_assert(attack_wait_log_count(&srv, &a, "disconnect ", mark, 4, 3000));
     tserver_read_log(&srv);
     int floods =
         tserver_count_log(&srv, "reason=\"input flood\"", mark) +
@@ -427,7 +331,7 @@ Test(hostile, option_request_flood, .timeout = 60)
     cr_assert_eq(floods, 4, "want 4 flooders closed by a limit, got %d:\n%s",
                  floods, srv.log + mark);
     hostile_close_all(&h);
-    leave_recovered(&a, u0);
+    attack_leave_recovered(&srv, &a, u0, stop_clean);
 }
 
 /* --- NAWS of 0x0, 1x1 and 65535x65535 ----------------------------------------- */
@@ -450,8 +354,8 @@ Test(hostile, naws_extremes_are_clamped, .timeout = 60)
 {
     start(NULL);
     struct tclient a;
-    struct usage u0;
-    uint64_t alone = join_and_measure(&a, &u0);
+    struct attack_usage u0;
+    uint64_t alone = attack_join_and_measure(&srv, &a, &u0);
 
     size_t mark = srv.log_len;
     struct naws_ctx x;
@@ -462,8 +366,9 @@ Test(hostile, naws_extremes_are_clamped, .timeout = 60)
         hostile_open(&x.h, 0);
         hostile_naws_enter(&x.h, i, sizes[i][0], sizes[i][1]);
     }
-    uint64_t attacked = frames_while(&a, MEASURE_MS * 2, naws_step, &x);
-    assert_rate_held(alone, attacked, "extreme window sizes");
+    uint64_t attacked = attack_frames_while(&a, ATTACK_MEASURE_MS * 2,
+                                            naws_step, &x);
+    attack_assert_rate_held(alone, attacked, "extreme window sizes");
     cr_assert_eq(hostile_open_count(&x.h), 4, "a NAWS client was closed");
     tserver_read_log(&srv);
     const char *log = srv.log + mark;
@@ -481,7 +386,7 @@ Test(hostile, naws_extremes_are_clamped, .timeout = 60)
     cr_assert_gt(x.h.received, 200 * 400, "the clamped clients got %llu "
                  "bytes", (unsigned long long)x.h.received);
     hostile_close_all(&x.h);
-    leave_recovered(&a, u0);
+    attack_leave_recovered(&srv, &a, u0, stop_clean);
 }
 
 /* --- a flood of resizes ----------------------------------------------------------- */
@@ -512,8 +417,8 @@ Test(hostile, resize_flood_costs_one_resize_per_tick, .timeout = 60)
 {
     start(NULL);
     struct tclient a;
-    struct usage u0;
-    uint64_t alone = join_and_measure(&a, &u0);
+    struct attack_usage u0;
+    uint64_t alone = attack_join_and_measure(&srv, &a, &u0);
 
     struct hostile h;
     memset(&h, 0, sizeof h);
@@ -523,16 +428,17 @@ Test(hostile, resize_flood_costs_one_resize_per_tick, .timeout = 60)
         setsockopt(h.fd[k], IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
     }
     int64_t t0 = tclient_now_ms();
-    uint64_t attacked = frames_while(&a, MEASURE_MS * 2, resize_step, &h);
+    uint64_t attacked = attack_frames_while(&a, ATTACK_MEASURE_MS * 2,
+                                            resize_step, &h);
     double seconds = (double)(tclient_now_ms() - t0) / 1000.0;
-    assert_rate_held(alone, attacked, "resize flood");
+    attack_assert_rate_held(alone, attacked, "resize flood");
     /* The server resized each of them at most once per tick (30 Hz),
      * however many reports it was sent: the count of every client's
      * resizes in the stats lines (the log holds only a few "resize" lines
      * per client). */
     size_t at = srv.log_len;
     kill(srv.pid, SIGUSR1);
-    cr_assert(wait_log_count(&a, " resizes=", at, 5, 3000),
+    cr_assert(attack_wait_log_count(&srv, &a, " resizes=", at, 5, 3000),
               "no stats lines:\n%s", srv.log + at);
     int resizes = 0;
     for (const char *p = srv.log + at; (p = strstr(p, " resizes=")); p++)
@@ -542,7 +448,7 @@ Test(hostile, resize_flood_costs_one_resize_per_tick, .timeout = 60)
                   "%d resizes for 4 clients in %.1f s", resizes, seconds);
     cr_assert_gt(resizes, 4, "no resizes at all");
     hostile_close_all(&h);
-    leave_recovered(&a, u0);
+    attack_leave_recovered(&srv, &a, u0, stop_clean);
 }
 
 /* --- slowloris ------------------------------------------------------------------ */
@@ -573,8 +479,8 @@ Test(hostile, slowloris_is_timed_out, .timeout = 60)
                                         "--max-per-ip", "0", NULL};
     start(flags);
     struct tclient a;
-    struct usage u0;
-    uint64_t alone = join_and_measure(&a, &u0);
+    struct attack_usage u0;
+    uint64_t alone = attack_join_and_measure(&srv, &a, &u0);
 
     size_t mark = srv.log_len;
     struct slow_ctx x;
@@ -590,21 +496,24 @@ Test(hostile, slowloris_is_timed_out, .timeout = 60)
             hostile_send(&x.h, i, m, n);
         }
     }
-    uint64_t attacked = frames_while(&a, MEASURE_MS * 2, slow_step, &x);
-    assert_rate_held(alone, attacked, "slowloris");
+    uint64_t attacked = attack_frames_while(&a, ATTACK_MEASURE_MS * 2,
+                                            slow_step, &x);
+    attack_assert_rate_held(alone, attacked, "slowloris");
     int open = play_until_closed(&a, &x.h, 8000, slow_step, &x);
     tserver_read_log(&srv);
     cr_assert_eq(open, 0, "%d slow clients still open:\n%s", open,
                  srv.log + mark);
-    cr_assert(wait_log_count(&a, "reason=\"negotiation timeout\"", mark, 6,
-                             3000), "negotiation timeouts:\n%s",
+    cr_assert(attack_wait_log_count(&srv, &a,
+                                    "reason=\"negotiation timeout\"", mark, 6,
+                                    3000), "negotiation timeouts:\n%s",
               srv.log + mark);
-    cr_assert(wait_log_count(&a, "reason=\"idle timeout\"", mark, 3, 3000),
+    cr_assert(attack_wait_log_count(&srv, &a, "reason=\"idle timeout\"", mark,
+                                    3, 3000),
               "idle timeouts:\n%s", srv.log + mark);
     /* A kept pressing keys: it is still there. */
-    cr_assert_gt(frames_while(&a, 300, NULL, NULL), 0);
+    cr_assert_gt(attack_frames_while(&a, 300, NULL, NULL), 0);
     hostile_close_all(&x.h);
-    leave_recovered(&a, u0);
+    attack_leave_recovered(&srv, &a, u0, stop_clean);
 }
 
 /* --- a flood of keys at 1 MB/s -------------------------------------------------- */
@@ -649,20 +558,21 @@ Test(hostile, key_flood_is_rate_limited_then_closed, .timeout = 60)
                                         "--input-flood-timeout", "2.5", NULL};
     start(flags);
     struct tclient a;
-    struct usage u0;
-    uint64_t alone = join_and_measure(&a, &u0);
+    struct attack_usage u0;
+    uint64_t alone = attack_join_and_measure(&srv, &a, &u0);
 
     size_t mark = srv.log_len;
     struct flood_ctx x;
     memset(&x, 0, sizeof x);
     hostile_open(&x.h, 0);
     /* Measured while the flood is on and before the flood timeout. */
-    uint64_t attacked = frames_while(&a, 2000, flood_step, &x);
-    assert_rate_held(alone, attacked, "1 MB/s of keys");
+    uint64_t attacked = attack_frames_while(&a, 2000, flood_step, &x);
+    attack_assert_rate_held(alone, attacked, "1 MB/s of keys");
     cr_assert_eq(hostile_open_count(&x.h), 1, "closed too early");
     cr_assert_eq(play_until_closed(&a, &x.h, 5000, flood_step, &x), 0,
                  "the flooder is still open");
-    cr_assert(wait_log_count(&a, "reason=\"input flood\"", mark, 1, 3000));
+    cr_assert(attack_wait_log_count(&srv, &a, "reason=\"input flood\"", mark,
+                                    1, 3000));
     cr_assert(strstr(srv.log + mark, "warn input-rate"));
     cr_assert(strstr(srv.log + mark, "warn input-flood"));
     /* The server read no more than the rate allows (plus the first
@@ -675,7 +585,7 @@ Test(hostile, key_flood_is_rate_limited_then_closed, .timeout = 60)
     cr_assert_gt(x.h.sent, 4 * in, "only %llu bytes offered",
                  (unsigned long long)x.h.sent);
     hostile_close_all(&x.h);
-    leave_recovered(&a, u0);
+    attack_leave_recovered(&srv, &a, u0, stop_clean);
 }
 
 Test(hostile, a_burst_is_not_a_flood, .timeout = 60)
@@ -684,13 +594,13 @@ Test(hostile, a_burst_is_not_a_flood, .timeout = 60)
                                         "--input-flood-timeout", "1.5", NULL};
     start(flags);
     struct tclient a;
-    join(&a);
+    attack_join(&srv, &a);
     /* A paste of 6 KB: over the bucket, read within half a second. */
     size_t mark = srv.log_len;
     static char paste[6144];
     memset(paste, 'x', sizeof paste);
     cr_assert_eq(tclient_send(&a, paste, sizeof paste), 0);
-    frames_while(&a, 3000, NULL, NULL);
+    attack_frames_while(&a, 3000, NULL, NULL);
     tserver_read_log(&srv);
     cr_assert(strstr(srv.log + mark, "warn input-rate"),
               "the burst did not reach the rate limit");
@@ -715,8 +625,8 @@ Test(hostile, clients_that_never_read_are_dropped, .timeout = 60)
     static const char *const flags[] = {"--stall-timeout", "1.5", NULL};
     start(flags);
     struct tclient a;
-    struct usage u0;
-    uint64_t alone = join_and_measure(&a, &u0);
+    struct attack_usage u0;
+    uint64_t alone = attack_join_and_measure(&srv, &a, &u0);
 
     size_t mark = srv.log_len;
     struct hostile h = {0};
@@ -724,12 +634,14 @@ Test(hostile, clients_that_never_read_are_dropped, .timeout = 60)
         int k = hostile_open(&h, 4096); /* a tiny receive buffer */
         hostile_naws_enter(&h, k, 300, 100); /* and a big window */
     }
-    uint64_t attacked = frames_while(&a, MEASURE_MS * 2, never_read_step, &h);
-    assert_rate_held(alone, attacked, "five clients that never read");
-    cr_assert(wait_log_count(&a, "reason=\"output stalled\"", mark, 5, 10000),
+    uint64_t attacked = attack_frames_while(&a, ATTACK_MEASURE_MS * 2,
+                                            never_read_step, &h);
+    attack_assert_rate_held(alone, attacked, "five clients that never read");
+    cr_assert(attack_wait_log_count(&srv, &a, "reason=\"output stalled\"",
+                                    mark, 5, 10000),
               "stuck clients not dropped:\n%s", srv.log + mark);
     hostile_close_all(&h);
-    leave_recovered(&a, u0);
+    attack_leave_recovered(&srv, &a, u0, stop_clean);
 }
 
 /* --- resets in the middle of frames --------------------------------------------- */
@@ -771,23 +683,25 @@ Test(hostile, resets_mid_frame, .timeout = 60)
 {
     start(NULL);
     struct tclient a;
-    struct usage u0;
-    uint64_t alone = join_and_measure(&a, &u0);
+    struct attack_usage u0;
+    uint64_t alone = attack_join_and_measure(&srv, &a, &u0);
 
     size_t mark = srv.log_len;
     struct reset_ctx x;
     memset(&x, 0, sizeof x);
     for (int i = 0; i < 3; i++)
         x.h.fd[x.h.n++] = -1; /* reset_step opens them */
-    uint64_t attacked = frames_while(&a, MEASURE_MS * 2, reset_step, &x);
-    assert_rate_held(alone, attacked, "resets mid-frame");
+    uint64_t attacked = attack_frames_while(&a, ATTACK_MEASURE_MS * 2,
+                                            reset_step, &x);
+    attack_assert_rate_held(alone, attacked, "resets mid-frame");
     cr_assert_geq(x.resets, 6, "only %d resets", x.resets);
     hostile_close_all(&x.h);
-    cr_assert(wait_log_count(&a, "disconnect ", mark, x.resets, 5000));
+    cr_assert(attack_wait_log_count(&srv, &a, "disconnect ", mark, x.resets,
+                                    5000));
     tserver_read_log(&srv);
     cr_assert(strstr(srv.log + mark, "reason=\"Connection reset by peer\""),
               "no reset seen by the server:\n%s", srv.log + mark);
-    leave_recovered(&a, u0);
+    attack_leave_recovered(&srv, &a, u0, stop_clean);
 }
 
 /* --- out of descriptors --------------------------------------------------------- */
@@ -801,8 +715,8 @@ Test(hostile, past_the_descriptor_limit_and_back, .timeout = 60)
     cr_assert(strstr(srv.log, "descriptor limit 40 leaves room"),
               "no warning about the descriptor limit:\n%s", srv.log);
     struct tclient a;
-    struct usage u0;
-    uint64_t alone = join_and_measure(&a, &u0);
+    struct attack_usage u0;
+    uint64_t alone = attack_join_and_measure(&srv, &a, &u0);
 
     /* Connect until the server runs out of descriptors: from then on each
      * new connection gets the "full" line and is closed. */
@@ -812,7 +726,7 @@ Test(hostile, past_the_descriptor_limit_and_back, .timeout = 60)
     int refused = 0;
     for (int i = 0; i < 60 && refused < 5; i++) {
         hostile_open(&h, 0);
-        frames_while(&a, 40, NULL, NULL);
+        attack_frames_while(&a, 40, NULL, NULL);
         /* Each connection's first bytes: our telnet negotiation (a
          * player) or the "full" line. */
         for (int k = 0; k < h.n; k++) {
@@ -833,11 +747,11 @@ Test(hostile, past_the_descriptor_limit_and_back, .timeout = 60)
     cr_assert(strstr(srv.log + mark, "reason=\"out of descriptors"),
               "%s", srv.log + mark);
     /* A plays on at the limit. */
-    uint64_t at_limit = frames_while(&a, MEASURE_MS, NULL, NULL);
-    assert_rate_held(alone, at_limit, "at the descriptor limit");
+    uint64_t at_limit = attack_frames_while(&a, ATTACK_MEASURE_MS, NULL, NULL);
+    attack_assert_rate_held(alone, at_limit, "at the descriptor limit");
     /* Free them: the server takes new players again. */
     hostile_close_all(&h);
-    assert_recovered(&a, u0);
+    attack_assert_recovered(&srv, &a, u0);
     struct tclient b;
     cr_assert_eq(tclient_connect(&b, srv.port, TCLIENT_TELNET, 80, 24, 0), 0);
     cr_assert(tclient_wait_text(&b, "Online=2", 5000), "B was not let in");
@@ -877,8 +791,8 @@ Test(hostile, connecting_too_often_is_refused, .timeout = 60)
                                         "0", NULL};
     start(flags);
     struct tclient a; /* from 127.0.0.1: exempt */
-    struct usage u0;
-    uint64_t alone = join_and_measure(&a, &u0);
+    struct attack_usage u0;
+    uint64_t alone = attack_join_and_measure(&srv, &a, &u0);
 
     /* 30 at once from 127.0.0.2: a burst of 4 x 5 gets in, the
      * rest are refused. */
@@ -896,11 +810,11 @@ Test(hostile, connecting_too_often_is_refused, .timeout = 60)
     classify(&h, 0, &accepted, &refused);
     cr_assert(accepted >= 20 && accepted <= 21 && refused == 30 - accepted,
               "%d accepted, %d refused of 30", accepted, refused);
-    uint64_t attacked = frames_while(&a, MEASURE_MS, NULL, NULL);
-    assert_rate_held(alone, attacked, "a burst of connections");
+    uint64_t attacked = attack_frames_while(&a, ATTACK_MEASURE_MS, NULL, NULL);
+    attack_assert_rate_held(alone, attacked, "a burst of connections");
     /* Later, 5 more per second have come (at most 20). */
     hostile_close_all(&h);
-    frames_while(&a, 500, NULL, NULL);
+    attack_frames_while(&a, 500, NULL, NULL);
     double later = (double)(tclient_now_ms() - burst_at) / 1000.0;
     for (int i = 0; i < 25; i++)
         h.fd[h.n++] = tclient_socket_from(src, srv.port, 0);
@@ -913,7 +827,7 @@ Test(hostile, connecting_too_often_is_refused, .timeout = 60)
     cr_assert(strstr(srv.log + mark,
                      "reason=\"connecting too often from this address\""));
     hostile_close_all(&h);
-    leave_recovered(&a, u0);
+    attack_leave_recovered(&srv, &a, u0, stop_clean);
 }
 
 /* --- graceful shutdown under load ---------------------------------------------- */

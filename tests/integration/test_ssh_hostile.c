@@ -9,7 +9,8 @@
  *
  * The attackers are bare sockets and libssh client sessions driven
  * between A's pumps, so one thread plays everyone, in the same order each
- * run.  Everything is bounded in time.
+ * run.  Everything is bounded in time.  A's side is measured with the
+ * helpers of tests/lib/attack.h.
  */
 #define _GNU_SOURCE /* memmem */
 #include <criterion/criterion.h>
@@ -26,16 +27,15 @@
 
 #include <libssh/libssh.h>
 
+#include "../lib/attack.h"
 #include "../lib/rng.h"
 #include "../lib/tclient.h"
 
 #define ROOM "tests/integration/maps/room.map"
 
 enum {
-    MEASURE_MS = 1500,    /* each measurement of A's frame rate */
-    RSS_SLACK_KIB = 4096, /* RSS may stay this much above the baseline */
     HOSTILE_MAX = 64,
-    CYCLES = 200          /* connect/disconnect cycles */
+    CYCLES = 200 /* connect/disconnect cycles */
 };
 
 static struct tserver srv;
@@ -68,93 +68,13 @@ static void stop_clean(void)
     tserver_rmdir(dir);
 }
 
-typedef void step_fn(void *ctx, int64_t ms);
-
-/* Frames A receives over ms milliseconds while it turns, with step run
- * between its pumps (about every 33 ms). */
-static uint64_t frames_while(struct tclient *a, int ms, step_fn *step,
-                             void *ctx)
+/* attack_join_and_measure(), then the log read, so that marks taken next
+ * are after A's lines. */
+static uint64_t join_and_measure(struct tclient *a, struct attack_usage *u0)
 {
-    uint64_t f0 = a->frames;
-    int64_t end = tclient_now_ms() + ms;
-    while (tclient_now_ms() < end) {
-        tclient_send_str(a, "d");
-        if (step)
-            step(ctx, tclient_now_ms());
-        tclient_pump(a, 33);
-    }
-    cr_assert_not(a->closed, "the server closed A");
-    return a->frames - f0;
-}
-
-static void assert_rate_held(uint64_t alone, uint64_t attacked,
-                             const char *what)
-{
-    cr_assert_gt(alone, 10, "A's baseline is only %llu frames",
-                 (unsigned long long)alone);
-    cr_assert_geq(attacked * 10, alone * 7,
-                  "%s: A got %llu frames, %llu alone", what,
-                  (unsigned long long)attacked, (unsigned long long)alone);
-}
-
-struct usage {
-    int fds;
-    long rss;
-};
-
-static struct usage usage_now(void)
-{
-    struct usage u = {tserver_fds(&srv), tserver_rss_kib(&srv)};
-    return u;
-}
-
-static void assert_recovered(struct tclient *a, struct usage u0)
-{
-    int64_t end = tclient_now_ms() + 8000;
-    int fds;
-    while ((fds = tserver_fds(&srv)) != u0.fds && tclient_now_ms() < end)
-        frames_while(a, 100, NULL, NULL);
-    cr_assert_eq(fds, u0.fds, "descriptors: %d before, %d after", u0.fds,
-                 fds);
-#ifndef __SANITIZE_ADDRESS__
-    long rss = tserver_rss_kib(&srv);
-    cr_assert_lt(rss - u0.rss, RSS_SLACK_KIB, "RSS grew from %ld to %ld KiB",
-                 u0.rss, rss);
-#endif
-}
-
-/* A joins over telnet; the server's resources and A's lone rate. */
-static uint64_t join_and_measure(struct tclient *a, struct usage *u0)
-{
-    cr_assert_eq(tclient_connect(a, srv.port, TCLIENT_TELNET, 80, 24, 0), 0);
-    cr_assert(tclient_wait_text(a, "Online=1", 5000), "A got no frame");
-    *u0 = usage_now();
-    uint64_t alone = frames_while(a, MEASURE_MS, NULL, NULL);
-    tserver_read_log(&srv); /* marks taken next are after A's lines */
+    uint64_t alone = attack_join_and_measure(&srv, a, u0);
+    tserver_read_log(&srv);
     return alone;
-}
-
-static void leave_recovered(struct tclient *a, struct usage u0)
-{
-    assert_recovered(a, u0);
-    tclient_close(a);
-    stop_clean();
-}
-
-/* Wait (A turning) until the log holds `want` lines with needle after
- * byte `from`. */
-static bool wait_log_count(struct tclient *a, const char *needle, size_t from,
-                           int want, int timeout_ms)
-{
-    int64_t end = tclient_now_ms() + timeout_ms;
-    for (;;) {
-        tserver_read_log(&srv);
-        if (tserver_count_log(&srv, needle, from) >= want)
-            return true;
-        if (tclient_now_ms() >= end)
-            return false;
-        frames_while(a, 100, NULL, NULL);
-    }
 }
 
 /* --- bare sockets ------------------------------------------------------------ */
@@ -233,21 +153,22 @@ Test(ssh_hostile, random_bytes, .timeout = 60)
     static const char *const flags[] = {"--max-per-ip", "0", NULL};
     start(flags);
     struct tclient a;
-    struct usage u0;
+    struct attack_usage u0;
     uint64_t alone = join_and_measure(&a, &u0);
 
     size_t mark = srv.log_len;
     struct hostile h = {.rng = 0x9E3779B97F4A7C15u};
     for (int i = 0; i < 6; i++)
         h.fd[h.n++] = tclient_socket(srv.ssh_port, 0);
-    uint64_t attacked = frames_while(&a, MEASURE_MS * 2, random_step, &h);
-    assert_rate_held(alone, attacked, "random bytes on the SSH port");
+    uint64_t attacked = attack_frames_while(&a, ATTACK_MEASURE_MS * 2,
+                                            random_step, &h);
+    attack_assert_rate_held(alone, attacked, "random bytes on the SSH port");
     cr_assert_gt(h.reopened, 6, "the server closed only %llu of them",
                  (unsigned long long)h.reopened);
     close_all(&h);
     tserver_read_log(&srv);
     cr_assert_null(strstr(srv.log + mark, "join "), "random bytes joined");
-    leave_recovered(&a, u0);
+    attack_leave_recovered(&srv, &a, u0, stop_clean);
 }
 
 /* --- handshakes that stop half way ----------------------------------------- */
@@ -265,7 +186,7 @@ Test(ssh_hostile, handshakes_that_stop_half_way, .timeout = 60)
                                         "--max-per-ip", "0", NULL};
     start(flags);
     struct tclient a;
-    struct usage u0;
+    struct attack_usage u0;
     uint64_t alone = join_and_measure(&a, &u0);
 
     size_t mark = srv.log_len;
@@ -280,10 +201,12 @@ Test(ssh_hostile, handshakes_that_stop_half_way, .timeout = 60)
     void *kex = tclient_ssh_session(srv.ssh_port, "kex", false);
     void *auth = tclient_ssh_session(srv.ssh_port, "auth", true);
     cr_assert(kex && auth, "libssh client sessions failed");
-    uint64_t attacked = frames_while(&a, MEASURE_MS, NULL, NULL);
-    assert_rate_held(alone, attacked, "stalled handshakes");
-    cr_assert(wait_log_count(&a, "reason=\"negotiation timeout\"", mark, 5,
-                             5000), "not all closed:\n%s", srv.log + mark);
+    uint64_t attacked = attack_frames_while(&a, ATTACK_MEASURE_MS, NULL, NULL);
+    attack_assert_rate_held(alone, attacked, "stalled handshakes");
+    cr_assert(attack_wait_log_count(&srv, &a,
+                                    "reason=\"negotiation timeout\"", mark, 5,
+                                    5000), "not all closed:\n%s",
+              srv.log + mark);
     const char *log = srv.log + mark;
     cr_assert(strstr(log, "ssh handshake still at key exchange"), "%s", log);
     cr_assert(strstr(log, "ssh handshake still at authentication"), "%s",
@@ -295,7 +218,7 @@ Test(ssh_hostile, handshakes_that_stop_half_way, .timeout = 60)
     close_all(&h);
     tclient_ssh_free(kex);
     tclient_ssh_free(auth);
-    leave_recovered(&a, u0);
+    attack_leave_recovered(&srv, &a, u0, stop_clean);
 }
 
 /* --- `ssh host command` ----------------------------------------------------- */
@@ -345,24 +268,25 @@ Test(ssh_hostile, ssh_host_command_is_refused, .timeout = 60)
 {
     start(NULL);
     struct tclient a;
-    struct usage u0;
+    struct attack_usage u0;
     uint64_t alone = join_and_measure(&a, &u0);
 
     size_t mark = srv.log_len;
     struct exec_ctx x;
     memset(&x, 0, sizeof x);
-    uint64_t attacked = frames_while(&a, MEASURE_MS, exec_step, &x);
-    assert_rate_held(alone, attacked, "ssh host command");
+    uint64_t attacked =
+        attack_frames_while(&a, ATTACK_MEASURE_MS, exec_step, &x);
+    attack_assert_rate_held(alone, attacked, "ssh host command");
     int64_t end = tclient_now_ms() + 10000;
     while (x.done < 8 && tclient_now_ms() < end)
-        frames_while(&a, 100, exec_step, &x);
+        attack_frames_while(&a, 100, exec_step, &x);
     cr_assert_eq(x.done, 8, "ssh with a command still running");
     for (int i = 0; i < 8; i++)
         cr_assert_neq(x.statuses[i], 0, "ssh %d: the command ran", i);
-    cr_assert(wait_log_count(&a, "request=\"exec\"", mark, 8, 3000), "%s",
-              srv.log + mark);
-    cr_assert(wait_log_count(&a, "disconnect ", mark, 8, 3000));
-    leave_recovered(&a, u0);
+    cr_assert(attack_wait_log_count(&srv, &a, "request=\"exec\"", mark, 8,
+                                    3000), "%s", srv.log + mark);
+    cr_assert(attack_wait_log_count(&srv, &a, "disconnect ", mark, 8, 3000));
+    attack_leave_recovered(&srv, &a, u0, stop_clean);
 }
 
 /* --- 200 connections that come and go ---------------------------------------- */
@@ -413,7 +337,7 @@ Test(ssh_hostile, two_hundred_connect_disconnect_cycles, .timeout = 120)
     static const char *const flags[] = {"--max-per-ip", "0", NULL};
     start(flags);
     struct tclient a;
-    struct usage u0;
+    struct attack_usage u0;
     uint64_t alone = join_and_measure(&a, &u0);
 
     size_t mark = srv.log_len;
@@ -421,15 +345,16 @@ Test(ssh_hostile, two_hundred_connect_disconnect_cycles, .timeout = 120)
     int64_t t0 = tclient_now_ms();
     uint64_t f0 = a.frames;
     while (x.done < CYCLES && tclient_now_ms() - t0 < 60000)
-        frames_while(&a, 100, cycle_step, &x);
+        attack_frames_while(&a, 100, cycle_step, &x);
     int64_t took = tclient_now_ms() - t0;
     cr_assert_eq(x.done, CYCLES);
     cr_assert_geq(x.logins, CYCLES * 2 / 3 - 1, "only %d logins", x.logins);
-    /* A's rate over the whole run, scaled to MEASURE_MS */
-    uint64_t attacked = (a.frames - f0) * MEASURE_MS / (uint64_t)took;
-    assert_rate_held(alone, attacked, "200 SSH connections coming and "
-                     "going");
-    cr_assert(wait_log_count(&a, "disconnect ", mark, CYCLES, 10000),
+    /* A's rate over the whole run, scaled to ATTACK_MEASURE_MS */
+    uint64_t attacked = (a.frames - f0) * ATTACK_MEASURE_MS / (uint64_t)took;
+    attack_assert_rate_held(alone, attacked,
+                            "200 SSH connections coming and going");
+    cr_assert(attack_wait_log_count(&srv, &a, "disconnect ", mark, CYCLES,
+                                    10000),
               "%d disconnects", tserver_count_log(&srv, "disconnect ", mark));
     tserver_read_log(&srv);
     /* every login reached its shell (a player only once it answers the
@@ -441,7 +366,7 @@ Test(ssh_hostile, two_hundred_connect_disconnect_cycles, .timeout = 120)
                                         mark);
     cr_assert_eq(connects, CYCLES, "%d connects", connects);
     cr_assert_eq(disconnects, CYCLES, "%d disconnects", disconnects);
-    leave_recovered(&a, u0);
+    attack_leave_recovered(&srv, &a, u0, stop_clean);
 }
 
 /* --- a flood of keys over SSH ------------------------------------------------- */
@@ -483,7 +408,7 @@ Test(ssh_hostile, a_key_flood_is_rate_limited_then_closed, .timeout = 60)
                                         "--input-flood-timeout", "3", NULL};
     start(flags);
     struct tclient a;
-    struct usage u0;
+    struct attack_usage u0;
     uint64_t alone = join_and_measure(&a, &u0);
 
     size_t mark = srv.log_len;
@@ -491,9 +416,10 @@ Test(ssh_hostile, a_key_flood_is_rate_limited_then_closed, .timeout = 60)
     memset(&x, 0, sizeof x);
     cr_assert_eq(tclient_connect_ssh(&x.c, srv.ssh_port, 80, 24, NULL), 0);
     cr_assert(tclient_wait_text(&x.c, "Online=2", 5000));
-    uint64_t attacked = frames_while(&a, 2500, flood_step, &x);
-    assert_rate_held(alone, attacked, "a key flood over SSH");
-    cr_assert(wait_log_count(&a, "reason=\"input flood\"", mark, 1, 6000),
+    uint64_t attacked = attack_frames_while(&a, 2500, flood_step, &x);
+    attack_assert_rate_held(alone, attacked, "a key flood over SSH");
+    cr_assert(attack_wait_log_count(&srv, &a, "reason=\"input flood\"", mark,
+                                    1, 6000),
               "the flooder is still on:\n%s", srv.log + mark);
     tserver_read_log(&srv);
     const char *log = srv.log + mark;
@@ -513,7 +439,7 @@ Test(ssh_hostile, a_key_flood_is_rate_limited_then_closed, .timeout = 60)
     cr_assert_gt(x.offered, 8 * got, "only %llu bytes offered",
                  (unsigned long long)x.offered);
     tclient_close(&x.c);
-    leave_recovered(&a, u0);
+    attack_leave_recovered(&srv, &a, u0, stop_clean);
 }
 
 /* --- clients that never read ------------------------------------------------- */
@@ -523,7 +449,7 @@ Test(ssh_hostile, ssh_clients_that_never_read_are_dropped, .timeout = 60)
     static const char *const flags[] = {"--stall-timeout", "1.5", NULL};
     start(flags);
     struct tclient a;
-    struct usage u0;
+    struct attack_usage u0;
     uint64_t alone = join_and_measure(&a, &u0);
 
     size_t mark = srv.log_len;
@@ -544,13 +470,15 @@ Test(ssh_hostile, ssh_clients_that_never_read_are_dropped, .timeout = 60)
             usleep(60 * 1000);
         }
     }
-    uint64_t attacked = frames_while(&a, MEASURE_MS * 2, NULL, NULL);
-    assert_rate_held(alone, attacked, "SSH clients that never read");
-    cr_assert(wait_log_count(&a, "reason=\"output stalled\"", mark, 3, 10000),
+    uint64_t attacked =
+        attack_frames_while(&a, ATTACK_MEASURE_MS * 2, NULL, NULL);
+    attack_assert_rate_held(alone, attacked, "SSH clients that never read");
+    cr_assert(attack_wait_log_count(&srv, &a, "reason=\"output stalled\"",
+                                    mark, 3, 10000),
               "stuck SSH clients not dropped:\n%s", srv.log + mark);
     for (int i = 0; i < 3; i++)
         tclient_close(&c[i]);
-    leave_recovered(&a, u0);
+    attack_leave_recovered(&srv, &a, u0, stop_clean);
 }
 
 /* --- out of descriptors ------------------------------------------------------ */
@@ -561,7 +489,7 @@ Test(ssh_hostile, past_the_descriptor_limit_on_the_ssh_port, .timeout = 60)
     const struct tserver_opts o = {.nofile = 40};
     start_opts(flags, &o);
     struct tclient a;
-    struct usage u0;
+    struct attack_usage u0;
     uint64_t alone = join_and_measure(&a, &u0);
 
     /* Connect until descriptors run out: from then on each new SSH
@@ -572,7 +500,7 @@ Test(ssh_hostile, past_the_descriptor_limit_on_the_ssh_port, .timeout = 60)
     int refused = 0;
     for (int i = 0; i < 60 && refused < 5 && h.n < HOSTILE_MAX; i++) {
         h.fd[h.n++] = tclient_socket(srv.ssh_port, 0);
-        frames_while(&a, 40, NULL, NULL);
+        attack_frames_while(&a, 40, NULL, NULL);
         for (int k = 0; k < h.n; k++) {
             unsigned char buf[512];
             ssize_t n = answered[k] || h.fd[k] < 0
@@ -589,10 +517,10 @@ Test(ssh_hostile, past_the_descriptor_limit_on_the_ssh_port, .timeout = 60)
     tserver_read_log(&srv);
     cr_assert(strstr(srv.log + mark, "reason=\"out of descriptors"), "%s",
               srv.log + mark);
-    uint64_t at_limit = frames_while(&a, MEASURE_MS, NULL, NULL);
-    assert_rate_held(alone, at_limit, "at the descriptor limit");
+    uint64_t at_limit = attack_frames_while(&a, ATTACK_MEASURE_MS, NULL, NULL);
+    attack_assert_rate_held(alone, at_limit, "at the descriptor limit");
     close_all(&h);
-    assert_recovered(&a, u0);
+    attack_assert_recovered(&srv, &a, u0);
     struct tclient b;
     cr_assert_eq(tclient_connect_ssh(&b, srv.ssh_port, 80, 24, NULL), 0);
     cr_assert(tclient_wait_text(&b, "Online=2", 5000), "B was not let in");
