@@ -133,7 +133,7 @@ $(BENCH): $(call obj,$(BENCH_SRC)) $(BUILD)/obj/tests/lib/ref_ray.o \
 	  $(BUILD)/obj/tests/lib/vt.o $(BUILD)/obj/tests/lib/holdsim.o \
 	  $(BUILD)/obj/tests/lib/hud_ref.o $(BUILD)/obj/tests/lib/crowd.o \
 	  $(LIBNET) $(LIBPLAY) $(LIBTERM) $(LIBW3D)
-	$(CC) $(ALL_LDFLAGS) -o $@ $^ $(VTERM_LIBS) $(CURSES_LIBS) -lgmp -lm \
+	$(CC) $(ALL_LDFLAGS) -o $@ $^ $(VTERM_LIBS) $(CURSES_LIBS) -lgmp -lev -lm \
 	  -pthread
 
 $(LOADGEN): $(call obj,bench/loadgen.c bench/common.c)
@@ -153,8 +153,8 @@ TESTLIB_OBJ := $(call obj,$(TESTLIB_SRC))
 $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(TESTLIB_OBJ) $(LIBNET) $(LIBPLAY) \
 		$(LIBTERM) $(LIBW3D)
 	@mkdir -p $(@D)
-	$(CC) $(ALL_LDFLAGS) -o $@ $(filter %.o,$^) $(filter %.a,$^) $(TEST_LIBS) -lm \
-	  -pthread
+	$(CC) $(ALL_LDFLAGS) -o $@ $(filter %.o,$^) $(filter %.a,$^) $(TEST_LIBS) -lev \
+	  -lm -pthread
 
 # The LD_PRELOAD shims the integration tests run the server with
 # (tests/preload/: small kernel send buffers).  Built without sanitizers:

@@ -6,8 +6,12 @@
  * on the calling thread (no thread is created).
  */
 #include <criterion/criterion.h>
+#include <ev.h>
+#include <pthread.h>
 #include <stdatomic.h>
 #include <string.h>
+#include <time.h>
+#include <unistd.h>
 
 #include "../lib/crowd.h"
 #include "pool.h"
@@ -58,6 +62,74 @@ Test(pool, one_thread_is_the_caller)
     pool_close(p);
     cr_assert_eq(atomic_load(&c.by_worker[0]), ITEMS);
     cr_assert_null(pool_open(0));
+}
+
+/* A read watcher on a worker's loop: what the server's connections are. */
+struct watch {
+    ev_io w;
+    int fd;
+    atomic_int reads;
+    pthread_t on;     /* the thread it ran on */
+};
+
+static void on_pipe(struct ev_loop *loop, ev_io *w, int revents)
+{
+    (void)loop, (void)revents;
+    struct watch *x = w->data;
+    char b[16];
+    if (read(x->fd, b, sizeof b) > 0) {
+        x->on = pthread_self();
+        atomic_fetch_add(&x->reads, 1);
+    }
+}
+
+static void nap(int ms)
+{
+    struct timespec t = {0, ms * 1000000L};
+    nanosleep(&t, NULL);
+}
+
+/* A watcher started on worker 1's loop while the workers are parked runs
+ * on that worker once they go on, and never while they are parked (a
+ * parked worker touches nothing). */
+Test(pool, a_worker_loop_runs_its_watchers_between_stops_only)
+{
+    struct pool *p = pool_open(3);
+    cr_assert_not_null(p);
+    cr_assert_null(pool_loop(p, 0));
+    cr_assert_null(pool_loop(p, 3));
+    int fds[2];
+    cr_assert_eq(pipe(fds), 0);
+    static struct watch x;
+    x.fd = fds[0];
+    ev_io_init(&x.w, on_pipe, fds[0], EV_READ);
+    x.w.data = &x;
+    pool_stop(p);
+    pool_stop(p); /* (already parked: nothing) */
+    ev_io_start(pool_loop(p, 1), &x.w);
+    cr_assert_eq(write(fds[1], "a", 1), 1);
+    nap(50);
+    cr_assert_eq(atomic_load(&x.reads), 0, "a parked worker ran a watcher");
+    pool_go(p);
+    for (int i = 0; i < 200 && atomic_load(&x.reads) == 0; i++)
+        nap(5);
+    cr_assert_eq(atomic_load(&x.reads), 1);
+    /* Many stops and goes in a row, with batches between: none lost. */
+    static struct count c;
+    for (int k = 0; k < 200; k++) {
+        pool_stop(p);
+        pool_run(p, 10, count_job, &c);
+        pool_go(p);
+    }
+    for (int i = 0; i < 10; i++)
+        cr_assert_eq(c.runs[i], 200);
+    pool_stop(p);
+    cr_assert(!pthread_equal(x.on, pthread_self()));
+    ev_io_stop(pool_loop(p, 1), &x.w);
+    pool_go(p);
+    pool_close(p);
+    close(fds[0]);
+    close(fds[1]);
 }
 
 enum { CLIENTS = 12, BOTS = 5, TICKS = 240, SEED = 7 };
