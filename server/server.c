@@ -94,6 +94,7 @@
 #include <unistd.h>
 
 #include <malloc.h>
+#include <stdatomic.h>
 
 #include "caps.h"
 #include "encode.h"
@@ -192,6 +193,14 @@ struct client {
     struct client *prev, *next;
     int fd;
     ev_io rio, wio;
+    /* The loop that reads and writes it between ticks (docs/architecture.md,
+     * "Threads"): the main one until its first tick, then one of the
+     * --threads loops (SSH and a connection awaiting its PROXY header stay
+     * on the main one).  Only that loop's thread touches what the comments
+     * below mark [owner] between ticks; the tick, with the other loops
+     * parked, touches everything. */
+    struct ev_loop *loop;
+    bool owned;              /* given its loop for good */
     struct telnet tn;
     struct caps caps;        /* what its terminal type names say */
     bool size_known;         /* a window size arrived (NAWS) */
@@ -238,14 +247,28 @@ struct client {
                               * user name, if usable), "" for none */
     /* --proxy-protocol: until its header has been read the connection is
      * no client yet (nothing sent to it, no per-address limit, no log line
-     * above debug) and its first bytes gather here; peer is the
+     * above debug) and its first bytes gather in `in`; peer is the
      * balancer's until then. */
     bool proxy_wait;
     bool quiet;              /* not announced (awaiting its header, or a
                               * health check): its end is logged at debug
                               * unless it became a player */
-    size_t hdr_len;
-    unsigned char hdr[PROXY_HEADER_MAX];
+    /* [owner] Bytes read, for the tick to parse (or the PROXY header,
+     * while it comes), and what else the read found, for the tick to act
+     * on: the tick feeds them to telnet and the session in client order,
+     * so keys reach the world the same way whichever loop read them. */
+    size_t in_len;
+    unsigned char in[PROXY_HEADER_MAX];
+    bool in_eof;             /* the client shut its sending side */
+    int in_errno;            /* recv() failed so (0: it did not) */
+    bool flood_new;          /* reads paused over the rate: to be logged */
+    bool fed;                /* its first bytes went to the session */
+    /* [owner] The connection ended on its loop (a send failed, or the
+     * goodbye went out): its watchers are stopped, and the tick frees it
+     * (the world, the news and the log are the main thread's). */
+    bool ended;
+    const char *end_why;     /* or NULL: strerror(end_errno) */
+    int end_errno;
 };
 
 /* A refused SSH socket, drained until its client has read why. */
@@ -268,14 +291,15 @@ struct server {
     const struct map *map;
     struct world world;
     struct render_opts ropts;
-    struct pool *pool;       /* --threads frame workers */
+    struct pool *pool;       /* --threads loops and frame workers */
+    int next_loop;           /* the loop the next client is given */
     struct frame_seat *seats; /* one per worker */
     size_t scratch_cap;      /* bytes of each seat's scratch */
     struct client **batch;   /* the tick's clients due a frame, in order */
     int nbatch, batch_cap;
     const struct session_env *env; /* what the batch's frames show */
-    size_t freed;            /* frame and buffer bytes freed since the
-                              * last trim */
+    atomic_size_t freed;     /* frame and buffer bytes freed since the
+                              * last trim (by any loop's thread) */
     double trimmed_at;       /* when the last trim was */
     int lfd;
     int spare_fd;            /* kept open to refuse politely at EMFILE */
@@ -384,7 +408,7 @@ static int out_put(struct client *c, const void *p, size_t n)
             b = malloc(want);
             if (!b)
                 return -1;
-            c->srv->freed += c->cap;
+            atomic_fetch_add(&c->srv->freed, c->cap);
             free(c->out);
         } else {
             b = realloc(c->out, want);
@@ -413,7 +437,7 @@ static void out_drained(struct client *c)
 {
     c->off = c->len = 0;
     if (c->cap > OUT_KEEP_MAX) {
-        c->srv->freed += c->cap;
+        atomic_fetch_add(&c->srv->freed, c->cap);
         free(c->out);
         c->out = NULL;
         c->cap = 0;
@@ -433,20 +457,21 @@ static void out_drained(struct client *c)
 static void trim(struct server *srv)
 {
     double now = ev_now(srv->loop);
-    if (srv->freed == 0 || now - srv->trimmed_at < trim_every ||
-        (srv->nclients > 0 && srv->freed < TRIM_BYTES))
+    size_t freed = atomic_load(&srv->freed);
+    if (freed == 0 || now - srv->trimmed_at < trim_every ||
+        (srv->nclients > 0 && freed < TRIM_BYTES))
         return;
     malloc_trim(0);
-    srv->freed = 0;
+    atomic_store(&srv->freed, 0);
     srv->trimmed_at = now;
 }
 
 /* --- closing ----------------------------------------------------------------- */
 
-/* What c's two frames hold (freed on a resize and at the end). */
+/* What c's frame holds (freed on a resize and at the end). */
 static size_t frames_bytes(const struct client *c)
 {
-    return (size_t)session_w(&c->s) * (size_t)session_h(&c->s) * 2 *
+    return (size_t)session_w(&c->s) * (size_t)session_h(&c->s) *
            sizeof(struct cell);
 }
 
@@ -465,8 +490,8 @@ static void client_free(struct client *c, const char *reason)
     /* (counted before session_close() frees the frames and zeroes them) */
     size_t bytes = c->cap + frames_bytes(c) +
                    (c->ssh ? SSH_SESSION_BYTES : 0);
-    ev_io_stop(srv->loop, &c->rio);
-    ev_io_stop(srv->loop, &c->wio);
+    ev_io_stop(c->loop, &c->rio);
+    ev_io_stop(c->loop, &c->wio);
     if (c->ssh)
         sshd_conn_free(c->ssh); /* closes the socket, if libssh has not */
     else
@@ -492,7 +517,7 @@ static void client_free(struct client *c, const char *reason)
             (unsigned long long)c->s.renders, srv->nclients);
     if (!srv->stopping && p)
         news_left(&srv->news, name);
-    srv->freed += bytes;
+    atomic_fetch_add(&srv->freed, bytes);
     free(c->out);
     free(c);
     trim(srv);
@@ -523,7 +548,7 @@ static bool client_finish(struct client *c, const char *reason,
     c->close_reason = reason;
     c->close_by = ev_now(c->srv->loop) + close_linger;
     if (!c->ssh) { /* SSH reads on, for the client's answer to our close */
-        ev_io_stop(c->srv->loop, &c->rio);
+        ev_io_stop(c->loop, &c->rio);
         c->reading = false;
     }
     return flush(c);
@@ -531,40 +556,66 @@ static bool client_finish(struct client *c, const char *reason,
 
 /* --- output ------------------------------------------------------------------ */
 
-/* Send what is pending; start the write watcher if the kernel is full.
- * Returns false if c was freed (error, or a finished goodbye). */
-static bool flush(struct client *c)
+/* Send what is pending, on c's loop's thread (or on the main thread at the
+ * tick, the loops parked); start the write watcher if the kernel is full.
+ * Returns 1 once all has left, 0 if the kernel is full, -1 if send()
+ * failed (errno; 0 for "send returned 0"). */
+static int send_pending(struct client *c)
 {
-    struct server *srv = c->srv;
-    if (c->ssh)
-        return ssh_update(c);
     while (pending(c) > 0) {
         ssize_t n = send(c->fd, c->out + c->off, pending(c), MSG_NOSIGNAL);
         if (n > 0) {
             c->off += (size_t)n;
             c->bytes_out += (uint64_t)n;
             c->queue_bound += (size_t)n;
-            c->last_progress = ev_now(srv->loop);
+            c->last_progress = ev_now(c->loop);
             continue;
         }
         if (n < 0 && errno == EINTR)
             continue;
         if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
-            ev_io_start(srv->loop, &c->wio);
-            return true;
+            ev_io_start(c->loop, &c->wio);
+            return 0;
         }
-        client_free(c, n < 0 ? strerror(errno) : "send returned 0");
-        return false;
+        if (n == 0)
+            errno = 0;
+        return -1;
     }
     out_drained(c);
-    ev_io_stop(srv->loop, &c->wio);
+    ev_io_stop(c->loop, &c->wio);
     if (c->frame_pending)
-        note_delivery(c, ev_now(srv->loop));
-    if (c->closing) {
+        note_delivery(c, ev_now(c->loop));
+    return 1;
+}
+
+/* On the main thread: send what is pending (send_pending()), and close c
+ * on an error or once its goodbye has gone.  Returns false if c was freed. */
+static bool flush(struct client *c)
+{
+    if (c->ssh)
+        return ssh_update(c);
+    int r = send_pending(c);
+    if (r < 0) {
+        client_free(c, errno ? strerror(errno) : "send returned 0");
+        return false;
+    }
+    if (r > 0 && c->closing) {
         client_free(c, c->close_reason);
         return false;
     }
     return true;
+}
+
+/* On c's loop's thread, not the main one: the connection is over (why, or
+ * NULL for strerror(err)).  Its watchers stop; the tick frees it. */
+static void client_end(struct client *c, const char *why, int err)
+{
+    ev_io_stop(c->loop, &c->rio);
+    ev_io_stop(c->loop, &c->wio);
+    c->reading = false;
+    c->ended = true;
+    c->end_why = why;
+    c->end_errno = err;
 }
 
 static void refill_tokens(struct client *c, double now);
@@ -586,7 +637,17 @@ static void on_writable(struct ev_loop *loop, ev_io *w, int revents)
         ssh_update(c);
         return;
     }
-    flush(c);
+    if (loop == c->srv->loop) {
+        flush(c);
+        return;
+    }
+    /* On a --threads loop: what the main thread does for an error or a
+     * goodbye sent, the tick does. */
+    int r = send_pending(c);
+    if (r < 0)
+        client_end(c, errno ? NULL : "send returned 0", errno);
+    else if (r > 0 && c->closing)
+        client_end(c, c->close_reason, 0);
 }
 
 /* A peer that closed altogether (rather than shut its sending side)
@@ -622,7 +683,7 @@ static bool probe_peer(struct client *c, double now)
             client_free(c, "out of memory");
             return false;
         }
-        ev_io_start(c->srv->loop, &c->wio);
+        ev_io_start(c->loop, &c->wio);
     }
     return true;
 }
@@ -672,7 +733,6 @@ static void refill_tokens(struct client *c, double now)
 static void refuse_log(struct server *srv, const char *peer,
                        const char *why);
 static void proxy_read(struct client *c);
-static ssize_t proxy_rest(struct client *c, unsigned char *in);
 
 /* The name prompt was answered: the client is a player now.  Its join
  * is logged and announced, and it sees the chat it missed. */
@@ -743,7 +803,7 @@ static bool client_resize(struct client *c, unsigned w, unsigned h,
     }
     if (r > 0) {
         c->resizes++;
-        c->srv->freed += old; /* the old frames, for malloc_trim */
+        atomic_fetch_add(&c->srv->freed, old); /* for malloc_trim */
         log_limited(c->srv->log, &c->log_resize, now, LOG_DEBUG,
                     "resize %s %dx%d", c->peer, session_w(&c->s),
                     session_h(&c->s));
@@ -752,7 +812,7 @@ static bool client_resize(struct client *c, unsigned w, unsigned h,
          * server spend its time allocating.  The tick resumes reading;
          * reports that arrive meanwhile wait in the kernel, and only the
          * last size counts. */
-        ev_io_stop(c->srv->loop, &c->rio);
+        ev_io_stop(c->loop, &c->rio);
         c->reading = false;
     }
     note_size_asked(c, w, h, now);
@@ -929,17 +989,114 @@ static bool ssh_update(struct client *c)
     }
     refill_tokens(c, now);
     if (sshd_conn_busy(c->ssh) && c->tokens >= 1)
-        ev_io_start(srv->loop, &c->wio);
+        ev_io_start(c->loop, &c->wio);
     else
-        ev_io_stop(srv->loop, &c->wio);
+        ev_io_stop(c->loop, &c->wio);
     return true;
 }
 
+/* The bytes read for c (c->in) into telnet and its session, at the tick.
+ * Returns false if c was freed. */
+static bool feed(struct client *c, double now)
+{
+    struct server *srv = c->srv;
+    bool first = !c->fed;
+    c->fed = true;
+    unsigned char data[SESSION_READ_MAX];
+    unsigned char replies[TELNET_REPLY_MAX(sizeof c->in)];
+    struct buf d = buf_over(data, sizeof data);
+    struct buf reply = buf_over(replies, sizeof replies);
+    unsigned events = 0;
+    _Static_assert(sizeof c->in <= SESSION_READ_MAX, "one read's data fits");
+    telnet_feed(&c->tn, c->in, c->in_len, &d, &reply, &events);
+    c->in_len = 0;
+    /* Replies queue behind what is pending.  A client that floods us with
+     * requests while never reading our answers runs into the cap. */
+    if (reply.len > 0) {
+        if (pending(c) + reply.len > out_limit(c)) {
+            log_msg(srv->log, LOG_WARN, "output-cap %s: %zu bytes pending",
+                    c->peer, pending(c));
+            client_free(c, "output cap exceeded");
+            return false;
+        }
+        if (out_put(c, reply.data, reply.len) < 0) {
+            client_free(c, "out of memory");
+            return false;
+        }
+    }
+    if (!telnet_events(c, events, now))
+        return false;
+    if (first)
+        session_ask_name(&c->s, NULL); /* a player from its first byte */
+    if (!acted(c, session_input(&c->s, &srv->world, d.data, d.len, now),
+               now))
+        return false;
+    return c->closing || pending(c) == 0 || flush(c);
+}
+
+/* At the tick, in client order: what c's loop read since the last one
+ * (docs/architecture.md, "Threads").  Returns false if c was freed. */
+static bool take_input(struct client *c, double now)
+{
+    struct server *srv = c->srv;
+    if (c->flood_new) {
+        c->flood_new = false;
+        log_limited(srv->log, &c->log_rate, now, LOG_WARN,
+                    "input-rate %s: over %d bytes/s, reads paused", c->peer,
+                    srv->cfg->input_rate);
+    }
+    if (c->ssh || c->proxy_wait)
+        return true; /* (read as they come, on the main loop) */
+    if (c->in_len > 0 && !c->closing && !feed(c, now))
+        return false;
+    if (c->in_errno) {
+        client_free(c, strerror(c->in_errno));
+        return false;
+    }
+    if (c->in_eof && !c->half_closed) {
+        /* The client shut its sending side (nc -N, scripts) or closed:
+         * keep sending until it closes or a timeout ends it.  One that
+         * never sent a byte was never a player: just close. */
+        if (c->bytes_in == 0) {
+            client_free(c, "closed by peer");
+            return false;
+        }
+        c->half_closed = true;
+        log_msg(srv->log, LOG_DEBUG, "half-closed %s", c->peer);
+        return probe_peer(c, now);
+    }
+    return true;
+}
+
+/* From its first tick on, c is read and written by one of the --threads
+ * loops, taken in turn (the main one among them); with the other loops
+ * parked, its watchers move there. */
+static void take_loop(struct server *srv, struct client *c)
+{
+    if (c->owned || c->ssh || c->proxy_wait)
+        return;
+    c->owned = true;
+    int k = srv->next_loop;
+    srv->next_loop = (k + 1) % pool_threads(srv->pool);
+    if (k == 0)
+        return;
+    bool r = ev_is_active(&c->rio), w = ev_is_active(&c->wio);
+    ev_io_stop(c->loop, &c->rio);
+    ev_io_stop(c->loop, &c->wio);
+    c->loop = pool_loop(srv->pool, k);
+    if (r)
+        ev_io_start(c->loop, &c->rio);
+    if (w)
+        ev_io_start(c->loop, &c->wio);
+}
+
+/* c is readable, on its loop's thread: a telnet client's bytes gather in
+ * c->in for the tick (take_input()); the PROXY header and SSH, on the
+ * main loop, are read and acted on at once. */
 static void on_readable(struct ev_loop *loop, ev_io *w, int revents)
 {
     (void)revents;
     struct client *c = w->data;
-    struct server *srv = c->srv;
     double now = ev_now(loop);
     if (c->proxy_wait) {
         proxy_read(c); /* --proxy-protocol: its header first */
@@ -953,11 +1110,8 @@ static void on_readable(struct ev_loop *loop, ev_io *w, int revents)
         ev_io_stop(loop, &c->rio);
         c->reading = false;
         if (!c->flooding) {
-            c->flooding = true;
+            c->flooding = c->flood_new = true;
             c->flood_since = now;
-            log_limited(srv->log, &c->log_rate, now, LOG_WARN,
-                        "input-rate %s: over %d bytes/s, reads paused",
-                        c->peer, srv->cfg->input_rate);
         }
         return;
     }
@@ -966,67 +1120,33 @@ static void on_readable(struct ev_loop *loop, ev_io *w, int revents)
         ssh_update(c);
         return;
     }
-    unsigned char in[SESSION_READ_MAX];
-    size_t want = sizeof in < (size_t)c->tokens ? sizeof in
-                                                : (size_t)c->tokens;
-    /* (what followed a PROXY header in its read comes first, whole) */
-    ssize_t n = c->hdr_len > 0 ? proxy_rest(c, in) : recv(c->fd, in, want, 0);
-    if (n == 0) {
-        /* The client shut its sending side (nc -N, scripts) or closed:
-         * stop reading, keep sending until it closes or a timeout ends it.
-         * One that never sent a byte was never a player: just close. */
-        if (c->bytes_in == 0) {
-            client_free(c, "closed by peer");
-            return;
-        }
+    size_t room = sizeof c->in - c->in_len;
+    if (room == 0) {
+        /* A tick's worth read: the rest waits in the kernel for the tick
+         * to take these (it starts reading again). */
         ev_io_stop(loop, &c->rio);
         c->reading = false;
-        c->half_closed = true;
-        log_msg(srv->log, LOG_DEBUG, "half-closed %s", c->peer);
-        probe_peer(c, now);
-        return; /* (c may be gone) */
-    }
-    if (n < 0) {
-        if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)
-            client_free(c, strerror(errno));
         return;
     }
-    bool first = c->bytes_in == 0;
+    size_t want = room < (size_t)c->tokens ? room : (size_t)c->tokens;
+    ssize_t n = recv(c->fd, c->in + c->in_len, want, 0);
+    if (n == 0 || (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK &&
+                   errno != EINTR)) {
+        ev_io_stop(loop, &c->rio);
+        c->reading = false;
+        if (n == 0)
+            c->in_eof = true;
+        else
+            c->in_errno = errno;
+        return;
+    }
+    if (n < 0)
+        return;
+    c->in_len += (size_t)n;
     c->bytes_in += (uint64_t)n;
     c->tokens -= (double)n;
     if ((size_t)n < want)
         c->flooding = false; /* the kernel had less than we could take */
-
-    unsigned char data[SESSION_READ_MAX];
-    unsigned char replies[TELNET_REPLY_MAX(SESSION_READ_MAX)];
-    struct buf d = buf_over(data, sizeof data);
-    struct buf reply = buf_over(replies, sizeof replies);
-    unsigned events = 0;
-    telnet_feed(&c->tn, in, (size_t)n, &d, &reply, &events);
-    /* Replies queue behind what is pending.  A client that floods us with
-     * requests while never reading our answers runs into the cap. */
-    if (reply.len > 0) {
-        if (pending(c) + reply.len > out_limit(c)) {
-            log_msg(srv->log, LOG_WARN, "output-cap %s: %zu bytes pending",
-                    c->peer, pending(c));
-            client_free(c, "output cap exceeded");
-            return;
-        }
-        if (out_put(c, reply.data, reply.len) < 0) {
-            client_free(c, "out of memory");
-            return;
-        }
-    }
-    if (!telnet_events(c, events, now))
-        return;
-    if (first)
-        session_ask_name(&c->s, NULL); /* a player from its first byte */
-    if (!acted(c, session_input(&c->s, &srv->world, d.data, d.len, now),
-               now) ||
-        c->closing)
-        return;
-    if (pending(c) > 0)
-        flush(c);
 }
 
 /* --- accepting --------------------------------------------------------------- */
@@ -1324,7 +1444,8 @@ static void add_client(struct server *srv, int fd,
     ev_io_init(&c->rio, on_readable, fd, EV_READ);
     ev_io_init(&c->wio, on_writable, fd, EV_WRITE);
     c->rio.data = c->wio.data = c;
-    ev_io_start(srv->loop, &c->rio);
+    c->loop = srv->loop; /* (its own from the first tick on: take_loop()) */
+    ev_io_start(c->loop, &c->rio);
     c->reading = true;
     c->next = srv->clients;
     if (c->next)
@@ -1410,21 +1531,22 @@ static void proxy_done(struct client *c, const struct proxy_info *pi,
     else
         log_msg(srv->log, LOG_INFO, "connect %s via=\"%s\" clients=%d", peer,
                 via, srv->nclients);
-    c->hdr_len -= hlen;
-    memmove(c->hdr, c->hdr + hlen, c->hdr_len);
-    if (c->hdr_len > 0) /* the client's first bytes came with the header */
-        on_readable(srv->loop, &c->rio, EV_READ);
-    else
-        flush(c);
+    /* The client's first bytes may have come with the header: they wait
+     * for the tick as any read's (and may overdraw the input-rate bucket,
+     * which then refills first). */
+    c->in_len -= hlen;
+    memmove(c->in, c->in + hlen, c->in_len);
+    c->bytes_in += c->in_len;
+    c->tokens -= (double)c->in_len;
+    flush(c);
 }
 
 /* The connection is readable while its header is incomplete: read and
- * parse what has come.  The parser decides within sizeof c->hdr bytes, so
+ * parse what has come.  The parser decides within sizeof c->in bytes, so
  * the buffer never fills up without an answer. */
 static void proxy_read(struct client *c)
 {
-    ssize_t n = recv(c->fd, c->hdr + c->hdr_len, sizeof c->hdr - c->hdr_len,
-                     0);
+    ssize_t n = recv(c->fd, c->in + c->in_len, sizeof c->in - c->in_len, 0);
     if (n < 0) {
         if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)
             client_free(c, strerror(errno));
@@ -1433,32 +1555,19 @@ static void proxy_read(struct client *c)
     if (n == 0) {
         /* Closed: without a byte, a bare TCP health check or a port
          * scanner (a debug line); in the middle of a header, a refusal. */
-        if (c->hdr_len == 0)
+        if (c->in_len == 0)
             client_free(c, "closed by peer");
         else
             proxy_refuse(c, c->peer, "PROXY header cut short", proxy_line);
         return;
     }
-    c->hdr_len += (size_t)n;
+    c->in_len += (size_t)n;
     struct proxy_info pi;
-    int r = proxy_parse(c->hdr, c->hdr_len, &pi);
+    int r = proxy_parse(c->in, c->in_len, &pi);
     if (r < 0)
         proxy_refuse(c, c->peer, proxy_strerror(r), proxy_line);
     else if (r > 0)
         proxy_done(c, &pi, (size_t)r);
-}
-
-/* What followed the header in its read, taken whole into in (it fits:
- * less than PROXY_HEADER_MAX <= SESSION_READ_MAX bytes; it may overdraw
- * the input-rate bucket, which then refills first). */
-static ssize_t proxy_rest(struct client *c, unsigned char *in)
-{
-    _Static_assert(PROXY_HEADER_MAX <= SESSION_READ_MAX,
-                   "what follows a PROXY header fits one read");
-    size_t n = c->hdr_len;
-    memcpy(in, c->hdr, n);
-    c->hdr_len = 0;
-    return (ssize_t)n;
 }
 
 /* Out of descriptors: give the spare one up for a moment to accept the
@@ -1677,7 +1786,7 @@ static bool housekeeping(struct client *c, double now)
     if (!c->reading && !c->half_closed) {
         refill_tokens(c, now);
         if (c->tokens >= 1) {
-            ev_io_start(c->srv->loop, &c->rio);
+            ev_io_start(c->loop, &c->rio);
             c->reading = true;
         }
     }
@@ -1748,7 +1857,7 @@ static bool frame_done(struct client *c, double now)
         note_delivery(c, now);
         return true;
     case FRAME_QUEUED:
-        ev_io_start(c->srv->loop, &c->wio);
+        ev_io_start(c->loop, &c->wio);
         return true;
     case FRAME_SSH:
         return ssh_update(c); /* into the channel, as far as it takes */
@@ -1811,8 +1920,20 @@ static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
     (void)revents;
     struct server *srv = w->data;
     double now = ev_now(loop);
+    /* The other loops park: everything is this thread's until the end of
+     * the tick.  What they read and what ended there is taken first, in
+     * client order, as keys always reach the world (docs/architecture.md,
+     * "Threads"). */
+    pool_stop(srv->pool);
     for (struct client *c = srv->clients, *n; c; c = n) {
         n = c->next;
+        if (c->ended) {
+            client_free(c, c->end_why ? c->end_why : strerror(c->end_errno));
+            continue;
+        }
+        if (!take_input(c, now))
+            continue;
+        take_loop(srv, c);
         if (c->closing)
             continue;
         acted(c, session_tick(&c->s, &srv->world, now), now);
@@ -1861,6 +1982,7 @@ static void on_tick(struct ev_loop *loop, ev_timer *w, int revents)
             frame_done(srv->batch[i], now);
     }
     trim(srv); /* what resizes and departures freed */
+    pool_go(srv->pool);
 }
 
 /* --- signals and shutdown ------------------------------------------------------ */
@@ -1869,6 +1991,7 @@ static void on_shutdown_timeout(struct ev_loop *loop, ev_timer *w, int revents)
 {
     (void)revents;
     struct server *srv = w->data;
+    pool_stop(srv->pool); /* (for good: the loops end with the server) */
     while (srv->clients)
         client_free(srv->clients, "server shutdown");
     ev_break(loop, EVBREAK_ALL);
@@ -1889,12 +2012,14 @@ static void on_signal(struct ev_loop *loop, ev_signal *w, int revents)
     ev_timer_stop(loop, &srv->tick_w);
     ev_timer_set(&srv->shutdown_w, shutdown_linger, 0);
     ev_timer_start(loop, &srv->shutdown_w);
+    pool_stop(srv->pool);
     struct client *next;
     for (struct client *c = srv->clients; c; c = next) {
         next = c->next;
         client_finish(c, "server shutdown",
                       "w3d: the server is shutting down. Goodbye!");
     }
+    pool_go(srv->pool);
     if (srv->nclients == 0)
         ev_break(loop, EVBREAK_ALL);
 }
@@ -1906,6 +2031,7 @@ static void on_stats(struct ev_loop *loop, ev_signal *w, int revents)
     (void)revents;
     struct server *srv = w->data;
     double now = ev_now(loop);
+    pool_stop(srv->pool); /* (the counters are the loops') */
     log_msg(srv->log, LOG_INFO, "stats clients=%d tick=%llu", srv->nclients,
             (unsigned long long)srv->world.tick);
     for (const struct client *c = srv->clients; c; c = c->next) {
@@ -1921,6 +2047,7 @@ static void on_stats(struct ev_loop *loop, ev_signal *w, int revents)
                 session_w(&c->s), session_h(&c->s),
                 (unsigned long long)c->resizes);
     }
+    pool_go(srv->pool);
 }
 
 /* --- the listener -------------------------------------------------------------- */
@@ -2161,6 +2288,7 @@ int server_run(const struct config *cfg, const struct map *m,
 
     ev_run(srv.loop, 0);
 
+    pool_stop(srv.pool);
     while (srv.clients)
         client_free(srv.clients, "server shutdown");
     server_free(&srv);
