@@ -1,27 +1,29 @@
 /*
- * server.c - the event loop: a listener, one read watcher per client, a
- * write watcher only while output is pending, one repeating tick timer and
- * the signal watchers, all on one libev loop in one thread; only the
- * tick's frames are made on --threads frame workers (pool.h), the main
- * thread among them.
+ * server.c - the event loops: on the main thread's, the listeners, one
+ * repeating tick timer and the signal watchers; on each of the --threads
+ * loops (pool.h, the main one among them), one read watcher per client it
+ * owns and a write watcher only while that client has output pending.
  *
- * Each tick the world steps once; then every client whose output has left
- * (our buffer empty and the kernel's queue short) and whose view may have
- * changed gets one frame: rendered, diffed against what its screen shows,
- * encoded and written with one send(), on whichever frame worker is free;
- * what the frame then needs of the loop, libssh or the log (a write
- * watcher, an error's close and log line) is done on the main thread
- * after all have finished, in client order (docs/architecture.md,
- * "Threads").  A client that cannot keep up simply
+ * Between ticks a loop only reads its clients' bytes into their input
+ * buffers and sends what their frames left over.  Each tick the other
+ * loops park; what they read is parsed and given to the sessions in
+ * client order, and the world steps once; then every client whose output
+ * has left (our buffer empty and the kernel's queue short) and whose view
+ * may have changed gets one frame: rendered, diffed against what its
+ * screen shows, encoded and written with one send(), on whichever thread
+ * is free; what the frame then needs of the loops, libssh or the log (a
+ * write watcher, an error's close and log line) is done on the main
+ * thread after all have finished, in client order, and the loops go on
+ * (docs/architecture.md, "Threads").  A client that cannot keep up simply
  * gets fewer frames (latest frame wins, decided when the frame is made; no
  * byte already queued is ever dropped, because the terminal's state depends
  * on all of them).  One whose output makes no progress for --stall-timeout
  * seconds is dropped; nobody else waits for it.
  *
  * Every client owns one struct client (its telnet state and its session,
- * with the session's frames) and an output buffer for what the kernel has
- * not taken yet.  A frame is encoded into a scratch buffer (one per frame
- * worker) for the largest frame there can be, sent from there, and only
+ * with the session's frame) and an output buffer for what the kernel has
+ * not taken yet.  A frame is encoded into a scratch buffer (one per
+ * thread) for the largest frame there can be, sent from there, and only
  * what the kernel does not take is copied to the client's own buffer,
  * which grows as needed and is given back once empty if it grew large:
  * so a client costs memory for its frames, not for a worst-case frame of
@@ -1078,6 +1080,7 @@ static void take_loop(struct server *srv, struct client *c)
     c->owned = true;
     int k = srv->next_loop;
     srv->next_loop = (k + 1) % pool_threads(srv->pool);
+    log_msg(srv->log, LOG_DEBUG, "owner %s loop=%d", c->peer, k);
     if (k == 0)
         return;
     bool r = ev_is_active(&c->rio), w = ev_is_active(&c->wio);
@@ -2208,7 +2211,7 @@ int server_run(const struct config *cfg, const struct map *m,
         server_free(&srv);
         return 1;
     }
-    /* The frame workers (none with --threads 1).  Every table the
+    /* The other loops' threads (none with --threads 1).  Every table the
      * engine, the session and the encoder read is built by now: they keep
      * no state of their own (docs/architecture.md, "Threads"). */
     if (!(srv.pool = pool_open(cfg->threads))) {

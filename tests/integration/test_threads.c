@@ -1,7 +1,7 @@
 /*
- * test_threads.c - w3d-server with several frame threads (--threads) over
- * loopback: many clients each see their own view move with their own
- * keys, clients that vanish mid-stream are logged and closed without
+ * test_threads.c - w3d-server with several threads (--threads) over
+ * loopback: each thread's loop owns its share of the connections, many
+ * clients each see their own view move with their own keys, clients that vanish mid-stream are logged and closed without
  * harming the others, and the server stops cleanly.  (That the world and
  * the frames are the same for any number of threads is checked exactly,
  * in one process, by tests/unit/test_threads.c: over sockets the tick at
@@ -11,6 +11,7 @@
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -68,6 +69,17 @@ static void turning_crowd(const char *threads)
                                      0), 0);
     cr_assert(tclient_wait_all(c, CLIENTS, "Heading=", 20000),
               "not every client got into the game");
+    /* Each loop owns its share of the connections, taken in turn. */
+    int loops = atoi(threads);
+    for (int k = 0; k < loops; k++) {
+        char want[32];
+        snprintf(want, sizeof want, " loop=%d\n", k);
+        int n = 0;
+        for (const char *p = srv.log; (p = strstr(p, want)); p++)
+            n++;
+        cr_assert(n >= CLIENTS / loops && n <= CLIENTS / loops + 1,
+                  "loop %d owns %d of %d connections", k, n, CLIENTS);
+    }
     for (int r = 0; r < ROUNDS; r++) {
         double h0[CLIENTS];
         for (int i = 0; i < CLIENTS; i++) {
