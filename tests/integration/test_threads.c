@@ -71,12 +71,11 @@ static void turning_crowd(const char *threads)
               "not every client got into the game");
     /* Each loop owns its share of the connections, taken in turn. */
     int loops = atoi(threads);
+    tserver_read_log(&srv);
     for (int k = 0; k < loops; k++) {
         char want[32];
         snprintf(want, sizeof want, " loop=%d\n", k);
-        int n = 0;
-        for (const char *p = srv.log; (p = strstr(p, want)); p++)
-            n++;
+        int n = tserver_count_log(&srv, want, 0);
         cr_assert(n >= CLIENTS / loops && n <= CLIENTS / loops + 1,
                   "loop %d owns %d of %d connections", k, n, CLIENTS);
     }
