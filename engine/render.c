@@ -90,6 +90,7 @@ void camera_init(struct camera *c, double x, double y, double dir_x,
      * heading of 0 (east) has its right side towards +y (south). */
     c->plane_x = -c->dir_y * t;
     c->plane_y = c->dir_x * t;
+    c->tan_half = hypot(c->plane_x, c->plane_y);
 }
 
 /* Rows of one unit of wall height at distance 1 on a w-column screen:

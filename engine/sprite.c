@@ -63,7 +63,7 @@ static bool project(const struct render_opts *o, const struct camera *cam,
     if (!(depth >= o->sprite_near) || depth > o->max_depth)
         return false;
     double side = rx * -cam->dir_y + ry * cam->dir_x;
-    double tan_half = hypot(cam->plane_x, cam->plane_y);
+    double tan_half = cam->tan_half;
     double u = side / (depth * tan_half);
     double half_w = o->sprite_width / 2 / (depth * tan_half) * w / 2;
     double centre = (u + 1.0) * w / 2;

@@ -642,7 +642,7 @@ static bool door_shows(const struct session *s, const struct session_env *env,
     if (depth < -r || depth > env->ropts->max_depth + r)
         return false;
     double side = rx * -cam->dir_y + ry * cam->dir_x;
-    double tan_half = hypot(cam->plane_x, cam->plane_y);
+    double tan_half = cam->tan_half;
     return fabs(side) <= (depth + r) * tan_half + r * sqrt(1 + tan_half *
                                                                   tan_half);
 }

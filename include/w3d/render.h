@@ -89,6 +89,9 @@ struct camera {
     double x, y;             /* eye position, map coordinates */
     double dir_x, dir_y;     /* unit view direction d */
     double plane_x, plane_y; /* tan(fov/2) * e, the camera plane */
+    double tan_half;         /* hypot(plane_x, plane_y), set by camera_init():
+                              * the plane's length, once per camera rather
+                              * than once per sprite */
 };
 
 /* One screen column's ray, hit and wall span. */
