@@ -244,11 +244,24 @@ static void fill_ascii(const struct render_opts *o, const struct style *st,
                                       p->wall_max, h->dist)],
                                   0, fg, COLOR_DEFAULT);
     }
-    for (int y = 0; y < f->h; y++) {
-        struct cell *row = frame_at(f, 0, y);
-        for (int x = 0; x < f->w; x++)
-            row[x] = y >= cols[x].top && y <= cols[x].bottom ? wall[x]
-                                                             : backdrop[y];
+    /* Cell (x, y) is wall[x] when cols[x].top <= y <= cols[x].bottom, else
+     * backdrop[y]: column by column, that is the rows a..b below (the span
+     * clipped to the frame, empty when b < a), in three plain loops rather
+     * than a test per cell whose outcome changes from column to column. */
+    const int h = f->h;
+    for (int x = 0; x < f->w; x++) {
+        int top = cols[x].top, bottom = cols[x].bottom;
+        int a = top < 0 ? 0 : top > h ? h : top;
+        int b = bottom > h - 1 ? h - 1 : bottom < a - 1 ? a - 1 : bottom;
+        struct cell *c = frame_at(f, x, 0);
+        const size_t stride = (size_t)f->w;
+        int y = 0;
+        for (; y < a; y++, c += stride)
+            *c = backdrop[y];
+        for (const struct cell wc = wall[x]; y <= b; y++, c += stride)
+            *c = wc;
+        for (; y < h; y++, c += stride)
+            *c = backdrop[y];
     }
 }
 
