@@ -495,15 +495,36 @@ static inline bool same_cell(const struct cell *a, const struct cell *b)
 }
 #endif
 
-/* The first column >= c where rows a and b differ, or w.  Compares two
- * cells (24 bytes) at a time with memcmp: in a changed row of a typical
- * frame most cells are still equal. */
+/* Are the STEP cells at a and b the same bytes?  memcmp(a, b, 48) == 0,
+ * inline: six 8-byte words each, XORed and ORed (struct cell is three
+ * uint32_t, no padding, so equal bytes are equal cells); a call to the
+ * library's memcmp for 48 bytes cost more than the compare. */
+enum { STEP = 4, STEP_WORDS = STEP * sizeof(struct cell) / sizeof(uint64_t) };
+_Static_assert(STEP * sizeof(struct cell) == STEP_WORDS * sizeof(uint64_t),
+               "STEP cells are whole 8-byte words");
+static inline uint64_t word_diff(const struct cell *a, const struct cell *b,
+                                 size_t i)
+{
+    uint64_t x, y;
+    memcpy(&x, (const char *)a + i * sizeof x, sizeof x);
+    memcpy(&y, (const char *)b + i * sizeof y, sizeof y);
+    return x ^ y;
+}
+
+static inline bool cells_same(const struct cell *a, const struct cell *b)
+{
+    _Static_assert(STEP_WORDS == 6, "cells_same() compares six words");
+    return (word_diff(a, b, 0) | word_diff(a, b, 1) | word_diff(a, b, 2) |
+            word_diff(a, b, 3) | word_diff(a, b, 4) | word_diff(a, b, 5)) == 0;
+}
+
+/* The first column >= c where rows a and b differ, or w.  Compares four
+ * cells (48 bytes) at a time: in a changed row of a typical frame most
+ * cells are still equal. */
 static int next_change(const struct cell *a, const struct cell *b, int c,
                        int w)
 {
-    enum { STEP = 4 };
-    while (c + STEP <= w &&
-           memcmp(a + c, b + c, STEP * sizeof *a) == 0)
+    while (c + STEP <= w && cells_same(a + c, b + c))
         c += STEP;
     while (c < w && cell_equal(&a[c], &b[c]))
         c++;
