@@ -160,12 +160,19 @@ void render_cast(const struct render_opts *o, const struct map *m,
                 col->surface = mat > 0 ? mat - 1 : 0;
             }
             col->depth = col->hit.dist;
-            wall_span(o, rows1, h, col->hit.dist, &col->top, &col->bottom);
         } else {
             col->depth = o->max_depth;
             col->top = h;
             col->bottom = -1;
         }
+    }
+    /* The wall rows in a loop of their own: a division and two roundings
+     * per column, which pipeline here, where between the casts' branches
+     * each one waited out its latency. */
+    for (int c = 0; c < w; c++) {
+        struct column *col = &cols[c];
+        if (col->hit.hit)
+            wall_span(o, rows1, h, col->hit.dist, &col->top, &col->bottom);
     }
 }
 
