@@ -407,42 +407,44 @@ static int flag_params(char *s, int on, bool *first)
 }
 
 /* The reset form of SGR for pen p: ESC[0;flags;fg;bgm, or ESC[m. */
-static int sgr_reset(struct pen p, char *s)
+static int sgr_reset(const struct pen *p, char *s)
 {
     int k = 0;
     s[k++] = '\x1b';
     s[k++] = '[';
-    if (p.attr == 0 && p.fg == COLOR_DEFAULT && p.bg == COLOR_DEFAULT) {
+    if (p->attr == 0 && p->fg == COLOR_DEFAULT && p->bg == COLOR_DEFAULT) {
         s[k++] = 'm'; /* ESC[m == ESC[0m */
         return k;
     }
     s[k++] = '0';
     bool first = false;
-    k += flag_params(s + k, p.attr, &first);
-    if (p.fg != COLOR_DEFAULT) {
+    k += flag_params(s + k, p->attr, &first);
+    if (p->fg != COLOR_DEFAULT) {
         s[k++] = ';';
-        k += colour_param(s + k, p.fg, false);
+        k += colour_param(s + k, p->fg, false);
     }
-    if (p.bg != COLOR_DEFAULT) {
+    if (p->bg != COLOR_DEFAULT) {
         s[k++] = ';';
-        k += colour_param(s + k, p.bg, true);
+        k += colour_param(s + k, p->bg, true);
     }
     s[k++] = 'm';
     return k;
 }
 
 /* The SGR that takes terminal t to pen p, written at s; its length, 0 if
- * the pen is already right. */
-static int sgr_build(const struct term *t, struct pen p, char *s)
+ * the pen is already right.  (The pen by pointer: passed by value, a pen
+ * the caller had just built went through the stack as two 4-byte stores
+ * read back as one 8-byte load, a store-forwarding stall on every call.) */
+static int sgr_build(const struct term *t, const struct pen *p, char *s)
 {
-    if (pen_equal(t, p))
+    if (pen_equal(t, *p))
         return 0;
     /* Incremental, when nothing has to be switched off (and, for a seed
      * client, no colour goes back to default: no 39/49 there). */
-    bool incremental = pen_known(t) && !(t->attr & ~p.attr);
+    bool incremental = pen_known(t) && !(t->attr & ~p->attr);
     if (incremental && t->caps.depth == COLOR_DEPTH_8 &&
-        ((t->fg != p.fg && p.fg == COLOR_DEFAULT) ||
-         (t->bg != p.bg && p.bg == COLOR_DEFAULT)))
+        ((t->fg != p->fg && p->fg == COLOR_DEFAULT) ||
+         (t->bg != p->bg && p->bg == COLOR_DEFAULT)))
         incremental = false;
     if (!incremental)
         return sgr_reset(p, s);
@@ -450,17 +452,17 @@ static int sgr_build(const struct term *t, struct pen p, char *s)
     bool first = true;
     s[k++] = '\x1b';
     s[k++] = '[';
-    k += flag_params(s + k, p.attr & ~t->attr, &first);
-    if (p.fg != t->fg) {
+    k += flag_params(s + k, p->attr & ~t->attr, &first);
+    if (p->fg != t->fg) {
         if (!first)
             s[k++] = ';';
-        k += colour_param(s + k, p.fg, false);
+        k += colour_param(s + k, p->fg, false);
         first = false;
     }
-    if (p.bg != t->bg) {
+    if (p->bg != t->bg) {
         if (!first)
             s[k++] = ';';
-        k += colour_param(s + k, p.bg, true);
+        k += colour_param(s + k, p->bg, true);
     }
     s[k++] = 'm';
     /* The reset form may still be shorter (many colours back to default). */
@@ -734,7 +736,7 @@ static void emit_cell(struct wr *w, struct term *t, const struct cell *row,
     uint32_t g = sendable(&t->caps, cell_ch(&row[c]));
     struct pen p = pen_of(t, &row[c], g);
     char sgr[SEQ_MAX];
-    int sgrn = sgr_build(t, p, sgr);
+    int sgrn = sgr_build(t, &p, sgr);
     if (t->row != r || t->col != c) {
         emit_move(w, t, plan_move(t, row, r, c, p), row, r, c, sgr, sgrn);
     } else if (sgrn) {
@@ -1210,7 +1212,7 @@ int encode_full(struct term *t, const struct frame *next, bool sgr_every_cell,
             if (sgr_every_cell)
                 t->attr = TERM_UNKNOWN;
             struct pen p = pen_of(t, &row[c], g);
-            int n = sgr_build(t, p, s);
+            int n = sgr_build(t, &p, s);
             if (n)
                 wr_put(&wr, s, (size_t)n);
             set_pen(t, p);
