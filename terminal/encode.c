@@ -553,7 +553,12 @@ static bool run_prints(const struct term *t, const struct cell *row,
 
 /* Plans are small values returned in registers: the planner runs once per
  * run of changed cells, and copying plan structs through memory (byte
- * stores, then wide loads) cost more than the planning itself. */
+ * stores, then wide loads) cost more than the planning itself.  The one
+ * exception is plan_move(), which hands its plan to emit_move() through
+ * memory: returned in registers, the struct was assembled on the stack
+ * with narrow stores and read back with wide loads, a store-forwarding
+ * stall on every move; written to *out, emit_move() reads it field by
+ * field.  Pens go by pointer for the same reason. */
 
 enum hkind { H_NONE, H_CUF, H_CUB, H_BS, H_REPRINT };
 
@@ -587,7 +592,7 @@ static struct hmove hmove_of(int cost, int kind, int n)
 /* Forwards from column `from` to `to` > from on this row; t holds the
  * current pen (maybe unknown), target the pen of the target cell. */
 static struct hmove plan_forward(const struct term *t, const struct cell *row,
-                                 int from, int to, struct pen target)
+                                 int from, int to, const struct pen *target)
 {
     int g = to - from, bytes;
     struct hmove m = hmove_of(count_cost(g), H_CUF, g);
@@ -595,9 +600,9 @@ static struct hmove plan_forward(const struct term *t, const struct cell *row,
         if (pen_known(t) && run_prints(t, row, from, to, &bytes)) {
             if (bytes < m.cost)
                 m = hmove_of(bytes, H_REPRINT, g);
-        } else if (!pen_equal(t, target)) {
+        } else if (!pen_equal(t, *target)) {
             struct term as = *t;
-            set_pen(&as, target);
+            set_pen(&as, *target);
             if (run_prints(&as, row, from, to, &bytes) && bytes < m.cost) {
                 m = hmove_of(bytes, H_REPRINT, g);
                 m.sgr_first = true;
@@ -609,7 +614,7 @@ static struct hmove plan_forward(const struct term *t, const struct cell *row,
 
 /* Any horizontal move on this row from a known column. */
 static struct hmove plan_horiz(const struct term *t, const struct cell *row,
-                               int from, int to, struct pen target)
+                               int from, int to, const struct pen *target)
 {
     if (to == from)
         return hmove_of(0, H_NONE, 0);
@@ -638,14 +643,16 @@ static struct plan plan_of(int vkind, int vn, int vcost, struct hmove h)
     return p;
 }
 
-/* The cheapest way from the cursor in *t to cell (r, c). */
-static struct plan plan_move(const struct term *t, const struct cell *row,
-                             int r, int c, struct pen target)
+/* The cheapest way from the cursor in *t to cell (r, c), into *out. */
+static void plan_move(const struct term *t, const struct cell *row, int r,
+                      int c, const struct pen *target, struct plan *out)
 {
     struct plan best = plan_of(V_CUP, 0, cup_cost(r, c),
                                hmove_of(0, H_NONE, 0));
-    if (t->row < 0)
-        return best;
+    if (t->row < 0) {
+        *out = best;
+        return;
+    }
     struct plan p;
     if (r == t->row) {
         p = plan_of(V_NONE, 0, 0, plan_horiz(t, row, t->col, c, target));
@@ -664,54 +671,54 @@ static struct plan plan_move(const struct term *t, const struct cell *row,
         p = plan_of(V_CUU, k, count_cost(k),
                     plan_horiz(t, row, t->col, c, target));
     }
-    return p.cost < best.cost ? p : best;
+    *out = p.cost < best.cost ? p : best;
 }
 
-static void emit_move(struct wr *w, const struct term *t, struct plan p,
-                      const struct cell *row, int r, int c, const char *sgr,
-                      int sgrn)
+static void emit_move(struct wr *w, const struct term *t,
+                      const struct plan *p, const struct cell *row, int r,
+                      int c, const char *sgr, int sgrn)
 {
     char s[SEQ_MAX];
-    switch (p.vkind) {
+    switch (p->vkind) {
     case V_CUP:
         wr_put(w, s, (size_t)cup_build(s, r, c));
         break;
     case V_CUU:
-        wr_put(w, s, (size_t)count_build(s, p.vn, 'A'));
+        wr_put(w, s, (size_t)count_build(s, p->vn, 'A'));
         break;
     case V_CUD:
-        wr_put(w, s, (size_t)count_build(s, p.vn, 'B'));
+        wr_put(w, s, (size_t)count_build(s, p->vn, 'B'));
         break;
     case V_CRLF:
-        for (int i = 0; i < p.vn; i++)
+        for (int i = 0; i < p->vn; i++)
             wr_put(w, "\r\n", 2);
         break;
     default:
         break;
     }
-    if (p.h.cr)
+    if (p->h.cr)
         wr_byte(w, '\r');
-    if (p.h.sgr_first)
+    if (p->h.sgr_first)
         wr_put(w, sgr, (size_t)sgrn);
-    switch (p.h.kind) {
+    switch (p->h.kind) {
     case H_CUF:
-        wr_put(w, s, (size_t)count_build(s, p.h.n, 'C'));
+        wr_put(w, s, (size_t)count_build(s, p->h.n, 'C'));
         break;
     case H_CUB:
-        wr_put(w, s, (size_t)count_build(s, p.h.n, 'D'));
+        wr_put(w, s, (size_t)count_build(s, p->h.n, 'D'));
         break;
     case H_BS:
-        for (int i = 0; i < p.h.n; i++)
+        for (int i = 0; i < p->h.n; i++)
             wr_byte(w, '\b');
         break;
     case H_REPRINT:
-        for (int i = c - p.h.n; i < c; i++)
+        for (int i = c - p->h.n; i < c; i++)
             wr_glyph(w, sendable(&t->caps, cell_ch(&row[i])));
         break;
     default:
         break;
     }
-    if (!p.h.sgr_first)
+    if (!p->h.sgr_first)
         wr_put(w, sgr, (size_t)sgrn);
 }
 
@@ -738,7 +745,9 @@ static void emit_cell(struct wr *w, struct term *t, const struct cell *row,
     char sgr[SEQ_MAX];
     int sgrn = sgr_build(t, &p, sgr);
     if (t->row != r || t->col != c) {
-        emit_move(w, t, plan_move(t, row, r, c, p), row, r, c, sgr, sgrn);
+        struct plan pl;
+        plan_move(t, row, r, c, &p, &pl);
+        emit_move(w, t, &pl, row, r, c, sgr, sgrn);
     } else if (sgrn) {
         wr_put(w, sgr, (size_t)sgrn);
     }
@@ -1073,8 +1082,9 @@ static bool emit_shift(struct wr *w, struct term *t, const struct cell *row,
 {
     if (t->row != r || t->col != sh.at) {
         struct pen keep = {t->attr, t->fg, t->bg};
-        emit_move(w, t, plan_move(t, row, r, sh.at, keep), row, r, sh.at,
-                  NULL, 0);
+        struct plan pl;
+        plan_move(t, row, r, sh.at, &keep, &pl);
+        emit_move(w, t, &pl, row, r, sh.at, NULL, 0);
     }
     char s[SEQ_MAX];
     wr_put(w, s, (size_t)count_build(s, sh.n > 0 ? sh.n : -sh.n,
