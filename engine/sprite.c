@@ -42,6 +42,9 @@
 static const char body_ramp[] = "@%*+:";
 static const char head_ramp[] = "OOoo.";
 
+/* Most sprites in view that render_sprites() sorts by insertion. */
+enum { SORT_INSERTION_MAX = 24 };
+
 /* Smallest figure, in cells, that carries the letter. */
 enum { LETTER_MIN_W = 3, LETTER_MIN_H = 4 };
 
@@ -269,8 +272,21 @@ int render_sprites(const struct render_opts *o, const struct style *st,
             s[i] = t;
         }
     }
-    if (live > 1) /* qsort wants a real array even for zero elements */
+    /* far_first() is a total order (depths are finite here, ids unique),
+     * so any sort gives the same array: the few in view of a typical frame
+     * by insertion, without qsort()'s calls and copies; a crowd in view
+     * by qsort() (which wants a real array even for zero elements). */
+    if (live > SORT_INSERTION_MAX) {
         qsort(s, (size_t)live, sizeof *s, far_first);
+    } else {
+        for (int i = 1; i < live; i++) {
+            struct sprite t = s[i];
+            int j = i;
+            for (; j > 0 && far_first(&s[j - 1], &t) > 0; j--)
+                s[j] = s[j - 1];
+            s[j] = t;
+        }
+    }
     int drawn = 0;
     for (int i = 0; i < live; i++) {
         project(o, cam, f->w, h, vs, s[i].x, s[i].y, &box);
