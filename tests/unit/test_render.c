@@ -909,6 +909,48 @@ Test(render, near_sprite_covers_far_one_in_any_order)
     free(m.cells);
 }
 
+/* Many in view, on both sides of render_sprites()'s insertion-sort limit
+ * (24): the same frame and the same far-to-near array whatever order they
+ * are given in, equal depths included (then by id). */
+Test(render, many_sprites_sort_the_same_in_any_order)
+{
+    struct map m = hall();
+    const int counts[] = {3, 24, 25, 60};
+    for (size_t k = 0; k < sizeof counts / sizeof counts[0]; k++) {
+        int n = counts[k];
+        struct sprite a[60], b[60];
+        for (int i = 0; i < n; i++) {
+            /* pairs at the same depth (same x), mirrored across the axis */
+            double x = 3.5 + (i / 2) % 15 * 1.0;
+            double y = 4.5 + (i % 2 ? 1 : -1) * (0.3 + 0.1 * (i % 5));
+            a[i] = (struct sprite){.x = x, .y = y, .letter = 'A' + i % 26,
+                                   .id = i, .colour = i};
+        }
+        /* a fixed shuffle of a: i -> (7i + 3) mod n is a permutation, as
+         * 7 and n are coprime */
+        cr_assert_neq(n % 7, 0);
+        for (int i = 0; i < n; i++)
+            b[i] = a[(i * 7 + 3) % n];
+        struct scene s1, s2;
+        scene(&s1, &m, 1.5, 4.5, 80, 24, a, n);
+        scene(&s2, &m, 1.5, 4.5, 80, 24, b, n);
+        cr_assert(frame_equal(&s1.f, &s2.f), "%d sprites: order matters", n);
+        int live = 0;
+        for (int i = 0; i < n && a[i].depth >= 0; i++, live++) {
+            cr_assert_eq(a[i].id, b[i].id, "%d sprites: slot %d", n, i);
+            if (i > 0)
+                cr_assert(a[i - 1].depth > a[i].depth ||
+                              (a[i - 1].depth == a[i].depth &&
+                               a[i - 1].id < a[i].id),
+                          "%d sprites: not far to near at %d", n, i);
+        }
+        cr_assert_gt(live, n / 2, "%d sprites: most in view", n);
+        frame_free(&s1.f);
+        frame_free(&s2.f);
+    }
+    free(m.cells);
+}
+
 /* Just outside the field of view: nothing; just inside: drawn.  Beyond the
  * view depth or behind the camera: nothing. */
 Test(render, sprites_outside_the_view_cost_nothing)
