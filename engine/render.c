@@ -90,6 +90,7 @@ void camera_init(struct camera *c, double x, double y, double dir_x,
      * heading of 0 (east) has its right side towards +y (south). */
     c->plane_x = -c->dir_y * t;
     c->plane_y = c->dir_x * t;
+    c->tan_half = hypot(c->plane_x, c->plane_y);
 }
 
 /* Rows of one unit of wall height at distance 1 on a w-column screen:
@@ -159,12 +160,19 @@ void render_cast(const struct render_opts *o, const struct map *m,
                 col->surface = mat > 0 ? mat - 1 : 0;
             }
             col->depth = col->hit.dist;
-            wall_span(o, rows1, h, col->hit.dist, &col->top, &col->bottom);
         } else {
             col->depth = o->max_depth;
             col->top = h;
             col->bottom = -1;
         }
+    }
+    /* The wall rows in a loop of their own: a division and two roundings
+     * per column, which pipeline here, where between the casts' branches
+     * each one waited out its latency. */
+    for (int c = 0; c < w; c++) {
+        struct column *col = &cols[c];
+        if (col->hit.hit)
+            wall_span(o, rows1, h, col->hit.dist, &col->top, &col->bottom);
     }
 }
 
@@ -243,11 +251,24 @@ static void fill_ascii(const struct render_opts *o, const struct style *st,
                                       p->wall_max, h->dist)],
                                   0, fg, COLOR_DEFAULT);
     }
-    for (int y = 0; y < f->h; y++) {
-        struct cell *row = frame_at(f, 0, y);
-        for (int x = 0; x < f->w; x++)
-            row[x] = y >= cols[x].top && y <= cols[x].bottom ? wall[x]
-                                                             : backdrop[y];
+    /* Cell (x, y) is wall[x] when cols[x].top <= y <= cols[x].bottom, else
+     * backdrop[y]: column by column, that is the rows a..b below (the span
+     * clipped to the frame, empty when b < a), in three plain loops rather
+     * than a test per cell whose outcome changes from column to column. */
+    const int h = f->h;
+    for (int x = 0; x < f->w; x++) {
+        int top = cols[x].top, bottom = cols[x].bottom;
+        int a = top < 0 ? 0 : top > h ? h : top;
+        int b = bottom > h - 1 ? h - 1 : bottom < a - 1 ? a - 1 : bottom;
+        struct cell *c = frame_at(f, x, 0);
+        const size_t stride = (size_t)f->w;
+        int y = 0;
+        for (; y < a; y++, c += stride)
+            *c = backdrop[y];
+        for (const struct cell wc = wall[x]; y <= b; y++, c += stride)
+            *c = wc;
+        for (; y < h; y++, c += stride)
+            *c = backdrop[y];
     }
 }
 

@@ -407,42 +407,44 @@ static int flag_params(char *s, int on, bool *first)
 }
 
 /* The reset form of SGR for pen p: ESC[0;flags;fg;bgm, or ESC[m. */
-static int sgr_reset(struct pen p, char *s)
+static int sgr_reset(const struct pen *p, char *s)
 {
     int k = 0;
     s[k++] = '\x1b';
     s[k++] = '[';
-    if (p.attr == 0 && p.fg == COLOR_DEFAULT && p.bg == COLOR_DEFAULT) {
+    if (p->attr == 0 && p->fg == COLOR_DEFAULT && p->bg == COLOR_DEFAULT) {
         s[k++] = 'm'; /* ESC[m == ESC[0m */
         return k;
     }
     s[k++] = '0';
     bool first = false;
-    k += flag_params(s + k, p.attr, &first);
-    if (p.fg != COLOR_DEFAULT) {
+    k += flag_params(s + k, p->attr, &first);
+    if (p->fg != COLOR_DEFAULT) {
         s[k++] = ';';
-        k += colour_param(s + k, p.fg, false);
+        k += colour_param(s + k, p->fg, false);
     }
-    if (p.bg != COLOR_DEFAULT) {
+    if (p->bg != COLOR_DEFAULT) {
         s[k++] = ';';
-        k += colour_param(s + k, p.bg, true);
+        k += colour_param(s + k, p->bg, true);
     }
     s[k++] = 'm';
     return k;
 }
 
 /* The SGR that takes terminal t to pen p, written at s; its length, 0 if
- * the pen is already right. */
-static int sgr_build(const struct term *t, struct pen p, char *s)
+ * the pen is already right.  (The pen by pointer: passed by value, a pen
+ * the caller had just built went through the stack as two 4-byte stores
+ * read back as one 8-byte load, a store-forwarding stall on every call.) */
+static int sgr_build(const struct term *t, const struct pen *p, char *s)
 {
-    if (pen_equal(t, p))
+    if (pen_equal(t, *p))
         return 0;
     /* Incremental, when nothing has to be switched off (and, for a seed
      * client, no colour goes back to default: no 39/49 there). */
-    bool incremental = pen_known(t) && !(t->attr & ~p.attr);
+    bool incremental = pen_known(t) && !(t->attr & ~p->attr);
     if (incremental && t->caps.depth == COLOR_DEPTH_8 &&
-        ((t->fg != p.fg && p.fg == COLOR_DEFAULT) ||
-         (t->bg != p.bg && p.bg == COLOR_DEFAULT)))
+        ((t->fg != p->fg && p->fg == COLOR_DEFAULT) ||
+         (t->bg != p->bg && p->bg == COLOR_DEFAULT)))
         incremental = false;
     if (!incremental)
         return sgr_reset(p, s);
@@ -450,17 +452,17 @@ static int sgr_build(const struct term *t, struct pen p, char *s)
     bool first = true;
     s[k++] = '\x1b';
     s[k++] = '[';
-    k += flag_params(s + k, p.attr & ~t->attr, &first);
-    if (p.fg != t->fg) {
+    k += flag_params(s + k, p->attr & ~t->attr, &first);
+    if (p->fg != t->fg) {
         if (!first)
             s[k++] = ';';
-        k += colour_param(s + k, p.fg, false);
+        k += colour_param(s + k, p->fg, false);
         first = false;
     }
-    if (p.bg != t->bg) {
+    if (p->bg != t->bg) {
         if (!first)
             s[k++] = ';';
-        k += colour_param(s + k, p.bg, true);
+        k += colour_param(s + k, p->bg, true);
     }
     s[k++] = 'm';
     /* The reset form may still be shorter (many colours back to default). */
@@ -495,15 +497,36 @@ static inline bool same_cell(const struct cell *a, const struct cell *b)
 }
 #endif
 
-/* The first column >= c where rows a and b differ, or w.  Compares two
- * cells (24 bytes) at a time with memcmp: in a changed row of a typical
- * frame most cells are still equal. */
+/* Are the STEP cells at a and b the same bytes?  memcmp(a, b, 48) == 0,
+ * inline: six 8-byte words each, XORed and ORed (struct cell is three
+ * uint32_t, no padding, so equal bytes are equal cells); a call to the
+ * library's memcmp for 48 bytes cost more than the compare. */
+enum { STEP = 4, STEP_WORDS = STEP * sizeof(struct cell) / sizeof(uint64_t) };
+_Static_assert(STEP * sizeof(struct cell) == STEP_WORDS * sizeof(uint64_t),
+               "STEP cells are whole 8-byte words");
+static inline uint64_t word_diff(const struct cell *a, const struct cell *b,
+                                 size_t i)
+{
+    uint64_t x, y;
+    memcpy(&x, (const char *)a + i * sizeof x, sizeof x);
+    memcpy(&y, (const char *)b + i * sizeof y, sizeof y);
+    return x ^ y;
+}
+
+static inline bool cells_same(const struct cell *a, const struct cell *b)
+{
+    _Static_assert(STEP_WORDS == 6, "cells_same() compares six words");
+    return (word_diff(a, b, 0) | word_diff(a, b, 1) | word_diff(a, b, 2) |
+            word_diff(a, b, 3) | word_diff(a, b, 4) | word_diff(a, b, 5)) == 0;
+}
+
+/* The first column >= c where rows a and b differ, or w.  Compares four
+ * cells (48 bytes) at a time: in a changed row of a typical frame most
+ * cells are still equal. */
 static int next_change(const struct cell *a, const struct cell *b, int c,
                        int w)
 {
-    enum { STEP = 4 };
-    while (c + STEP <= w &&
-           memcmp(a + c, b + c, STEP * sizeof *a) == 0)
+    while (c + STEP <= w && cells_same(a + c, b + c))
         c += STEP;
     while (c < w && cell_equal(&a[c], &b[c]))
         c++;
@@ -530,7 +553,12 @@ static bool run_prints(const struct term *t, const struct cell *row,
 
 /* Plans are small values returned in registers: the planner runs once per
  * run of changed cells, and copying plan structs through memory (byte
- * stores, then wide loads) cost more than the planning itself. */
+ * stores, then wide loads) cost more than the planning itself.  The one
+ * exception is plan_move(), which hands its plan to emit_move() through
+ * memory: returned in registers, the struct was assembled on the stack
+ * with narrow stores and read back with wide loads, a store-forwarding
+ * stall on every move; written to *out, emit_move() reads it field by
+ * field.  Pens go by pointer for the same reason. */
 
 enum hkind { H_NONE, H_CUF, H_CUB, H_BS, H_REPRINT };
 
@@ -564,7 +592,7 @@ static struct hmove hmove_of(int cost, int kind, int n)
 /* Forwards from column `from` to `to` > from on this row; t holds the
  * current pen (maybe unknown), target the pen of the target cell. */
 static struct hmove plan_forward(const struct term *t, const struct cell *row,
-                                 int from, int to, struct pen target)
+                                 int from, int to, const struct pen *target)
 {
     int g = to - from, bytes;
     struct hmove m = hmove_of(count_cost(g), H_CUF, g);
@@ -572,9 +600,9 @@ static struct hmove plan_forward(const struct term *t, const struct cell *row,
         if (pen_known(t) && run_prints(t, row, from, to, &bytes)) {
             if (bytes < m.cost)
                 m = hmove_of(bytes, H_REPRINT, g);
-        } else if (!pen_equal(t, target)) {
+        } else if (!pen_equal(t, *target)) {
             struct term as = *t;
-            set_pen(&as, target);
+            set_pen(&as, *target);
             if (run_prints(&as, row, from, to, &bytes) && bytes < m.cost) {
                 m = hmove_of(bytes, H_REPRINT, g);
                 m.sgr_first = true;
@@ -586,7 +614,7 @@ static struct hmove plan_forward(const struct term *t, const struct cell *row,
 
 /* Any horizontal move on this row from a known column. */
 static struct hmove plan_horiz(const struct term *t, const struct cell *row,
-                               int from, int to, struct pen target)
+                               int from, int to, const struct pen *target)
 {
     if (to == from)
         return hmove_of(0, H_NONE, 0);
@@ -615,14 +643,16 @@ static struct plan plan_of(int vkind, int vn, int vcost, struct hmove h)
     return p;
 }
 
-/* The cheapest way from the cursor in *t to cell (r, c). */
-static struct plan plan_move(const struct term *t, const struct cell *row,
-                             int r, int c, struct pen target)
+/* The cheapest way from the cursor in *t to cell (r, c), into *out. */
+static void plan_move(const struct term *t, const struct cell *row, int r,
+                      int c, const struct pen *target, struct plan *out)
 {
     struct plan best = plan_of(V_CUP, 0, cup_cost(r, c),
                                hmove_of(0, H_NONE, 0));
-    if (t->row < 0)
-        return best;
+    if (t->row < 0) {
+        *out = best;
+        return;
+    }
     struct plan p;
     if (r == t->row) {
         p = plan_of(V_NONE, 0, 0, plan_horiz(t, row, t->col, c, target));
@@ -641,54 +671,54 @@ static struct plan plan_move(const struct term *t, const struct cell *row,
         p = plan_of(V_CUU, k, count_cost(k),
                     plan_horiz(t, row, t->col, c, target));
     }
-    return p.cost < best.cost ? p : best;
+    *out = p.cost < best.cost ? p : best;
 }
 
-static void emit_move(struct wr *w, const struct term *t, struct plan p,
-                      const struct cell *row, int r, int c, const char *sgr,
-                      int sgrn)
+static void emit_move(struct wr *w, const struct term *t,
+                      const struct plan *p, const struct cell *row, int r,
+                      int c, const char *sgr, int sgrn)
 {
     char s[SEQ_MAX];
-    switch (p.vkind) {
+    switch (p->vkind) {
     case V_CUP:
         wr_put(w, s, (size_t)cup_build(s, r, c));
         break;
     case V_CUU:
-        wr_put(w, s, (size_t)count_build(s, p.vn, 'A'));
+        wr_put(w, s, (size_t)count_build(s, p->vn, 'A'));
         break;
     case V_CUD:
-        wr_put(w, s, (size_t)count_build(s, p.vn, 'B'));
+        wr_put(w, s, (size_t)count_build(s, p->vn, 'B'));
         break;
     case V_CRLF:
-        for (int i = 0; i < p.vn; i++)
+        for (int i = 0; i < p->vn; i++)
             wr_put(w, "\r\n", 2);
         break;
     default:
         break;
     }
-    if (p.h.cr)
+    if (p->h.cr)
         wr_byte(w, '\r');
-    if (p.h.sgr_first)
+    if (p->h.sgr_first)
         wr_put(w, sgr, (size_t)sgrn);
-    switch (p.h.kind) {
+    switch (p->h.kind) {
     case H_CUF:
-        wr_put(w, s, (size_t)count_build(s, p.h.n, 'C'));
+        wr_put(w, s, (size_t)count_build(s, p->h.n, 'C'));
         break;
     case H_CUB:
-        wr_put(w, s, (size_t)count_build(s, p.h.n, 'D'));
+        wr_put(w, s, (size_t)count_build(s, p->h.n, 'D'));
         break;
     case H_BS:
-        for (int i = 0; i < p.h.n; i++)
+        for (int i = 0; i < p->h.n; i++)
             wr_byte(w, '\b');
         break;
     case H_REPRINT:
-        for (int i = c - p.h.n; i < c; i++)
+        for (int i = c - p->h.n; i < c; i++)
             wr_glyph(w, sendable(&t->caps, cell_ch(&row[i])));
         break;
     default:
         break;
     }
-    if (!p.h.sgr_first)
+    if (!p->h.sgr_first)
         wr_put(w, sgr, (size_t)sgrn);
 }
 
@@ -713,9 +743,11 @@ static void emit_cell(struct wr *w, struct term *t, const struct cell *row,
     uint32_t g = sendable(&t->caps, cell_ch(&row[c]));
     struct pen p = pen_of(t, &row[c], g);
     char sgr[SEQ_MAX];
-    int sgrn = sgr_build(t, p, sgr);
+    int sgrn = sgr_build(t, &p, sgr);
     if (t->row != r || t->col != c) {
-        emit_move(w, t, plan_move(t, row, r, c, p), row, r, c, sgr, sgrn);
+        struct plan pl;
+        plan_move(t, row, r, c, &p, &pl);
+        emit_move(w, t, &pl, row, r, c, sgr, sgrn);
     } else if (sgrn) {
         wr_put(w, sgr, (size_t)sgrn);
     }
@@ -1050,8 +1082,9 @@ static bool emit_shift(struct wr *w, struct term *t, const struct cell *row,
 {
     if (t->row != r || t->col != sh.at) {
         struct pen keep = {t->attr, t->fg, t->bg};
-        emit_move(w, t, plan_move(t, row, r, sh.at, keep), row, r, sh.at,
-                  NULL, 0);
+        struct plan pl;
+        plan_move(t, row, r, sh.at, &keep, &pl);
+        emit_move(w, t, &pl, row, r, sh.at, NULL, 0);
     }
     char s[SEQ_MAX];
     wr_put(w, s, (size_t)count_build(s, sh.n > 0 ? sh.n : -sh.n,
@@ -1189,7 +1222,7 @@ int encode_full(struct term *t, const struct frame *next, bool sgr_every_cell,
             if (sgr_every_cell)
                 t->attr = TERM_UNKNOWN;
             struct pen p = pen_of(t, &row[c], g);
-            int n = sgr_build(t, p, s);
+            int n = sgr_build(t, &p, s);
             if (n)
                 wr_put(&wr, s, (size_t)n);
             set_pen(t, p);
