@@ -6,6 +6,8 @@
 #
 #   sh bench/threads-e2e.sh [CLIENT COUNTS ...]     (default: 500 700 900)
 #   REPS=2 SECS=5 sh bench/threads-e2e.sh 600
+#   SERVER=/tmp/old/w3d-server sh bench/threads-e2e.sh   (another build)
+#   LOOK=seed sh bench/threads-e2e.sh 1000    (the clients' look: 256)
 #
 # On a small machine the load generator needs a good part of a core, and a
 # server thread on its core starves it: it then reads late, the kernel's
@@ -19,12 +21,14 @@ cd "$(dirname "$0")/.." || exit 1
 NS=${*:-500 700 900}
 REPS=${REPS:-1}
 SECS=${SECS:-5}
+SERVER=${SERVER:-build/w3d-server}
+LOOK=${LOOK:-256}
 LOG=$(mktemp /tmp/w3d-threads-e2e-XXXXXX)
 field() { echo "$1" | grep "$2" | sed "$3"; }
 for rep in $(seq 1 "$REPS"); do for n in $NS; do for t in 1 2; do
     cpus=1
     [ "$t" = 2 ] && cpus=0,1
-    taskset -c $cpus build/w3d-server --bind 127.0.0.1 --port 0 --ssh-port 0 \
+    taskset -c $cpus "$SERVER" --bind 127.0.0.1 --port 0 --ssh-port 0 \
         --max-per-ip 0 --max-clients 3000 --seed 1 --map maps/big.map \
         --threads $t 2> "$LOG" &
     sp=$!
@@ -36,7 +40,8 @@ for rep in $(seq 1 "$REPS"); do for n in $NS; do for t in 1 2; do
         sleep 0.2
     done
     out=$(nice -n -10 build/w3d-loadgen --pid $sp --port "$port" --clients "$n" \
-          --mix 100,0,0,0 --seconds "$SECS" --probes 4 --no-pin 2>&1)
+          --mix 100,0,0,0 --look "$LOOK" --seconds "$SECS" --probes 4 \
+          --no-pin 2>&1)
     kill $sp
     wait $sp
     fps=$(echo "$out" | grep '^| turn' | awk -F'|' '{print $4 "/" $5}')
