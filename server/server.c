@@ -129,6 +129,7 @@ enum {
                                  * this is given back (a frame's rest at
                                  * 120x40 and up: docs/benchmarks.md 6) */
     OUT_MIN = 256,              /* smallest output buffer allocated */
+    IN_READS = 8,               /* reads kept apart between two ticks */
     TRIM_BYTES = 4 * 1024 * 1024 /* after this many bytes of frames and
                                   * buffers are freed, hand memory back to
                                   * the system (at most once a second) */
@@ -261,6 +262,10 @@ struct client {
      * so keys reach the world the same way whichever loop read them. */
     size_t in_len;
     unsigned char in[PROXY_HEADER_MAX];
+    int in_reads;            /* the reads in `in`, each with its time (the
+                              * keys' times, as hold.h wants them): */
+    size_t in_end[IN_READS]; /* where read k ends */
+    double in_at[IN_READS];  /* when it came, on its loop's clock */
     bool in_eof;             /* the client shut its sending side */
     int in_errno;            /* recv() failed so (0: it did not) */
     bool flood_new;          /* reads paused over the rate: to be logged */
@@ -997,42 +1002,50 @@ static bool ssh_update(struct client *c)
     return true;
 }
 
-/* The bytes read for c (c->in) into telnet and its session, at the tick.
+/* The bytes read for c (c->in) into telnet and its session, at the tick
+ * (at `now`): read by read, each at the time it came (no later than now).
  * Returns false if c was freed. */
 static bool feed(struct client *c, double now)
 {
     struct server *srv = c->srv;
-    bool first = !c->fed;
-    c->fed = true;
-    unsigned char data[SESSION_READ_MAX];
-    unsigned char replies[TELNET_REPLY_MAX(sizeof c->in)];
-    struct buf d = buf_over(data, sizeof data);
-    struct buf reply = buf_over(replies, sizeof replies);
-    unsigned events = 0;
     _Static_assert(sizeof c->in <= SESSION_READ_MAX, "one read's data fits");
-    telnet_feed(&c->tn, c->in, c->in_len, &d, &reply, &events);
-    c->in_len = 0;
-    /* Replies queue behind what is pending.  A client that floods us with
-     * requests while never reading our answers runs into the cap. */
-    if (reply.len > 0) {
-        if (pending(c) + reply.len > out_limit(c)) {
-            log_msg(srv->log, LOG_WARN, "output-cap %s: %zu bytes pending",
-                    c->peer, pending(c));
-            client_free(c, "output cap exceeded");
-            return false;
+    for (int k = 0; k < c->in_reads && !c->closing; k++) {
+        size_t from = k ? c->in_end[k - 1] : 0;
+        double at = c->in_at[k] < now ? c->in_at[k] : now;
+        bool first = !c->fed;
+        c->fed = true;
+        unsigned char data[SESSION_READ_MAX];
+        unsigned char replies[TELNET_REPLY_MAX(sizeof c->in)];
+        struct buf d = buf_over(data, sizeof data);
+        struct buf reply = buf_over(replies, sizeof replies);
+        unsigned events = 0;
+        telnet_feed(&c->tn, c->in + from, c->in_end[k] - from, &d, &reply,
+                    &events);
+        /* Replies queue behind what is pending.  A client that floods us
+         * with requests while never reading our answers runs into the
+         * cap. */
+        if (reply.len > 0) {
+            if (pending(c) + reply.len > out_limit(c)) {
+                log_msg(srv->log, LOG_WARN, "output-cap %s: %zu bytes "
+                        "pending", c->peer, pending(c));
+                client_free(c, "output cap exceeded");
+                return false;
+            }
+            if (out_put(c, reply.data, reply.len) < 0) {
+                client_free(c, "out of memory");
+                return false;
+            }
         }
-        if (out_put(c, reply.data, reply.len) < 0) {
-            client_free(c, "out of memory");
+        if (!telnet_events(c, events, at))
             return false;
-        }
+        if (first)
+            session_ask_name(&c->s, NULL); /* a player from its first byte */
+        if (!acted(c, session_input(&c->s, &srv->world, d.data, d.len, at),
+                   at))
+            return false;
     }
-    if (!telnet_events(c, events, now))
-        return false;
-    if (first)
-        session_ask_name(&c->s, NULL); /* a player from its first byte */
-    if (!acted(c, session_input(&c->s, &srv->world, d.data, d.len, now),
-               now))
-        return false;
+    c->in_len = 0;
+    c->in_reads = 0;
     return c->closing || pending(c) == 0 || flush(c);
 }
 
@@ -1049,7 +1062,7 @@ static bool take_input(struct client *c, double now)
     }
     if (c->ssh || c->proxy_wait)
         return true; /* (read as they come, on the main loop) */
-    if (c->in_len > 0 && !c->closing && !feed(c, now))
+    if (c->in_reads > 0 && !c->closing && !feed(c, now))
         return false;
     if (c->in_errno) {
         client_free(c, strerror(c->in_errno));
@@ -1124,7 +1137,7 @@ static void on_readable(struct ev_loop *loop, ev_io *w, int revents)
         return;
     }
     size_t room = sizeof c->in - c->in_len;
-    if (room == 0) {
+    if (room == 0 || c->in_reads == IN_READS) {
         /* A tick's worth read: the rest waits in the kernel for the tick
          * to take these (it starts reading again). */
         ev_io_stop(loop, &c->rio);
@@ -1146,6 +1159,8 @@ static void on_readable(struct ev_loop *loop, ev_io *w, int revents)
     if (n < 0)
         return;
     c->in_len += (size_t)n;
+    c->in_end[c->in_reads] = c->in_len;
+    c->in_at[c->in_reads++] = now;
     c->bytes_in += (uint64_t)n;
     c->tokens -= (double)n;
     if ((size_t)n < want)
@@ -1539,6 +1554,11 @@ static void proxy_done(struct client *c, const struct proxy_info *pi,
      * which then refills first). */
     c->in_len -= hlen;
     memmove(c->in, c->in + hlen, c->in_len);
+    if (c->in_len > 0) {
+        c->in_end[0] = c->in_len;
+        c->in_at[0] = ev_now(srv->loop);
+        c->in_reads = 1;
+    }
     c->bytes_in += c->in_len;
     c->tokens -= (double)c->in_len;
     flush(c);
