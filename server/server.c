@@ -1003,12 +1003,16 @@ static bool ssh_update(struct client *c)
 }
 
 /* The bytes read for c (c->in) into telnet and its session, at the tick
- * (at `now`): read by read, each at the time it came (no later than now).
+ * (at `now`): read by read, each at the time it came (no later than now);
+ * the window takes the last size reported, once (a resize reallocates
+ * the frame: at most one per tick, however the reports were split).
  * Returns false if c was freed. */
 static bool feed(struct client *c, double now)
 {
     struct server *srv = c->srv;
     _Static_assert(sizeof c->in <= SESSION_READ_MAX, "one read's data fits");
+    bool resized = false;
+    double resized_at = now;
     for (int k = 0; k < c->in_reads && !c->closing; k++) {
         size_t from = k ? c->in_end[k - 1] : 0;
         double at = c->in_at[k] < now ? c->in_at[k] : now;
@@ -1036,7 +1040,11 @@ static bool feed(struct client *c, double now)
                 return false;
             }
         }
-        if (!telnet_events(c, events, at))
+        if (events & TELNET_EV_RESIZE) {
+            resized = true;
+            resized_at = at;
+        }
+        if (!telnet_events(c, events & ~TELNET_EV_RESIZE, at))
             return false;
         if (first)
             session_ask_name(&c->s, NULL); /* a player from its first byte */
@@ -1046,6 +1054,10 @@ static bool feed(struct client *c, double now)
     }
     c->in_len = 0;
     c->in_reads = 0;
+    if (resized && !c->closing &&
+        !client_resize(c, telnet_width(&c->tn), telnet_height(&c->tn),
+                       resized_at))
+        return false;
     return c->closing || pending(c) == 0 || flush(c);
 }
 
