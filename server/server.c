@@ -199,9 +199,10 @@ struct client {
     /* The loop that reads and writes it between ticks (docs/architecture.md,
      * "Threads"): the main one until its first tick, then one of the
      * --threads loops (SSH and a connection awaiting its PROXY header stay
-     * on the main one).  Only that loop's thread touches what the comments
-     * below mark [owner] between ticks; the tick, with the other loops
-     * parked, touches everything. */
+     * on the main one).  Between ticks only that loop's thread touches it
+     * (its reads, below [owner], its output buffer, the counters and the
+     * watchers); the tick, with the other loops parked, touches
+     * everything. */
     struct ev_loop *loop;
     bool owned;              /* given its loop for good */
     struct telnet tn;
