@@ -477,7 +477,7 @@ static void trim(struct server *srv)
 /* --- closing ----------------------------------------------------------------- */
 
 /* What c's frame holds (freed on a resize and at the end). */
-static size_t frames_bytes(const struct client *c)
+static size_t frame_bytes(const struct client *c)
 {
     return (size_t)session_w(&c->s) * (size_t)session_h(&c->s) *
            sizeof(struct cell);
@@ -496,7 +496,7 @@ static void client_free(struct client *c, const char *reason)
     if (p)
         snprintf(name, sizeof name, "%s", game_name(&srv->world, c->s.player));
     /* (counted before session_close() frees the frames and zeroes them) */
-    size_t bytes = c->cap + frames_bytes(c) +
+    size_t bytes = c->cap + frame_bytes(c) +
                    (c->ssh ? SSH_SESSION_BYTES : 0);
     ev_io_stop(c->loop, &c->rio);
     ev_io_stop(c->loop, &c->wio);
@@ -803,7 +803,7 @@ static bool acted(struct client *c, int r, double now)
 static bool client_resize(struct client *c, unsigned w, unsigned h,
                           double now)
 {
-    size_t old = frames_bytes(c);
+    size_t old = frame_bytes(c);
     int r = session_resize(&c->s, (int)w, (int)h);
     if (r == -2) {
         client_free(c, "out of memory");
